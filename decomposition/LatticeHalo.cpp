@@ -1,0 +1,62 @@
+#include "decomposition/LatticeHalo.hpp"
+
+#include <algorithm>
+
+namespace lbdem {
+
+namespace {
+constexpr int kTagToRight = 101;  // eastward populations travelling to the right neighbour
+constexpr int kTagToLeft = 102;
+}  // namespace
+
+LatticeHalo::LatticeHalo(MPI_Comm comm, const StripLayout& layout, bool periodicX, int ny) : comm_(comm), ny_(ny) {
+    int rank = 0;
+    MPI_Comm_rank(comm, &rank);
+    const int n = layout.ranks();
+    if (rank > 0) left_ = rank - 1;
+    else if (periodicX) left_ = n - 1;
+    if (rank < n - 1) right_ = rank + 1;
+    else if (periodicX) right_ = 0;
+    const std::size_t len = 3 * static_cast<std::size_t>(ny);
+    sendLeft_.resize(len);
+    sendRight_.resize(len);
+    recvLeft_.resize(len);
+    recvRight_.resize(len);
+    req_.fill(MPI_REQUEST_NULL);
+}
+
+std::size_t LatticeHalo::bytesPerExchange() const {
+    std::size_t n = 0;
+    if (left_ != MPI_PROC_NULL) n += sendLeft_.size() * sizeof(double);
+    if (right_ != MPI_PROC_NULL) n += sendRight_.size() * sizeof(double);
+    return n;
+}
+
+void LatticeHalo::start(const PopulationField& f) {
+    const int len = 3 * ny_;
+    MPI_Irecv(recvLeft_.data(), len, MPI_DOUBLE, left_, kTagToRight, comm_, &req_[0]);
+    MPI_Irecv(recvRight_.data(), len, MPI_DOUBLE, right_, kTagToLeft, comm_, &req_[1]);
+    const int last = f.nx() - 1;
+    for (int k = 0; k < 3; ++k) {
+        const double* east = f.dir(d2q9::eastward[k]) + f.index(last, 0);
+        const double* west = f.dir(d2q9::westward[k]) + f.index(0, 0);
+        std::copy(east, east + ny_, sendRight_.begin() + k * ny_);
+        std::copy(west, west + ny_, sendLeft_.begin() + k * ny_);
+    }
+    MPI_Isend(sendRight_.data(), len, MPI_DOUBLE, right_, kTagToRight, comm_, &req_[2]);
+    MPI_Isend(sendLeft_.data(), len, MPI_DOUBLE, left_, kTagToLeft, comm_, &req_[3]);
+}
+
+void LatticeHalo::finish(PopulationField& f) {
+    MPI_Waitall(4, req_.data(), MPI_STATUSES_IGNORE);
+    for (int k = 0; k < 3; ++k) {
+        if (left_ != MPI_PROC_NULL)
+            std::copy(recvLeft_.begin() + k * ny_, recvLeft_.begin() + (k + 1) * ny_,
+                      f.dir(d2q9::eastward[k]) + f.index(-1, 0));
+        if (right_ != MPI_PROC_NULL)
+            std::copy(recvRight_.begin() + k * ny_, recvRight_.begin() + (k + 1) * ny_,
+                      f.dir(d2q9::westward[k]) + f.index(f.nx(), 0));
+    }
+}
+
+}  // namespace lbdem

@@ -1,0 +1,43 @@
+// LatticeHalo: the strip-edge exchange of populations, in the five steps of a halo copy
+// (post receives, pack and send, [interior work], wait, unpack). Only the three populations that
+// cross an edge travel: c_x = +1 to the right neighbour's left ghost column, c_x = -1 to the left
+// neighbour's right ghost column, ny values each. Buffers and requests are made once.
+// Neighbours are MPI_PROC_NULL at a physical domain edge; with periodic x the last strip's right
+// neighbour is strip 0 (itself when there is one rank).
+#pragma once
+
+#include <mpi.h>
+
+#include <array>
+#include <vector>
+
+#include "decomposition/StripLayout.hpp"
+#include "lbdem/lbm/PopulationField.hpp"
+
+namespace lbdem {
+
+class LatticeHalo {
+public:
+    LatticeHalo(MPI_Comm comm, const StripLayout& layout, bool periodicX, int ny);
+
+    /// Posts the receives, packs the edge columns of `f` and sends them (non-blocking).
+    void start(const PopulationField& f);
+    /// Waits for the messages and writes them into the ghost columns of `f`.
+    void finish(PopulationField& f);
+
+    int left() const { return left_; }
+    int right() const { return right_; }
+    bool leftIsDomainEdge() const { return left_ == MPI_PROC_NULL; }
+    bool rightIsDomainEdge() const { return right_ == MPI_PROC_NULL; }
+    /// Bytes sent per exchange by this rank.
+    std::size_t bytesPerExchange() const;
+
+private:
+    MPI_Comm comm_;
+    int left_ = MPI_PROC_NULL, right_ = MPI_PROC_NULL;
+    int ny_;
+    std::vector<double> sendLeft_, sendRight_, recvLeft_, recvRight_;
+    std::array<MPI_Request, 4> req_{};
+};
+
+}  // namespace lbdem

@@ -1,0 +1,33 @@
+// StripLayout: the global lattice cut into N vertical strips, contiguous column ranges chosen
+// from per-column cost weights (uniform for a fluid-only scene). Pure arithmetic, no MPI: every
+// rank builds the same layout from the same inputs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace lbdem {
+
+class StripLayout {
+public:
+    /// Splits nx columns among `ranks` strips of at least `minWidth` columns each, balancing the
+    /// summed weights (empty weights = uniform). Throws std::invalid_argument if it cannot.
+    StripLayout(int nx, int ranks, const std::vector<double>& columnWeights = {}, int minWidth = 2);
+
+    int ranks() const { return static_cast<int>(starts_.size()) - 1; }
+    int nx() const { return starts_.back(); }
+    int begin(int rank) const { return starts_[static_cast<std::size_t>(rank)]; }
+    int end(int rank) const { return starts_[static_cast<std::size_t>(rank) + 1]; }
+    int width(int rank) const { return end(rank) - begin(rank); }
+    /// The rank whose strip holds global column x (x in [0, nx)).
+    int owner(int x) const;
+    /// Does the strip of `rank` overlap the column interval [xlo, xhi]? (for particles later)
+    bool touches(int rank, double xlo, double xhi) const;
+    const std::vector<int>& starts() const { return starts_; }
+    std::string describe() const;
+
+private:
+    std::vector<int> starts_;  // ranks + 1 entries, starts_[0] = 0, starts_[ranks] = nx
+};
+
+}  // namespace lbdem

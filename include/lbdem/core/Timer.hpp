@@ -1,0 +1,49 @@
+// Wall-clock timers: a monotonic clock and named stage accumulators for the time split.
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <string_view>
+
+namespace lbdem {
+
+inline double wallSeconds() {
+    using namespace std::chrono;
+    return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+/// Stages of a step, in the order of the step; the time split reports them in this order.
+enum class Stage : int { Boundaries, Interior, HaloWait, Edges, Diagnostics, Output, Count };
+
+inline constexpr std::array<std::string_view, static_cast<int>(Stage::Count)> kStageNames = {
+    "boundaries", "interior", "halo_wait", "edges", "diagnostics", "output"};
+
+class StageTimers {
+public:
+    void add(Stage s, double seconds) { t_[static_cast<int>(s)] += seconds; }
+    double get(Stage s) const { return t_[static_cast<int>(s)]; }
+    double total() const {
+        double sum = 0;
+        for (double v : t_) sum += v;
+        return sum;
+    }
+
+private:
+    std::array<double, static_cast<int>(Stage::Count)> t_{};
+};
+
+/// RAII: adds the elapsed time to a stage when it goes out of scope.
+class ScopedStage {
+public:
+    ScopedStage(StageTimers& timers, Stage s) : timers_(timers), stage_(s), start_(wallSeconds()) {}
+    ~ScopedStage() { timers_.add(stage_, wallSeconds() - start_); }
+    ScopedStage(const ScopedStage&) = delete;
+    ScopedStage& operator=(const ScopedStage&) = delete;
+
+private:
+    StageTimers& timers_;
+    Stage stage_;
+    double start_;
+};
+
+}  // namespace lbdem

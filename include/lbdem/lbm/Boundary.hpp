@@ -1,0 +1,95 @@
+// Domain boundaries as ghost-value rules on the links that leave the domain (lattice units).
+// A side is cut into segments, each of one kind. Schemes (all "half-way", wall at mid-link):
+//   wall      bounce-back; with a wall velocity, Ladd's moving-wall term 2 w_i rho0 c_i.u_w / c_s^2
+//   velocity  the same moving-wall rule with the inlet profile as wall velocity (rho0 = 1)
+//   pressure  anti-bounce-back (Ginzburg 2008) at a given density, u_w from the adjacent node
+//   periodic  copy from the opposite side (in x, through the strip halo)
+// BoundaryLinks is built once per strip: plain lists of (ghost, direction, target) triplets, so
+// the bulk update never branches on a cell type.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "lbdem/lbm/PopulationField.hpp"
+
+namespace lbdem {
+
+enum class BoundaryKind { Periodic, Wall, Velocity, Pressure };
+enum class Side { Left = 0, Right = 1, Bottom = 2, Top = 3 };
+enum class Profile { Uniform, Parabolic };
+
+std::string toString(BoundaryKind k);
+
+struct BoundarySegment {
+    BoundaryKind kind = BoundaryKind::Wall;
+    int begin = 0, end = 0;          // cells along the side, [begin, end), x for bottom/top, y for left/right
+    double ux = 0.0, uy = 0.0;       // wall or inlet velocity (mean over the segment for parabolic)
+    Profile profile = Profile::Uniform;
+    int profileBegin = 0, profileEnd = 0;  // cells the parabola spans (the segment as written)
+    double rho = 1.0;                // pressure: lattice density
+    double rampSteps = 0.0;          // velocity: smooth start over this many steps
+};
+
+/// The four sides of the global lattice.
+struct BoundarySpec {
+    int nx = 0, ny = 0;
+    std::array<std::vector<BoundarySegment>, 4> sides;  // by Side; segments tile the side
+    bool periodicX() const;
+    bool periodicY() const;
+    const BoundarySegment& segmentAt(Side s, int cell) const;
+    /// Empty when consistent; otherwise a description of what is wrong.
+    std::string validate() const;
+};
+
+/// Where one strip sits in the global lattice.
+struct StripFrame {
+    int x0 = 0;      // global x of local column 0
+    int nx = 0;      // local columns
+    int ny = 0;
+    bool leftIsDomainEdge = true;   // a physical (non-periodic) boundary is on this strip's left
+    bool rightIsDomainEdge = true;
+};
+
+class BoundaryLinks {
+public:
+    BoundaryLinks() = default;
+    BoundaryLinks(const BoundarySpec& spec, const StripFrame& frame, double gx, double gy);
+
+    /// Fills every ghost value that needs only this strip's interior (call before the update).
+    void fillLocal(PopulationField& f, long step) const;
+    /// Fills the ghost values that depend on halo data (periodic-y corners of the ghost columns).
+    void fillAfterHalo(PopulationField& f) const;
+
+    std::size_t linkCount() const;
+
+private:
+    struct Links {  // f_dir[ghost] = rule(f at target)
+        std::vector<int> ghost, target;
+        std::vector<std::uint8_t> dir;
+        void push(int g, int t, int d) {
+            ghost.push_back(g);
+            target.push_back(t);
+            dir.push_back(static_cast<std::uint8_t>(d));
+        }
+        std::size_t size() const { return ghost.size(); }
+    };
+    struct VelocitySegment {
+        Links links;
+        std::vector<double> delta;  // 6 w_i c_i.u_w at full speed
+        double rampSteps = 0.0;
+    };
+    struct PressureSegment {
+        Links links;
+        double rho = 1.0;
+    };
+    Links wall_;
+    std::vector<VelocitySegment> velocity_;
+    std::vector<PressureSegment> pressure_;
+    Links copyLocal_, copyAfterHalo_;  // periodic-y: target holds the source cell
+    double gx_ = 0.0, gy_ = 0.0;
+};
+
+}  // namespace lbdem

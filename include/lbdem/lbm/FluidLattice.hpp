@@ -1,0 +1,61 @@
+// FluidLattice: the populations of one strip (two fields, pull scheme), its boundary links and
+// its collision kernel. Serial: the strip halo is filled from outside (decomposition/) between
+// fillLocalGhosts() and the update of the edge columns. Lattice units throughout.
+// Invariant: current() holds post-collision populations of the interior; ghosts are scratch.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "lbdem/lbm/Boundary.hpp"
+#include "lbdem/lbm/Collision.hpp"
+#include "lbdem/lbm/PopulationField.hpp"
+
+namespace lbdem {
+
+class FluidLattice {
+public:
+    FluidLattice(const StripFrame& frame, const CollisionParams& collision, const BoundarySpec& boundaries);
+
+    const StripFrame& frame() const { return frame_; }
+    const CollisionParams& collision() const { return params_; }
+    PopulationField& current() { return *src_; }
+    const PopulationField& current() const { return *src_; }
+
+    /// Sets every interior cell to equilibrium at (rho, ux, uy)(global x, y).
+    void initialise(const std::function<void(int, int, double&, double&, double&)>& state);
+
+    // The step, in order: fillLocalGhosts, updateInterior (halo in flight), [halo arrives],
+    // fillAfterHalo, updateEdges, swap.
+    void fillLocalGhosts(long step) { links_.fillLocal(*src_, step); }
+    void fillAfterHalo() { links_.fillAfterHalo(*src_); }
+    void updateColumns(int x0, int x1) { kernel_(*src_, *dst_, x0, x1, params_); }
+    void updateInterior() { if (frame_.nx > 2) updateColumns(1, frame_.nx - 1); }
+    void updateEdges() {
+        updateColumns(0, 1);
+        if (frame_.nx > 1) updateColumns(frame_.nx - 1, frame_.nx);
+    }
+    void swap() { std::swap(src_, dst_); }
+
+    /// Density and velocity of the interior, row-major [ny][nx] (the layout of the snapshots).
+    void macroscopic(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const;
+    /// Per-column sum of density (mass bookkeeping) and the largest speed, lattice units.
+    void columnMass(std::vector<double>& mass) const;
+    double maxSpeed() const;
+    /// Is every interior population finite? (cheap watchdog)
+    bool allFinite() const;
+
+    std::size_t boundaryLinkCount() const { return links_.linkCount(); }
+    std::size_t bytes() const { return a_.bytes() + b_.bytes(); }
+
+private:
+    StripFrame frame_;
+    CollisionParams params_;
+    StreamCollideFn kernel_;
+    PopulationField a_, b_;
+    PopulationField* src_;
+    PopulationField* dst_;
+    BoundaryLinks links_;
+};
+
+}  // namespace lbdem

@@ -1,0 +1,53 @@
+// Time series (DIR/series.csv) and run record (DIR/run.json), written by rank 0 only.
+// series.csv grows as series.csv.part (flushed every line, so it can be followed live) and is
+// renamed to series.csv when the run ends, normally or not. run.json is rewritten atomically.
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace lbdem::io {
+
+class SeriesWriter {
+public:
+    SeriesWriter() = default;  // inactive (other ranks, or no output)
+    SeriesWriter(const std::filesystem::path& file, const std::vector<std::string>& columns);
+    ~SeriesWriter();
+    SeriesWriter(SeriesWriter&&) noexcept = default;
+    SeriesWriter& operator=(SeriesWriter&&) noexcept = default;
+
+    bool active() const { return out_.is_open(); }
+    void row(const std::vector<double>& values);
+    /// Renames the .part file to its final name (idempotent).
+    void close();
+
+private:
+    std::filesystem::path file_;
+    std::ofstream out_;
+    std::size_t columns_ = 0;
+};
+
+/// Minimal JSON object builder for run.json (writing only; values are emitted as given).
+class JsonObject {
+public:
+    JsonObject& add(const std::string& key, const std::string& rawJson);
+    JsonObject& addString(const std::string& key, const std::string& value);
+    JsonObject& addNumber(const std::string& key, double value);
+    std::string str(int indent = 0) const;
+
+private:
+    std::vector<std::pair<std::string, std::string>> items_;
+};
+
+std::string jsonQuote(const std::string& s);
+
+/// Prepares an output folder: refuses an existing one unless `overwrite`, and then only if it
+/// looks like an lbdem output folder (holds run.json) or is empty. Throws SceneError-like
+/// std::invalid_argument with the reason; creates the folder otherwise.
+void prepareOutputDir(const std::filesystem::path& dir, bool overwrite);
+/// Checks the same without touching anything (for --check and for all ranks before rank 0 acts).
+std::string outputDirProblem(const std::filesystem::path& dir, bool overwrite);
+
+}  // namespace lbdem::io

@@ -1,0 +1,149 @@
+// lbdem: the command line. Exit codes: 0 done, 2 bad input (nothing written), 3 unstable run,
+// 4 output failure (disk, HDF5), 1 anything else.
+#include <mpi.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "lbdem/core/Log.hpp"
+#include "lbdem/core/Scene.hpp"
+#include "lbdem/sim/Simulation.hpp"
+
+namespace {
+
+constexpr const char* kHelp = R"(lbdem - coupled lattice-Boltzmann / discrete-element solver (2D, unit thickness, SI units)
+
+usage:
+  mpirun -np N lbdem SCENE.toml [--set key.path=value]... [--out DIR] [--overwrite] [--quiet]
+  lbdem --check SCENE.toml [--set key.path=value]...
+  lbdem --help
+
+options:
+  --set key.path=value  override any scene key; the value is read with TOML's rules
+                        (numbers as numbers, strings in quotes: --set fluid.collision='"bgk"';
+                        a bare word is taken as a string). Repeatable.
+  --out DIR             output folder (default: runs/<scene file stem>)
+  --overwrite           replace an existing lbdem output folder (one holding run.json)
+  --check               validate the scene, print the derived quantities (lattice size, dt, tau,
+                        lattice inlet velocity, Mach, memory per rank) and exit without running
+  --quiet               no progress lines (results and warnings still print)
+  --help                this text
+
+output (in DIR):
+  snapshot_STEP.h5      /fields/{rho,ux,uy} [ny][nx] in kg/m^3 and m/s; attributes time, step, dx, dt
+  snapshot_STEP.xmf     XDMF for ParaView; series.xmf holds every snapshot as a time series
+  series.csv            time, step, mass (kg/m), mass_drift, max_speed (m/s), max_mach
+                        (series.csv.part while running)
+  run.json              the scene as resolved, ranks, strips, derived quantities, wall time, MLUPS
+
+exit codes: 0 done; 2 bad input or refused output folder (nothing written); 3 the run went
+unstable (the last good snapshot is kept); 4 output failed (disk full, HDF5 error); 1 other.
+
+scene keys: see README.md and the commented scenes in cases/.
+)";
+
+struct Args {
+    std::string scene;
+    std::vector<std::string> sets;
+    std::string out;
+    bool overwrite = false, check = false, quiet = false, help = false;
+};
+
+Args parse(int argc, char** argv) {
+    Args a;
+    for (int i = 1; i < argc; ++i) {
+        const std::string s = argv[i];
+        auto value = [&](const char* opt) -> std::string {
+            if (i + 1 >= argc) throw lbdem::SceneError(std::string(opt) + " needs a value");
+            return argv[++i];
+        };
+        if (s == "--help" || s == "-h") a.help = true;
+        else if (s == "--check") a.check = true;
+        else if (s == "--overwrite") a.overwrite = true;
+        else if (s == "--quiet") a.quiet = true;
+        else if (s == "--out") a.out = value("--out");
+        else if (s.rfind("--out=", 0) == 0) a.out = s.substr(6);
+        else if (s == "--set") a.sets.push_back(value("--set"));
+        else if (s.rfind("--set=", 0) == 0) a.sets.push_back(s.substr(6));
+        else if (s.rfind("--", 0) == 0) throw lbdem::SceneError("unknown option '" + s + "' (see lbdem --help)");
+        else if (a.scene.empty()) a.scene = s;
+        else throw lbdem::SceneError("more than one scene file given: '" + a.scene + "' and '" + s + "'");
+    }
+    if (!a.help && a.scene.empty()) throw lbdem::SceneError("no scene file given (see lbdem --help)");
+    return a;
+}
+
+int runMain(int argc, char** argv, int rank) {
+    using namespace lbdem;
+    Args args;
+    try {
+        args = parse(argc, argv);
+        if (args.help) {
+            if (rank == 0) std::cout << kHelp;
+            return 0;
+        }
+        log::setQuiet(args.quiet);
+        const Scene scene = Scene::fromFile(args.scene, args.sets);
+        RunOptions opt;
+        if (!args.check)
+            opt.outDir = args.out.empty() ? std::filesystem::path("runs") / scene.stem() : std::filesystem::path(args.out);
+        opt.overwrite = args.overwrite;
+        for (int i = 0; i < argc; ++i) opt.commandLine.emplace_back(argv[i]);
+        if (args.check) {
+            const FluidSetup s = readFluidSetup(scene);
+            scene.checkAllKeysUsed();
+            int ranks = 1;
+            MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+            const StripLayout layout(s.nx, ranks);
+            const std::size_t perRank = 2 * 9 * sizeof(double) * static_cast<std::size_t>(layout.width(0) + 2) * (s.ny + 2);
+            log::result(scene.name() + ": valid\n" + s.summary(ranks, perRank) + "  strips         " + layout.describe());
+            return 0;
+        }
+        Simulation sim(MPI_COMM_WORLD, scene, opt);
+        log::info(log::cat("lbdem: ", scene.name(), " on ", sim.layout().ranks(), " rank(s), strips ",
+                           sim.layout().describe(), "\n",
+                           sim.setup().summary(sim.layout().ranks(), sim.fluid().bytes()), "  output         ",
+                           opt.outDir.string()));
+        sim.initialise();
+        const RunStats st = sim.run();
+        log::result(log::cat("lbdem: done, ", st.steps, " steps in ", st.wallSeconds, " s: ", st.mlups, " MLUPS; mass ",
+                             st.massInitial, " -> ", st.massFinal, " kg/m (relative drift ",
+                             (st.massFinal - st.massInitial) / st.massInitial, ")"));
+        std::string split = "lbdem: time split (rank 0):";
+        for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
+            split += log::cat(" ", kStageNames[static_cast<std::size_t>(s)], " ",
+                              st.timers.get(static_cast<Stage>(s)), " s;");
+        log::result(split);
+        return 0;
+    } catch (const SceneError& e) {
+        if (rank == 0) log::error(e.what());
+        return 2;
+    } catch (const UnstableRun& e) {
+        if (rank == 0) log::error(e.what());
+        return 3;
+    } catch (const io::OutputError& e) {
+        log::error(std::string("output failed: ") + e.what());
+        return 4;
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    MPI_Init(&argc, &argv);
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    lbdem::log::setRank(rank);
+    int code = 1;
+    try {
+        code = runMain(argc, argv, rank);
+    } catch (const std::exception& e) {
+        lbdem::log::error(e.what());
+        MPI_Abort(MPI_COMM_WORLD, 1);
+    }
+    MPI_Finalize();
+    return code;
+}

@@ -1,0 +1,427 @@
+// Scene reading: toml11 does the parsing; this file adds typed getters, ranges, the record of
+// resolved values and the unknown-key check.
+#include "lbdem/core/Scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <set>
+#include <sstream>
+#include <toml.hpp>
+
+namespace lbdem {
+
+// ---------------------------------------------------------------- Range
+bool Range::contains(double v) const {
+    if (std::isnan(v)) return false;
+    const bool okLo = loOpen ? v > lo : v >= lo;
+    const bool okHi = hiOpen ? v < hi : v <= hi;
+    return okLo && okHi;
+}
+
+static std::string num(double v) {
+    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    std::ostringstream s;
+    s << std::setprecision(10) << v;
+    return s.str();
+}
+
+std::string Range::text() const {
+    return (loOpen ? "(" : "[") + num(lo) + ", " + num(hi) + (hiOpen ? ")" : "]");
+}
+
+// ---------------------------------------------------------------- shared data
+class SceneData {
+public:
+    std::string name;
+    toml::value root;
+    std::set<std::string> bareOverrides;      // --set values that were not valid TOML (kept as text)
+    std::map<std::string, std::string> used;  // dotted key -> resolved value as JSON
+
+    const toml::value* find(const std::string& path) const {
+        const toml::value* v = &root;
+        std::size_t start = 0;
+        while (start <= path.size() && !path.empty()) {
+            const std::size_t dot = path.find('.', start);
+            const std::string part = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+            if (v->is_table()) {
+                const auto& t = v->as_table();
+                auto it = t.find(part);
+                if (it == t.end()) return nullptr;
+                v = &it->second;
+            } else if (v->is_array() && !part.empty() &&
+                       std::all_of(part.begin(), part.end(), [](char c) { return std::isdigit(c); })) {
+                const std::size_t i = std::stoul(part);
+                if (i >= v->as_array().size()) return nullptr;
+                v = &v->as_array()[i];
+            } else {
+                return nullptr;
+            }
+            if (dot == std::string::npos) break;
+            start = dot + 1;
+        }
+        return v;
+    }
+
+    std::string where(const toml::value& v) const {
+        const auto loc = v.location();
+        if (loc.line() == 0 || loc.file_name() != name) return name;
+        return name + ":" + std::to_string(loc.line());
+    }
+};
+
+static std::string joinKey(const std::string& path, std::string_view key) {
+    return path.empty() ? std::string(key) : path + "." + std::string(key);
+}
+
+static std::string show(const toml::value& v) {
+    std::ostringstream s;
+    if (v.is_string()) s << '"' << v.as_string().str << '"';
+    else s << toml::format(v, 0);
+    std::string out = s.str();
+    while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+    return out;
+}
+
+static std::string jsonString(const std::string& s) {
+    std::string out = "\"";
+    for (char c : s) {
+        if (c == '"' || c == '\\') out += '\\';
+        if (c == '\n') { out += "\\n"; continue; }
+        out += c;
+    }
+    return out + "\"";
+}
+
+static std::string jsonNumber(double v) {
+    if (!std::isfinite(v)) return "null";
+    std::ostringstream s;
+    s << std::setprecision(17) << v;
+    return s.str();
+}
+
+// ---------------------------------------------------------------- SceneTable
+SceneTable::SceneTable(std::shared_ptr<SceneData> data, std::string path)
+    : data_(std::move(data)), path_(std::move(path)) {}
+
+std::string SceneTable::fullKey(std::string_view key) const { return joinKey(path_, key); }
+
+bool SceneTable::has(std::string_view key) const { return data_->find(fullKey(key)) != nullptr; }
+
+void SceneTable::fail(std::string_view key, const std::string& why) const {
+    const std::string k = fullKey(key);
+    const toml::value* v = data_->find(k);
+    std::string msg = (v ? data_->where(*v) : data_->name) + ": key '" + k + "'";
+    if (v) msg += " = " + show(*v) + (data_->bareOverrides.count(k) ? " (from --set)" : "");
+    throw SceneError(msg + ": " + why);
+}
+
+SceneTable SceneTable::table(std::string_view key) const {
+    const toml::value* v = data_->find(fullKey(key));
+    if (v && !v->is_table()) fail(key, "expected a table ([" + fullKey(key) + "])");
+    return SceneTable(data_, fullKey(key));
+}
+
+bool SceneTable::isTableArray(std::string_view key) const {
+    const toml::value* v = data_->find(fullKey(key));
+    if (!v || !v->is_array() || v->as_array().empty()) return false;
+    return std::all_of(v->as_array().begin(), v->as_array().end(), [](const toml::value& e) { return e.is_table(); });
+}
+
+std::vector<SceneTable> SceneTable::tableArray(std::string_view key) const {
+    std::vector<SceneTable> out;
+    const toml::value* v = data_->find(fullKey(key));
+    if (!v) return out;
+    if (!isTableArray(key)) fail(key, "expected an array of tables ([[" + fullKey(key) + "]])");
+    for (std::size_t i = 0; i < v->as_array().size(); ++i)
+        out.emplace_back(data_, fullKey(key) + "." + std::to_string(i));
+    return out;
+}
+
+namespace {
+bool toDouble(const toml::value& v, double& out) {
+    if (v.is_floating()) { out = v.as_floating(); return true; }
+    if (v.is_integer()) { out = static_cast<double>(v.as_integer()); return true; }
+    return false;
+}
+}  // namespace
+
+double SceneTable::number(std::string_view key, Range r) const {
+    if (!has(key)) fail(key, "is required (a number in " + r.text() + ")");
+    return number(key, 0.0, r);
+}
+
+double SceneTable::number(std::string_view key, double fallback, Range r) const {
+    const std::string k = fullKey(key);
+    const toml::value* v = data_->find(k);
+    double x = fallback;
+    if (v && !toDouble(*v, x)) fail(key, "expected a number in " + r.text());
+    if (!r.contains(x)) {
+        if (v) fail(key, "out of range, allowed " + r.text());
+        throw SceneError(data_->name + ": key '" + k + "' default " + num(x) + " is outside " + r.text() +
+                         "; set it explicitly");
+    }
+    data_->used[k] = jsonNumber(x);
+    return x;
+}
+
+long SceneTable::integer(std::string_view key, Range r) const {
+    if (!has(key)) fail(key, "is required (an integer in " + r.text() + ")");
+    return integer(key, 0, r);
+}
+
+long SceneTable::integer(std::string_view key, long fallback, Range r) const {
+    const std::string k = fullKey(key);
+    const toml::value* v = data_->find(k);
+    long x = fallback;
+    if (v) {
+        if (!v->is_integer()) fail(key, "expected an integer in " + r.text());
+        x = static_cast<long>(v->as_integer());
+    }
+    if (!r.contains(static_cast<double>(x))) fail(key, "out of range, allowed " + r.text());
+    data_->used[k] = std::to_string(x);
+    return x;
+}
+
+bool SceneTable::boolean(std::string_view key, bool fallback) const {
+    const std::string k = fullKey(key);
+    const toml::value* v = data_->find(k);
+    bool x = fallback;
+    if (v) {
+        if (!v->is_boolean()) fail(key, "expected true or false");
+        x = v->as_boolean();
+    }
+    data_->used[k] = x ? "true" : "false";
+    return x;
+}
+
+std::string SceneTable::text(std::string_view key, std::string_view fallback) const {
+    const std::string k = fullKey(key);
+    const toml::value* v = data_->find(k);
+    std::string x(fallback);
+    if (v) {
+        if (!v->is_string()) fail(key, "expected a string");
+        x = v->as_string().str;
+    }
+    data_->used[k] = jsonString(x);
+    return x;
+}
+
+std::string SceneTable::choice(std::string_view key, const std::vector<std::string>& allowed) const {
+    if (!has(key)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(key, "is required (one of: " + list + ")");
+    }
+    return choice(key, "", allowed);
+}
+
+std::string SceneTable::choice(std::string_view key, std::string_view fallback,
+                               const std::vector<std::string>& allowed) const {
+    const std::string x = text(key, fallback);
+    if (std::find(allowed.begin(), allowed.end(), x) == allowed.end()) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(key, "unknown name, allowed: " + list);
+    }
+    return x;
+}
+
+std::array<double, 2> SceneTable::vec2(std::string_view key, std::array<double, 2> fallback, Range r) const {
+    const std::string k = fullKey(key);
+    const toml::value* v = data_->find(k);
+    std::array<double, 2> x = fallback;
+    if (v) {
+        if (!v->is_array() || v->as_array().size() != 2 || !toDouble(v->as_array()[0], x[0]) ||
+            !toDouble(v->as_array()[1], x[1]))
+            fail(key, "expected two numbers [x, y]");
+    }
+    for (double c : x)
+        if (!r.contains(c)) fail(key, "component out of range, allowed " + r.text());
+    data_->used[k] = "[" + jsonNumber(x[0]) + ", " + jsonNumber(x[1]) + "]";
+    return x;
+}
+
+std::vector<long> SceneTable::integerList(std::string_view key, const std::vector<long>& fallback, Range r) const {
+    const std::string k = fullKey(key);
+    const toml::value* v = data_->find(k);
+    std::vector<long> x = fallback;
+    if (v) {
+        if (!v->is_array()) fail(key, "expected an array of integers");
+        x.clear();
+        for (const auto& e : v->as_array()) {
+            if (!e.is_integer()) fail(key, "expected an array of integers");
+            x.push_back(static_cast<long>(e.as_integer()));
+        }
+    }
+    std::string json = "[";
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        if (!r.contains(static_cast<double>(x[i]))) fail(key, "element out of range, allowed " + r.text());
+        json += (i ? ", " : "") + std::to_string(x[i]);
+    }
+    data_->used[k] = json + "]";
+    return x;
+}
+
+std::vector<std::string> SceneTable::choiceList(std::string_view key, const std::vector<std::string>& fallback,
+                                                const std::vector<std::string>& allowed) const {
+    const std::string k = fullKey(key);
+    const toml::value* v = data_->find(k);
+    std::vector<std::string> x = fallback;
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    if (v) {
+        if (!v->is_array()) fail(key, "expected an array of names from: " + list);
+        x.clear();
+        for (const auto& e : v->as_array()) {
+            if (!e.is_string()) fail(key, "expected an array of names from: " + list);
+            const std::string name = e.as_string().str;
+            if (std::find(allowed.begin(), allowed.end(), name) == allowed.end())
+                fail(key, "unknown name '" + name + "', allowed: " + list);
+            if (std::find(x.begin(), x.end(), name) != x.end()) fail(key, "'" + name + "' is listed twice");
+            x.push_back(name);
+        }
+    }
+    std::string json = "[";
+    for (std::size_t i = 0; i < x.size(); ++i) json += (i ? ", " : "") + jsonString(x[i]);
+    data_->used[k] = json + "]";
+    return x;
+}
+
+// ---------------------------------------------------------------- Scene
+namespace {
+std::size_t editDistance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t prev = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t cur = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            prev = cur;
+        }
+    }
+    return row[b.size()];
+}
+
+void collectLeaves(const toml::value& v, const std::string& path, std::vector<std::string>& out) {
+    if (v.is_table()) {
+        for (const auto& [k, child] : v.as_table()) collectLeaves(child, joinKey(path, k), out);
+        if (v.as_table().empty() && !path.empty()) out.push_back(path);
+    } else if (v.is_array() && !v.as_array().empty() &&
+               std::all_of(v.as_array().begin(), v.as_array().end(), [](const toml::value& e) { return e.is_table(); })) {
+        for (std::size_t i = 0; i < v.as_array().size(); ++i)
+            collectLeaves(v.as_array()[i], path + "." + std::to_string(i), out);
+    } else {
+        out.push_back(path);
+    }
+}
+
+void applyOverride(SceneData& d, const std::string& spec) {
+    const auto eq = spec.find('=');
+    const std::string key = eq == std::string::npos ? spec : spec.substr(0, eq);
+    const bool keyOk = !key.empty() && key.front() != '.' && key.back() != '.' &&
+                       key.find("..") == std::string::npos &&
+                       std::all_of(key.begin(), key.end(), [](char c) {
+                           return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+                       });
+    if (eq == std::string::npos || !keyOk || eq + 1 >= spec.size())
+        throw SceneError("--set '" + spec + "': expected key.path=value (e.g. --set fluid.viscosity=1e-6)");
+    const std::string valueText = spec.substr(eq + 1);
+    toml::value value;
+    bool bare = false;
+    try {
+        std::istringstream in("v = " + valueText + "\n");
+        value = toml::parse(in, "--set").as_table().at("v");
+    } catch (const std::exception&) {
+        value = toml::value(valueText);  // not TOML: kept as text; a getter that wants a number refuses it
+        bare = true;
+    }
+    toml::value* node = &d.root;
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t dot = key.find('.', start);
+        const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+        if (node->is_array() && std::all_of(part.begin(), part.end(), [](char c) { return std::isdigit(c); })) {
+            const std::size_t i = std::stoul(part);
+            if (i >= node->as_array().size())
+                throw SceneError("--set '" + spec + "': index " + part + " is past the end of '" +
+                                 key.substr(0, start ? start - 1 : 0) + "'");
+            node = &node->as_array()[i];
+        } else {
+            if (!node->is_table())
+                throw SceneError("--set '" + spec + "': '" + key.substr(0, start ? start - 1 : 0) +
+                                 "' is not a table");
+            node = &node->as_table()[part];
+        }
+        if (dot == std::string::npos) break;
+        if (node->is_uninitialized()) *node = toml::table{};
+        start = dot + 1;
+    }
+    if (node->is_table() && !node->as_table().empty())
+        throw SceneError("--set '" + spec + "': '" + key + "' is a table; set one of its keys");
+    *node = value;
+    if (bare) d.bareOverrides.insert(key);
+}
+
+}  // namespace
+
+Scene Scene::fromFile(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+    std::ifstream in(file);
+    if (!in) throw SceneError(file.string() + ": cannot open the scene file");
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    return fromString(buffer.str(), file.string(), overrides);
+}
+
+Scene Scene::fromString(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
+    Scene s;
+    s.data_ = std::make_shared<SceneData>();
+    s.data_->name = name;
+    try {
+        std::istringstream in(text);
+        s.data_->root = toml::parse(in, name);
+    } catch (const std::exception& e) {
+        throw SceneError(name + ": not valid TOML:\n" + e.what());
+    }
+    for (const auto& o : overrides) applyOverride(*s.data_, o);
+    return s;
+}
+
+SceneTable Scene::root() const { return SceneTable(data_, ""); }
+const std::string& Scene::name() const { return data_->name; }
+std::string Scene::stem() const { return std::filesystem::path(data_->name).stem().string(); }
+
+void Scene::checkAllKeysUsed() const {
+    std::vector<std::string> leaves;
+    collectLeaves(data_->root, "", leaves);
+    std::string msg;
+    for (const auto& leaf : leaves) {
+        if (data_->used.count(leaf)) continue;
+        const toml::value* v = data_->find(leaf);
+        msg += "\n  " + (v ? data_->where(*v) : data_->name) + ": unknown or unused key '" + leaf + "'";
+        std::string best;
+        std::size_t bestD = 4;
+        for (const auto& [k, _] : data_->used) {
+            const std::size_t dist = editDistance(leaf, k);
+            if (dist < bestD) { bestD = dist; best = k; }
+        }
+        if (!best.empty()) msg += " (did you mean '" + best + "'?)";
+    }
+    if (!msg.empty()) throw SceneError(data_->name + ": the scene has keys lbdem does not use:" + msg);
+}
+
+std::string Scene::resolvedJson(int indent) const {
+    const std::string pad(static_cast<std::size_t>(indent), ' ');
+    std::string out = "{";
+    bool first = true;
+    for (const auto& [k, v] : data_->used) {
+        out += (first ? "\n" : ",\n") + pad + pad + jsonString(k) + ": " + v;
+        first = false;
+    }
+    return out + "\n" + pad + "}";
+}
+
+}  // namespace lbdem

@@ -1,0 +1,208 @@
+#include "lbdem/lbm/Boundary.hpp"
+
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <stdexcept>
+
+namespace lbdem {
+
+using namespace d2q9;
+
+std::string toString(BoundaryKind k) {
+    switch (k) {
+    case BoundaryKind::Periodic: return "periodic";
+    case BoundaryKind::Wall: return "wall";
+    case BoundaryKind::Velocity: return "velocity";
+    case BoundaryKind::Pressure: return "pressure";
+    }
+    return "?";
+}
+
+static const char* sideName(Side s) {
+    constexpr const char* names[] = {"left", "right", "bottom", "top"};
+    return names[static_cast<int>(s)];
+}
+
+bool BoundarySpec::periodicX() const {
+    return sides[0].size() == 1 && sides[0][0].kind == BoundaryKind::Periodic;
+}
+bool BoundarySpec::periodicY() const {
+    return sides[2].size() == 1 && sides[2][0].kind == BoundaryKind::Periodic;
+}
+
+const BoundarySegment& BoundarySpec::segmentAt(Side s, int cell) const {
+    for (const auto& seg : sides[static_cast<int>(s)])
+        if (cell >= seg.begin && cell < seg.end) return seg;
+    throw std::logic_error(std::string("no boundary segment covers cell ") + std::to_string(cell) + " of the " +
+                           sideName(s) + " side");
+}
+
+std::string BoundarySpec::validate() const {
+    for (int s = 0; s < 4; ++s) {
+        const int n = s < 2 ? ny : nx;
+        int next = 0;
+        for (const auto& seg : sides[s]) {
+            if (seg.begin != next || seg.end <= seg.begin)
+                return std::string("the segments of the ") + sideName(static_cast<Side>(s)) +
+                       " side do not tile it (gap or overlap at cell " + std::to_string(next) + ")";
+            if (seg.kind == BoundaryKind::Periodic && (seg.begin != 0 || seg.end != n))
+                return std::string("periodic must cover the whole ") + sideName(static_cast<Side>(s)) + " side";
+            next = seg.end;
+        }
+        if (next != n)
+            return std::string("the segments of the ") + sideName(static_cast<Side>(s)) + " side end at cell " +
+                   std::to_string(next) + ", the side has " + std::to_string(n);
+    }
+    auto isPeriodic = [&](int s) { return sides[s].size() == 1 && sides[s][0].kind == BoundaryKind::Periodic; };
+    auto anyPeriodic = [&](int s) {
+        for (const auto& seg : sides[s])
+            if (seg.kind == BoundaryKind::Periodic) return true;
+        return false;
+    };
+    if (isPeriodic(0) != isPeriodic(1) || anyPeriodic(0) != isPeriodic(0) || anyPeriodic(1) != isPeriodic(1))
+        return "left and right must be periodic together, each as a whole side";
+    if (isPeriodic(2) != isPeriodic(3) || anyPeriodic(2) != isPeriodic(2) || anyPeriodic(3) != isPeriodic(3))
+        return "bottom and top must be periodic together, each as a whole side";
+    return {};
+}
+
+BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, double gx, double gy)
+    : gx_(gx), gy_(gy) {
+    const int S = fr.ny + 2;
+    auto idx = [&](int x, int y) { return (x + 1) * S + (y + 1); };
+    auto inside = [&](int x, int y) { return x >= 0 && x < fr.nx && y >= 0 && y < fr.ny; };
+    std::map<const BoundarySegment*, std::size_t> velIndex, presIndex;
+
+    // The rule of segment `seg` on side `side` for the link entering target (tx, ty) along c_i.
+    auto apply = [&](const BoundarySegment& seg, Side side, int g, int t, int i, int tx, int ty) {
+        const bool vertical = side == Side::Left || side == Side::Right;
+        switch (seg.kind) {
+        case BoundaryKind::Periodic: throw std::logic_error("periodic side reached apply()");
+        case BoundaryKind::Wall:
+            if (seg.ux == 0.0 && seg.uy == 0.0) {
+                wall_.push(g, t, i);
+                return;
+            }
+            [[fallthrough]];
+        case BoundaryKind::Velocity: {
+            auto [it, fresh] = velIndex.try_emplace(&seg, velocity_.size());
+            if (fresh) {
+                velocity_.emplace_back();
+                velocity_.back().rampSteps = seg.kind == BoundaryKind::Velocity ? seg.rampSteps : 0.0;
+            }
+            VelocitySegment& vs = velocity_[it->second];
+            double factor = 1.0;
+            if (seg.kind == BoundaryKind::Velocity && seg.profile == Profile::Parabolic) {
+                // link midpoint along the side, in cells from the side's origin
+                const double along = vertical ? ty + 0.5 - 0.5 * cy[i] : fr.x0 + tx + 0.5 - 0.5 * cx[i];
+                const double s = (along - seg.profileBegin) / (seg.profileEnd - seg.profileBegin);
+                factor = 6.0 * s * (1.0 - s);  // mean 1, peak 1.5
+            }
+            vs.links.push(g, t, i);
+            vs.delta.push_back(6.0 * w[i] * factor * (cx[i] * seg.ux + cy[i] * seg.uy));
+            return;
+        }
+        case BoundaryKind::Pressure: {
+            auto [it, fresh] = presIndex.try_emplace(&seg, pressure_.size());
+            if (fresh) {
+                pressure_.emplace_back();
+                pressure_.back().rho = seg.rho;
+            }
+            pressure_[it->second].links.push(g, t, i);
+            return;
+        }
+        }
+    };
+
+    for (int gxl = -1; gxl <= fr.nx; ++gxl) {
+        for (int gyl = -1; gyl <= fr.ny; ++gyl) {
+            if (inside(gxl, gyl)) continue;
+            for (int i = 1; i < Q; ++i) {
+                const int tx = gxl + cx[i], ty = gyl + cy[i];
+                if (!inside(tx, ty)) continue;
+                const int g = idx(gxl, gyl), t = idx(tx, ty);
+                const bool outX = gxl < 0 || gxl >= fr.nx;
+                const bool outY = gyl < 0 || gyl >= fr.ny;
+                const Side xSide = gxl < 0 ? Side::Left : Side::Right;
+                const Side ySide = gyl < 0 ? Side::Bottom : Side::Top;
+                const bool xEdge = gxl < 0 ? fr.leftIsDomainEdge : fr.rightIsDomainEdge;
+                const int wrapY = gyl < 0 ? fr.ny - 1 : 0;
+                if (outX && !outY) {
+                    if (xEdge) apply(spec.segmentAt(xSide, ty), xSide, g, t, i, tx, ty);
+                    // else: filled by the strip halo
+                } else if (!outX && outY) {
+                    const BoundarySegment& seg = spec.segmentAt(ySide, fr.x0 + tx);
+                    if (seg.kind == BoundaryKind::Periodic) copyLocal_.push(g, idx(gxl, wrapY), i);
+                    else apply(seg, ySide, g, t, i, tx, ty);
+                } else {  // corner ghost: the link leaves through a corner of the strip
+                    const BoundarySegment& ySeg = spec.segmentAt(ySide, fr.x0 + tx);
+                    if (!xEdge) {
+                        if (ySeg.kind == BoundaryKind::Periodic) copyAfterHalo_.push(g, idx(gxl, wrapY), i);
+                        else apply(ySeg, ySide, g, t, i, tx, ty);
+                    } else {
+                        const BoundarySegment& xSeg = spec.segmentAt(xSide, ty);
+                        const bool useX = ySeg.kind == BoundaryKind::Periodic || xSeg.kind == BoundaryKind::Wall ||
+                                          ySeg.kind != BoundaryKind::Wall;
+                        if (useX) apply(xSeg, xSide, g, t, i, tx, ty);
+                        else apply(ySeg, ySide, g, t, i, tx, ty);
+                    }
+                }
+            }
+        }
+    }
+}
+
+std::size_t BoundaryLinks::linkCount() const {
+    std::size_t n = wall_.size() + copyLocal_.size() + copyAfterHalo_.size();
+    for (const auto& v : velocity_) n += v.links.size();
+    for (const auto& p : pressure_) n += p.links.size();
+    return n;
+}
+
+void BoundaryLinks::fillLocal(PopulationField& f, long step) const {
+    for (std::size_t k = 0; k < wall_.size(); ++k) {
+        const int d = wall_.dir[k];
+        f.dir(d)[wall_.ghost[k]] = f.dir(opp[d])[wall_.target[k]];
+    }
+    for (const auto& vs : velocity_) {
+        double scale = 1.0;
+        if (vs.rampSteps > 0.0 && static_cast<double>(step) < vs.rampSteps)
+            scale = 0.5 * (1.0 - std::cos(std::numbers::pi * static_cast<double>(step) / vs.rampSteps));
+        for (std::size_t k = 0; k < vs.links.size(); ++k) {
+            const int d = vs.links.dir[k];
+            f.dir(d)[vs.links.ghost[k]] = f.dir(opp[d])[vs.links.target[k]] + scale * vs.delta[k];
+        }
+    }
+    for (const auto& ps : pressure_) {
+        for (std::size_t k = 0; k < ps.links.size(); ++k) {
+            const int t = ps.links.target[k];
+            double rho = 0, jx = 0, jy = 0;
+            for (int i = 0; i < Q; ++i) {
+                const double v = f.dir(i)[t];
+                rho += v;
+                jx += cx[i] * v;
+                jy += cy[i] * v;
+            }
+            // post-collision momentum carries the full force; the velocity is half a step behind
+            const double ux = jx / rho - 0.5 * gx_, uy = jy / rho - 0.5 * gy_;
+            const int d = ps.links.dir[k];
+            const double cu = cx[d] * ux + cy[d] * uy;
+            f.dir(d)[ps.links.ghost[k]] =
+                -f.dir(opp[d])[t] + 2.0 * w[d] * ps.rho * (1.0 + 4.5 * cu * cu - 1.5 * (ux * ux + uy * uy));
+        }
+    }
+    for (std::size_t k = 0; k < copyLocal_.size(); ++k) {
+        const int d = copyLocal_.dir[k];
+        f.dir(d)[copyLocal_.ghost[k]] = f.dir(d)[copyLocal_.target[k]];
+    }
+}
+
+void BoundaryLinks::fillAfterHalo(PopulationField& f) const {
+    for (std::size_t k = 0; k < copyAfterHalo_.size(); ++k) {
+        const int d = copyAfterHalo_.dir[k];
+        f.dir(d)[copyAfterHalo_.ghost[k]] = f.dir(d)[copyAfterHalo_.target[k]];
+    }
+}
+
+}  // namespace lbdem

@@ -1,0 +1,266 @@
+#include "lbdem/sim/Simulation.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "decomposition/Reduction.hpp"
+#include "lbdem/core/Log.hpp"
+
+namespace lbdem {
+
+namespace {
+int commRank(MPI_Comm c) {
+    int r = 0;
+    MPI_Comm_rank(c, &r);
+    return r;
+}
+int commSize(MPI_Comm c) {
+    int n = 1;
+    MPI_Comm_size(c, &n);
+    return n;
+}
+FluidSetup checkedSetup(const Scene& scene) {
+    FluidSetup s = readFluidSetup(scene);
+    scene.checkAllKeysUsed();
+    return s;
+}
+StripLayout makeLayout(const Scene& scene, const FluidSetup& s, int ranks) {
+    try {
+        return StripLayout(s.nx, ranks);
+    } catch (const std::invalid_argument& e) {
+        throw SceneError(scene.name() + ": " + e.what());
+    }
+}
+}  // namespace
+
+Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
+    : comm_(comm), rank_(commRank(comm)), ranks_(commSize(comm)), sceneName_(scene.name()),
+      setup_(checkedSetup(scene)), layout_(makeLayout(scene, setup_, ranks_)), options_(std::move(options)) {
+    resolvedScene_ = scene.resolvedJson(2);
+    halo_ = std::make_unique<LatticeHalo>(comm_, layout_, setup_.boundaries.periodicX(), setup_.ny);
+    StripFrame frame;
+    frame.x0 = layout_.begin(rank_);
+    frame.nx = layout_.width(rank_);
+    frame.ny = setup_.ny;
+    frame.leftIsDomainEdge = halo_->leftIsDomainEdge();
+    frame.rightIsDomainEdge = halo_->rightIsDomainEdge();
+    fluid_ = std::make_unique<FluidLattice>(frame, setup_.collision, setup_.boundaries);
+
+    if (setup_.mach > setup_.machWarn)
+        log::warn(log::cat("boundary Mach number ", setup_.mach, " is above fluid.mach_warn = ", setup_.machWarn,
+                           ": expect compressibility errors of order Ma^2 = ", setup_.mach * setup_.mach));
+
+    if (!options_.outDir.empty() && setup_.output.enabled) {
+        int ok = 1;
+        std::string problem;
+        if (rank_ == 0) {
+            try {
+                io::prepareOutputDir(options_.outDir, options_.overwrite);
+            } catch (const std::exception& e) {
+                ok = 0;
+                problem = e.what();
+            }
+        }
+        MPI_Bcast(&ok, 1, MPI_INT, 0, comm_);
+        if (!ok) throw SceneError(rank_ == 0 ? problem : "output folder refused on rank 0");
+        snapshots_ = std::make_unique<io::SnapshotWriter>(comm_, options_.outDir);
+        if (rank_ == 0) {
+            std::vector<std::string> cols{"time", "step", "mass", "mass_drift", "max_speed", "max_mach"};
+            series_ = io::SeriesWriter(options_.outDir / "series.csv", cols);
+        }
+    }
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::initialise(const InitialState& state) {
+    const UnitConverter u = setup_.units();
+    const double dx = setup_.dx;
+    const auto u0 = setup_.initialVelocity;
+    fluid_->initialise([&](int gx, int gy, double& rho, double& ux, double& uy) {
+        double r = setup_.density, vx = u0[0], vy = u0[1];
+        if (state) state((gx + 0.5) * dx, (gy + 0.5) * dx, r, vx, vy);
+        rho = r / setup_.density;
+        ux = u.velocityToLattice(vx);
+        uy = u.velocityToLattice(vy);
+    });
+    step_ = 0;
+    massInitial_ = totalMass();
+}
+
+void Simulation::advance() {
+    FluidLattice& f = *fluid_;
+    double t0 = wallSeconds();
+    halo_->start(f.current());
+    f.fillLocalGhosts(step_);
+    double t1 = wallSeconds();
+    timers_.add(Stage::Boundaries, t1 - t0);
+    f.updateInterior();
+    double t2 = wallSeconds();
+    timers_.add(Stage::Interior, t2 - t1);
+    halo_->finish(f.current());
+    f.fillAfterHalo();
+    double t3 = wallSeconds();
+    timers_.add(Stage::HaloWait, t3 - t2);
+    f.updateEdges();
+    f.swap();
+    timers_.add(Stage::Edges, wallSeconds() - t3);
+    ++step_;
+}
+
+double Simulation::totalMass() {
+    fluid_->columnMass(columnScratch_);
+    const double lattice = columnOrderedSum(comm_, layout_, columnScratch_);
+    return setup_.units().cellMass(lattice);
+}
+
+void Simulation::localFields() {
+    fluid_->macroscopic(rho_, ux_, uy_);
+    const UnitConverter u = setup_.units();
+    p_.resize(rho_.size());
+    for (std::size_t k = 0; k < rho_.size(); ++k) {
+        p_[k] = u.latticeDensityToPressure(rho_[k]);
+        rho_[k] = u.densityToSI(rho_[k]);
+        ux_[k] = u.velocityToSI(ux_[k]);
+        uy_[k] = u.velocityToSI(uy_[k]);
+    }
+}
+
+std::vector<double> Simulation::gather(const std::string& field) {
+    localFields();
+    const std::vector<double>* src = field == "rho" ? &rho_ : field == "ux" ? &ux_ : field == "uy" ? &uy_ : &p_;
+    return gatherRowMajor(comm_, layout_, setup_.ny, *src);
+}
+
+void Simulation::writeSnapshot() {
+    if (!snapshots_) return;
+    ScopedStage t(timers_, Stage::Output);
+    localFields();
+    std::vector<io::FieldSlab> slabs;
+    for (const auto& name : setup_.output.fields) {
+        if (name == "rho") slabs.push_back({"rho", &rho_, "kg/m^3"});
+        else if (name == "ux") slabs.push_back({"ux", &ux_, "m/s"});
+        else if (name == "uy") slabs.push_back({"uy", &uy_, "m/s"});
+        else if (name == "pressure") slabs.push_back({"pressure", &p_, "Pa (gauge)"});
+    }
+    io::SnapshotMeta m;
+    m.time = time();
+    m.step = step_;
+    m.dx = setup_.dx;
+    m.dt = setup_.dt;
+    m.nx = setup_.nx;
+    m.ny = setup_.ny;
+    m.x0 = layout_.begin(rank_);
+    m.nxLocal = layout_.width(rank_);
+    snapshots_->write(m, slabs);
+}
+
+void Simulation::checkHealth(double ulb) {
+    if (!std::isfinite(ulb) || ulb > 1.0 / std::sqrt(3.0)) {
+        int firstBad = fluid_->allFinite() ? ranks_ : rank_;
+        MPI_Allreduce(MPI_IN_PLACE, &firstBad, 1, MPI_INT, MPI_MIN, comm_);
+        std::ostringstream s;
+        s << "the fluid went unstable at step " << step_ << " (t = " << time() << " s): ";
+        if (!std::isfinite(ulb)) s << "non-finite populations";
+        else s << "lattice speed " << ulb << " above the lattice sound speed";
+        if (firstBad < ranks_)
+            s << " (first on rank " << firstBad << ", columns " << layout_.begin(firstBad) << "-"
+              << layout_.end(firstBad) - 1 << ")";
+        s << "; the last snapshot written before this step is intact";
+        throw UnstableRun(s.str());
+    }
+}
+
+void Simulation::writeSeriesRow() {
+    ScopedStage t(timers_, Stage::Diagnostics);
+    const double mass = totalMass();
+    const double umaxLb = globalMax(comm_, fluid_->maxSpeed());  // NaN anywhere wins
+    checkHealth(umaxLb);
+    const double umax = setup_.units().velocityToSI(umaxLb);
+    series_.row({time(), static_cast<double>(step_), mass, (mass - massInitial_) / massInitial_, umax,
+                 umaxLb * std::sqrt(3.0)});
+}
+
+void Simulation::writeRunJson(const std::string& status, const RunStats* stats) {
+    if (rank_ != 0 || options_.outDir.empty() || !setup_.output.enabled) return;
+    io::JsonObject j;
+    j.addString("program", "lbdem");
+    j.addString("status", status);
+    j.addString("scene_file", sceneName_);
+    std::string cmd = "[";
+    for (std::size_t i = 0; i < options_.commandLine.size(); ++i)
+        cmd += (i ? ", " : "") + io::jsonQuote(options_.commandLine[i]);
+    j.add("command_line", cmd + "]");
+    j.add("scene", resolvedScene_);
+    j.addNumber("ranks", ranks_);
+    std::string strips = "[";
+    for (int r = 0; r < ranks_; ++r)
+        strips += (r ? ", " : "") + std::string("[") + std::to_string(layout_.begin(r)) + ", " +
+                  std::to_string(layout_.end(r)) + "]";
+    j.add("strips", strips + "]");
+    io::JsonObject d;
+    const UnitConverter u = setup_.units();
+    d.addNumber("nx", setup_.nx).addNumber("ny", setup_.ny).addNumber("dx", setup_.dx).addNumber("dt", setup_.dt);
+    d.addNumber("tau", setup_.tau).addNumber("nu_lattice", setup_.nuLattice);
+    d.addNumber("lattice_speed", u.latticeSpeed()).addNumber("max_boundary_speed", setup_.maxBoundarySpeed);
+    d.addNumber("u_lattice", u.velocityToLattice(setup_.maxBoundarySpeed)).addNumber("mach", setup_.mach);
+    d.addNumber("steps", static_cast<double>(setup_.steps)).addNumber("end_time", setup_.endTime);
+    d.addString("collision", describe(setup_.collision));
+    d.addNumber("memory_per_rank_bytes", static_cast<double>(fluid_->bytes()));
+    j.add("derived", d.str(2));
+    if (stats) {
+        j.addNumber("steps_done", static_cast<double>(stats->steps));
+        j.addNumber("wall_seconds", stats->wallSeconds);
+        j.addNumber("mlups", stats->mlups);
+        j.addNumber("mass_initial", stats->massInitial);
+        j.addNumber("mass_final", stats->massFinal);
+        io::JsonObject t;
+        for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
+            t.addNumber(std::string(kStageNames[static_cast<std::size_t>(s)]), stats->timers.get(static_cast<Stage>(s)));
+        j.add("time_split_rank0_seconds", t.str(2));
+    }
+    io::writeFileAtomically(options_.outDir / "run.json", j.str() + "\n");
+}
+
+RunStats Simulation::run() {
+    writeRunJson("running", nullptr);
+    const long total = setup_.steps;
+    const long seriesEvery = setup_.output.seriesEvery;
+    const long snapEvery = setup_.output.snapshotEvery;
+    RunStats stats;
+    stats.massInitial = massInitial_;
+    writeSnapshot();
+    writeSeriesRow();
+    const double start = wallSeconds();
+    double lastReport = start;
+    try {
+        while (step_ < total) {
+            advance();
+            const bool last = step_ == total;
+            if (step_ % seriesEvery == 0 || last) writeSeriesRow();
+            if ((snapEvery > 0 && step_ % snapEvery == 0) || last) writeSnapshot();
+            const double now = wallSeconds();
+            if (now - lastReport > 5.0 && rank_ == 0) {
+                lastReport = now;
+                const double rate = step_ / (now - start);
+                log::info(log::cat("step ", step_, "/", total, "  t = ", time(), " s  ", std::setprecision(3), rate,
+                                   " steps/s  ETA ", (total - step_) / rate, " s"));
+            }
+        }
+    } catch (const UnstableRun&) {
+        series_.close();
+        writeRunJson("unstable", nullptr);
+        throw;
+    }
+    stats.wallSeconds = wallSeconds() - start;
+    stats.steps = total;
+    stats.mlups = stats.wallSeconds > 0 ? static_cast<double>(setup_.nx) * setup_.ny * total / stats.wallSeconds / 1e6 : 0;
+    stats.massFinal = totalMass();
+    stats.timers = timers_;
+    series_.close();
+    writeRunJson("completed", &stats);
+    return stats;
+}
+
+}  // namespace lbdem
