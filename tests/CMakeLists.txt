@@ -1,1 +1,29 @@
+# unit/: serial kernels and readers (no MPI ranks beyond one); mpi/: rank-count invariance and the
+# command line, driven by Python through cluster/mpirun.sh; validation/: analytic references with
+# error against run time.
+set(LBDEM_MPIRUN ${PROJECT_SOURCE_DIR}/cluster/mpirun.sh)
 
+add_executable(lbdem_unit unit/TestScene.cpp unit/TestCollision.cpp unit/TestStripLayout.cpp unit/TestBoundary.cpp)
+target_link_libraries(lbdem_unit PRIVATE lbdem_sim GTest::gtest GTest::gtest_main)
+include(GoogleTest)
+gtest_discover_tests(lbdem_unit DISCOVERY_TIMEOUT 30)
+
+add_test(NAME mpi.rank_invariance
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/rank_invariance.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/rank_invariance)
+add_test(NAME mpi.command_line
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/command_line.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/command_line
+                 --cases ${PROJECT_SOURCE_DIR}/cases)
+
+add_executable(lbdem-validate validation/Validate.cpp)
+target_link_libraries(lbdem-validate PRIVATE lbdem_sim)
+set_target_properties(lbdem-validate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+foreach(case poiseuille_force poiseuille_pressure couette taylor_green)
+  add_test(NAME validation.${case}
+           COMMAND ${LBDEM_MPIRUN} -np 2 $<TARGET_FILE:lbdem-validate> ${case} --csv ${PROJECT_BINARY_DIR}/validation/${case}.csv)
+endforeach()
+add_test(NAME validation.poiseuille_scene
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/poiseuille_scene.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/poiseuille_scene
+                 --scene ${PROJECT_SOURCE_DIR}/cases/poiseuille.toml)

@@ -1,1 +1,9 @@
+# Benchmark programs: they print numbers and never pass or fail on a time.
 
+# lbdem-bench-lbm: fluid-step MLUPS on periodic square lattices against a STREAM roofline.
+add_executable(lbdem-bench-lbm BenchLbm.cpp)
+target_link_libraries(lbdem-bench-lbm PRIVATE lbdem_sim)
+# Keep the STREAM copy loop a vectorised loop with ordinary stores, as in the LBM kernel: GCC
+# would otherwise turn it into a memcpy call (non-temporal stores for large arrays).
+target_compile_options(lbdem-bench-lbm PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-tree-loop-distribute-patterns>)
+set_target_properties(lbdem-bench-lbm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,5 +1,6 @@
 #include "lbdem/lbm/Boundary.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -109,7 +110,10 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
                 pressure_.emplace_back();
                 pressure_.back().rho = seg.rho;
             }
-            pressure_[it->second].links.push(g, t, i);
+            // the node straight inward from the ghost (its normal neighbour), clamped at corners
+            const int gxl = tx - cx[i], gyl = ty - cy[i];
+            const int bx = std::clamp(gxl, 0, fr.nx - 1), by = std::clamp(gyl, 0, fr.ny - 1);
+            pressure_[it->second].links.push(g, idx(bx, by), i);
             return;
         }
         }
@@ -188,8 +192,10 @@ void BoundaryLinks::fillLocal(PopulationField& f, long step) const {
             const double ux = jx / rho - 0.5 * gx_, uy = jy / rho - 0.5 * gy_;
             const int d = ps.links.dir[k];
             const double cu = cx[d] * ux + cy[d] * uy;
+            // ghost = equilibrium at the density extrapolated through the face, rho_g = 2 rho_w - rho_b,
+            // plus the non-equilibrium part of the node straight inward (target holds that node)
             f.dir(d)[ps.links.ghost[k]] =
-                -f.dir(opp[d])[t] + 2.0 * w[d] * ps.rho * (1.0 + 4.5 * cu * cu - 1.5 * (ux * ux + uy * uy));
+                f.dir(d)[t] + 2.0 * w[d] * (ps.rho - rho) * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * (ux * ux + uy * uy));
         }
     }
     for (std::size_t k = 0; k < copyLocal_.size(); ++k) {

@@ -2,7 +2,8 @@
 // A side is cut into segments, each of one kind. Schemes (all "half-way", wall at mid-link):
 //   wall      bounce-back; with a wall velocity, Ladd's moving-wall term 2 w_i rho0 c_i.u_w / c_s^2
 //   velocity  the same moving-wall rule with the inlet profile as wall velocity (rho0 = 1)
-//   pressure  anti-bounce-back (Ginzburg 2008) at a given density, u_w from the adjacent node
+//   pressure  non-equilibrium extrapolation (Guo, Zheng & Shi 2002) on the ghost node, with the
+//             density extrapolated linearly so that the given one holds at the face (mid-link)
 //   periodic  copy from the opposite side (in x, through the strip halo)
 // BoundaryLinks is built once per strip: plain lists of (ghost, direction, target) triplets, so
 // the bulk update never branches on a cell type.
