@@ -17,7 +17,7 @@ LatticeHalo::LatticeHalo(MPI_Comm comm, const StripLayout& layout, bool periodic
     else if (periodicX) left_ = n - 1;
     if (rank < n - 1) right_ = rank + 1;
     else if (periodicX) right_ = 0;
-    const std::size_t len = 3 * static_cast<std::size_t>(ny);
+    const std::size_t len = 3 * static_cast<std::size_t>(ny) + 2 * d2q9::Q;
     sendLeft_.resize(len);
     sendRight_.resize(len);
     recvLeft_.resize(len);
@@ -33,7 +33,7 @@ std::size_t LatticeHalo::bytesPerExchange() const {
 }
 
 void LatticeHalo::start(const PopulationField& f) {
-    const int len = 3 * ny_;
+    const int len = static_cast<int>(sendLeft_.size());
     MPI_Irecv(recvLeft_.data(), len, MPI_DOUBLE, left_, kTagToRight, comm_, &req_[0]);
     MPI_Irecv(recvRight_.data(), len, MPI_DOUBLE, right_, kTagToLeft, comm_, &req_[1]);
     const int last = f.nx() - 1;
@@ -42,6 +42,13 @@ void LatticeHalo::start(const PopulationField& f) {
         const double* west = f.dir(d2q9::westward[k]) + f.index(0, 0);
         std::copy(east, east + ny_, sendRight_.begin() + k * ny_);
         std::copy(west, west + ny_, sendLeft_.begin() + k * ny_);
+    }
+    // full populations of the first and last rows (outlets on the bottom or top extrapolate them)
+    for (int i = 0; i < d2q9::Q; ++i) {
+        sendRight_[3 * ny_ + i] = f.at(i, last, 0);
+        sendRight_[3 * ny_ + d2q9::Q + i] = f.at(i, last, ny_ - 1);
+        sendLeft_[3 * ny_ + i] = f.at(i, 0, 0);
+        sendLeft_[3 * ny_ + d2q9::Q + i] = f.at(i, 0, ny_ - 1);
     }
     MPI_Isend(sendRight_.data(), len, MPI_DOUBLE, right_, kTagToRight, comm_, &req_[2]);
     MPI_Isend(sendLeft_.data(), len, MPI_DOUBLE, left_, kTagToLeft, comm_, &req_[3]);
@@ -56,6 +63,16 @@ void LatticeHalo::finish(PopulationField& f) {
         if (right_ != MPI_PROC_NULL)
             std::copy(recvRight_.begin() + k * ny_, recvRight_.begin() + (k + 1) * ny_,
                       f.dir(d2q9::westward[k]) + f.index(f.nx(), 0));
+    }
+    for (int i = 0; i < d2q9::Q; ++i) {
+        if (left_ != MPI_PROC_NULL) {
+            f.at(i, -1, 0) = recvLeft_[3 * ny_ + i];
+            f.at(i, -1, ny_ - 1) = recvLeft_[3 * ny_ + d2q9::Q + i];
+        }
+        if (right_ != MPI_PROC_NULL) {
+            f.at(i, f.nx(), 0) = recvRight_[3 * ny_ + i];
+            f.at(i, f.nx(), ny_ - 1) = recvRight_[3 * ny_ + d2q9::Q + i];
+        }
     }
 }
 

@@ -1,7 +1,8 @@
 // LatticeHalo: the strip-edge exchange of populations, in the five steps of a halo copy
 // (post receives, pack and send, [interior work], wait, unpack). Only the three populations that
 // cross an edge travel: c_x = +1 to the right neighbour's left ghost column, c_x = -1 to the left
-// neighbour's right ghost column, ny values each. Buffers and requests are made once.
+// neighbour's right ghost column, ny values each, plus all nine populations of the first and
+// last rows (for outlets on the bottom and top). Buffers and requests are made once.
 // Neighbours are MPI_PROC_NULL at a physical domain edge; with periodic x the last strip's right
 // neighbour is strip 0 (itself when there is one rank).
 #pragma once

@@ -392,12 +392,27 @@ LbmResult benchmarkSize(MPI_Comm comm, int n, const Options& o) {
     }
     if (o.steps > 0) {
         r.steps = o.steps;
+        r.seconds = timedSteps(comm, lattice, r.steps);
     } else {
-        const double perStep = std::max(chunkSeconds / static_cast<double>(chunk), 1e-9);
-        r.steps = std::max(1L, static_cast<long>(std::ceil(o.seconds / perStep)));
+        // One clock from the opening barrier: the calibrated count, then (only if that fell short of
+        // the target because the warm-up was unrepresentative) more steps until the target is reached.
+        double perStep = std::max(chunkSeconds / static_cast<double>(chunk), 1e-9);
+        long next = std::max(1L, static_cast<long>(std::ceil(o.seconds / perStep)));
+        MPI_Barrier(comm);
+        const double t0 = wallSeconds();
+        for (;;) {
+            for (long s = 0; s < next; ++s) lattice.advance();
+            r.steps += next;
+            MPI_Barrier(comm);
+            double elapsed = wallSeconds() - t0;
+            MPI_Bcast(&elapsed, 1, MPI_DOUBLE, 0, comm);  // rank 0's clock decides and is reported
+            r.seconds = elapsed;
+            if (elapsed >= o.seconds) break;
+            perStep = elapsed / static_cast<double>(r.steps);
+            next = std::max(1L, static_cast<long>(std::ceil(1.05 * (o.seconds - elapsed) / perStep)));
+        }
     }
 
-    r.seconds = timedSteps(comm, lattice, r.steps);
     r.mlups = static_cast<double>(n) * n * static_cast<double>(r.steps) / r.seconds / 1e6;
 
     // Self-check (not a timing): the wave must still be there, decayed at the lattice viscosity.
@@ -483,23 +498,33 @@ int run(int argc, char** argv) {
     for (int n : o.sizes) {
         LbmResult r = benchmarkSize(comm, n, o);
         if (rank == 0) {
-            std::fprintf(stderr, "lbdem-bench-lbm: %dx%d done: %ld steps (+%ld warm-up) in %.3f s, %.1f MLUPS\n", n,
-                         n, r.steps, r.warmupSteps, r.seconds, r.mlups);
-            std::printf("# %dx%d: strips %s, %.1f MiB of populations on rank 0\n", n, n, r.strips.c_str(),
-                        static_cast<double>(r.bytesPerRank) / 1048576.0);
+            std::printf("# %dx%d: strips %s, %.1f MiB of populations on rank 0; %ld steps (+%ld warm-up) in "
+                        "%.3f s, %.1f MLUPS\n",
+                        n, n, r.strips.c_str(), static_cast<double>(r.bytesPerRank) / 1048576.0, r.steps,
+                        r.warmupSteps, r.seconds, r.mlups);
         }
+        // Compare while the wave is well above round-off; once it has decayed (small lattices, many
+        // steps) it must simply have gone too.
         const double rel = std::abs(r.waveMeasured - r.waveExpected) / r.waveExpected;
-        if (!std::isfinite(r.waveMeasured) || !(rel < 1e-2)) {
+        const bool resolvable = r.waveExpected > 1e-3 * kWaveAmplitude;
+        const bool ok = std::isfinite(r.waveMeasured) &&
+                        (resolvable ? rel < 1e-2 : r.waveMeasured < 2e-3 * kWaveAmplitude);
+        if (!ok) {
             if (rank == 0)
                 std::fprintf(stderr,
                              "lbdem-bench-lbm: %dx%d is broken: shear-wave peak |u| = %.6g after %ld steps, "
                              "expected %.6g\n",
                              n, n, r.waveMeasured, r.warmupSteps + r.steps, r.waveExpected);
             broken = true;
-        } else if (rank == 0) {
+        } else if (rank == 0 && resolvable) {
             std::printf("# %dx%d self-check: shear-wave peak |u| %.6e, expected %.6e (rel. diff %.1e)\n", n, n,
                         r.waveMeasured, r.waveExpected, rel);
+        } else if (rank == 0) {
+            std::printf("# %dx%d self-check: shear wave decayed to |u| %.1e as expected (%.1e; below round-off "
+                        "to compare)\n",
+                        n, n, r.waveMeasured, r.waveExpected);
         }
+        if (rank == 0) std::fflush(stdout);
         results.push_back(r);
     }
 

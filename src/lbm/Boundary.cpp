@@ -110,10 +110,27 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
                 pressure_.emplace_back();
                 pressure_.back().rho = seg.rho;
             }
-            // the node straight inward from the ghost (its normal neighbour), clamped at corners
-            const int gxl = tx - cx[i], gyl = ty - cy[i];
-            const int bx = std::clamp(gxl, 0, fr.nx - 1), by = std::clamp(gyl, 0, fr.ny - 1);
-            pressure_[it->second].links.push(g, idx(bx, by), i);
+            // The node straight inward from the ghost (its normal neighbour), clamped at domain
+            // corners, or the link's target where that node faces another segment. On a strip
+            // edge the normal neighbour of a ghost-column ghost is a ghost-column cell: the halo
+            // brings its full populations for the first and last rows, so the link is filled after it.
+            int bx = tx - cx[i], by = ty - cy[i];
+            bool afterHalo = false;
+            if (vertical) {
+                bx = bx < 0 ? 0 : fr.nx - 1;
+                by = std::clamp(by, 0, fr.ny - 1);
+            } else {
+                by = by < 0 ? 0 : fr.ny - 1;
+                const bool ghostColumn = bx < 0 || bx >= fr.nx;
+                const bool domainEdge = bx < 0 ? fr.leftIsDomainEdge : fr.rightIsDomainEdge;
+                if (ghostColumn && domainEdge) bx = std::clamp(bx, 0, fr.nx - 1);
+                afterHalo = ghostColumn && !domainEdge;
+            }
+            const int along = vertical ? by : fr.x0 + bx;
+            const bool inDomain = vertical || (along >= 0 && along < spec.nx);
+            const bool same = inDomain && &spec.segmentAt(side, along) == &seg;
+            const int b = same ? idx(bx, by) : t;
+            (same && afterHalo ? pressure_[it->second].afterHalo : pressure_[it->second].links).push(g, b, i);
             return;
         }
         }
@@ -160,7 +177,7 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
 std::size_t BoundaryLinks::linkCount() const {
     std::size_t n = wall_.size() + copyLocal_.size() + copyAfterHalo_.size();
     for (const auto& v : velocity_) n += v.links.size();
-    for (const auto& p : pressure_) n += p.links.size();
+    for (const auto& p : pressure_) n += p.links.size() + p.afterHalo.size();
     return n;
 }
 
@@ -178,33 +195,36 @@ void BoundaryLinks::fillLocal(PopulationField& f, long step) const {
             f.dir(d)[vs.links.ghost[k]] = f.dir(opp[d])[vs.links.target[k]] + scale * vs.delta[k];
         }
     }
-    for (const auto& ps : pressure_) {
-        for (std::size_t k = 0; k < ps.links.size(); ++k) {
-            const int t = ps.links.target[k];
-            double rho = 0, jx = 0, jy = 0;
-            for (int i = 0; i < Q; ++i) {
-                const double v = f.dir(i)[t];
-                rho += v;
-                jx += cx[i] * v;
-                jy += cy[i] * v;
-            }
-            // post-collision momentum carries the full force; the velocity is half a step behind
-            const double ux = jx / rho - 0.5 * gx_, uy = jy / rho - 0.5 * gy_;
-            const int d = ps.links.dir[k];
-            const double cu = cx[d] * ux + cy[d] * uy;
-            // ghost = equilibrium at the density extrapolated through the face, rho_g = 2 rho_w - rho_b,
-            // plus the non-equilibrium part of the node straight inward (target holds that node)
-            f.dir(d)[ps.links.ghost[k]] =
-                f.dir(d)[t] + 2.0 * w[d] * (ps.rho - rho) * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * (ux * ux + uy * uy));
-        }
-    }
+    for (const auto& ps : pressure_) fillPressure(f, ps.links, ps.rho);
     for (std::size_t k = 0; k < copyLocal_.size(); ++k) {
         const int d = copyLocal_.dir[k];
         f.dir(d)[copyLocal_.ghost[k]] = f.dir(d)[copyLocal_.target[k]];
     }
 }
 
+void BoundaryLinks::fillPressure(PopulationField& f, const Links& links, double rhoW) const {
+    for (std::size_t k = 0; k < links.size(); ++k) {
+        const int b = links.target[k];
+        double rho = 0, jx = 0, jy = 0;
+        for (int i = 0; i < Q; ++i) {
+            const double v = f.dir(i)[b];
+            rho += v;
+            jx += cx[i] * v;
+            jy += cy[i] * v;
+        }
+        // post-collision momentum carries the full force; the velocity is half a step behind
+        const double ux = jx / rho - 0.5 * gx_, uy = jy / rho - 0.5 * gy_;
+        const int d = links.dir[k];
+        const double cu = cx[d] * ux + cy[d] * uy;
+        // ghost = equilibrium at the density extrapolated through the face, rho_g = 2 rho_w - rho_b,
+        // plus the non-equilibrium part of the inward node b
+        f.dir(d)[links.ghost[k]] =
+            f.dir(d)[b] + 2.0 * w[d] * (rhoW - rho) * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * (ux * ux + uy * uy));
+    }
+}
+
 void BoundaryLinks::fillAfterHalo(PopulationField& f) const {
+    for (const auto& ps : pressure_) fillPressure(f, ps.afterHalo, ps.rho);
     for (std::size_t k = 0; k < copyAfterHalo_.size(); ++k) {
         const int d = copyAfterHalo_.dir[k];
         f.dir(d)[copyAfterHalo_.ghost[k]] = f.dir(d)[copyAfterHalo_.target[k]];

@@ -83,9 +83,11 @@ private:
         double rampSteps = 0.0;
     };
     struct PressureSegment {
-        Links links;
+        Links links;       // target holds the inward node whose state is extrapolated
+        Links afterHalo;   // the same, where that node is a ghost-column cell
         double rho = 1.0;
     };
+    void fillPressure(PopulationField& f, const Links& links, double rhoW) const;
     Links wall_;
     std::vector<VelocitySegment> velocity_;
     std::vector<PressureSegment> pressure_;
