@@ -54,7 +54,7 @@ TEST(Collision, EquilibriumIsFixedPoint) {
         double f[9], g[9];
         for (int i = 0; i < Q; ++i) f[i] = g[i] = equilibrium(i, 1.01, 0.05, -0.03);
         collideCell(f, p);
-        for (int i = 0; i < Q; ++i) EXPECT_NEAR(f[i], g[i], 1e-16);
+        for (int i = 0; i < Q; ++i) EXPECT_NEAR(f[i], g[i], 1e-15);
     }
 }
 

@@ -75,7 +75,7 @@ TEST(Scene, TauAtOrBelowHalfIsRefused) {
     const std::string e = errorOf(kChannel, {"fluid.tau=0.5"});
     EXPECT_NE(e.find("fluid.tau"), std::string::npos) << e;
     std::string t = kChannel;
-    t.replace(t.find("tau = 0.8"), 9, "dt = 1e-12");
+    t.replace(t.find("tau = 0.8"), 9, "dt = 1e-20");
     const std::string e2 = errorOf(t);
     EXPECT_NE(e2.find("tau must exceed 0.5"), std::string::npos) << e2;
 }
