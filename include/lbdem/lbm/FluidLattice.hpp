@@ -16,6 +16,8 @@ namespace lbdem {
 class FluidLattice {
 public:
     FluidLattice(const StripFrame& frame, const CollisionParams& collision, const BoundarySpec& boundaries);
+    FluidLattice(const FluidLattice&) = delete;  // src_/dst_ point into this object
+    FluidLattice& operator=(const FluidLattice&) = delete;
 
     const StripFrame& frame() const { return frame_; }
     const CollisionParams& collision() const { return params_; }

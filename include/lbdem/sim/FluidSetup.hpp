@@ -16,7 +16,7 @@ namespace lbdem {
 struct OutputSetup {
     bool enabled = true;
     long snapshotEvery = 0;   // steps; 0: first and last only
-    long seriesEvery = 1;     // steps
+    long seriesEvery = 1;     // steps (the scene default is 1/100 of the run)
     std::vector<std::string> fields{"rho", "ux", "uy"};
 };
 

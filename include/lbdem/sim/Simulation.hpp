@@ -36,7 +36,7 @@ public:
 struct RunStats {
     long steps = 0;
     double wallSeconds = 0;
-    double mlups = 0;          // million lattice updates per second, whole job
+    double mlups = 0;          // million lattice updates per second over the whole run, output included
     double massInitial = 0, massFinal = 0;  // kg per metre of thickness
     StageTimers timers;        // this rank
 };
