@@ -205,13 +205,8 @@ void BoundaryLinks::fillLocal(PopulationField& f, long step) const {
 void BoundaryLinks::fillPressure(PopulationField& f, const Links& links, double rhoW) const {
     for (std::size_t k = 0; k < links.size(); ++k) {
         const int b = links.target[k];
-        double rho = 0, jx = 0, jy = 0;
-        for (int i = 0; i < Q; ++i) {
-            const double v = f.dir(i)[b];
-            rho += v;
-            jx += cx[i] * v;
-            jy += cy[i] * v;
-        }
+        double rho, jx, jy;
+        f.moments(b, rho, jx, jy);
         // post-collision momentum carries the full force; the velocity is half a step behind
         const double ux = jx / rho - 0.5 * gx_, uy = jy / rho - 0.5 * gy_;
         const int d = links.dir[k];

@@ -31,13 +31,8 @@ void FluidLattice::macroscopic(std::vector<double>& rho, std::vector<double>& ux
     for (int x = 0; x < nx; ++x)
         for (int y = 0; y < ny; ++y) {
             const int c = f.index(x, y);
-            double r = 0, jx = 0, jy = 0;
-            for (int i = 0; i < Q; ++i) {
-                const double v = f.dir(i)[c];
-                r += v;
-                jx += cx[i] * v;
-                jy += cy[i] * v;
-            }
+            double r, jx, jy;
+            f.moments(c, r, jx, jy);
             const std::size_t o = static_cast<std::size_t>(y) * nx + x;
             rho[o] = r;
             ux[o] = jx / r - 0.5 * params_.gx;
@@ -66,13 +61,8 @@ double FluidLattice::maxSpeed() const {
         const int c0 = f.index(x, 0);
         for (int y = 0; y < frame_.ny; ++y) {
             const int c = c0 + y;
-            double r = 0, jx = 0, jy = 0;
-            for (int i = 0; i < Q; ++i) {
-                const double v = f.dir(i)[c];
-                r += v;
-                jx += cx[i] * v;
-                jy += cy[i] * v;
-            }
+            double r, jx, jy;
+            f.moments(c, r, jx, jy);
             const double ux = jx / r - 0.5 * params_.gx, uy = jy / r - 0.5 * params_.gy;
             const double u2 = ux * ux + uy * uy;
             u2max = std::isnan(u2) ? u2 : std::max(u2max, u2);

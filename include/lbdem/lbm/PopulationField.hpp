@@ -37,6 +37,17 @@ public:
     double& at(int i, int x, int y) { return dir(i)[index(x, y)]; }
     double at(int i, int x, int y) const { return dir(i)[index(x, y)]; }
 
+    /// Density and momentum of cell c (its nine populations summed in direction order).
+    void moments(int c, double& rho, double& jx, double& jy) const {
+        rho = jx = jy = 0.0;
+        for (int i = 0; i < d2q9::Q; ++i) {
+            const double v = dir(i)[c];
+            rho += v;
+            jx += d2q9::cx[i] * v;
+            jy += d2q9::cy[i] * v;
+        }
+    }
+
 private:
     struct Free {
         void operator()(double* p) const { std::free(p); }
