@@ -79,11 +79,7 @@ std::string JsonObject::str(int indent) const {
 
 std::string outputDirProblem(const fs::path& dir, bool overwrite) {
     std::error_code ec;
-    if (!fs::exists(dir, ec)) {
-        const fs::path parent = fs::absolute(dir).parent_path();
-        if (!fs::exists(parent, ec)) return {};  // created with its parents
-        return {};
-    }
+    if (!fs::exists(dir, ec)) return {};  // created with its parents
     if (!fs::is_directory(dir, ec)) return dir.string() + " exists and is not a folder";
     const bool empty = fs::is_empty(dir, ec);
     if (!overwrite && !empty)

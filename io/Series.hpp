@@ -44,7 +44,7 @@ private:
 std::string jsonQuote(const std::string& s);
 
 /// Prepares an output folder: refuses an existing one unless `overwrite`, and then only if it
-/// looks like an lbdem output folder (holds run.json) or is empty. Throws SceneError-like
+/// looks like an lbdem output folder (holds run.json) or is empty. Throws
 /// std::invalid_argument with the reason; creates the folder otherwise.
 void prepareOutputDir(const std::filesystem::path& dir, bool overwrite);
 /// Checks the same without touching anything (for --check and for all ranks before rank 0 acts).

@@ -132,8 +132,7 @@ def main():
                 print(f"      largest difference {worst}")
             check(identical, f"{name}: /fields bitwise identical at -np {n} and -np 1", failures)
             check(series == ref[1], f"{name}: series.csv identical at -np {n} and -np 1", failures)
-    print(f"{0 if failures else 1} passed, {len(failures)} failed" if False else
-          f"rank invariance: {'all identical' if not failures else str(len(failures)) + ' failures'}")
+    print(f"rank invariance: {'all identical' if not failures else str(len(failures)) + ' failures'}")
     return 1 if failures else 0
 
 

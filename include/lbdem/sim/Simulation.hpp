@@ -6,7 +6,7 @@
 
 #include <filesystem>
 #include <memory>
-#include <optional>
+#include <functional>
 #include <string>
 #include <vector>
 
