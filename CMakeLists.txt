@@ -42,6 +42,7 @@ endif()
 # Layers, each one library; a lower layer never links a higher one.
 add_subdirectory(src/core)            # lbdem_core: config, units, logging, timers
 add_subdirectory(src/lbm)             # lbdem_lbm: D2Q9, populations, collision, boundary links
+add_subdirectory(src/dem)             # lbdem_dem: particles, contact and bond laws, neighbour build, integrator
 add_subdirectory(decomposition)       # lbdem_decomposition: strips, halo exchange, reductions (MPI)
 add_subdirectory(io)                  # lbdem_io: HDF5 snapshots, XDMF, CSV, JSON (MPI, HDF5)
 add_subdirectory(src/sim)             # lbdem_sim: scene -> simulation, the step in order

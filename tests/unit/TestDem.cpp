@@ -1,0 +1,196 @@
+// Serial DEM checks on ParticleSystem (one rank, no ghosts): restitution of a head-on collision
+// through the full engine, stick and slip on a slope, bond rupture on the parabolic yield surface in
+// tension, shear and a combined path, and energy conservation of an undamped bonded cluster.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "lbdem/dem/ParticleSystem.hpp"
+
+using namespace lbdem::dem;
+
+namespace {
+constexpr double kRho = 2230.0, kR = 1.5e-3, kKn = 1.1e5;
+
+double discMass(double r) { return kRho * std::numbers::pi * r * r; }
+double criticalDt(double r, double k) { return 2.0 * std::sqrt(discMass(r) / k); }
+
+WallSpec noWalls() {
+    WallSpec w;
+    w.on = {false, false, false, false};
+    return w;
+}
+
+ParticleSystem makeSystem(const LawParams& p, const WallSpec& w, std::array<double, 2> g, double dt) {
+    LawParams q = p;
+    q.dt = dt;
+    ParticleSystem s(q, w, kRho, g, 1e30, 0);
+    s.setGeometry(kR * 1.2, 0.3 * kR);
+    return s;
+}
+
+void start(ParticleSystem& s) {
+    s.buildPairs();
+    s.setIncoming({});
+    s.computePairForces(0.0);
+    s.sumForces();
+}
+}  // namespace
+
+TEST(Dem, HeadOnCollisionThroughTheEngineRebouncesWithRestitution) {
+    for (double en : {0.3, 0.5, 0.9}) {
+        LawParams p;
+        p.restitution = en;
+        const double dt = criticalDt(kR, kKn) / 100.0;
+        ParticleSystem s = makeSystem(p, noWalls(), {0.0, 0.0}, dt);
+        s.store().addOwned({0, 0.0, 0.0, kR, Motion::Free, 0.05, 0.0, 0.0});
+        s.store().addOwned({1, 2.0 * kR + 1e-5, 0.0, kR, Motion::Free, -0.05, 0.0, 0.0});
+        start(s);
+        for (int n = 0; n < 4000; ++n) s.stepSerial(dt, n * dt);
+        const auto& st = s.store();
+        EXPECT_NEAR((st.vx[1] - st.vx[0]) / 0.1, en, 0.01 * en) << "e_n = " << en;
+        EXPECT_NEAR(st.vx[0] + st.vx[1], 0.0, 1e-15);  // momentum
+    }
+}
+
+namespace {
+/// A disc resting on the floor under gravity tilted by `angle`; returns (slip distance, rolled
+/// distance) after `time`, from rest.
+struct SlopeRun {
+    double travel, slip, accel;
+};
+SlopeRun slope(double angleDeg, bool rollingBlocked, double time) {
+    LawParams p;
+    p.mu = 0.3;
+    if (rollingBlocked) {
+        p.muRoll = 1e3;  // the rolling spring holds any moment: the disc can only slide
+        p.kRollRatio = 1.0;
+    } else {
+        p.muRoll = 0.0;
+    }
+    const double a = angleDeg * std::numbers::pi / 180.0, g = 9.81;
+    WallSpec w = noWalls();
+    w.on[2] = true;
+    w.xmin = -1;
+    w.xmax = 1;
+    w.ymin = 0.0;
+    w.ymax = 1;
+    const double dt = criticalDt(kR, kKn) / 50.0;
+    ParticleSystem s = makeSystem(p, w, {g * std::sin(a), -g * std::cos(a)}, dt);
+    const double m = discMass(kR);
+    s.store().addOwned({0, 0.0, kR - m * g * std::cos(a) / kKn, kR, Motion::Free, 0, 0, 0});
+    start(s);
+    const int n = static_cast<int>(time / dt);
+    double spin = 0.0, vHalf = 0.0;
+    for (int k = 0; k < n; ++k) {
+        s.stepSerial(dt, k * dt);
+        spin += s.store().w[0] * dt;
+        if (k == n / 2) vHalf = s.store().vx[0];
+    }
+    const double x = s.store().x[0];
+    // acceleration from the velocity over the second half (past the start-up of the springs);
+    // rolling without slip means x = -spin r
+    return {x, x + spin * kR, (s.store().vx[0] - vHalf) / ((n - 1 - n / 2) * dt)};
+}
+}  // namespace
+
+TEST(Dem, DiscOnASlopeSticksBelowAtanMuAndSlidesAbove) {
+    const double mu = 0.3, g = 9.81, phi = std::atan(mu) * 180.0 / std::numbers::pi;  // 16.7 deg
+    // rotation held by the rolling spring: a block-like disc
+    const SlopeRun stick = slope(phi - 2.0, true, 0.2);
+    EXPECT_LT(std::abs(stick.travel), 1e-5);  // elastic creep of the tangential spring only
+    const SlopeRun slide = slope(phi + 2.0, true, 0.2);
+    const double a = (phi + 2.0) * std::numbers::pi / 180.0;
+    EXPECT_NEAR(slide.accel, g * (std::sin(a) - mu * std::cos(a)), 0.01 * g * (std::sin(a) - mu * std::cos(a)));
+    // free to roll: rolls without slip up to atan(3 mu), slips above
+    const SlopeRun roll = slope(30.0, false, 0.1);  // tan 30 = 0.58 < 3 mu
+    EXPECT_NEAR(roll.accel, 2.0 / 3.0 * g * 0.5, 0.01 * g / 3.0);
+    EXPECT_LT(std::abs(roll.slip), 1e-3 * std::abs(roll.travel));
+    const SlopeRun skid = slope(50.0, false, 0.1);  // tan 50 = 1.19 > 3 mu
+    EXPECT_GT(std::abs(skid.slip), 0.1 * std::abs(skid.travel));
+}
+
+namespace {
+/// A bonded pair: particle 0 fixed, particle 1 driven slowly along `dirDeg` (0 = pulling apart
+/// along the bond axis, 90 = shearing). Returns the bond forces at rupture.
+BrokenBond pullBond(double dirDeg, double C) {
+    LawParams p;
+    p.bondStrength = C;
+    p.knb = 0.5 * kKn;
+    p.ksb = 0.2 * kKn;
+    p.bondGap = 0.05 * 2 * kR;
+    const double dt = criticalDt(kR, kKn) / 50.0;
+    ParticleSystem s = makeSystem(p, noWalls(), {0.0, 0.0}, dt);
+    const double a = dirDeg * std::numbers::pi / 180.0, v = 2e-4;  // m/s: the force grows by < 0.1 % C per step
+    s.store().addOwned({0, 0.0, 0.0, kR, Motion::Fixed, 0, 0, 0});
+    s.store().addOwned({1, 2.0 * kR + 1e-5, 0.0, kR, Motion::Driven, v * std::cos(a), v * std::sin(a), 0});
+    start(s);
+    EXPECT_EQ(s.createBonds(s.bondCandidates()), 1);
+    for (int n = 0; n < 1000000 && s.brokenBonds().empty(); ++n) s.stepSerial(dt, n * dt);
+    EXPECT_EQ(s.brokenBonds().size(), 1u);
+    EXPECT_EQ(s.intactBonds(), 0);
+    return s.brokenBonds().empty() ? BrokenBond{} : s.brokenBonds().front();
+}
+}  // namespace
+
+TEST(Dem, BondBreaksOnTheParabolicYieldSurface) {
+    const double C = 2.0;
+    const BrokenBond t = pullBond(0.0, C);
+    EXPECT_NEAR(t.tension, C, 0.01 * C);
+    EXPECT_NEAR(t.shear, 0.0, 1e-9);
+    const BrokenBond s = pullBond(90.0, C);
+    EXPECT_NEAR(std::abs(s.shear), 0.5 * C, 0.01 * 0.5 * C);
+    EXPECT_LT(std::abs(s.tension), 0.01 * C);
+    // combined: displacement u at 45 deg: T = knb u / sqrt2, S = ksb u / sqrt2 on the yield surface
+    const BrokenBond c = pullBond(45.0, C);
+    const double knb = 0.5 * kKn, ksb = 0.2 * kKn, cs = 0.5 * C;
+    // (ksb u / (sqrt2 cs))^2 + knb u / (sqrt2 C) = 1: positive root
+    const double qa = ksb * ksb / (2 * cs * cs), qb = knb / (std::sqrt(2.0) * C);
+    const double u = (-qb + std::sqrt(qb * qb + 4 * qa)) / (2 * qa);
+    EXPECT_NEAR(c.tension, knb * u / std::sqrt(2.0), 0.01 * knb * u / std::sqrt(2.0));
+    EXPECT_NEAR(std::abs(c.shear), ksb * u / std::sqrt(2.0), 0.01 * ksb * u / std::sqrt(2.0));
+    EXPECT_NEAR(bondYield(c.tension, c.shear, C), 0.0, 0.01);
+}
+
+TEST(Dem, UndampedBondedClusterConservesEnergy) {
+    LawParams p;
+    p.restitution = 1.0;
+    p.bondStrength = 1e6;  // never breaks
+    p.knb = 0.5 * kKn;
+    p.ksb = 0.2 * kKn;
+    p.bondGap = 0.05 * 2 * kR;
+    p.muRoll = 1e12;  // the rolling springs never slip (slip is dissipation, not drift)
+    // The shear spring makes the system non-holonomic, so velocity Verlet has a secular drift of
+    // order dt^2 (measured: 2.4e-5 at dt_crit/20, 3.4e-7 at dt_crit/160 over the same time).
+    const double dt = criticalDt(kR, kKn) / 100.0;
+    ParticleSystem s = makeSystem(p, noWalls(), {0.0, 0.0}, dt);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const double gap = 0.01 * 2 * kR, pitch = 2 * kR + gap;
+    int id = 0;
+    for (int row = 0; row < 8; ++row)
+        for (int col = 0; col < 8; ++col)
+            s.store().addOwned({id++, col * pitch + (row % 2) * 0.5 * pitch, row * pitch * std::sqrt(3.0) / 2, kR,
+                                Motion::Free, 1e-3 * u(rng), 1e-3 * u(rng), 0.3 * u(rng)});
+    start(s);
+    ASSERT_GT(s.createBonds(s.bondCandidates()), 150);
+    s.computePairForces(0.0);
+    s.sumForces();
+    const int steps = 10000, window = 1000;
+    double first = 0.0, last = 0.0, e0 = s.kineticEnergy() + s.elasticEnergy();
+    double dev = 0.0;
+    for (int n = 0; n < steps; ++n) {
+        s.stepSerial(dt, n * dt);
+        const double e = s.kineticEnergy() + s.elasticEnergy();
+        if (n < window) first += e / window;
+        if (n >= steps - window) last += e / window;
+        dev = std::max(dev, std::abs(e - e0) / e0);
+    }
+    EXPECT_GT(s.intactBonds(), 150);
+    RecordProperty("max_relative_deviation", std::to_string(dev));
+    std::printf("energy: drift of the 1000-step means over 1e4 steps %.3e, largest instantaneous deviation %.3e\n",
+                std::abs(last - first) / first, dev);
+    EXPECT_LT(std::abs(last - first) / first, 1e-6);
+}
