@@ -1,3 +1,3 @@
-add_library(lbdem_decomposition StripLayout.cpp LatticeHalo.cpp Reduction.cpp)
+add_library(lbdem_decomposition StripLayout.cpp LatticeHalo.cpp Reduction.cpp ParticleExchange.cpp)
 target_include_directories(lbdem_decomposition PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(lbdem_decomposition PUBLIC lbdem_lbm MPI::MPI_CXX)
+target_link_libraries(lbdem_decomposition PUBLIC lbdem_lbm lbdem_dem MPI::MPI_CXX)

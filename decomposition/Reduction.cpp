@@ -68,3 +68,49 @@ std::vector<double> gatherRowMajor(MPI_Comm comm, const StripLayout& layout, int
     return global;
 }
 }  // namespace lbdem
+
+namespace lbdem {
+
+std::vector<double> idOrderedSums(MPI_Comm comm, const std::vector<std::int64_t>& ids,
+                                  const std::vector<std::vector<double>>& values, long total) {
+    const std::size_t nv = values.size();
+    std::vector<double> local(static_cast<std::size_t>(total) * nv, 0.0), all(local.size(), 0.0);
+    for (std::size_t k = 0; k < ids.size(); ++k)
+        for (std::size_t v = 0; v < nv; ++v) local[static_cast<std::size_t>(ids[k]) * nv + v] = values[v][k];
+    // every row is non-zero on one rank only: the sum over ranks is exact, whatever its order
+    MPI_Allreduce(local.data(), all.data(), static_cast<int>(all.size()), MPI_DOUBLE, MPI_SUM, comm);
+    std::vector<double> sums(nv, 0.0);
+    for (long i = 0; i < total; ++i)
+        for (std::size_t v = 0; v < nv; ++v) sums[v] += all[static_cast<std::size_t>(i) * nv + v];
+    return sums;
+}
+
+long globalSumLong(MPI_Comm comm, long v) {
+    long out = 0;
+    MPI_Allreduce(&v, &out, 1, MPI_LONG, MPI_SUM, comm);
+    return out;
+}
+
+}  // namespace lbdem
+
+namespace lbdem {
+
+int firstRankWhere(MPI_Comm comm, bool v) {
+    int rank = 0, size = 1;
+    MPI_Comm_rank(comm, &rank);
+    MPI_Comm_size(comm, &size);
+    int in = v ? rank : size, out = size;
+    MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_MIN, comm);
+    return out < size ? out : -1;
+}
+
+std::string broadcastText(MPI_Comm comm, int root, const std::string& text) {
+    int n = static_cast<int>(text.size());
+    MPI_Bcast(&n, 1, MPI_INT, root, comm);
+    std::string out = text;
+    out.resize(static_cast<std::size_t>(n));
+    MPI_Bcast(out.data(), n, MPI_CHAR, root, comm);
+    return out;
+}
+
+}  // namespace lbdem

@@ -4,6 +4,8 @@
 
 #include <mpi.h>
 
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include "decomposition/StripLayout.hpp"
@@ -15,6 +17,15 @@ double columnOrderedSum(MPI_Comm comm, const StripLayout& layout, const std::vec
 double globalMax(MPI_Comm comm, double v);
 double globalSum(MPI_Comm comm, double v);  // order-dependent in the last bits: timings only
 bool allRanks(MPI_Comm comm, bool v);
+long globalSumLong(MPI_Comm comm, long v);  // exact
+/// The lowest rank where v holds (-1: none).
+int firstRankWhere(MPI_Comm comm, bool v);
+/// `text` of rank `root` on every rank.
+std::string broadcastText(MPI_Comm comm, int root, const std::string& text);
+/// Sums of per-particle values over all particles (global ids 0..total-1) in id order, the same at
+/// every rank count; values[v][k] belongs to particle ids[k]. All ranks get the sums.
+std::vector<double> idOrderedSums(MPI_Comm comm, const std::vector<std::int64_t>& ids,
+                                  const std::vector<std::vector<double>>& values, long total);
 
 }  // namespace lbdem
 

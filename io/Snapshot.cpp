@@ -52,6 +52,46 @@ void stringAttribute(hid_t obj, const char* name, const std::string& value, cons
     H5Tset_size(type.id, value.size() + 1);
     attribute(obj, name, type.id, value.c_str(), file);
 }
+
+void writeTable(hid_t file, const TableSlab& t, const fs::path& tmp) {
+    Handle group{check(H5Gcreate2(file, t.group.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                       "creating /" + t.group, tmp),
+                 H5Gclose};
+    const long rows = t.globalRows;
+    attribute(group.id, "count", H5T_NATIVE_LONG, &rows, tmp);
+    Handle dxpl{check(H5Pcreate(H5P_DATASET_XFER), "creating a transfer list", tmp), H5Pclose};
+    H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
+    const std::size_t n = t.rows->size();
+    for (const auto& c : t.columns) {
+        const hsize_t dims[2] = {static_cast<hsize_t>(rows), static_cast<hsize_t>(c.width)};
+        const int rank = c.width == 1 ? 1 : 2;
+        Handle fileSpace{check(H5Screate_simple(rank, dims, nullptr), "making a dataspace", tmp), H5Sclose};
+        const hid_t type = c.f64 ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64;
+        Handle set{check(H5Dcreate2(group.id, c.name.c_str(), c.f64 ? H5T_IEEE_F64LE : H5T_STD_I64LE, fileSpace.id,
+                                    H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                         "creating /" + t.group + "/" + c.name, tmp),
+                   H5Dclose};
+        if (!c.units.empty()) stringAttribute(set.id, "units", c.units, tmp);
+        const hsize_t mdims[1] = {static_cast<hsize_t>(n * static_cast<std::size_t>(c.width))};
+        Handle memSpace{check(H5Screate_simple(1, mdims, nullptr), "making a dataspace", tmp), H5Sclose};
+        if (n == 0) {
+            H5Sselect_none(fileSpace.id);
+            H5Sselect_none(memSpace.id);
+        } else {
+            std::vector<hsize_t> coords;
+            coords.reserve(n * static_cast<std::size_t>(c.width) * static_cast<std::size_t>(rank));
+            for (std::size_t k = 0; k < n; ++k)
+                for (int w = 0; w < c.width; ++w) {
+                    coords.push_back(static_cast<hsize_t>((*t.rows)[k]));
+                    if (rank == 2) coords.push_back(static_cast<hsize_t>(w));
+                }
+            H5Sselect_elements(fileSpace.id, H5S_SELECT_SET, n * static_cast<std::size_t>(c.width), coords.data());
+        }
+        const void* data = c.f64 ? static_cast<const void*>(c.f64->data()) : static_cast<const void*>(c.i64->data());
+        if (H5Dwrite(set.id, type, memSpace.id, fileSpace.id, dxpl.id, data) < 0)
+            throw OutputError("HDF5 error writing /" + t.group + "/" + c.name + " to " + tmp.string() + " (disk full?)");
+    }
+}
 }  // namespace
 
 SnapshotWriter::SnapshotWriter(MPI_Comm comm, fs::path dir) : comm_(comm), dir_(std::move(dir)) {
@@ -59,7 +99,31 @@ SnapshotWriter::SnapshotWriter(MPI_Comm comm, fs::path dir) : comm_(comm), dir_(
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become OutputError, not stack dumps
 }
 
-fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSlab>& fields) {
+void SnapshotWriter::writeTables(const fs::path& target, const std::vector<TableSlab>& tables, const SnapshotMeta& m) {
+    const fs::path tmp = target.string() + ".tmp";
+    {
+        Handle fapl{check(H5Pcreate(H5P_FILE_ACCESS), "creating a property list", target), H5Pclose};
+        H5Pset_fapl_mpio(fapl.id, comm_, MPI_INFO_NULL);
+        Handle file{check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp),
+                    H5Fclose};
+        attribute(file.id, "time", H5T_NATIVE_DOUBLE, &m.time, tmp);
+        attribute(file.id, "step", H5T_NATIVE_LONG, &m.step, tmp);
+        for (const auto& t : tables) writeTable(file.id, t, tmp);
+        if (H5Fflush(file.id, H5F_SCOPE_GLOBAL) < 0) throw OutputError("HDF5 error flushing " + tmp.string());
+    }
+    MPI_Barrier(comm_);
+    int ok = 1;
+    if (rank_ == 0) {
+        std::error_code ec;
+        fs::rename(tmp, target, ec);
+        ok = ec ? 0 : 1;
+    }
+    MPI_Bcast(&ok, 1, MPI_INT, 0, comm_);
+    if (!ok) throw OutputError("cannot rename " + tmp.string() + " to " + target.string());
+}
+
+fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSlab>& fields,
+                               const std::vector<TableSlab>& tables) {
     std::ostringstream name;
     name << "snapshot_" << std::setw(8) << std::setfill('0') << m.step;
     const fs::path h5 = dir_ / (name.str() + ".h5");
@@ -73,8 +137,15 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
         attribute(file.id, "step", H5T_NATIVE_LONG, &m.step, tmp);
         attribute(file.id, "dx", H5T_NATIVE_DOUBLE, &m.dx, tmp);
         attribute(file.id, "dt", H5T_NATIVE_DOUBLE, &m.dt, tmp);
-        Handle group{check(H5Gcreate2(file.id, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "creating /fields", tmp),
+        for (const auto& t : tables) writeTable(file.id, t, tmp);
+        if (fields.empty()) {
+            if (H5Fflush(file.id, H5F_SCOPE_GLOBAL) < 0) throw OutputError("HDF5 error flushing " + tmp.string());
+        }
+        Handle group{fields.empty() ? H5I_INVALID_HID
+                                    : check(H5Gcreate2(file.id, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                            "creating /fields", tmp),
                      H5Gclose};
+        if (!fields.empty()) {
         attribute(group.id, "time", H5T_NATIVE_DOUBLE, &m.time, tmp);
         attribute(group.id, "step", H5T_NATIVE_LONG, &m.step, tmp);
         attribute(group.id, "dx", H5T_NATIVE_DOUBLE, &m.dx, tmp);
@@ -97,10 +168,17 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
                 throw OutputError("HDF5 error writing /fields/" + f.name + " to " + tmp.string() + " (disk full?)");
         }
         if (H5Fflush(file.id, H5F_SCOPE_GLOBAL) < 0) throw OutputError("HDF5 error flushing " + tmp.string());
+        }
     }
     MPI_Barrier(comm_);
-    Entry e{m.time, h5.filename().string(), {}, m.nx, m.ny, m.dx};
+    Entry e{m.time, h5.filename().string(), {}, m.nx, m.ny, m.dx, -1, -1, {}, {}};
     for (const auto& f : fields) e.fields.push_back(f.name);
+    for (const auto& t : tables) {
+        auto& cols = t.group == "particles" ? e.particleColumns : e.bondColumns;
+        (t.group == "particles" ? e.particles : e.bonds) = t.globalRows;
+        for (const auto& c : t.columns)
+            if (c.width == 1) cols.push_back(c.name);
+    }
     written_.push_back(e);
     int ok = 1;
     std::string err;
@@ -111,11 +189,23 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
             if (ec) throw OutputError("cannot rename " + tmp.string() + ": " + ec.message());
             const std::string head = "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
                                      "<Xdmf Version=\"2.0\">\n  <Domain>\n";
-            writeFileAtomically(dir_ / (name.str() + ".xmf"), head + xdmfGrid(e, "    ") + "  </Domain>\n</Xdmf>\n");
-            std::string series = head + "    <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-            for (const auto& w : written_) series += xdmfGrid(w, "      ");
-            series += "    </Grid>\n  </Domain>\n</Xdmf>\n";
-            writeFileAtomically(dir_ / "series.xmf", series);
+            std::string one = head;
+            if (!e.fields.empty()) one += xdmfGrid(e, "    ");
+            if (e.particles >= 0) one += xdmfParticles(e, "    ");
+            if (e.bonds >= 0) one += xdmfBonds(e, "    ");
+            writeFileAtomically(dir_ / (name.str() + ".xmf"), one + "  </Domain>\n</Xdmf>\n");
+            // one temporal collection per kind of grid (ParaView opens each as a time series)
+            auto collection = [&](const char* file, auto grid, auto has) {
+                if (!has(e)) return;
+                std::string series = head + "    <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+                for (const auto& w : written_)
+                    if (has(w)) series += (this->*grid)(w, "      ");
+                series += "    </Grid>\n  </Domain>\n</Xdmf>\n";
+                writeFileAtomically(dir_ / file, series);
+            };
+            collection("series.xmf", &SnapshotWriter::xdmfGrid, [](const Entry& x) { return !x.fields.empty(); });
+            collection("particles.xmf", &SnapshotWriter::xdmfParticles, [](const Entry& x) { return x.particles >= 0; });
+            collection("bonds.xmf", &SnapshotWriter::xdmfBonds, [](const Entry& x) { return x.bonds >= 0; });
         } catch (const std::exception& ex) {
             ok = 0;
             err = ex.what();
@@ -156,6 +246,101 @@ std::string SnapshotWriter::xdmfGrid(const Entry& e, const std::string& in) cons
     }
     s << in << "</Grid>\n";
     return s.str();
+}
+
+}  // namespace lbdem::io
+
+namespace lbdem::io {
+
+std::string SnapshotWriter::xdmfParticles(const Entry& e, const std::string& in) const {
+    std::ostringstream s;
+    s << std::setprecision(12);
+    const std::string n = std::to_string(e.particles);
+    auto item = [&](const std::string& f, const char* type) {
+        return in + "    <DataItem Format=\"HDF\" NumberType=\"" + type + "\" Precision=\"8\" Dimensions=\"" + n + "\">" +
+               e.h5 + ":/particles/" + f + "</DataItem>\n";
+    };
+    s << in << "<Grid Name=\"particles\" GridType=\"Uniform\">\n"
+      << in << "  <Time Value=\"" << e.time << "\" />\n"
+      << in << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\" />\n"
+      << in << "  <Geometry GeometryType=\"X_Y\">\n"
+      << item("x", "Float") << item("y", "Float") << in << "  </Geometry>\n";
+    for (const auto& c : e.particleColumns) {
+        if (c == "x" || c == "y") continue;
+        const bool integer = c == "id" || c == "eroded" || c == "rank" || c == "kind";
+        s << in << "  <Attribute Name=\"" << c << "\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+          << item(c, integer ? "Int" : "Float") << in << "  </Attribute>\n";
+    }
+    s << in << "  <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n"
+      << in << "    <DataItem ItemType=\"Function\" Function=\"JOIN($0, $1, 0*$1)\" Dimensions=\"" << n << " 3\">\n"
+      << "  " << item("vx", "Float") << "  " << item("vy", "Float") << in << "    </DataItem>\n"
+      << in << "  </Attribute>\n";
+    s << in << "</Grid>\n";
+    return s.str();
+}
+
+std::string SnapshotWriter::xdmfBonds(const Entry& e, const std::string& in) const {
+    std::ostringstream s;
+    s << std::setprecision(12);
+    const std::string nb = std::to_string(e.bonds), np = std::to_string(std::max(0L, e.particles));
+    s << in << "<Grid Name=\"bonds\" GridType=\"Uniform\">\n"
+      << in << "  <Time Value=\"" << e.time << "\" />\n"
+      << in << "  <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"" << nb << "\">\n"
+      << in << "    <DataItem Format=\"HDF\" NumberType=\"Int\" Precision=\"8\" Dimensions=\"" << nb << " 2\">" << e.h5
+      << ":/bonds/nodes</DataItem>\n"
+      << in << "  </Topology>\n"
+      << in << "  <Geometry GeometryType=\"X_Y\">\n";
+    for (const char* c : {"x", "y"})
+        s << in << "    <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"" << np << "\">" << e.h5
+          << ":/particles/" << c << "</DataItem>\n";
+    s << in << "  </Geometry>\n";
+    for (const auto& c : e.bondColumns) {
+        const bool integer = c == "i" || c == "j" || c == "intact";
+        s << in << "  <Attribute Name=\"" << c << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+          << in << "    <DataItem Format=\"HDF\" NumberType=\"" << (integer ? "Int" : "Float") << "\" Precision=\"8\" Dimensions=\""
+          << nb << "\">" << e.h5 << ":/bonds/" << c << "</DataItem>\n"
+          << in << "  </Attribute>\n";
+    }
+    s << in << "</Grid>\n";
+    return s.str();
+}
+
+namespace {
+template <class T>
+bool readColumn(hid_t group, const char* name, hid_t type, std::vector<T>& out, long n) {
+    if (H5Lexists(group, name, H5P_DEFAULT) <= 0) return false;
+    Handle set{H5Dopen2(group, name, H5P_DEFAULT), H5Dclose};
+    if (set.id < 0) return false;
+    Handle space{H5Dget_space(set.id), H5Sclose};
+    if (H5Sget_simple_extent_npoints(space.id) != n) return false;
+    out.resize(static_cast<std::size_t>(n));
+    return H5Dread(set.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) >= 0;
+}
+}  // namespace
+
+ParticleTable readParticleTable(const fs::path& file) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    if (!fs::exists(file)) throw std::runtime_error(file.string() + ": no such file");
+    Handle f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+    if (f.id < 0) throw std::runtime_error(file.string() + ": not a readable HDF5 file (truncated or corrupt?)");
+    if (H5Lexists(f.id, "particles", H5P_DEFAULT) <= 0)
+        throw std::runtime_error(file.string() + ": has no /particles group (not an lbdem bed or snapshot)");
+    Handle g{H5Gopen2(f.id, "particles", H5P_DEFAULT), H5Gclose};
+    Handle x{H5Dopen2(g.id, "x", H5P_DEFAULT), H5Dclose};
+    if (x.id < 0) throw std::runtime_error(file.string() + ": /particles/x is missing");
+    Handle space{H5Dget_space(x.id), H5Sclose};
+    const long n = static_cast<long>(H5Sget_simple_extent_npoints(space.id));
+    ParticleTable t;
+    for (auto [name, col] : {std::pair{"x", &t.x}, std::pair{"y", &t.y}, std::pair{"r", &t.r}})
+        if (!readColumn(g.id, name, H5T_NATIVE_DOUBLE, *col, n))
+            throw std::runtime_error(file.string() + ": /particles/" + name + " is missing, unreadable or not " +
+                                     std::to_string(n) + " rows long");
+    if (!readColumn(g.id, "id", H5T_NATIVE_INT64, t.id, n))
+        throw std::runtime_error(file.string() + ": /particles/id is missing or unreadable");
+    for (auto [name, col] : {std::pair{"vx", &t.vx}, std::pair{"vy", &t.vy}, std::pair{"omega", &t.omega}})
+        if (!readColumn(g.id, name, H5T_NATIVE_DOUBLE, *col, n)) col->assign(static_cast<std::size_t>(n), 0.0);
+    if (!readColumn(g.id, "kind", H5T_NATIVE_INT64, t.kind, n)) t.kind.assign(static_cast<std::size_t>(n), 0);
+    return t;
 }
 
 }  // namespace lbdem::io

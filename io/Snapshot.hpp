@@ -6,6 +6,7 @@
 
 #include <mpi.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -25,6 +26,24 @@ struct FieldSlab {
     std::string units;
 };
 
+/// One column of a table group (/particles, /bonds): `width` values per row (2 for /bonds/nodes).
+struct TableColumn {
+    std::string name;
+    const std::vector<double>* f64 = nullptr;        // one of the two
+    const std::vector<std::int64_t>* i64 = nullptr;
+    std::string units;
+    int width = 1;
+};
+
+/// A global table written collectively: this rank's rows go to the positions given by `rows`
+/// (global ids), so the file is sorted by id whatever the rank count.
+struct TableSlab {
+    std::string group;                       // "particles" or "bonds"
+    long globalRows = 0;
+    const std::vector<std::int64_t>* rows = nullptr;
+    std::vector<TableColumn> columns;
+};
+
 struct SnapshotMeta {
     double time = 0.0;  // s
     long step = 0;
@@ -36,8 +55,13 @@ struct SnapshotMeta {
 class SnapshotWriter {
 public:
     SnapshotWriter(MPI_Comm comm, std::filesystem::path dir);
-    /// Writes DIR/snapshot_STEP.h5 and .xmf and refreshes DIR/series.xmf. Collective.
-    std::filesystem::path write(const SnapshotMeta& meta, const std::vector<FieldSlab>& fields);
+    /// Writes DIR/snapshot_STEP.h5 and .xmf and refreshes DIR/series.xmf (fluid),
+    /// particles.xmf and bonds.xmf (tables). Collective.
+    std::filesystem::path write(const SnapshotMeta& meta, const std::vector<FieldSlab>& fields,
+                                const std::vector<TableSlab>& tables = {});
+    /// Writes a single file of tables only (a prepared bed), collectively, through NAME.tmp.
+    void writeTables(const std::filesystem::path& file, const std::vector<TableSlab>& tables,
+                     const SnapshotMeta& meta);
     int count() const { return static_cast<int>(written_.size()); }
 
 private:
@@ -47,13 +71,26 @@ private:
         std::vector<std::string> fields;
         int nx, ny;
         double dx;
+        long particles = -1, bonds = -1;  // rows of the tables (-1: none)
+        std::vector<std::string> particleColumns, bondColumns;
     };
     std::string xdmfGrid(const Entry& e, const std::string& indent) const;
+    std::string xdmfParticles(const Entry& e, const std::string& indent) const;
+    std::string xdmfBonds(const Entry& e, const std::string& indent) const;
     MPI_Comm comm_;
     std::filesystem::path dir_;
     int rank_ = 0;
     std::vector<Entry> written_;
 };
+
+/// Reads the /particles table of an lbdem HDF5 file (a bed or any snapshot) on the calling rank.
+/// Columns: id, x, y, r (required), kind, vx, vy, omega (optional). Throws std::runtime_error naming
+/// the file and what is missing.
+struct ParticleTable {
+    std::vector<std::int64_t> id, kind;
+    std::vector<double> x, y, r, vx, vy, omega;
+};
+ParticleTable readParticleTable(const std::filesystem::path& file);
 
 /// Writes `text` to `path` through `path.tmp` and a rename (single writer).
 void writeFileAtomically(const std::filesystem::path& path, const std::string& text);

@@ -93,25 +93,27 @@ int runMain(int argc, char** argv, int rank) {
         opt.overwrite = args.overwrite;
         for (int i = 0; i < argc; ++i) opt.commandLine.emplace_back(argv[i]);
         if (args.check) {
-            const FluidSetup s = readFluidSetup(scene);
-            scene.checkAllKeysUsed();
-            int ranks = 1;
-            MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-            const StripLayout layout(s.nx, ranks);
-            const std::size_t perRank = 2 * 9 * sizeof(double) * static_cast<std::size_t>(layout.width(0) + 2) * (s.ny + 2);
-            log::result(scene.name() + ": valid\n" + s.summary(ranks, perRank) + "  strips         " + layout.describe());
+            Simulation sim(MPI_COMM_WORLD, scene, RunOptions{});
+            log::result(scene.name() + ": valid\n" + sim.summary());
             return 0;
         }
         Simulation sim(MPI_COMM_WORLD, scene, opt);
-        log::info(log::cat("lbdem: ", scene.name(), " on ", sim.layout().ranks(), " rank(s), strips ",
-                           sim.layout().describe(), "\n",
-                           sim.setup().summary(sim.layout().ranks(), sim.fluid().bytes()), "  output         ",
-                           opt.outDir.string()));
+        log::info(log::cat("lbdem: ", scene.name(), " on ", sim.layout().ranks(), " rank(s)\n", sim.summary(),
+                           "  output         ", opt.outDir.string()));
         sim.initialise();
         const RunStats st = sim.run();
-        log::result(log::cat("lbdem: done, ", st.steps, " steps in ", st.wallSeconds, " s: ", st.mlups, " MLUPS; mass ",
-                             st.massInitial, " -> ", st.massFinal, " kg/m (relative drift ",
-                             (st.massFinal - st.massInitial) / st.massInitial, ")"));
+        if (sim.hasFluid())
+            log::result(log::cat("lbdem: done, ", st.steps, " steps in ", st.wallSeconds, " s: ", st.mlups,
+                                 " MLUPS; mass ", st.massInitial, " -> ", st.massFinal, " kg/m (relative drift ",
+                                 (st.massFinal - st.massInitial) / st.massInitial, ")"));
+        if (sim.hasParticles()) {
+            const auto d = sim.particleDiagnostics();
+            log::result(log::cat("lbdem: done, ", st.steps, " DEM steps in ", st.wallSeconds, " s: ",
+                                 st.wallSeconds > 0 ? st.particleSteps / st.wallSeconds : 0.0, " particle-steps/s, ",
+                                 st.neighbourBuilds, " neighbour builds", st.stoppedEarly ? ", settled" : "",
+                                 "; bonds intact ", d.intactBonds, " of ", sim.totalBonds(),
+                                 " (bookkeeping checked), eroded ", d.eroded, ", kinetic energy ", d.kinetic, " J/m"));
+        }
         std::string split = "lbdem: time split (rank 0):";
         for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
             split += log::cat(" ", kStageNames[static_cast<std::size_t>(s)], " ",

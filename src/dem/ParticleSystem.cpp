@@ -91,6 +91,33 @@ void ParticleSystem::buildPairs() {
     std::sort(scratch_.begin(), scratch_.end(), keyLess);
     // carry the history of the existing records (both lists sorted by key)
     std::sort(pairs_.begin(), pairs_.end(), keyLess);
+    // intact bonds stretched beyond r_i + r_j + skin are not candidates: add them from their records
+    {
+        std::vector<Pair> missing;
+        std::size_t c = 0;
+        for (const Pair& q : pairs_) {
+            if (!q.bonded) continue;
+            while (c < scratch_.size() && keyLess(scratch_[c], q)) ++c;
+            if (c < scratch_.size() && scratch_[c].lo == q.lo && scratch_[c].hi == q.hi) continue;
+            missing.push_back(q);
+        }
+        if (!missing.empty()) {
+            std::vector<std::pair<std::int64_t, int>> index(static_cast<std::size_t>(n));
+            for (int i = 0; i < n; ++i) index[static_cast<std::size_t>(i)] = {s.id[i], i};
+            std::sort(index.begin(), index.end());
+            auto find = [&](std::int64_t gid) {
+                auto it = std::lower_bound(index.begin(), index.end(), std::make_pair(gid, -1));
+                return it != index.end() && it->first == gid ? it->second : -1;
+            };
+            for (Pair q : missing) {
+                q.a = find(q.lo);
+                q.b = find(q.hi);
+                if (q.a < 0 || q.b < 0) continue;  // reported as a lost bond below
+                scratch_.push_back(q);
+            }
+            std::sort(scratch_.begin(), scratch_.end(), keyLess);
+        }
+    }
     std::size_t k = 0;
     for (Pair& p : scratch_) {
         while (k < pairs_.size() && keyLess(pairs_[k], p)) {

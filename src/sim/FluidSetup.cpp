@@ -102,7 +102,7 @@ std::vector<BoundarySegment> readSide(const SceneTable& bc, const char* side, in
 
 }  // namespace
 
-FluidSetup readFluidSetup(const Scene& scene) {
+FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
     FluidSetup s;
     const SceneTable root = scene.root();
     root.table("scene").text("description", "");
@@ -116,6 +116,12 @@ FluidSetup readFluidSetup(const Scene& scene) {
     s.length = s.nx * s.dx;
     s.height = s.ny * s.dx;
 
+    s.fluid = root.has("fluid");
+    if (!s.fluid) {
+        s.output.fields.clear();
+        if (root.has("boundary")) scene["boundary"].fail("left", "a scene without [fluid] has no fluid boundaries");
+        return s;
+    }
     const SceneTable fluid = scene["fluid"];
     s.density = fluid.number("density", Range::positive());
     s.viscosity = fluid.number("viscosity", Range::positive());
@@ -167,6 +173,11 @@ FluidSetup readFluidSetup(const Scene& scene) {
                            std::to_string(u.velocityToLattice(maxSpeed)) + "); allowed up to fluid.mach_limit = " +
                            std::to_string(s.machLimit) + ": lower the speed or raise fluid.lattice_speed");
 
+    if (withRun) readRunSetup(scene, s);
+    return s;
+}
+
+void readRunSetup(const Scene& scene, FluidSetup& s) {
     const SceneTable run = scene["run"];
     if (run.has("steps") == run.has("end_time")) run.fail("steps", "give exactly one of run.steps or run.end_time (s)");
     if (run.has("steps")) s.steps = run.integer("steps", Range::closed(0, 1e12));
@@ -181,8 +192,7 @@ FluidSetup readFluidSetup(const Scene& scene) {
     };
     s.output.snapshotEvery = stepsOf("snapshot_interval", 0.0);
     s.output.seriesEvery = std::max(1L, stepsOf("series_interval", s.endTime / 100.0));
-    s.output.fields = out.choiceList("fields", {"rho", "ux", "uy"}, {"rho", "ux", "uy", "pressure"});
-    return s;
+    if (s.fluid) s.output.fields = out.choiceList("fields", {"rho", "ux", "uy"}, {"rho", "ux", "uy", "pressure"});
 }
 
 std::string FluidSetup::summary(int ranks, std::size_t bytesPerRank) const {

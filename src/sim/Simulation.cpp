@@ -20,11 +20,7 @@ int commSize(MPI_Comm c) {
     MPI_Comm_size(c, &n);
     return n;
 }
-FluidSetup checkedSetup(const Scene& scene) {
-    FluidSetup s = readFluidSetup(scene);
-    scene.checkAllKeysUsed();
-    return s;
-}
+FluidSetup domainAndFluid(const Scene& scene) { return readFluidSetup(scene, false); }
 StripLayout makeLayout(const Scene& scene, const FluidSetup& s, int ranks) {
     try {
         return StripLayout(s.nx, ranks);
@@ -36,18 +32,45 @@ StripLayout makeLayout(const Scene& scene, const FluidSetup& s, int ranks) {
 
 Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     : comm_(comm), rank_(commRank(comm)), ranks_(commSize(comm)), sceneName_(scene.name()),
-      setup_(checkedSetup(scene)), layout_(makeLayout(scene, setup_, ranks_)), options_(std::move(options)) {
+      setup_(domainAndFluid(scene)),
+      dem_(readDemSetup(scene, setup_.length, setup_.height, setup_.fluid ? setup_.density : 0.0)),
+      layout_(makeLayout(scene, setup_, ranks_)), options_(std::move(options)) {
+    if (!setup_.fluid && !dem_.enabled)
+        throw SceneError(scene.name() + ": the scene has neither a [fluid] nor a [particles] section: nothing to run");
+    if (setup_.fluid && dem_.enabled)
+        throw SceneError(scene.name() + ": [fluid] and [particles] together need the fluid-particle coupling, which "
+                                        "this version does not have yet; run the fluid or the particles alone");
+    if (!setup_.fluid) setup_.dt = dem_.dt;
+    readRunSetup(scene, setup_);
+    scene.checkAllKeysUsed();
     resolvedScene_ = scene.resolvedJson(2);
-    halo_ = std::make_unique<LatticeHalo>(comm_, layout_, setup_.boundaries.periodicX(), setup_.ny);
-    StripFrame frame;
-    frame.x0 = layout_.begin(rank_);
-    frame.nx = layout_.width(rank_);
-    frame.ny = setup_.ny;
-    frame.leftIsDomainEdge = halo_->leftIsDomainEdge();
-    frame.rightIsDomainEdge = halo_->rightIsDomainEdge();
-    fluid_ = std::make_unique<FluidLattice>(frame, setup_.collision, setup_.boundaries);
+    if (setup_.fluid) {
+        halo_ = std::make_unique<LatticeHalo>(comm_, layout_, setup_.boundaries.periodicX(), setup_.ny);
+        StripFrame frame;
+        frame.x0 = layout_.begin(rank_);
+        frame.nx = layout_.width(rank_);
+        frame.ny = setup_.ny;
+        frame.leftIsDomainEdge = halo_->leftIsDomainEdge();
+        frame.rightIsDomainEdge = halo_->rightIsDomainEdge();
+        fluid_ = std::make_unique<FluidLattice>(frame, setup_.collision, setup_.boundaries);
+    }
+    if (dem_.enabled) {
+        if (ranks_ > 1)
+            for (int r = 0; r < ranks_; ++r)
+                if (layout_.width(r) * setup_.dx < dem_.ghostRange)
+                    throw SceneError(scene.name() + ": strip " + std::to_string(r) + " is " +
+                                     std::to_string(layout_.width(r) * setup_.dx) +
+                                     " m wide, narrower than the particle ghost range " +
+                                     std::to_string(dem_.ghostRange) + " m (2 r_max + skin): use at most " +
+                                     std::to_string(std::max(1, static_cast<int>(setup_.length / dem_.ghostRange))) +
+                                     " ranks for this scene");
+        particles_ = std::make_unique<dem::ParticleSystem>(dem_.laws, dem_.walls, dem_.density, dem_.reducedGravity,
+                                                           dem_.erosionThreshold, rank_);
+        particles_->setGeometry(dem_.rmax, dem_.skin);
+        exchange_ = std::make_unique<ParticleExchange>(comm_, layout_, setup_.dx, dem_.ghostRange);
+    }
 
-    if (setup_.mach > setup_.machWarn)
+    if (setup_.fluid && setup_.mach > setup_.machWarn)
         log::warn(log::cat("boundary Mach number ", setup_.mach, " is above fluid.mach_warn = ", setup_.machWarn,
                            ": expect compressibility errors of order Ma^2 = ", setup_.mach * setup_.mach));
 
@@ -66,7 +89,11 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         if (!ok) throw SceneError(rank_ == 0 ? problem : "output folder refused on rank 0");
         snapshots_ = std::make_unique<io::SnapshotWriter>(comm_, options_.outDir);
         if (rank_ == 0) {
-            std::vector<std::string> cols{"time", "step", "mass", "mass_drift", "max_speed", "max_mach"};
+            std::vector<std::string> cols{"time", "step"};
+            if (setup_.fluid) cols.insert(cols.end(), {"mass", "mass_drift", "max_speed", "max_mach"});
+            if (dem_.enabled)
+                cols.insert(cols.end(), {"kinetic_energy", "intact_bonds", "broken_bonds", "eroded_count",
+                                         "eroded_mass_fraction", "max_overlap", "neighbour_builds"});
             series_ = io::SeriesWriter(options_.outDir / "series.csv", cols);
         }
     }
@@ -74,7 +101,20 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
 
 Simulation::~Simulation() = default;
 
+std::string Simulation::summary() const {
+    std::string s;
+    if (fluid_) s += setup_.summary(ranks_, fluid_->bytes());
+    else
+        s += log::cat("  domain         ", setup_.length, " m x ", setup_.height, " m, strips of dx = ", setup_.dx,
+                      " m\n  run            ", setup_.steps, " steps, ", setup_.endTime, " s\n");
+    if (particles_) s += dem_.summary();
+    return s + "  strips         " + layout_.describe() + "\n";
+}
+
 void Simulation::initialise(const InitialState& state) {
+    step_ = 0;
+    if (particles_) initialiseParticles();
+    if (!fluid_) return;
     const UnitConverter u = setup_.units();
     const double dx = setup_.dx;
     const auto u0 = setup_.initialVelocity;
@@ -90,6 +130,11 @@ void Simulation::initialise(const InitialState& state) {
 }
 
 void Simulation::advance() {
+    if (!fluid_) {
+        advanceParticles();
+        ++step_;
+        return;
+    }
     FluidLattice& f = *fluid_;
     double t0 = wallSeconds();
     halo_->start(f.current());
@@ -110,12 +155,14 @@ void Simulation::advance() {
 }
 
 double Simulation::totalMass() {
+    if (!fluid_) return 0.0;
     fluid_->columnMass(columnScratch_);
     const double lattice = columnOrderedSum(comm_, layout_, columnScratch_);
     return setup_.units().cellMass(lattice);
 }
 
 void Simulation::localFields() {
+    if (!fluid_) return;
     fluid_->macroscopic(rho_, ux_, uy_);
     const UnitConverter u = setup_.units();
     p_.resize(rho_.size());
@@ -153,7 +200,7 @@ void Simulation::writeSnapshot() {
     m.ny = setup_.ny;
     m.x0 = layout_.begin(rank_);
     m.nxLocal = layout_.width(rank_);
-    snapshots_->write(m, slabs);
+    snapshots_->write(m, slabs, particleTables());
 }
 
 void Simulation::checkHealth(double ulb) {
@@ -174,12 +221,23 @@ void Simulation::checkHealth(double ulb) {
 
 void Simulation::writeSeriesRow() {
     ScopedStage t(timers_, Stage::Diagnostics);
-    const double mass = totalMass();
-    const double umaxLb = globalMax(comm_, fluid_->maxSpeed());  // NaN anywhere wins
-    checkHealth(umaxLb);
-    const double umax = setup_.units().velocityToSI(umaxLb);
-    series_.row({time(), static_cast<double>(step_), mass, (mass - massInitial_) / massInitial_, umax,
-                 umaxLb * std::sqrt(3.0)});
+    std::vector<double> row{time(), static_cast<double>(step_)};
+    if (fluid_) {
+        const double mass = totalMass();
+        const double umaxLb = globalMax(comm_, fluid_->maxSpeed());  // NaN anywhere wins
+        checkHealth(umaxLb);
+        const double umax = setup_.units().velocityToSI(umaxLb);
+        row.insert(row.end(), {mass, (mass - massInitial_) / massInitial_, umax, umaxLb * std::sqrt(3.0)});
+    }
+    if (particles_) {
+        checkParticles();
+        const ParticleDiagnostics d = particleDiagnostics();
+        lastKinetic_ = d.kinetic;
+        row.insert(row.end(), {d.kinetic, static_cast<double>(d.intactBonds), static_cast<double>(d.brokenBonds),
+                               static_cast<double>(d.eroded), d.erodedMassFraction, d.maxOverlap,
+                               static_cast<double>(neighbourBuilds_)});
+    }
+    series_.row(row);
 }
 
 void Simulation::writeRunJson(const std::string& status, const RunStats* stats) {
@@ -207,12 +265,23 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     d.addNumber("u_lattice", u.velocityToLattice(setup_.maxBoundarySpeed)).addNumber("mach", setup_.mach);
     d.addNumber("steps", static_cast<double>(setup_.steps)).addNumber("end_time", setup_.endTime);
     d.addString("collision", describe(setup_.collision));
-    d.addNumber("memory_per_rank_bytes", static_cast<double>(fluid_->bytes()));
+    if (fluid_) d.addNumber("memory_per_rank_bytes", static_cast<double>(fluid_->bytes()));
+    if (particles_) {
+        d.addNumber("particles", static_cast<double>(totalParticles_)).addNumber("bonds", static_cast<double>(totalBonds_));
+        d.addNumber("dem_dt", dem_.dt).addNumber("dem_dt_critical", dem_.dtCritical).addNumber("dem_dt_limit", dem_.dtLimit);
+        d.addNumber("skin", dem_.skin).addNumber("ghost_range", dem_.ghostRange);
+        d.addNumber("reduced_gravity_y", dem_.reducedGravity[1]);
+    }
     j.add("derived", d.str(2));
     if (stats) {
         j.addNumber("steps_done", static_cast<double>(stats->steps));
         j.addNumber("wall_seconds", stats->wallSeconds);
         j.addNumber("mlups", stats->mlups);
+        if (particles_) {
+            j.addNumber("particle_steps_per_second", stats->wallSeconds > 0 ? stats->particleSteps / stats->wallSeconds : 0);
+            j.addNumber("neighbour_builds", static_cast<double>(stats->neighbourBuilds));
+            j.addString("stopped_by", stats->stoppedEarly ? "run.stop_kinetic_energy" : "run end");
+        }
         j.addNumber("mass_initial", stats->massInitial);
         j.addNumber("mass_final", stats->massFinal);
         io::JsonObject t;
@@ -237,7 +306,13 @@ RunStats Simulation::run() {
     try {
         while (step_ < total) {
             advance();
-            const bool last = step_ == total;
+            if (particles_ && dem_.checkBondsEvery > 0 && step_ % dem_.checkBondsEvery == 0) checkBonds();
+            bool last = step_ == total;
+            if (!last && particles_ && dem_.stopKineticEnergy >= 0 && step_ % seriesEvery == 0 && time() >= dem_.stopAfter &&
+                particleDiagnostics().kinetic < dem_.stopKineticEnergy) {
+                last = true;
+                stats.stoppedEarly = true;
+            }
             if (step_ % seriesEvery == 0 || last) writeSeriesRow();
             if ((snapEvery > 0 && step_ % snapEvery == 0) || last) writeSnapshot();
             const double now = wallSeconds();
@@ -245,8 +320,10 @@ RunStats Simulation::run() {
                 lastReport = now;
                 const double rate = step_ / (now - start);
                 log::info(log::cat("step ", step_, "/", total, "  t = ", time(), " s  ", std::setprecision(3), rate,
-                                   " steps/s  ETA ", (total - step_) / rate, " s"));
+                                   " steps/s  ETA ", (total - step_) / rate, " s",
+                                   particles_ ? log::cat("  kinetic energy ", lastKinetic_, " J/m") : std::string()));
             }
+            if (last) break;
         }
     } catch (const UnstableRun&) {
         series_.close();
@@ -254,8 +331,14 @@ RunStats Simulation::run() {
         throw;
     }
     stats.wallSeconds = wallSeconds() - start;
-    stats.steps = total;
-    stats.mlups = stats.wallSeconds > 0 ? static_cast<double>(setup_.nx) * setup_.ny * total / stats.wallSeconds / 1e6 : 0;
+    stats.steps = step_;
+    stats.mlups = fluid_ && stats.wallSeconds > 0
+                      ? static_cast<double>(setup_.nx) * setup_.ny * step_ / stats.wallSeconds / 1e6
+                      : 0;
+    stats.particleSteps = static_cast<double>(totalParticles_) * step_;
+    stats.neighbourBuilds = neighbourBuilds_;
+    if (particles_) checkBonds();
+    if (particles_ && !dem_.bedOutput.empty() && snapshots_) writeBed();
     stats.massFinal = totalMass();
     stats.timers = timers_;
     series_.close();

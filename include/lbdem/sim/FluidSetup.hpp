@@ -21,6 +21,7 @@ struct OutputSetup {
 };
 
 struct FluidSetup {
+    bool fluid = true;             // false: the scene has no [fluid] section (particles only)
     int nx = 0, ny = 0;            // global lattice
     double length = 0, height = 0; // as resolved: nx dx, ny dx (m)
     double dx = 0, dt = 0;
@@ -42,6 +43,10 @@ struct FluidSetup {
 };
 
 /// Reads the [domain], [fluid], [boundary], [run] and [output] sections. Throws SceneError.
-FluidSetup readFluidSetup(const Scene& scene);
+/// Without a [fluid] section only [domain] is read (fluid = false, dt = 0) and the caller sets dt
+/// and calls readRunSetup. `withRun = false` defers [run] and [output] in any case.
+FluidSetup readFluidSetup(const Scene& scene, bool withRun = true);
+/// Reads [run] and [output] with the step s.dt.
+void readRunSetup(const Scene& scene, FluidSetup& s);
 
 }  // namespace lbdem

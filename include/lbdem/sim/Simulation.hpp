@@ -11,12 +11,14 @@
 #include <vector>
 
 #include "decomposition/LatticeHalo.hpp"
+#include "decomposition/ParticleExchange.hpp"
 #include "decomposition/StripLayout.hpp"
 #include "io/Series.hpp"
 #include "io/Snapshot.hpp"
 #include "lbdem/core/Scene.hpp"
 #include "lbdem/core/Timer.hpp"
 #include "lbdem/lbm/FluidLattice.hpp"
+#include "lbdem/sim/DemSetup.hpp"
 #include "lbdem/sim/FluidSetup.hpp"
 
 namespace lbdem {
@@ -38,6 +40,9 @@ struct RunStats {
     double wallSeconds = 0;
     double mlups = 0;          // million lattice updates per second over the whole run, output included
     double massInitial = 0, massFinal = 0;  // kg per metre of thickness
+    double particleSteps = 0;  // particles x DEM steps
+    long neighbourBuilds = 0;
+    bool stoppedEarly = false; // the settling criterion ended the run
     StageTimers timers;        // this rank
 };
 
@@ -47,6 +52,12 @@ public:
     ~Simulation();
 
     const FluidSetup& setup() const { return setup_; }
+    const DemSetup& demSetup() const { return dem_; }
+    bool hasFluid() const { return static_cast<bool>(fluid_); }
+    bool hasParticles() const { return static_cast<bool>(particles_); }
+    dem::ParticleSystem& particles() { return *particles_; }
+    /// What the run will do, for the log and --check.
+    std::string summary() const;
     const StripLayout& layout() const { return layout_; }
     FluidLattice& fluid() { return *fluid_; }
     long step() const { return step_; }
@@ -57,8 +68,20 @@ public:
     using InitialState = std::function<void(double x, double y, double& rho, double& ux, double& uy)>;
     void initialise(const InitialState& state = {});
 
-    /// Advances one step: halo start, boundaries, interior, halo finish, edges.
+    /// Advances one step: the fluid (halo start, boundaries, interior, halo finish, edges), then
+    /// the particles (kick-drift, neighbour build or ghost update, pair forces, reactions, sums, kick).
     void advance();
+    /// Diagnostics of the particles, the same at every rank count: total kinetic energy (J/m),
+    /// intact bonds, eroded count and eroded mass fraction.
+    struct ParticleDiagnostics {
+        double kinetic = 0, erodedMassFraction = 0, maxOverlap = 0;
+        long intactBonds = 0, brokenBonds = 0, eroded = 0;
+    };
+    ParticleDiagnostics particleDiagnostics();
+    /// Checks the bond bookkeeping across ranks (every bond counted once, as intact or broken, and
+    /// the key checksum unchanged). Throws std::logic_error naming what differs.
+    void checkBonds();
+    long totalBonds() const { return totalBonds_; }
     /// Runs to the scene's end with diagnostics and output; returns the statistics.
     RunStats run();
 
@@ -74,16 +97,31 @@ private:
     void writeSeriesRow();
     void writeRunJson(const std::string& status, const RunStats* stats);
     void checkHealth(double maxLatticeSpeed);
+    void advanceParticles();
+    void neighbourBuild();
+    void initialiseParticles();
+    void checkParticles();
+    std::vector<io::TableSlab> particleTables();
+    void writeBed();
 
     MPI_Comm comm_;
     int rank_ = 0, ranks_ = 1;
     std::string sceneName_;
     std::string resolvedScene_;
     FluidSetup setup_;
+    DemSetup dem_;
     StripLayout layout_;
     RunOptions options_;
     std::unique_ptr<FluidLattice> fluid_;
     std::unique_ptr<LatticeHalo> halo_;
+    std::unique_ptr<dem::ParticleSystem> particles_;
+    std::unique_ptr<ParticleExchange> exchange_;
+    long totalParticles_ = 0, totalBonds_ = 0, neighbourBuilds_ = 0;
+    double particleMass_ = 0, lastKinetic_ = 0;
+    std::uint64_t bondChecksum_ = 0;
+    // output scratch for the particle and bond tables
+    std::vector<std::int64_t> pId_, pRank_, pEroded_, pKind_, bRows_, bI_, bJ_, bIntact_, bNodes_;
+    std::vector<double> pX_, pY_, pR_, pVx_, pVy_, pW_, pFx_, pFy_, pT_, bFn_, bFs_;
     std::unique_ptr<io::SnapshotWriter> snapshots_;
     io::SeriesWriter series_;
     StageTimers timers_;

@@ -1,0 +1,269 @@
+#include "lbdem/sim/DemSetup.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+
+#include "io/Snapshot.hpp"
+#include "lbdem/dem/BedGenerator.hpp"
+
+namespace lbdem {
+
+namespace {
+const std::vector<std::string> kMotions = {"free", "fixed", "driven"};
+const std::vector<std::string> kTangentialLaws = {"elastic", "viscous"};
+const std::vector<std::string> kWallNames = {"left", "right", "bottom", "top"};
+
+dem::Motion motionOf(const std::string& k) {
+    return k == "fixed" ? dem::Motion::Fixed : k == "driven" ? dem::Motion::Driven : dem::Motion::Free;
+}
+
+std::vector<dem::ParticleSpec> readCsv(const SceneTable& t, const std::string& file) {
+    std::ifstream in(file);
+    if (!in) t.fail("file", "cannot open '" + file + "'");
+    std::vector<dem::ParticleSpec> out;
+    std::string line;
+    int lineNo = 0;
+    while (std::getline(in, line)) {
+        ++lineNo;
+        if (line.empty() || line[0] == '#') continue;
+        std::replace(line.begin(), line.end(), ',', ' ');
+        std::istringstream ls(line);
+        std::vector<std::string> cells;
+        for (std::string c; ls >> c;) cells.push_back(c);
+        if (cells.empty()) continue;
+        if (lineNo == 1 && cells[0] == "x") continue;  // header
+        auto num = [&](std::size_t k) {
+            try {
+                std::size_t used = 0;
+                const double v = std::stod(cells[k], &used);
+                if (used != cells[k].size()) throw std::invalid_argument("trailing");
+                return v;
+            } catch (const std::exception&) {
+                t.fail("file", file + " line " + std::to_string(lineNo) + ": '" + cells[k] + "' is not a number");
+            }
+        };
+        if (cells.size() < 3)
+            t.fail("file", file + " line " + std::to_string(lineNo) + ": expected x, y, r[, kind, vx, vy, omega]");
+        dem::ParticleSpec p;
+        p.x = num(0);
+        p.y = num(1);
+        p.r = num(2);
+        if (cells.size() > 3) {
+            if (std::find(kMotions.begin(), kMotions.end(), cells[3]) == kMotions.end())
+                t.fail("file", file + " line " + std::to_string(lineNo) + ": kind '" + cells[3] +
+                                   "' is not one of free, fixed, driven");
+            p.motion = motionOf(cells[3]);
+        }
+        if (cells.size() > 4) p.vx = num(4);
+        if (cells.size() > 5) p.vy = num(5);
+        if (cells.size() > 6) p.w = num(6);
+        p.id = static_cast<std::int64_t>(out.size());
+        out.push_back(p);
+    }
+    return out;
+}
+}  // namespace
+
+DemSetup readDemSetup(const Scene& scene, double length, double height, double fluidDensity) {
+    DemSetup d;
+    const SceneTable root = scene.root();
+    if (!root.has("particles")) return d;
+    const SceneTable pt = scene["particles"];
+    d.enabled = true;
+    d.density = pt.number("density", Range::positive());
+    d.fluidDensity = pt.number("fluid_density", fluidDensity, Range::nonNegative());
+    if (d.fluidDensity >= d.density)
+        pt.fail("fluid_density", "must be below particles.density = " + std::to_string(d.density) +
+                                     " (the grains would float)");
+    d.gravity = pt.vec2("gravity", {0.0, -9.81});
+    const double reduce = 1.0 - d.fluidDensity / d.density;
+    d.reducedGravity = {d.gravity[0] * reduce, d.gravity[1] * reduce};
+    d.erosionThreshold = pt.number("erosion_threshold", 2e-5, Range::positive());
+    const auto walls = pt.choiceList("walls", kWallNames, kWallNames);
+    for (int w = 0; w < dem::kWalls; ++w)
+        d.walls.on[w] = std::find(walls.begin(), walls.end(), kWallNames[static_cast<std::size_t>(w)]) != walls.end();
+    d.walls.xmin = 0;
+    d.walls.xmax = length;
+    d.walls.ymin = 0;
+    d.walls.ymax = height;
+
+    // --- where the grains come from ---
+    d.source = pt.choice("source", {"grains", "csv", "bed", "generate"});
+    if (d.source == "grains") {
+        for (const SceneTable& g : pt.tableArray("grain")) {
+            dem::ParticleSpec p;
+            p.x = g.number("x");
+            p.y = g.number("y");
+            p.r = g.number("r", Range::positive());
+            p.motion = motionOf(g.choice("kind", "free", kMotions));
+            const auto v = g.vec2("velocity", {0.0, 0.0});
+            p.vx = v[0];
+            p.vy = v[1];
+            p.w = g.number("omega", 0.0);
+            p.id = static_cast<std::int64_t>(d.particles.size());
+            d.particles.push_back(p);
+        }
+        if (d.particles.empty()) pt.fail("grain", "source = \"grains\" needs at least one [[particles.grain]]");
+    } else if (d.source == "csv") {
+        d.particles = readCsv(pt, pt.text("file", ""));
+    } else if (d.source == "bed") {
+        const std::string file = pt.text("file", "");
+        io::ParticleTable t;
+        try {
+            t = io::readParticleTable(file);
+        } catch (const std::exception& e) {
+            pt.fail("file", e.what());
+        }
+        for (std::size_t k = 0; k < t.x.size(); ++k) {
+            dem::ParticleSpec p;
+            p.id = t.id[k];
+            p.x = t.x[k];
+            p.y = t.y[k];
+            p.r = t.r[k];
+            p.motion = static_cast<dem::Motion>(std::clamp<std::int64_t>(t.kind[k], 0, 2));
+            p.vx = t.vx[k];
+            p.vy = t.vy[k];
+            p.w = t.omega[k];
+            d.particles.push_back(p);
+        }
+        std::sort(d.particles.begin(), d.particles.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+        for (std::size_t k = 0; k < d.particles.size(); ++k)
+            if (d.particles[k].id != static_cast<std::int64_t>(k))
+                pt.fail("file", file + ": particle ids are not 0.." + std::to_string(d.particles.size() - 1));
+        if (pt.boolean("at_rest", true))
+            for (auto& p : d.particles) p.vx = p.vy = p.w = 0.0;
+    } else {
+        const SceneTable g = pt.table("generate");
+        dem::PackingRequest q;
+        q.seed = static_cast<std::uint64_t>(g.integer("seed", 1, Range::nonNegative()));
+        q.count = g.integer("count", Range::closed(1, 1e8));
+        q.dmin = g.number("diameter_min", Range::positive());
+        q.dmax = g.number("diameter_max", Range::positive());
+        if (q.dmax < q.dmin) g.fail("diameter_max", "must not be below diameter_min = " + std::to_string(q.dmin));
+        const auto lo = g.vec2("box_min", {0.0, 0.0}), hi = g.vec2("box_max", {length, height});
+        q.box = {lo[0], lo[1], hi[0], hi[1]};
+        if (lo[0] < 0 || lo[1] < 0 || hi[0] > length || hi[1] > height || hi[0] - lo[0] < q.dmax || hi[1] - lo[1] < q.dmax)
+            g.fail("box_max", "the box must lie in the domain [0, " + std::to_string(length) + "] x [0, " +
+                                  std::to_string(height) + "] m and be wider and taller than diameter_max");
+        try {
+            d.particles = dem::randomPacking(q);
+        } catch (const std::exception& e) {
+            g.fail("count", e.what());
+        }
+        d.trimHeight = g.number("trim_height", -1.0);
+    }
+    if (d.particles.empty()) pt.fail("source", "gives no particles");
+
+    // every grain inside the domain; a settled bed presses into the walls by a small overlap
+    d.rmin = d.particles.front().r;
+    d.rmax = d.rmin;
+    for (const auto& p : d.particles) {
+        if (!(p.r > 0.0)) pt.fail("source", "particle " + std::to_string(p.id) + " has radius " + std::to_string(p.r));
+        const double in = 0.9 * p.r;  // allowed: wall overlaps up to 10 % of the radius
+        if (!(p.x - in >= 0 && p.x + in <= length && p.y - in >= 0 && p.y + in <= height))
+            pt.fail("source", "particle " + std::to_string(p.id) + " at (" + std::to_string(p.x) + ", " +
+                                  std::to_string(p.y) + ") m with r = " + std::to_string(p.r) +
+                                  " m is not inside the domain [0, " + std::to_string(length) + "] x [0, " +
+                                  std::to_string(height) + "] m (wall overlaps up to 10 % of r are allowed)");
+        d.rmin = std::min(d.rmin, p.r);
+        d.rmax = std::max(d.rmax, p.r);
+    }
+
+    // --- laws ---
+    const SceneTable c = scene["contact"];
+    dem::LawParams& L = d.laws;
+    L.kn = c.number("kn", 1.1e5, Range::positive());
+    L.ks = c.number("ks", L.kn, Range::positive());
+    L.restitution = c.number("restitution", 0.3, Range{0.0, 1.0, true, false});
+    L.calibratedDamping = c.choice("damping", "calibrated", {"calibrated", "textbook"}) == "calibrated";
+    L.mu = c.number("friction", 0.3, Range::nonNegative());
+    L.tangential = c.choice("tangential", "elastic", kTangentialLaws) == "elastic" ? dem::TangentialLaw::Elastic
+                                                                                    : dem::TangentialLaw::Viscous;
+    if (L.tangential == dem::TangentialLaw::Viscous) L.gammaS = c.number("gamma_s", Range::positive());
+    L.kRollRatio = c.number("rolling_stiffness", 0.1, Range::nonNegative());
+    L.muRoll = c.number("rolling_friction", L.mu / 3.0, Range::nonNegative());
+
+    const SceneTable b = scene["bonds"];
+    // read (and checked) even at strength 0, so a sweep can switch bonds off with one --set
+    L.bondStrength = b.number("strength", 0.0, Range::nonNegative());
+    L.knb = b.number("normal_stiffness", 0.5, Range::positive()) * L.kn;
+    L.ksb = b.number("shear_stiffness", 0.2, Range::positive()) * L.kn;
+    L.bondGap = b.number("gap", 0.05, Range::nonNegative()) * 2.0 * d.rmin;
+    L.bondDampingRatio = b.number("damping_ratio", dem::dampingRatio(L.restitution), Range::closed(0.0, 1.0));
+
+    // --- time step, skin, ghost range ---
+    const SceneTable st = scene["dem"];
+    d.mMin = d.density * std::numbers::pi * d.rmin * d.rmin;
+    d.kMax = L.kn;
+    d.kMaxFrom = "contact.kn";
+    auto stiffer = [&](double k, const char* from) {
+        if (k > d.kMax) {
+            d.kMax = k;
+            d.kMaxFrom = from;
+        }
+    };
+    if (L.tangential == dem::TangentialLaw::Elastic) stiffer(L.ks, "contact.ks");
+    if (L.bonds()) {
+        stiffer(L.knb, "bonds.normal_stiffness x contact.kn");
+        stiffer(L.ksb, "bonds.shear_stiffness x contact.kn");
+    }
+    d.dtCritical = 2.0 * std::sqrt(d.mMin / d.kMax);
+    const double maxFraction = st.number("max_dt_fraction", 0.2, Range::open(0.0, 1.0));
+    d.dtLimit = maxFraction * d.dtCritical;
+    if (st.has("dt")) {
+        d.dt = st.number("dt", Range::positive());
+        if (d.dt > d.dtLimit) {
+            std::ostringstream m;
+            m << std::setprecision(4) << "= " << d.dt << " s exceeds dem.max_dt_fraction x dt_crit = " << maxFraction
+              << " x " << d.dtCritical << " = " << d.dtLimit << " s; dt_crit = 2 sqrt(m_min / k_max) with m_min = "
+              << d.mMin << " kg/m (r_min = " << d.rmin << " m, particles.density = " << d.density
+              << " kg/m^3) and k_max = " << d.kMax << " N/m (" << d.kMaxFrom << ")";
+            st.fail("dt", m.str());
+        }
+    } else {
+        d.dt = st.number("dt_fraction", 0.1, Range{0.0, maxFraction, true, false}) * d.dtCritical;
+    }
+    L.dt = d.dt;
+    d.skin = st.number("skin", 0.1, Range::positive()) * 2.0 * d.rmin;
+    // the ghost shell covers the longest intact bond (bonding gap plus the stretch at rupture) as
+    // well as the contact range: checked here, once, as LAMMPS does for its bonds
+    const double bondReach = L.bonds() ? L.bondGap + L.bondStrength / L.knb : 0.0;
+    d.ghostRange = 2.0 * d.rmax + std::max(d.skin, bondReach + 0.5 * d.skin);
+    d.checkBondsEvery = st.integer("check_bonds_every", 0, Range::nonNegative());
+#ifndef NDEBUG
+    if (d.checkBondsEvery == 0) d.checkBondsEvery = 1;
+#endif
+    const SceneTable run = scene["run"];
+    d.stopKineticEnergy = run.number("stop_kinetic_energy", -1.0);
+    d.stopAfter = run.number("stop_after", 0.0, Range::nonNegative());
+    d.bedOutput = scene["output"].text("bed", "");
+    return d;
+}
+
+std::string DemSetup::summary() const {
+    std::ostringstream o;
+    o << std::setprecision(6);
+    o << "  particles      " << particles.size() << " from " << source << ", r = " << rmin << " - " << rmax
+      << " m, density " << density << " kg/m^3, reduced gravity (" << reducedGravity[0] << ", " << reducedGravity[1]
+      << ") m/s^2\n"
+      << "  contact        kn = " << laws.kn << " N/m, e_n = " << laws.restitution << " ("
+      << (laws.calibratedDamping ? "calibrated" : "textbook") << " damping), mu = " << laws.mu << ", "
+      << (laws.tangential == dem::TangentialLaw::Elastic ? "elastic" : "viscous") << " tangential, rolling k_omega = "
+      << laws.kRollRatio << " kn, mu_omega = " << laws.muRoll << "\n";
+    if (laws.bonds())
+        o << "  bonds          C = " << laws.bondStrength << " N, k_nb = " << laws.knb << ", k_sb = " << laws.ksb
+          << " N/m, gap " << laws.bondGap << " m, damping ratio " << laws.bondDampingRatio << "\n";
+    else
+        o << "  bonds          none\n";
+    o << "  DEM step       dt = " << dt << " s = " << dt / dtCritical << " dt_crit (dt_crit = 2 sqrt(m_min/k_max) = "
+      << dtCritical << " s, m_min = " << mMin << " kg/m, k_max = " << kMax << " N/m from " << kMaxFrom
+      << "; allowed up to " << dtLimit << " s)\n"
+      << "  neighbours     skin " << skin << " m, ghost range " << ghostRange << " m\n";
+    return o.str();
+}
+
+}  // namespace lbdem
