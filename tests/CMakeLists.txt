@@ -28,3 +28,6 @@ add_test(NAME validation.poiseuille_scene
          COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/poiseuille_scene.py
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/poiseuille_scene
                  --scene ${PROJECT_SOURCE_DIR}/cases/poiseuille.toml)
+add_test(NAME mpi.particles
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/particles.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/particles)
