@@ -7,3 +7,8 @@ target_link_libraries(lbdem-bench-lbm PRIVATE lbdem_sim)
 # would otherwise turn it into a memcpy call (non-temporal stores for large arrays).
 target_compile_options(lbdem-bench-lbm PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-tree-loop-distribute-patterns>)
 set_target_properties(lbdem-bench-lbm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# lbdem-bench-dem: DEM particle-steps per second on a prepared bed, with and without bonds.
+add_executable(lbdem-bench-dem BenchDem.cpp)
+target_link_libraries(lbdem-bench-dem PRIVATE lbdem_sim)
+set_target_properties(lbdem-bench-dem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

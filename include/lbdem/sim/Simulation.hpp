@@ -82,6 +82,8 @@ public:
     /// the key checksum unchanged). Throws std::logic_error naming what differs.
     void checkBonds();
     long totalBonds() const { return totalBonds_; }
+    long neighbourBuilds() const { return neighbourBuilds_; }
+    const StageTimers& timers() const { return timers_; }
     /// Runs to the scene's end with diagnostics and output; returns the statistics.
     RunStats run();
 
