@@ -47,7 +47,45 @@ def main():
     neg = scene("neg.toml", text.replace("dx = 3.125e-5", "dx = -3.125e-5"))
     broken = scene("broken.toml", text.replace("[fluid]", "[fluid"))
     missing_key = scene("missing.toml", text.replace("viscosity = 1.0e-6", ""))
+    grains = """[domain]
+length = 0.02
+height = 0.02
+dx = 5.0e-4
+[particles]
+density = 2230.0
+source = "grains"
+[[particles.grain]]
+x = 0.005
+y = 0.005
+r = 0.0015
+[[particles.grain]]
+x = 0.012
+y = 0.005
+r = 0.0015
+[run]
+steps = 10
+"""
+    dem_good = scene("grains.toml", grains)
+    outside = scene("outside.toml", grains.replace("x = 0.012", "x = 0.0195"))
+    csv_bad = scene("csvbad.toml", grains.split("[[particles.grain]]")[0].replace('"grains"', '"csv"')
+                    + 'file = "' + scene("bad.csv", "x,y,r\n0.005,0.005,0.0015\n0.01,0.01,1.5mm\n") + '"\n[run]\nsteps = 10\n')
+    bed_missing = scene("bedmissing.toml", grains.split("[[particles.grain]]")[0].replace('"grains"', '"bed"')
+                        + 'file = "' + os.path.join(a.work, "nobed.h5") + '"\n[run]\nsteps = 10\n')
+    truncated = scene("truncated.h5", "HDF\x89 not really")
+    bed_truncated = scene("bedtrunc.toml", grains.split("[[particles.grain]]")[0].replace('"grains"', '"bed"')
+                          + 'file = "' + truncated + '"\n[run]\nsteps = 10\n')
+    with_fluid = scene("withfluid.toml", grains + "[fluid]\ndensity = 1000.0\nviscosity = 1e-6\ntau = 0.8\n"
+                       "[boundary]\nleft = \"wall\"\nright = \"wall\"\nbottom = \"wall\"\ntop = \"wall\"\n")
     cases = [
+        ("DEM step above the critical fraction", [dem_good, "--set", "dem.dt=1e-3"], ["dem.dt", "dt_crit", "contact.kn"]),
+        ("grain outside the domain", [outside], ["particles.source", "not inside the domain"]),
+        ("non-number in a grain CSV", [csv_bad], ["particles.file", "line 3", "1.5mm"]),
+        ("missing bed file", [bed_missing], ["particles.file", "nobed.h5"]),
+        ("truncated bed file", [bed_truncated], ["particles.file", "truncated.h5", "HDF5"]),
+        ("unknown tangential law", [dem_good, "--set", "contact.tangential=\"sticky\""], ["contact.tangential", "viscous"]),
+        ("viscous law without gamma_s", [dem_good, "--set", "contact.tangential=\"viscous\""], ["contact.gamma_s", "required"]),
+        ("particles with a fluid", [with_fluid], ["coupling"]),
+        ("strips narrower than the ghost range", [dem_good], ["ghost range", "ranks"]),
         ("misspelled key", [typo], ["output.snapshot_intervall", "did you mean 'output.snapshot_interval'"]),
         ("tau <= 0.5", [tau], ["fluid.tau", "0.5"]),
         ("--set tau <= 0.5", [good, "--set", "fluid.tau=0.4"], ["fluid.tau"]),
@@ -65,7 +103,9 @@ def main():
     ]
     for name, args, needles in cases:
         out = os.path.join(a.work, "out_" + name.replace(" ", "_").replace("/", ""))
-        np_ = 2 if name != "too many ranks for the lattice" else 3
+        np_ = 3 if name in ("too many ranks for the lattice", "strips narrower than the ghost range") else 2
+        if name == "strips narrower than the ghost range":
+            args = args + ["--set", "domain.length=0.009", "--set", "particles.grain=[{x=0.004, y=0.005, r=0.0015}]"]
         code, so, se = run(a.mpirun, a.lbdem, np_, args + ["--out", out])
         msg = so + se
         check(code == 2, f"{name}: exit code 2 (got {code})", fails)
@@ -91,6 +131,14 @@ def main():
     code, so, se = run(a.mpirun, a.lbdem, 1, [good, "--out", foreign, "--overwrite"])
     check(code == 2 and open(os.path.join(foreign, "thesis.tex")).read() == "precious",
           "--overwrite refuses a folder that is not an lbdem output folder", fails)
+
+    # a grain CSV and the DEM summary
+    csv_good = scene("csvgood.toml", grains.split("[[particles.grain]]")[0].replace('"grains"', '"csv"')
+                     + 'file = "' + scene("good.csv", "x,y,r,kind,vx,vy,omega\n0.005,0.005,0.0015,free,0.1,0,0\n"
+                                          "0.012,0.005,0.0015,fixed\n") + '"\n[run]\nsteps = 10\n')
+    code, so, se = run(a.mpirun, a.lbdem, 1, ["--check", csv_good])
+    for n in ["2 from csv", "DEM step", "dt_crit", "ghost range"]:
+        check(code == 0 and n in so, f"--check of a grain CSV prints '{n}'", fails)
 
     # --check and --help
     code, so, se = run(a.mpirun, a.lbdem, 1, ["--check", good])

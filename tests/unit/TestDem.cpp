@@ -194,3 +194,41 @@ TEST(Dem, UndampedBondedClusterConservesEnergy) {
                 std::abs(last - first) / first, dev);
     EXPECT_LT(std::abs(last - first) / first, 1e-6);
 }
+
+namespace {
+/// A disc launched sliding along the floor without spin: friction slows it and spins it up until
+/// it rolls, at v0 / (1 + I / (m r^2)) = 2 v0 / 3 for a disc (no rolling resistance).
+double rollOutSpeed(TangentialLaw law, double gammaS) {
+    LawParams p;
+    p.mu = 0.3;
+    p.muRoll = 0.0;
+    p.tangential = law;
+    p.gammaS = gammaS;
+    WallSpec w = noWalls();
+    w.on[2] = true;
+    w.xmin = -1;
+    w.xmax = 10;
+    w.ymin = 0.0;
+    w.ymax = 1;
+    const double dt = criticalDt(kR, kKn) / 50.0, g = 9.81, m = discMass(kR);
+    ParticleSystem s = makeSystem(p, w, {0.0, -g}, dt);
+    s.store().addOwned({0, 0.0, kR - m * g / kKn, kR, Motion::Free, 0.1, 0, 0});
+    start(s);
+    for (int k = 0; k < static_cast<int>(0.1 / dt); ++k) {
+        s.stepSerial(dt, k * dt);
+        if (!std::isfinite(s.store().vx[0])) return std::nan("");
+    }
+    // rolls at the end; the undamped elastic spring keeps a stick oscillation of ~0.5 % of v0
+    EXPECT_NEAR(s.store().w[0] * kR, -s.store().vx[0], 1e-2 * 0.1) << "gamma_s = " << gammaS;
+    return s.store().vx[0];
+}
+}  // namespace
+
+TEST(Dem, SlidingDiscRollsOutAtTwoThirdsOfItsSpeedWithEitherTangentialLaw) {
+    EXPECT_NEAR(rollOutSpeed(TangentialLaw::Elastic, 0.0), 0.1 * 2.0 / 3.0, 0.01 * 0.1 * 2.0 / 3.0);
+    // viscous law, regularisation from soft to far stiffer than m / dt: stable, capped at m_t / (2 dt)
+    for (double gamma : {10.0, 1e3, 1e5}) {
+        const double v = rollOutSpeed(TangentialLaw::Viscous, gamma);
+        EXPECT_NEAR(v, 0.1 * 2.0 / 3.0, 0.02 * 0.1 * 2.0 / 3.0) << "gamma_s = " << gamma << " N s/m";
+    }
+}
