@@ -6,7 +6,7 @@
 // output (rank 0): '#' lines, then one 'RESULT key=value ...' line per case: particles, bonds,
 // steps, seconds (stepping loop only), psps (particle-steps/s), psps_per_rank, builds, and the
 // rank-0 split: pairs (pair kernel), comm (ghost forward, reactions, neighbour builds with
-// migration), sums (per-particle sums, walls, integration).
+// migration, the rebuild vote), sums (kicks, drift, per-particle sums, walls).
 #include <mpi.h>
 
 #include <cstdio>
@@ -93,8 +93,8 @@ int main(int argc, char** argv) {
                 std::printf("RESULT case=%s ranks=%d particles=%.0f bonds=%ld steps=%ld seconds=%.4f psps=%.4g "
                             "psps_per_rank=%.4g builds=%ld pairs=%.4f comm=%.4f sums=%.4f\n",
                             c.c_str(), ranks, n, sim.totalBonds(), steps, seconds, n * steps / seconds,
-                            n * steps / seconds / ranks, sim.neighbourBuilds(), split(lbdem::Stage::Interior),
-                            split(lbdem::Stage::HaloWait), split(lbdem::Stage::Edges));
+                            n * steps / seconds / ranks, sim.neighbourBuilds(), split(lbdem::Stage::DemPairs),
+                            split(lbdem::Stage::DemComm), split(lbdem::Stage::DemIntegrate));
                 std::fflush(stdout);
             }
         }

@@ -31,22 +31,24 @@ std::uint64_t keyHash(std::int64_t lo, std::int64_t hi) {
 void Simulation::advanceParticles() {
     dem::ParticleSystem& p = *particles_;
     const double dt = dem_.dt;
-    double t0 = wallSeconds();
+    const double tk = wallSeconds();
     p.kickDrift(dt);
+    double t0 = wallSeconds();
+    timers_.add(Stage::DemIntegrate, t0 - tk);
     const double moved = ranks_ > 1 ? globalMax(comm_, p.maxDisplacementSq()) : p.maxDisplacementSq();
     if (!(moved <= 0.25 * dem_.skin * dem_.skin)) neighbourBuild();
     else exchange_->forward(p);
     double t1 = wallSeconds();
-    timers_.add(Stage::HaloWait, t1 - t0);
+    timers_.add(Stage::DemComm, t1 - t0);
     p.computePairForces(time() + dt);
     double t2 = wallSeconds();
-    timers_.add(Stage::Interior, t2 - t1);
+    timers_.add(Stage::DemPairs, t2 - t1);
     exchange_->reverse(p);
     double t3 = wallSeconds();
-    timers_.add(Stage::HaloWait, t3 - t2);
+    timers_.add(Stage::DemComm, t3 - t2);
     p.sumForces();
     p.kick(dt);
-    timers_.add(Stage::Edges, wallSeconds() - t3);
+    timers_.add(Stage::DemIntegrate, wallSeconds() - t3);
 }
 
 void Simulation::neighbourBuild() {

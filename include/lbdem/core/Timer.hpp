@@ -13,10 +13,15 @@ inline double wallSeconds() {
 }
 
 /// Stages of a step, in the order of the step; the time split reports them in this order.
-enum class Stage : int { Boundaries, Interior, HaloWait, Edges, Diagnostics, Output, Count };
+/// Fluid: boundaries, interior, halo_wait, edges. Particles: dem_pairs (pair kernel), dem_comm
+/// (ghost forward, reactions, neighbour builds with migration, the rebuild vote), dem_integrate
+/// (kicks, drift, per-particle sums, walls).
+enum class Stage : int {
+    Boundaries, Interior, HaloWait, Edges, DemPairs, DemComm, DemIntegrate, Diagnostics, Output, Count
+};
 
 inline constexpr std::array<std::string_view, static_cast<int>(Stage::Count)> kStageNames = {
-    "boundaries", "interior", "halo_wait", "edges", "diagnostics", "output"};
+    "boundaries", "interior", "halo_wait", "edges", "dem_pairs", "dem_comm", "dem_integrate", "diagnostics", "output"};
 
 class StageTimers {
 public:
