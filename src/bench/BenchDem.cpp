@@ -1,7 +1,7 @@
 // lbdem-bench-dem: DEM particle-steps per second on a prepared bed (no fluid), with and without
 // bonds, on the strips of however many ranks it runs on. Prints numbers; never passes or fails.
 //
-// usage: mpirun -np N lbdem-bench-dem --bed BED.h5 [--steps 4000] [--cases nobonds,bonds]
+// usage: mpirun -np N lbdem-bench-dem --bed BED.h5 [--steps 4000] [--repeat 3] [--cases nobonds,bonds]
 //        [--strength 2.0] [--length 0.263] [--height 0.2]
 // output (rank 0): '#' lines, then one 'RESULT key=value ...' line per case: particles, bonds,
 // steps, seconds (stepping loop only), psps (particle-steps/s), psps_per_rank, builds, and the
@@ -9,6 +9,7 @@
 // migration, the rebuild vote), sums (kicks, drift, per-particle sums, walls).
 #include <mpi.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
     lbdem::log::setRank(rank);
     std::string bed, cases = "nobonds,bonds";
     long steps = 4000;
+    int repeat = 3;
     double strength = 2.0, length = 0.263, height = 0.2;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -51,6 +53,7 @@ int main(int argc, char** argv) {
         if (a == "--bed") bed = next();
         else if (a == "--steps") steps = std::atol(next().c_str());
         else if (a == "--cases") cases = next();
+        else if (a == "--repeat") repeat = std::max(1, std::atoi(next().c_str()));
         else if (a == "--strength") strength = std::atof(next().c_str());
         else if (a == "--length") length = std::atof(next().c_str());
         else if (a == "--height") height = std::atof(next().c_str());
@@ -75,13 +78,24 @@ int main(int argc, char** argv) {
             sim.initialise();
             for (int k = 0; k < 100; ++k) sim.advance();  // warm-up
             const auto before = sim.particleDiagnostics();
-            MPI_Barrier(MPI_COMM_WORLD);
-            const lbdem::StageTimers t0 = sim.timers();
-            const double start = MPI_Wtime();
-            for (long k = 0; k < steps; ++k) sim.advance();
-            MPI_Barrier(MPI_COMM_WORLD);
-            const double seconds = MPI_Wtime() - start;
-            const lbdem::StageTimers t1 = sim.timers();
+            // `repeat` timed blocks of `steps` steps; the block with the median time is reported
+            // (this shared VM's speed wanders by tens of percent between seconds)
+            std::vector<std::pair<double, std::pair<lbdem::StageTimers, lbdem::StageTimers>>> blocks;
+            for (int rep = 0; rep < repeat; ++rep) {
+                MPI_Barrier(MPI_COMM_WORLD);
+                const lbdem::StageTimers b0 = sim.timers();
+                const double start = MPI_Wtime();
+                for (long k = 0; k < steps; ++k) sim.advance();
+                MPI_Barrier(MPI_COMM_WORLD);
+                double sec = MPI_Wtime() - start;
+                MPI_Bcast(&sec, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+                blocks.push_back({sec, {b0, sim.timers()}});
+            }
+            std::sort(blocks.begin(), blocks.end(), [](const auto& u, const auto& v) { return u.first < v.first; });
+            const auto& med = blocks[blocks.size() / 2];
+            const double seconds = med.first;
+            const lbdem::StageTimers& t0 = med.second.first;
+            const lbdem::StageTimers& t1 = med.second.second;
             const auto d = sim.particleDiagnostics();
             const double n = static_cast<double>(sim.demSetup().particles.size());
             auto split = [&](lbdem::Stage s) { return t1.get(s) - t0.get(s); };
@@ -90,6 +104,8 @@ int main(int argc, char** argv) {
                             "kinetic energy %.3g J/m\n",
                             c.c_str(), n, sim.totalBonds(), d.intactBonds, before.intactBonds, sim.demSetup().dt,
                             d.kinetic);
+                std::printf("# blocks of %ld steps: fastest %.4f s, median %.4f s, slowest %.4f s\n", steps,
+                            blocks.front().first, seconds, blocks.back().first);
                 std::printf("RESULT case=%s ranks=%d particles=%.0f bonds=%ld steps=%ld seconds=%.4f psps=%.4g "
                             "psps_per_rank=%.4g builds=%ld pairs=%.4f comm=%.4f sums=%.4f\n",
                             c.c_str(), ranks, n, sim.totalBonds(), steps, seconds, n * steps / seconds,

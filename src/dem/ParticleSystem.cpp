@@ -269,7 +269,7 @@ void ParticleSystem::pairKernel(double time) {
         const double d2 = dx * dx + dy * dy;
         const double rs = s.r[i] + s.r[j];
         if ((!Bonds || !q.bonded) && d2 >= rs * rs) {
-            q.h = PairHistory{};
+            if (q.h.xi != 0.0 || q.h.theta != 0.0) q.h = PairHistory{};
             c[0] = c[1] = c[2] = c[3] = c[4] = c[5] = 0.0;
             continue;
         }
@@ -384,9 +384,20 @@ void ParticleSystem::sumForces() {
             fy += c[1];
             tq += c[2];
         }
-        if (anyWall && s.motion[i] == Motion::Free)
-            for (int wl = 0; wl < kWalls; ++wl)
-                if (walls_.on[wl]) wallForce(i, wl, fx, fy, tq);
+        if (anyWall && s.motion[i] == Motion::Free) {
+            // most grains touch no wall: test the four distances first, call the law only on contact
+            const double gap[kWalls] = {s.x[i] - walls_.xmin, walls_.xmax - s.x[i], s.y[i] - walls_.ymin,
+                                        walls_.ymax - s.y[i]};
+            for (int wl = 0; wl < kWalls; ++wl) {
+                if (!walls_.on[wl]) continue;
+                if (gap[wl] < s.r[i]) {
+                    wallForce(i, wl, fx, fy, tq);
+                } else {
+                    PairHistory& h = s.wallHistory[static_cast<std::size_t>(i) * kWalls + wl];
+                    if (h.xi != 0.0 || h.theta != 0.0) h = PairHistory{};
+                }
+            }
+        }
         s.fx[i] = fx + s.m[i] * gravity_[0] + s.hx[i];
         s.fy[i] = fy + s.m[i] * gravity_[1] + s.hy[i];
         s.t[i] = tq + s.ht[i];
