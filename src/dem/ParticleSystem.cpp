@@ -88,9 +88,35 @@ void ParticleSystem::buildPairs() {
                 }
             }
     }
-    std::sort(scratch_.begin(), scratch_.end(), keyLess);
-    // carry the history of the existing records (both lists sorted by key)
-    std::sort(pairs_.begin(), pairs_.end(), keyLess);
+    // order the candidates by key without a comparison sort: bucket by the rank of the lower
+    // particle in id order, then sort each (short) bucket by the higher id
+    {
+        idOrder_.resize(static_cast<std::size_t>(n));
+        std::iota(idOrder_.begin(), idOrder_.end(), 0);
+        std::sort(idOrder_.begin(), idOrder_.end(), [&](int u, int v) { return s.id[u] < s.id[v]; });
+        idRank_.resize(static_cast<std::size_t>(n));
+        for (int k = 0; k < n; ++k) idRank_[idOrder_[k]] = k;
+        bucket_.assign(static_cast<std::size_t>(n) + 1, 0);
+        for (const Pair& q : scratch_) ++bucket_[idRank_[q.a] + 1];
+        std::partial_sum(bucket_.begin(), bucket_.end(), bucket_.begin());
+        sorted_.resize(scratch_.size());
+        std::vector<int>& fill = cellOf_;  // reuse as the fill pointers
+        fill.assign(bucket_.begin(), bucket_.end() - 1);
+        for (const Pair& q : scratch_) sorted_[fill[idRank_[q.a]]++] = q;
+        for (int k = 0; k < n; ++k)  // insertion sort: a handful of partners each
+            for (int u = bucket_[k] + 1; u < bucket_[k + 1]; ++u)
+                for (int v = u; v > bucket_[k] && sorted_[v].hi < sorted_[v - 1].hi; --v) std::swap(sorted_[v], sorted_[v - 1]);
+        scratch_.swap(sorted_);
+    }
+    // carry the history of the existing records (both lists sorted by key); records received in a
+    // migration were appended unsorted
+    {
+        const auto tail = std::is_sorted_until(pairs_.begin(), pairs_.end(), keyLess);
+        if (tail != pairs_.end()) {
+            std::sort(tail, pairs_.end(), keyLess);
+            std::inplace_merge(pairs_.begin(), tail, pairs_.end(), keyLess);
+        }
+    }
     // intact bonds stretched beyond r_i + r_j + skin are not candidates: add them from their records
     {
         std::vector<Pair> missing;
@@ -208,16 +234,24 @@ void ParticleSystem::setIncoming(const std::vector<std::pair<std::int64_t, std::
     }
     for (std::size_t k = 0; k < remote.size(); ++k)
         entries.push_back({lookup(remote[k].first), remote[k].second, static_cast<int>(local + k)});
-    std::sort(entries.begin(), entries.end(), [](const Entry& u, const Entry& v) {
-        return u.particle < v.particle || (u.particle == v.particle && u.partner < v.partner);
-    });
+    // counting sort by particle, then insertion sort of each particle's few partners by id
     sumStart_.assign(static_cast<std::size_t>(owned) + 1, 0);
-    sumSlot_.resize(entries.size());
-    for (std::size_t e = 0; e < entries.size(); ++e) {
-        ++sumStart_[entries[e].particle + 1];
-        sumSlot_[e] = entries[e].slot;
-    }
+    for (const Entry& e : entries) ++sumStart_[e.particle + 1];
     std::partial_sum(sumStart_.begin(), sumStart_.end(), sumStart_.begin());
+    std::vector<int> fill(sumStart_.begin(), sumStart_.end() - 1);
+    std::vector<std::int64_t> partner(entries.size());
+    sumSlot_.resize(entries.size());
+    for (const Entry& e : entries) {
+        const int at = fill[e.particle]++;
+        sumSlot_[at] = e.slot;
+        partner[at] = e.partner;
+    }
+    for (int i = 0; i < owned; ++i)
+        for (int u = sumStart_[i] + 1; u < sumStart_[i + 1]; ++u)
+            for (int v = u; v > sumStart_[i] && partner[v] < partner[v - 1]; --v) {
+                std::swap(partner[v], partner[v - 1]);
+                std::swap(sumSlot_[v], sumSlot_[v - 1]);
+            }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -133,8 +133,8 @@ private:
     std::vector<int> outgoingRanks_;
     std::vector<int> sumStart_, sumSlot_;  // CSR over owned particles, slots sorted by partner id
     // cell-list scratch
-    std::vector<int> cellStart_, cellItems_, cellOf_;
-    std::vector<Pair> scratch_;
+    std::vector<int> cellStart_, cellItems_, cellOf_, idOrder_, idRank_, bucket_;
+    std::vector<Pair> scratch_, sorted_;
 };
 
 }  // namespace lbdem::dem
