@@ -5,18 +5,23 @@
 namespace lbdem {
 
 namespace {
-constexpr int kTagToRight = 101;  // eastward populations travelling to the right neighbour
+constexpr int kTagToRight = 101; // eastward populations travelling to the right neighbour
 constexpr int kTagToLeft = 102;
-}  // namespace
+} // namespace
 
-LatticeHalo::LatticeHalo(MPI_Comm comm, const StripLayout& layout, bool periodicX, int ny) : comm_(comm), ny_(ny) {
+LatticeHalo::LatticeHalo(MPI_Comm comm, const StripLayout& layout, bool periodicX, int ny)
+    : comm_(comm), ny_(ny) {
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
     const int n = layout.ranks();
-    if (rank > 0) left_ = rank - 1;
-    else if (periodicX) left_ = n - 1;
-    if (rank < n - 1) right_ = rank + 1;
-    else if (periodicX) right_ = 0;
+    if (rank > 0)
+        left_ = rank - 1;
+    else if (periodicX)
+        left_ = n - 1;
+    if (rank < n - 1)
+        right_ = rank + 1;
+    else if (periodicX)
+        right_ = 0;
     const std::size_t len = 3 * static_cast<std::size_t>(ny) + 2 * d2q9::Q;
     sendLeft_.resize(len);
     sendRight_.resize(len);
@@ -76,4 +81,4 @@ void LatticeHalo::finish(PopulationField& f) {
     }
 }
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -41,4 +41,4 @@ private:
     std::array<MPI_Request, 4> req_{};
 };
 
-}  // namespace lbdem
+} // namespace lbdem

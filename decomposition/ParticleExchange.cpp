@@ -25,8 +25,8 @@ int ParticleExchange::ownerOf(double x) const {
     return static_cast<int>(it - (edges_.begin() + 1));
 }
 
-void ParticleExchange::swap(std::vector<double>& toLeft, std::vector<double>& toRight, std::vector<double>& fromLeft,
-                            std::vector<double>& fromRight, bool knownSizes) {
+void ParticleExchange::swap(std::vector<double>& toLeft, std::vector<double>& toRight,
+                            std::vector<double>& fromLeft, std::vector<double>& fromRight, bool knownSizes) {
     if (!knownSizes) {
         long nl = static_cast<long>(toLeft.size()), nr = static_cast<long>(toRight.size()), rl = 0, rr = 0;
         MPI_Request q[4];
@@ -50,7 +50,8 @@ void ParticleExchange::swap(std::vector<double>& toLeft, std::vector<double>& to
         MPI_Isend(toLeft.data(), static_cast<int>(toLeft.size()), MPI_DOUBLE, left_, 22, comm_, &q[k++]);
     }
     if (right_ >= 0) {
-        MPI_Irecv(fromRight.data(), static_cast<int>(fromRight.size()), MPI_DOUBLE, right_, 22, comm_, &q[k++]);
+        MPI_Irecv(fromRight.data(), static_cast<int>(fromRight.size()), MPI_DOUBLE, right_, 22, comm_,
+                  &q[k++]);
         MPI_Isend(toRight.data(), static_cast<int>(toRight.size()), MPI_DOUBLE, right_, 21, comm_, &q[k++]);
     }
     MPI_Waitall(k, q, MPI_STATUSES_IGNORE);
@@ -63,9 +64,10 @@ void ParticleExchange::migrate(ParticleSystem& sys) {
     auto side = [&](int dest, const char* what, std::int64_t id) -> std::vector<double>& {
         if (dest == left_ && left_ >= 0) return bufTL_;
         if (dest == right_ && right_ >= 0) return bufTR_;
-        throw std::runtime_error(std::string(what) + " " + std::to_string(id) + " on rank " + std::to_string(rank_) +
-                                 " must move to rank " + std::to_string(dest) +
-                                 ", which is not a neighbour: it moved more than a strip between two neighbour builds");
+        throw std::runtime_error(
+            std::string(what) + " " + std::to_string(id) + " on rank " + std::to_string(rank_) +
+            " must move to rank " + std::to_string(dest) +
+            ", which is not a neighbour: it moved more than a strip between two neighbour builds");
     };
     bufTL_.assign(1, 0.0);
     bufTR_.assign(1, 0.0);
@@ -91,9 +93,9 @@ void ParticleExchange::migrate(ParticleSystem& sys) {
             continue;
         }
         auto& b = side(o, "the record of pair with particle", q.lo);
-        const double v[Pair::kPackDoubles] = {static_cast<double>(q.lo), static_cast<double>(q.hi), q.h.xi, q.h.theta,
-                                              q.d0, static_cast<double>(q.bondId), static_cast<double>(q.bonded),
-                                              q.tension, q.shear};
+        const double v[Pair::kPackDoubles] = {
+            static_cast<double>(q.lo),     static_cast<double>(q.hi),     q.h.xi,    q.h.theta, q.d0,
+            static_cast<double>(q.bondId), static_cast<double>(q.bonded), q.tension, q.shear};
         b.insert(b.end(), v, v + Pair::kPackDoubles);
         b[&b == &bufTL_ ? markL : markR] += 1.0;
     }
@@ -144,8 +146,10 @@ void ParticleExchange::borders(ParticleSystem& sys) {
     swap(bufTL_, bufTR_, bufFL_, bufFR_, false);
     ghostsFromLeft_ = static_cast<int>(bufFL_.size()) / ParticleStore::kGhostDoubles;
     ghostsFromRight_ = static_cast<int>(bufFR_.size()) / ParticleStore::kGhostDoubles;
-    for (int k = 0; k < ghostsFromLeft_; ++k) s.unpackGhost(bufFL_.data() + k * ParticleStore::kGhostDoubles, left_);
-    for (int k = 0; k < ghostsFromRight_; ++k) s.unpackGhost(bufFR_.data() + k * ParticleStore::kGhostDoubles, right_);
+    for (int k = 0; k < ghostsFromLeft_; ++k)
+        s.unpackGhost(bufFL_.data() + k * ParticleStore::kGhostDoubles, left_);
+    for (int k = 0; k < ghostsFromRight_; ++k)
+        s.unpackGhost(bufFR_.data() + k * ParticleStore::kGhostDoubles, right_);
 }
 
 void ParticleExchange::forward(ParticleSystem& sys) {
@@ -161,7 +165,8 @@ void ParticleExchange::forward(ParticleSystem& sys) {
     swap(bufTL_, bufTR_, bufFL_, bufFR_, true);
     const int g0 = s.owned();
     for (int k = 0; k < ghostsFromLeft_; ++k) s.unpackForward(g0 + k, bufFL_.data() + k * w);
-    for (int k = 0; k < ghostsFromRight_; ++k) s.unpackForward(g0 + ghostsFromLeft_ + k, bufFR_.data() + k * w);
+    for (int k = 0; k < ghostsFromRight_; ++k)
+        s.unpackForward(g0 + ghostsFromLeft_ + k, bufFR_.data() + k * w);
 }
 
 void ParticleExchange::announceReactions(ParticleSystem& sys) {
@@ -171,8 +176,9 @@ void ParticleExchange::announceReactions(ParticleSystem& sys) {
         const int dest = sys.outgoingRank(k);
         std::vector<double>* b = dest == left_ ? &bufTL_ : dest == right_ ? &bufTR_ : nullptr;
         if (!b || dest < 0)
-            throw std::runtime_error("rank " + std::to_string(rank_) + " computes a pair with a ghost of rank " +
-                                     std::to_string(dest) + ", which is not a neighbour");
+            throw std::runtime_error("rank " + std::to_string(rank_) +
+                                     " computes a pair with a ghost of rank " + std::to_string(dest) +
+                                     ", which is not a neighbour");
         for (const auto& o : sys.outgoing()[k]) {
             b->push_back(static_cast<double>(o.ghost));
             b->push_back(static_cast<double>(o.partner));
@@ -207,8 +213,8 @@ void ParticleExchange::reverse(ParticleSystem& sys) {
     std::copy(bufFR_.begin(), bufFR_.end(), dst + bufFL_.size());
 }
 
-std::vector<std::pair<std::int64_t, std::int64_t>> ParticleExchange::allKeys(
-    const std::vector<std::pair<std::int64_t, std::int64_t>>& local) const {
+std::vector<std::pair<std::int64_t, std::int64_t>>
+ParticleExchange::allKeys(const std::vector<std::pair<std::int64_t, std::int64_t>>& local) const {
     std::vector<long long> mine;
     for (const auto& k : local) {
         mine.push_back(k.first);
@@ -219,11 +225,12 @@ std::vector<std::pair<std::int64_t, std::int64_t>> ParticleExchange::allKeys(
     MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
     for (int r = 1; r < ranks_; ++r) displs[r] = displs[r - 1] + counts[r - 1];
     std::vector<long long> all(static_cast<std::size_t>(displs.back() + counts.back()));
-    MPI_Allgatherv(mine.data(), n, MPI_LONG_LONG, all.data(), counts.data(), displs.data(), MPI_LONG_LONG, comm_);
+    MPI_Allgatherv(mine.data(), n, MPI_LONG_LONG, all.data(), counts.data(), displs.data(), MPI_LONG_LONG,
+                   comm_);
     std::vector<std::pair<std::int64_t, std::int64_t>> keys;
     for (std::size_t k = 0; k + 1 < all.size(); k += 2) keys.emplace_back(all[k], all[k + 1]);
     std::sort(keys.begin(), keys.end());
     return keys;
 }
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -39,8 +39,8 @@ public:
     void reverse(dem::ParticleSystem& sys);
 
     /// All ranks' keys, sorted (for global bond numbering).
-    std::vector<std::pair<std::int64_t, std::int64_t>> allKeys(
-        const std::vector<std::pair<std::int64_t, std::int64_t>>& local) const;
+    std::vector<std::pair<std::int64_t, std::int64_t>>
+    allKeys(const std::vector<std::pair<std::int64_t, std::int64_t>>& local) const;
 
     /// Traffic counters (doubles sent), for the benchmark.
     double doublesSent() const { return sent_; }
@@ -53,14 +53,14 @@ private:
 
     MPI_Comm comm_;
     int rank_ = 0, ranks_ = 1;
-    int left_ = -1, right_ = -1;  // neighbour ranks (-1: domain edge)
-    std::vector<double> edges_;   // strip edges in metres, ranks + 1
+    int left_ = -1, right_ = -1; // neighbour ranks (-1: domain edge)
+    std::vector<double> edges_;  // strip edges in metres, ranks + 1
     double ghostRange_;
-    std::vector<int> sendLeft_, sendRight_;  // owned indices ghosted to each side
+    std::vector<int> sendLeft_, sendRight_; // owned indices ghosted to each side
     int ghostsFromLeft_ = 0, ghostsFromRight_ = 0;
     int reactionsFromLeft_ = 0, reactionsFromRight_ = 0;
     std::vector<double> bufTL_, bufTR_, bufFL_, bufFR_;
     double sent_ = 0;
 };
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -41,10 +41,11 @@ bool allRanks(MPI_Comm comm, bool v) {
     return out == 1;
 }
 
-}  // namespace lbdem
+} // namespace lbdem
 
 namespace lbdem {
-std::vector<double> gatherRowMajor(MPI_Comm comm, const StripLayout& layout, int ny, const std::vector<double>& local) {
+std::vector<double> gatherRowMajor(MPI_Comm comm, const StripLayout& layout, int ny,
+                                   const std::vector<double>& local) {
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
     const int n = layout.ranks();
@@ -54,8 +55,8 @@ std::vector<double> gatherRowMajor(MPI_Comm comm, const StripLayout& layout, int
         displs[static_cast<std::size_t>(r)] = layout.begin(r) * ny;
     }
     std::vector<double> blocks(rank == 0 ? static_cast<std::size_t>(layout.nx()) * ny : 0);
-    MPI_Gatherv(local.data(), static_cast<int>(local.size()), MPI_DOUBLE, blocks.data(), counts.data(), displs.data(),
-                MPI_DOUBLE, 0, comm);
+    MPI_Gatherv(local.data(), static_cast<int>(local.size()), MPI_DOUBLE, blocks.data(), counts.data(),
+                displs.data(), MPI_DOUBLE, 0, comm);
     if (rank != 0) return {};
     std::vector<double> global(blocks.size());
     for (int r = 0; r < n; ++r) {
@@ -67,7 +68,7 @@ std::vector<double> gatherRowMajor(MPI_Comm comm, const StripLayout& layout, int
     }
     return global;
 }
-}  // namespace lbdem
+} // namespace lbdem
 
 namespace lbdem {
 
@@ -91,7 +92,7 @@ long globalSumLong(MPI_Comm comm, long v) {
     return out;
 }
 
-}  // namespace lbdem
+} // namespace lbdem
 
 namespace lbdem {
 
@@ -113,4 +114,4 @@ std::string broadcastText(MPI_Comm comm, int root, const std::string& text) {
     return out;
 }
 
-}  // namespace lbdem
+} // namespace lbdem

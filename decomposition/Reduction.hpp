@@ -15,9 +15,9 @@ namespace lbdem {
 /// Sum over all global columns of per-column values, added in global column order (all ranks get it).
 double columnOrderedSum(MPI_Comm comm, const StripLayout& layout, const std::vector<double>& localColumns);
 double globalMax(MPI_Comm comm, double v);
-double globalSum(MPI_Comm comm, double v);  // order-dependent in the last bits: timings only
+double globalSum(MPI_Comm comm, double v); // order-dependent in the last bits: timings only
 bool allRanks(MPI_Comm comm, bool v);
-long globalSumLong(MPI_Comm comm, long v);  // exact
+long globalSumLong(MPI_Comm comm, long v); // exact
 /// The lowest rank where v holds (-1: none).
 int firstRankWhere(MPI_Comm comm, bool v);
 /// `text` of rank `root` on every rank.
@@ -27,10 +27,11 @@ std::string broadcastText(MPI_Comm comm, int root, const std::string& text);
 std::vector<double> idOrderedSums(MPI_Comm comm, const std::vector<std::int64_t>& ids,
                                   const std::vector<std::vector<double>>& values, long total);
 
-}  // namespace lbdem
+} // namespace lbdem
 
 namespace lbdem {
 /// Assembles a row-major [ny][nx] global field on rank 0 from each rank's [ny][width] block
 /// (other ranks get an empty vector). For tests and small diagnostics, not for output.
-std::vector<double> gatherRowMajor(MPI_Comm comm, const StripLayout& layout, int ny, const std::vector<double>& local);
-}  // namespace lbdem
+std::vector<double> gatherRowMajor(MPI_Comm comm, const StripLayout& layout, int ny,
+                                   const std::vector<double>& local);
+} // namespace lbdem

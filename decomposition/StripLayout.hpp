@@ -27,7 +27,7 @@ public:
     std::string describe() const;
 
 private:
-    std::vector<int> starts_;  // ranks + 1 entries, starts_[0] = 0, starts_[ranks] = nx
+    std::vector<int> starts_; // ranks + 1 entries, starts_[0] = 0, starts_[ranks] = nx
 };
 
-}  // namespace lbdem
+} // namespace lbdem

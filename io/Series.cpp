@@ -47,11 +47,20 @@ std::string jsonQuote(const std::string& s) {
     std::string out = "\"";
     for (char c : s) {
         switch (c) {
-        case '"': out += "\\\""; break;
-        case '\\': out += "\\\\"; break;
-        case '\n': out += "\\n"; break;
-        case '\t': out += "\\t"; break;
-        default: out += c;
+        case '"':
+            out += "\\\"";
+            break;
+        case '\\':
+            out += "\\\\";
+            break;
+        case '\n':
+            out += "\\n";
+            break;
+        case '\t':
+            out += "\\t";
+            break;
+        default:
+            out += c;
         }
     }
     return out + "\"";
@@ -61,11 +70,15 @@ JsonObject& JsonObject::add(const std::string& key, const std::string& raw) {
     items_.emplace_back(key, raw);
     return *this;
 }
-JsonObject& JsonObject::addString(const std::string& key, const std::string& value) { return add(key, jsonQuote(value)); }
+JsonObject& JsonObject::addString(const std::string& key, const std::string& value) {
+    return add(key, jsonQuote(value));
+}
 JsonObject& JsonObject::addNumber(const std::string& key, double value) {
     std::ostringstream s;
-    if (std::isfinite(value)) s << std::setprecision(15) << value;
-    else s << "null";
+    if (std::isfinite(value))
+        s << std::setprecision(15) << value;
+    else
+        s << "null";
     return add(key, s.str());
 }
 
@@ -79,13 +92,14 @@ std::string JsonObject::str(int indent) const {
 
 std::string outputDirProblem(const fs::path& dir, bool overwrite) {
     std::error_code ec;
-    if (!fs::exists(dir, ec)) return {};  // created with its parents
+    if (!fs::exists(dir, ec)) return {}; // created with its parents
     if (!fs::is_directory(dir, ec)) return dir.string() + " exists and is not a folder";
     const bool empty = fs::is_empty(dir, ec);
     if (!overwrite && !empty)
         return "output folder " + dir.string() + " exists; pass --overwrite to replace it, or choose --out";
     if (overwrite && !empty && !fs::exists(dir / "run.json"))
-        return "output folder " + dir.string() + " exists and is not an lbdem output folder (no run.json); "
+        return "output folder " + dir.string() +
+               " exists and is not an lbdem output folder (no run.json); "
                "refusing to replace it even with --overwrite";
     return {};
 }
@@ -100,4 +114,4 @@ void prepareOutputDir(const fs::path& dir, bool overwrite) {
     if (ec) throw OutputError("cannot create output folder " + dir.string() + ": " + ec.message());
 }
 
-}  // namespace lbdem::io
+} // namespace lbdem::io

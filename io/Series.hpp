@@ -12,7 +12,7 @@ namespace lbdem::io {
 
 class SeriesWriter {
 public:
-    SeriesWriter() = default;  // inactive (other ranks, or no output)
+    SeriesWriter() = default; // inactive (other ranks, or no output)
     SeriesWriter(const std::filesystem::path& file, const std::vector<std::string>& columns);
     ~SeriesWriter();
     SeriesWriter(SeriesWriter&&) noexcept = default;
@@ -50,4 +50,4 @@ void prepareOutputDir(const std::filesystem::path& dir, bool overwrite);
 /// Checks the same without touching anything (for --check and for all ranks before rank 0 acts).
 std::string outputDirProblem(const std::filesystem::path& dir, bool overwrite);
 
-}  // namespace lbdem::io
+} // namespace lbdem::io

@@ -42,9 +42,11 @@ hid_t check(hid_t id, const std::string& what, const fs::path& file) {
 
 void attribute(hid_t obj, const char* name, hid_t type, const void* value, const fs::path& file) {
     Handle space{check(H5Screate(H5S_SCALAR), "making an attribute space", file), H5Sclose};
-    Handle attr{check(H5Acreate2(obj, name, type, space.id, H5P_DEFAULT, H5P_DEFAULT), "creating an attribute", file),
-                H5Aclose};
-    if (H5Awrite(attr.id, type, value) < 0) throw OutputError(std::string("HDF5 error writing attribute ") + name);
+    Handle attr{
+        check(H5Acreate2(obj, name, type, space.id, H5P_DEFAULT, H5P_DEFAULT), "creating an attribute", file),
+        H5Aclose};
+    if (H5Awrite(attr.id, type, value) < 0)
+        throw OutputError(std::string("HDF5 error writing attribute ") + name);
 }
 
 void stringAttribute(hid_t obj, const char* name, const std::string& value, const fs::path& file) {
@@ -67,8 +69,8 @@ void writeTable(hid_t file, const TableSlab& t, const fs::path& tmp) {
         const int rank = c.width == 1 ? 1 : 2;
         Handle fileSpace{check(H5Screate_simple(rank, dims, nullptr), "making a dataspace", tmp), H5Sclose};
         const hid_t type = c.f64 ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64;
-        Handle set{check(H5Dcreate2(group.id, c.name.c_str(), c.f64 ? H5T_IEEE_F64LE : H5T_STD_I64LE, fileSpace.id,
-                                    H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+        Handle set{check(H5Dcreate2(group.id, c.name.c_str(), c.f64 ? H5T_IEEE_F64LE : H5T_STD_I64LE,
+                                    fileSpace.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                          "creating /" + t.group + "/" + c.name, tmp),
                    H5Dclose};
         if (!c.units.empty()) stringAttribute(set.id, "units", c.units, tmp);
@@ -85,27 +87,32 @@ void writeTable(hid_t file, const TableSlab& t, const fs::path& tmp) {
                     coords.push_back(static_cast<hsize_t>((*t.rows)[k]));
                     if (rank == 2) coords.push_back(static_cast<hsize_t>(w));
                 }
-            H5Sselect_elements(fileSpace.id, H5S_SELECT_SET, n * static_cast<std::size_t>(c.width), coords.data());
+            H5Sselect_elements(fileSpace.id, H5S_SELECT_SET, n * static_cast<std::size_t>(c.width),
+                               coords.data());
         }
-        const void* data = c.f64 ? static_cast<const void*>(c.f64->data()) : static_cast<const void*>(c.i64->data());
+        const void* data =
+            c.f64 ? static_cast<const void*>(c.f64->data()) : static_cast<const void*>(c.i64->data());
         if (H5Dwrite(set.id, type, memSpace.id, fileSpace.id, dxpl.id, data) < 0)
-            throw OutputError("HDF5 error writing /" + t.group + "/" + c.name + " to " + tmp.string() + " (disk full?)");
+            throw OutputError("HDF5 error writing /" + t.group + "/" + c.name + " to " + tmp.string() +
+                              " (disk full?)");
     }
 }
-}  // namespace
+} // namespace
 
 SnapshotWriter::SnapshotWriter(MPI_Comm comm, fs::path dir) : comm_(comm), dir_(std::move(dir)) {
     MPI_Comm_rank(comm_, &rank_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become OutputError, not stack dumps
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // errors become OutputError, not stack dumps
 }
 
-void SnapshotWriter::writeTables(const fs::path& target, const std::vector<TableSlab>& tables, const SnapshotMeta& m) {
+void SnapshotWriter::writeTables(const fs::path& target, const std::vector<TableSlab>& tables,
+                                 const SnapshotMeta& m) {
     const fs::path tmp = target.string() + ".tmp";
     {
         Handle fapl{check(H5Pcreate(H5P_FILE_ACCESS), "creating a property list", target), H5Pclose};
         H5Pset_fapl_mpio(fapl.id, comm_, MPI_INFO_NULL);
-        Handle file{check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp),
-                    H5Fclose};
+        Handle file{
+            check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp),
+            H5Fclose};
         attribute(file.id, "time", H5T_NATIVE_DOUBLE, &m.time, tmp);
         attribute(file.id, "step", H5T_NATIVE_LONG, &m.step, tmp);
         for (const auto& t : tables) writeTable(file.id, t, tmp);
@@ -131,43 +138,51 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
     {
         Handle fapl{check(H5Pcreate(H5P_FILE_ACCESS), "creating a property list", h5), H5Pclose};
         H5Pset_fapl_mpio(fapl.id, comm_, MPI_INFO_NULL);
-        Handle file{check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp),
-                    H5Fclose};
+        Handle file{
+            check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp),
+            H5Fclose};
         attribute(file.id, "time", H5T_NATIVE_DOUBLE, &m.time, tmp);
         attribute(file.id, "step", H5T_NATIVE_LONG, &m.step, tmp);
         attribute(file.id, "dx", H5T_NATIVE_DOUBLE, &m.dx, tmp);
         attribute(file.id, "dt", H5T_NATIVE_DOUBLE, &m.dt, tmp);
         for (const auto& t : tables) writeTable(file.id, t, tmp);
         if (fields.empty()) {
-            if (H5Fflush(file.id, H5F_SCOPE_GLOBAL) < 0) throw OutputError("HDF5 error flushing " + tmp.string());
+            if (H5Fflush(file.id, H5F_SCOPE_GLOBAL) < 0)
+                throw OutputError("HDF5 error flushing " + tmp.string());
         }
-        Handle group{fields.empty() ? H5I_INVALID_HID
-                                    : check(H5Gcreate2(file.id, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                                            "creating /fields", tmp),
+        Handle group{fields.empty()
+                         ? H5I_INVALID_HID
+                         : check(H5Gcreate2(file.id, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                 "creating /fields", tmp),
                      H5Gclose};
         if (!fields.empty()) {
-        attribute(group.id, "time", H5T_NATIVE_DOUBLE, &m.time, tmp);
-        attribute(group.id, "step", H5T_NATIVE_LONG, &m.step, tmp);
-        attribute(group.id, "dx", H5T_NATIVE_DOUBLE, &m.dx, tmp);
-        attribute(group.id, "dt", H5T_NATIVE_DOUBLE, &m.dt, tmp);
-        const hsize_t dims[2] = {static_cast<hsize_t>(m.ny), static_cast<hsize_t>(m.nx)};
-        const hsize_t start[2] = {0, static_cast<hsize_t>(m.x0)};
-        const hsize_t count[2] = {static_cast<hsize_t>(m.ny), static_cast<hsize_t>(m.nxLocal)};
-        Handle dxpl{check(H5Pcreate(H5P_DATASET_XFER), "creating a transfer list", tmp), H5Pclose};
-        H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
-        for (const auto& f : fields) {
-            Handle fileSpace{check(H5Screate_simple(2, dims, nullptr), "making a dataspace", tmp), H5Sclose};
-            Handle set{check(H5Dcreate2(group.id, f.name.c_str(), H5T_NATIVE_DOUBLE, fileSpace.id, H5P_DEFAULT,
-                                        H5P_DEFAULT, H5P_DEFAULT),
-                             "creating /fields/" + f.name, tmp),
-                       H5Dclose};
-            stringAttribute(set.id, "units", f.units, tmp);
-            Handle memSpace{check(H5Screate_simple(2, count, nullptr), "making a dataspace", tmp), H5Sclose};
-            H5Sselect_hyperslab(fileSpace.id, H5S_SELECT_SET, start, nullptr, count, nullptr);
-            if (H5Dwrite(set.id, H5T_NATIVE_DOUBLE, memSpace.id, fileSpace.id, dxpl.id, f.data->data()) < 0)
-                throw OutputError("HDF5 error writing /fields/" + f.name + " to " + tmp.string() + " (disk full?)");
-        }
-        if (H5Fflush(file.id, H5F_SCOPE_GLOBAL) < 0) throw OutputError("HDF5 error flushing " + tmp.string());
+            attribute(group.id, "time", H5T_NATIVE_DOUBLE, &m.time, tmp);
+            attribute(group.id, "step", H5T_NATIVE_LONG, &m.step, tmp);
+            attribute(group.id, "dx", H5T_NATIVE_DOUBLE, &m.dx, tmp);
+            attribute(group.id, "dt", H5T_NATIVE_DOUBLE, &m.dt, tmp);
+            const hsize_t dims[2] = {static_cast<hsize_t>(m.ny), static_cast<hsize_t>(m.nx)};
+            const hsize_t start[2] = {0, static_cast<hsize_t>(m.x0)};
+            const hsize_t count[2] = {static_cast<hsize_t>(m.ny), static_cast<hsize_t>(m.nxLocal)};
+            Handle dxpl{check(H5Pcreate(H5P_DATASET_XFER), "creating a transfer list", tmp), H5Pclose};
+            H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
+            for (const auto& f : fields) {
+                Handle fileSpace{check(H5Screate_simple(2, dims, nullptr), "making a dataspace", tmp),
+                                 H5Sclose};
+                Handle set{check(H5Dcreate2(group.id, f.name.c_str(), H5T_NATIVE_DOUBLE, fileSpace.id,
+                                            H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                 "creating /fields/" + f.name, tmp),
+                           H5Dclose};
+                stringAttribute(set.id, "units", f.units, tmp);
+                Handle memSpace{check(H5Screate_simple(2, count, nullptr), "making a dataspace", tmp),
+                                H5Sclose};
+                H5Sselect_hyperslab(fileSpace.id, H5S_SELECT_SET, start, nullptr, count, nullptr);
+                if (H5Dwrite(set.id, H5T_NATIVE_DOUBLE, memSpace.id, fileSpace.id, dxpl.id, f.data->data()) <
+                    0)
+                    throw OutputError("HDF5 error writing /fields/" + f.name + " to " + tmp.string() +
+                                      " (disk full?)");
+            }
+            if (H5Fflush(file.id, H5F_SCOPE_GLOBAL) < 0)
+                throw OutputError("HDF5 error flushing " + tmp.string());
         }
     }
     MPI_Barrier(comm_);
@@ -197,14 +212,17 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
             // one temporal collection per kind of grid (ParaView opens each as a time series)
             auto collection = [&](const char* file, auto grid, auto has) {
                 if (!has(e)) return;
-                std::string series = head + "    <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+                std::string series =
+                    head + "    <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
                 for (const auto& w : written_)
                     if (has(w)) series += (this->*grid)(w, "      ");
                 series += "    </Grid>\n  </Domain>\n</Xdmf>\n";
                 writeFileAtomically(dir_ / file, series);
             };
-            collection("series.xmf", &SnapshotWriter::xdmfGrid, [](const Entry& x) { return !x.fields.empty(); });
-            collection("particles.xmf", &SnapshotWriter::xdmfParticles, [](const Entry& x) { return x.particles >= 0; });
+            collection("series.xmf", &SnapshotWriter::xdmfGrid,
+                       [](const Entry& x) { return !x.fields.empty(); });
+            collection("particles.xmf", &SnapshotWriter::xdmfParticles,
+                       [](const Entry& x) { return x.particles >= 0; });
             collection("bonds.xmf", &SnapshotWriter::xdmfBonds, [](const Entry& x) { return x.bonds >= 0; });
         } catch (const std::exception& ex) {
             ok = 0;
@@ -224,12 +242,13 @@ std::string SnapshotWriter::xdmfGrid(const Entry& e, const std::string& in) cons
       << in << "  <Time Value=\"" << e.time << "\" />\n"
       << in << "  <Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"" << dims << "\" />\n"
       << in << "  <Geometry GeometryType=\"ORIGIN_DXDY\">\n"
-      << in << "    <DataItem Format=\"XML\" Dimensions=\"2\">" << 0.5 * e.dx << " " << 0.5 * e.dx << "</DataItem>\n"
+      << in << "    <DataItem Format=\"XML\" Dimensions=\"2\">" << 0.5 * e.dx << " " << 0.5 * e.dx
+      << "</DataItem>\n"
       << in << "    <DataItem Format=\"XML\" Dimensions=\"2\">" << e.dx << " " << e.dx << "</DataItem>\n"
       << in << "  </Geometry>\n";
     auto item = [&](const std::string& f) {
-        return in + "    <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"" + dims + "\">" +
-               e.h5 + ":/fields/" + f + "</DataItem>\n";
+        return in + "    <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"" + dims +
+               "\">" + e.h5 + ":/fields/" + f + "</DataItem>\n";
     };
     bool hasUx = false, hasUy = false;
     for (const auto& f : e.fields) {
@@ -240,7 +259,8 @@ std::string SnapshotWriter::xdmfGrid(const Entry& e, const std::string& in) cons
     }
     if (hasUx && hasUy) {
         s << in << "  <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n"
-          << in << "    <DataItem ItemType=\"Function\" Function=\"JOIN($0, $1)\" Dimensions=\"" << dims << " 2\">\n"
+          << in << "    <DataItem ItemType=\"Function\" Function=\"JOIN($0, $1)\" Dimensions=\"" << dims
+          << " 2\">\n"
           << "  " << item("ux") << "  " << item("uy") << in << "    </DataItem>\n"
           << in << "  </Attribute>\n";
     }
@@ -248,7 +268,7 @@ std::string SnapshotWriter::xdmfGrid(const Entry& e, const std::string& in) cons
     return s.str();
 }
 
-}  // namespace lbdem::io
+} // namespace lbdem::io
 
 namespace lbdem::io {
 
@@ -257,12 +277,13 @@ std::string SnapshotWriter::xdmfParticles(const Entry& e, const std::string& in)
     s << std::setprecision(12);
     const std::string n = std::to_string(e.particles);
     auto item = [&](const std::string& f, const char* type) {
-        return in + "    <DataItem Format=\"HDF\" NumberType=\"" + type + "\" Precision=\"8\" Dimensions=\"" + n + "\">" +
-               e.h5 + ":/particles/" + f + "</DataItem>\n";
+        return in + "    <DataItem Format=\"HDF\" NumberType=\"" + type + "\" Precision=\"8\" Dimensions=\"" +
+               n + "\">" + e.h5 + ":/particles/" + f + "</DataItem>\n";
     };
     s << in << "<Grid Name=\"particles\" GridType=\"Uniform\">\n"
       << in << "  <Time Value=\"" << e.time << "\" />\n"
-      << in << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\" />\n"
+      << in << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
+      << "\" NodesPerElement=\"1\" />\n"
       << in << "  <Geometry GeometryType=\"X_Y\">\n"
       << item("x", "Float") << item("y", "Float") << in << "  </Geometry>\n";
     for (const auto& c : e.particleColumns) {
@@ -272,7 +293,8 @@ std::string SnapshotWriter::xdmfParticles(const Entry& e, const std::string& in)
           << item(c, integer ? "Int" : "Float") << in << "  </Attribute>\n";
     }
     s << in << "  <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n"
-      << in << "    <DataItem ItemType=\"Function\" Function=\"JOIN($0, $1, 0*$1)\" Dimensions=\"" << n << " 3\">\n"
+      << in << "    <DataItem ItemType=\"Function\" Function=\"JOIN($0, $1, 0*$1)\" Dimensions=\"" << n
+      << " 3\">\n"
       << "  " << item("vx", "Float") << "  " << item("vy", "Float") << in << "    </DataItem>\n"
       << in << "  </Attribute>\n";
     s << in << "</Grid>\n";
@@ -285,20 +307,21 @@ std::string SnapshotWriter::xdmfBonds(const Entry& e, const std::string& in) con
     const std::string nb = std::to_string(e.bonds), np = std::to_string(std::max(0L, e.particles));
     s << in << "<Grid Name=\"bonds\" GridType=\"Uniform\">\n"
       << in << "  <Time Value=\"" << e.time << "\" />\n"
-      << in << "  <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"" << nb << "\">\n"
-      << in << "    <DataItem Format=\"HDF\" NumberType=\"Int\" Precision=\"8\" Dimensions=\"" << nb << " 2\">" << e.h5
-      << ":/bonds/nodes</DataItem>\n"
+      << in << "  <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"" << nb
+      << "\">\n"
+      << in << "    <DataItem Format=\"HDF\" NumberType=\"Int\" Precision=\"8\" Dimensions=\"" << nb
+      << " 2\">" << e.h5 << ":/bonds/nodes</DataItem>\n"
       << in << "  </Topology>\n"
       << in << "  <Geometry GeometryType=\"X_Y\">\n";
     for (const char* c : {"x", "y"})
-        s << in << "    <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"" << np << "\">" << e.h5
-          << ":/particles/" << c << "</DataItem>\n";
+        s << in << "    <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"" << np
+          << "\">" << e.h5 << ":/particles/" << c << "</DataItem>\n";
     s << in << "  </Geometry>\n";
     for (const auto& c : e.bondColumns) {
         const bool integer = c == "i" || c == "j" || c == "intact";
         s << in << "  <Attribute Name=\"" << c << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
-          << in << "    <DataItem Format=\"HDF\" NumberType=\"" << (integer ? "Int" : "Float") << "\" Precision=\"8\" Dimensions=\""
-          << nb << "\">" << e.h5 << ":/bonds/" << c << "</DataItem>\n"
+          << in << "    <DataItem Format=\"HDF\" NumberType=\"" << (integer ? "Int" : "Float")
+          << "\" Precision=\"8\" Dimensions=\"" << nb << "\">" << e.h5 << ":/bonds/" << c << "</DataItem>\n"
           << in << "  </Attribute>\n";
     }
     s << in << "</Grid>\n";
@@ -306,8 +329,7 @@ std::string SnapshotWriter::xdmfBonds(const Entry& e, const std::string& in) con
 }
 
 namespace {
-template <class T>
-bool readColumn(hid_t group, const char* name, hid_t type, std::vector<T>& out, long n) {
+template <class T> bool readColumn(hid_t group, const char* name, hid_t type, std::vector<T>& out, long n) {
     if (H5Lexists(group, name, H5P_DEFAULT) <= 0) return false;
     Handle set{H5Dopen2(group, name, H5P_DEFAULT), H5Dclose};
     if (set.id < 0) return false;
@@ -316,13 +338,14 @@ bool readColumn(hid_t group, const char* name, hid_t type, std::vector<T>& out, 
     out.resize(static_cast<std::size_t>(n));
     return H5Dread(set.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) >= 0;
 }
-}  // namespace
+} // namespace
 
 ParticleTable readParticleTable(const fs::path& file) {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     if (!fs::exists(file)) throw std::runtime_error(file.string() + ": no such file");
     Handle f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
-    if (f.id < 0) throw std::runtime_error(file.string() + ": not a readable HDF5 file (truncated or corrupt?)");
+    if (f.id < 0)
+        throw std::runtime_error(file.string() + ": not a readable HDF5 file (truncated or corrupt?)");
     if (H5Lexists(f.id, "particles", H5P_DEFAULT) <= 0)
         throw std::runtime_error(file.string() + ": has no /particles group (not an lbdem bed or snapshot)");
     Handle g{H5Gopen2(f.id, "particles", H5P_DEFAULT), H5Gclose};
@@ -333,14 +356,15 @@ ParticleTable readParticleTable(const fs::path& file) {
     ParticleTable t;
     for (auto [name, col] : {std::pair{"x", &t.x}, std::pair{"y", &t.y}, std::pair{"r", &t.r}})
         if (!readColumn(g.id, name, H5T_NATIVE_DOUBLE, *col, n))
-            throw std::runtime_error(file.string() + ": /particles/" + name + " is missing, unreadable or not " +
-                                     std::to_string(n) + " rows long");
+            throw std::runtime_error(file.string() + ": /particles/" + name +
+                                     " is missing, unreadable or not " + std::to_string(n) + " rows long");
     if (!readColumn(g.id, "id", H5T_NATIVE_INT64, t.id, n))
         throw std::runtime_error(file.string() + ": /particles/id is missing or unreadable");
     for (auto [name, col] : {std::pair{"vx", &t.vx}, std::pair{"vy", &t.vy}, std::pair{"omega", &t.omega}})
-        if (!readColumn(g.id, name, H5T_NATIVE_DOUBLE, *col, n)) col->assign(static_cast<std::size_t>(n), 0.0);
+        if (!readColumn(g.id, name, H5T_NATIVE_DOUBLE, *col, n))
+            col->assign(static_cast<std::size_t>(n), 0.0);
     if (!readColumn(g.id, "kind", H5T_NATIVE_INT64, t.kind, n)) t.kind.assign(static_cast<std::size_t>(n), 0);
     return t;
 }
 
-}  // namespace lbdem::io
+} // namespace lbdem::io

@@ -21,15 +21,15 @@ public:
 };
 
 struct FieldSlab {
-    std::string name;           // dataset under /fields
-    const std::vector<double>* data;  // local row-major [ny][nxLocal]
+    std::string name;                // dataset under /fields
+    const std::vector<double>* data; // local row-major [ny][nxLocal]
     std::string units;
 };
 
 /// One column of a table group (/particles, /bonds): `width` values per row (2 for /bonds/nodes).
 struct TableColumn {
     std::string name;
-    const std::vector<double>* f64 = nullptr;        // one of the two
+    const std::vector<double>* f64 = nullptr; // one of the two
     const std::vector<std::int64_t>* i64 = nullptr;
     std::string units;
     int width = 1;
@@ -38,18 +38,18 @@ struct TableColumn {
 /// A global table written collectively: this rank's rows go to the positions given by `rows`
 /// (global ids), so the file is sorted by id whatever the rank count.
 struct TableSlab {
-    std::string group;                       // "particles" or "bonds"
+    std::string group; // "particles" or "bonds"
     long globalRows = 0;
     const std::vector<std::int64_t>* rows = nullptr;
     std::vector<TableColumn> columns;
 };
 
 struct SnapshotMeta {
-    double time = 0.0;  // s
+    double time = 0.0; // s
     long step = 0;
     double dx = 0.0, dt = 0.0;
-    int nx = 0, ny = 0;  // global lattice
-    int x0 = 0, nxLocal = 0;  // this rank's slab
+    int nx = 0, ny = 0;      // global lattice
+    int x0 = 0, nxLocal = 0; // this rank's slab
 };
 
 class SnapshotWriter {
@@ -71,7 +71,7 @@ private:
         std::vector<std::string> fields;
         int nx, ny;
         double dx;
-        long particles = -1, bonds = -1;  // rows of the tables (-1: none)
+        long particles = -1, bonds = -1; // rows of the tables (-1: none)
         std::vector<std::string> particleColumns, bondColumns;
     };
     std::string xdmfGrid(const Entry& e, const std::string& indent) const;
@@ -95,4 +95,4 @@ ParticleTable readParticleTable(const std::filesystem::path& file);
 /// Writes `text` to `path` through `path.tmp` and a rename (single writer).
 void writeFileAtomically(const std::filesystem::path& path, const std::string& text);
 
-}  // namespace lbdem::io
+} // namespace lbdem::io

@@ -14,7 +14,8 @@
 
 namespace {
 
-constexpr const char* kHelp = R"(lbdem - coupled lattice-Boltzmann / discrete-element solver (2D, unit thickness, SI units)
+constexpr const char* kHelp =
+    R"(lbdem - coupled lattice-Boltzmann / discrete-element solver (2D, unit thickness, SI units)
 
 usage:
   mpirun -np N lbdem SCENE.toml [--set key.path=value]... [--out DIR] [--overwrite] [--quiet]
@@ -60,17 +61,28 @@ Args parse(int argc, char** argv) {
             if (i + 1 >= argc) throw lbdem::SceneError(std::string(opt) + " needs a value");
             return argv[++i];
         };
-        if (s == "--help" || s == "-h") a.help = true;
-        else if (s == "--check") a.check = true;
-        else if (s == "--overwrite") a.overwrite = true;
-        else if (s == "--quiet") a.quiet = true;
-        else if (s == "--out") a.out = value("--out");
-        else if (s.rfind("--out=", 0) == 0) a.out = s.substr(6);
-        else if (s == "--set") a.sets.push_back(value("--set"));
-        else if (s.rfind("--set=", 0) == 0) a.sets.push_back(s.substr(6));
-        else if (s.rfind("--", 0) == 0) throw lbdem::SceneError("unknown option '" + s + "' (see lbdem --help)");
-        else if (a.scene.empty()) a.scene = s;
-        else throw lbdem::SceneError("more than one scene file given: '" + a.scene + "' and '" + s + "'");
+        if (s == "--help" || s == "-h")
+            a.help = true;
+        else if (s == "--check")
+            a.check = true;
+        else if (s == "--overwrite")
+            a.overwrite = true;
+        else if (s == "--quiet")
+            a.quiet = true;
+        else if (s == "--out")
+            a.out = value("--out");
+        else if (s.rfind("--out=", 0) == 0)
+            a.out = s.substr(6);
+        else if (s == "--set")
+            a.sets.push_back(value("--set"));
+        else if (s.rfind("--set=", 0) == 0)
+            a.sets.push_back(s.substr(6));
+        else if (s.rfind("--", 0) == 0)
+            throw lbdem::SceneError("unknown option '" + s + "' (see lbdem --help)");
+        else if (a.scene.empty())
+            a.scene = s;
+        else
+            throw lbdem::SceneError("more than one scene file given: '" + a.scene + "' and '" + s + "'");
     }
     if (!a.help && a.scene.empty()) throw lbdem::SceneError("no scene file given (see lbdem --help)");
     return a;
@@ -89,7 +101,8 @@ int runMain(int argc, char** argv, int rank) {
         const Scene scene = Scene::fromFile(args.scene, args.sets);
         RunOptions opt;
         if (!args.check)
-            opt.outDir = args.out.empty() ? std::filesystem::path("runs") / scene.stem() : std::filesystem::path(args.out);
+            opt.outDir = args.out.empty() ? std::filesystem::path("runs") / scene.stem()
+                                          : std::filesystem::path(args.out);
         opt.overwrite = args.overwrite;
         for (int i = 0; i < argc; ++i) opt.commandLine.emplace_back(argv[i]);
         if (args.check) {
@@ -104,15 +117,17 @@ int runMain(int argc, char** argv, int rank) {
         const RunStats st = sim.run();
         if (sim.hasFluid())
             log::result(log::cat("lbdem: done, ", st.steps, " steps in ", st.wallSeconds, " s: ", st.mlups,
-                                 " MLUPS; mass ", st.massInitial, " -> ", st.massFinal, " kg/m (relative drift ",
-                                 (st.massFinal - st.massInitial) / st.massInitial, ")"));
+                                 " MLUPS; mass ", st.massInitial, " -> ", st.massFinal,
+                                 " kg/m (relative drift ", (st.massFinal - st.massInitial) / st.massInitial,
+                                 ")"));
         if (sim.hasParticles()) {
             const auto d = sim.particleDiagnostics();
-            log::result(log::cat("lbdem: done, ", st.steps, " DEM steps in ", st.wallSeconds, " s: ",
-                                 st.wallSeconds > 0 ? st.particleSteps / st.wallSeconds : 0.0, " particle-steps/s, ",
-                                 st.neighbourBuilds, " neighbour builds", st.stoppedEarly ? ", settled" : "",
-                                 "; bonds intact ", d.intactBonds, " of ", sim.totalBonds(),
-                                 " (bookkeeping checked), eroded ", d.eroded, ", kinetic energy ", d.kinetic, " J/m"));
+            log::result(log::cat("lbdem: done, ", st.steps, " DEM steps in ", st.wallSeconds,
+                                 " s: ", st.wallSeconds > 0 ? st.particleSteps / st.wallSeconds : 0.0,
+                                 " particle-steps/s, ", st.neighbourBuilds, " neighbour builds",
+                                 st.stoppedEarly ? ", settled" : "", "; bonds intact ", d.intactBonds, " of ",
+                                 sim.totalBonds(), " (bookkeeping checked), eroded ", d.eroded,
+                                 ", kinetic energy ", d.kinetic, " J/m"));
         }
         std::string split = "lbdem: time split (rank 0):";
         for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
@@ -132,7 +147,7 @@ int runMain(int argc, char** argv, int rank) {
     }
 }
 
-}  // namespace
+} // namespace
 
 int main(int argc, char** argv) {
     MPI_Init(&argc, &argv);

@@ -29,7 +29,7 @@ std::string sceneText(const std::string& bed, double strength, double length, do
       << "[dem]\ndt_fraction = 0.1\n[run]\nsteps = 1\n[output]\nenabled = false\n";
     return s.str();
 }
-}  // namespace
+} // namespace
 
 int main(int argc, char** argv) {
     MPI_Init(&argc, &argv);
@@ -50,20 +50,31 @@ int main(int argc, char** argv) {
             }
             return argv[++i];
         };
-        if (a == "--bed") bed = next();
-        else if (a == "--steps") steps = std::atol(next().c_str());
-        else if (a == "--cases") cases = next();
-        else if (a == "--repeat") repeat = std::max(1, std::atoi(next().c_str()));
-        else if (a == "--strength") strength = std::atof(next().c_str());
-        else if (a == "--length") length = std::atof(next().c_str());
-        else if (a == "--height") height = std::atof(next().c_str());
+        if (a == "--bed")
+            bed = next();
+        else if (a == "--steps")
+            steps = std::atol(next().c_str());
+        else if (a == "--cases")
+            cases = next();
+        else if (a == "--repeat")
+            repeat = std::max(1, std::atoi(next().c_str()));
+        else if (a == "--strength")
+            strength = std::atof(next().c_str());
+        else if (a == "--length")
+            length = std::atof(next().c_str());
+        else if (a == "--height")
+            height = std::atof(next().c_str());
         else {
-            if (rank == 0) std::fprintf(stderr, "lbdem-bench-dem: unknown option %s (see the source header)\n", a.c_str());
+            if (rank == 0)
+                std::fprintf(stderr, "lbdem-bench-dem: unknown option %s (see the source header)\n",
+                             a.c_str());
             MPI_Abort(MPI_COMM_WORLD, 2);
         }
     }
     if (bed.empty()) {
-        if (rank == 0) std::fprintf(stderr, "lbdem-bench-dem: --bed BED.h5 is required (cases/settle_bed.toml makes one)\n");
+        if (rank == 0)
+            std::fprintf(stderr,
+                         "lbdem-bench-dem: --bed BED.h5 is required (cases/settle_bed.toml makes one)\n");
         MPI_Finalize();
         return 2;
     }
@@ -76,7 +87,7 @@ int main(int argc, char** argv) {
                 lbdem::Scene::fromString(sceneText(bed, bonds ? strength : 0.0, length, height), "bench-dem");
             lbdem::Simulation sim(MPI_COMM_WORLD, scene, lbdem::RunOptions{});
             sim.initialise();
-            for (int k = 0; k < 100; ++k) sim.advance();  // warm-up
+            for (int k = 0; k < 100; ++k) sim.advance(); // warm-up
             const auto before = sim.particleDiagnostics();
             // `repeat` timed blocks of `steps` steps; the block with the median time is reported
             // (this shared VM's speed wanders by tens of percent between seconds)
@@ -91,7 +102,8 @@ int main(int argc, char** argv) {
                 MPI_Bcast(&sec, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
                 blocks.push_back({sec, {b0, sim.timers()}});
             }
-            std::sort(blocks.begin(), blocks.end(), [](const auto& u, const auto& v) { return u.first < v.first; });
+            std::sort(blocks.begin(), blocks.end(),
+                      [](const auto& u, const auto& v) { return u.first < v.first; });
             const auto& med = blocks[blocks.size() / 2];
             const double seconds = med.first;
             const lbdem::StageTimers& t0 = med.second.first;
@@ -100,17 +112,19 @@ int main(int argc, char** argv) {
             const double n = static_cast<double>(sim.demSetup().particles.size());
             auto split = [&](lbdem::Stage s) { return t1.get(s) - t0.get(s); };
             if (rank == 0) {
-                std::printf("# case %s: %.0f grains, %ld bonds (%ld intact at the end, %ld before), dt = %.4g s, "
-                            "kinetic energy %.3g J/m\n",
-                            c.c_str(), n, sim.totalBonds(), d.intactBonds, before.intactBonds, sim.demSetup().dt,
-                            d.kinetic);
+                std::printf(
+                    "# case %s: %.0f grains, %ld bonds (%ld intact at the end, %ld before), dt = %.4g s, "
+                    "kinetic energy %.3g J/m\n",
+                    c.c_str(), n, sim.totalBonds(), d.intactBonds, before.intactBonds, sim.demSetup().dt,
+                    d.kinetic);
                 std::printf("# blocks of %ld steps: fastest %.4f s, median %.4f s, slowest %.4f s\n", steps,
                             blocks.front().first, seconds, blocks.back().first);
-                std::printf("RESULT case=%s ranks=%d particles=%.0f bonds=%ld steps=%ld seconds=%.4f psps=%.4g "
-                            "psps_per_rank=%.4g builds=%ld pairs=%.4f comm=%.4f sums=%.4f\n",
-                            c.c_str(), ranks, n, sim.totalBonds(), steps, seconds, n * steps / seconds,
-                            n * steps / seconds / ranks, sim.neighbourBuilds(), split(lbdem::Stage::DemPairs),
-                            split(lbdem::Stage::DemComm), split(lbdem::Stage::DemIntegrate));
+                std::printf(
+                    "RESULT case=%s ranks=%d particles=%.0f bonds=%ld steps=%ld seconds=%.4f psps=%.4g "
+                    "psps_per_rank=%.4g builds=%ld pairs=%.4f comm=%.4f sums=%.4f\n",
+                    c.c_str(), ranks, n, sim.totalBonds(), steps, seconds, n * steps / seconds,
+                    n * steps / seconds / ranks, sim.neighbourBuilds(), split(lbdem::Stage::DemPairs),
+                    split(lbdem::Stage::DemComm), split(lbdem::Stage::DemIntegrate));
                 std::fflush(stdout);
             }
         }

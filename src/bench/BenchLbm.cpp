@@ -40,12 +40,13 @@ namespace {
 
 using namespace lbdem;
 
-constexpr double kBytesPerCell = 2.0 * 9.0 * sizeof(double);  // 144 B: 9 loads + 9 stores
-constexpr double kCopyBytesPerElement = 2.0 * sizeof(double);   // 16 B
-constexpr double kTriadBytesPerElement = 3.0 * sizeof(double);  // 24 B
-constexpr double kWaveAmplitude = 0.01;                         // lattice units
+constexpr double kBytesPerCell = 2.0 * 9.0 * sizeof(double);   // 144 B: 9 loads + 9 stores
+constexpr double kCopyBytesPerElement = 2.0 * sizeof(double);  // 16 B
+constexpr double kTriadBytesPerElement = 3.0 * sizeof(double); // 24 B
+constexpr double kWaveAmplitude = 0.01;                        // lattice units
 
-constexpr const char* kHelp = R"(lbdem-bench-lbm - fluid-step throughput (MLUPS) against a STREAM bandwidth roofline
+constexpr const char* kHelp =
+    R"(lbdem-bench-lbm - fluid-step throughput (MLUPS) against a STREAM bandwidth roofline
 
 usage:
   mpirun -np N lbdem-bench-lbm [options]
@@ -77,7 +78,7 @@ public:
 struct Options {
     std::vector<int> sizes{1000, 2000};
     double seconds = 3.0;
-    long steps = 0;  // 0: calibrate to `seconds`
+    long steps = 0; // 0: calibrate to `seconds`
     CollisionModel model = CollisionModel::MRT;
     double streamMiB = 64.0;
     int streamReps = 5;
@@ -105,7 +106,8 @@ double parseDouble(const std::string& opt, const std::string& v) {
     } catch (const std::exception&) {
         used = 0;
     }
-    if (used != v.size() || v.empty() || !std::isfinite(d)) throw UsageError(opt + ": '" + v + "' is not a number");
+    if (used != v.size() || v.empty() || !std::isfinite(d))
+        throw UsageError(opt + ": '" + v + "' is not a number");
     return d;
 }
 
@@ -146,9 +148,12 @@ Options parse(int argc, char** argv) {
             if (o.steps < 1) throw UsageError("--steps must be at least 1");
         } else if (s == "--collision") {
             const std::string m = next();
-            if (m == "mrt") o.model = CollisionModel::MRT;
-            else if (m == "bgk") o.model = CollisionModel::BGK;
-            else throw UsageError("--collision: '" + m + "' is neither mrt nor bgk");
+            if (m == "mrt")
+                o.model = CollisionModel::MRT;
+            else if (m == "bgk")
+                o.model = CollisionModel::BGK;
+            else
+                throw UsageError("--collision: '" + m + "' is neither mrt nor bgk");
         } else if (s == "--stream-mib") {
             o.streamMiB = parseDouble("--stream-mib", next());
             if (o.streamMiB < 1) throw UsageError("--stream-mib must be at least 1");
@@ -195,8 +200,8 @@ Buffer allocate(std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) a[i] = b[i];
 }
 
-[[gnu::noinline]] void streamTriad(double* __restrict a, const double* __restrict b, const double* __restrict c,
-                                   double s, std::size_t n) {
+[[gnu::noinline]] void streamTriad(double* __restrict a, const double* __restrict b,
+                                   const double* __restrict c, double s, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) a[i] = b[i] + s * c[i];
 }
 
@@ -215,7 +220,7 @@ Bandwidth measureBandwidth(MPI_Comm comm, const Options& o) {
     const std::size_t n = static_cast<std::size_t>(o.streamMiB * 1024.0 * 1024.0 / sizeof(double));
     bw.elements = n;
     Buffer a = allocate(n), b = allocate(n), c = allocate(n);
-    for (std::size_t i = 0; i < n; ++i) {  // first touch on this rank
+    for (std::size_t i = 0; i < n; ++i) { // first touch on this rank
         a[i] = 1.0;
         b[i] = 2.0;
         c[i] = 0.5;
@@ -223,17 +228,21 @@ Bandwidth measureBandwidth(MPI_Comm comm, const Options& o) {
     const double scalar = 3.0;
     const int reps = o.streamReps;
     std::vector<double> copy(static_cast<std::size_t>(reps)), triad(static_cast<std::size_t>(reps));
-    for (int r = -1; r < reps; ++r) {  // r = -1: untimed pass (page tables, frequency ramp)
+    for (int r = -1; r < reps; ++r) { // r = -1: untimed pass (page tables, frequency ramp)
         MPI_Barrier(comm);
         double t0 = wallSeconds();
         streamCopy(a.get(), b.get(), n);
         double t1 = wallSeconds();
-        if (r >= 0) copy[static_cast<std::size_t>(r)] = kCopyBytesPerElement * static_cast<double>(n) / (t1 - t0) / 1e9;
+        if (r >= 0)
+            copy[static_cast<std::size_t>(r)] =
+                kCopyBytesPerElement * static_cast<double>(n) / (t1 - t0) / 1e9;
         MPI_Barrier(comm);
         t0 = wallSeconds();
         streamTriad(a.get(), b.get(), c.get(), scalar, n);
         t1 = wallSeconds();
-        if (r >= 0) triad[static_cast<std::size_t>(r)] = kTriadBytesPerElement * static_cast<double>(n) / (t1 - t0) / 1e9;
+        if (r >= 0)
+            triad[static_cast<std::size_t>(r)] =
+                kTriadBytesPerElement * static_cast<double>(n) / (t1 - t0) / 1e9;
     }
     // The arrays must hold what the kernels wrote: a = b + 3 c = 3.5 everywhere.
     double sum = 0;
@@ -283,7 +292,7 @@ struct LbmResult {
     double seconds = 0;
     double mlups = 0;
     std::string strips;
-    std::size_t bytesPerRank = 0;  // both population fields of rank 0
+    std::size_t bytesPerRank = 0; // both population fields of rank 0
     double waveMeasured = 0, waveExpected = 0;
 };
 
@@ -348,7 +357,7 @@ private:
     StripLayout layout_;
     BoundarySpec spec_;
     std::unique_ptr<LatticeHalo> halo_;
-    std::unique_ptr<FluidLattice> fluid_;  // held by pointer: it keeps pointers into itself
+    std::unique_ptr<FluidLattice> fluid_; // held by pointer: it keeps pointers into itself
     long step_ = 0;
 };
 
@@ -360,7 +369,7 @@ double timedSteps(MPI_Comm comm, PeriodicLattice& lattice, long count) {
     for (long s = 0; s < count; ++s) lattice.advance();
     MPI_Barrier(comm);
     double elapsed = wallSeconds() - t0;
-    MPI_Bcast(&elapsed, 1, MPI_DOUBLE, 0, comm);  // rank 0's clock is the one reported
+    MPI_Bcast(&elapsed, 1, MPI_DOUBLE, 0, comm); // rank 0's clock is the one reported
     return elapsed;
 }
 
@@ -405,7 +414,7 @@ LbmResult benchmarkSize(MPI_Comm comm, int n, const Options& o) {
             r.steps += next;
             MPI_Barrier(comm);
             double elapsed = wallSeconds() - t0;
-            MPI_Bcast(&elapsed, 1, MPI_DOUBLE, 0, comm);  // rank 0's clock decides and is reported
+            MPI_Bcast(&elapsed, 1, MPI_DOUBLE, 0, comm); // rank 0's clock decides and is reported
             r.seconds = elapsed;
             if (elapsed >= o.seconds) break;
             perStep = elapsed / static_cast<double>(r.steps);
@@ -456,8 +465,8 @@ int run(int argc, char** argv) {
     for (int n : o.sizes)
         if (n < 2 * ranks) {
             if (rank == 0)
-                std::fprintf(stderr, "lbdem-bench-lbm: size %d cannot make %d strips of at least 2 columns\n", n,
-                             ranks);
+                std::fprintf(stderr, "lbdem-bench-lbm: size %d cannot make %d strips of at least 2 columns\n",
+                             n, ranks);
             return 2;
         }
 
@@ -467,15 +476,17 @@ int run(int argc, char** argv) {
         std::printf("# lbdem-bench-lbm: %d rank%s, collision %s, fully periodic square lattices\n", ranks,
                     ranks == 1 ? "" : "s", describe(collision).c_str());
         const long l3 = sysconf(_SC_LEVEL3_CACHE_SIZE);
-        std::printf("# STREAM: 3 arrays of %.0f MiB per rank (all ranks at once), best of %d; L3 reported by the "
-                    "OS: %s\n",
-                    o.streamMiB, o.streamReps, l3 > 0 ? (fmt("%.0f", l3 / 1048576.0) + " MiB").c_str() : "unknown");
+        std::printf(
+            "# STREAM: 3 arrays of %.0f MiB per rank (all ranks at once), best of %d; L3 reported by the "
+            "OS: %s\n",
+            o.streamMiB, o.streamReps, l3 > 0 ? (fmt("%.0f", l3 / 1048576.0) + " MiB").c_str() : "unknown");
         if (o.streamMiB < 64) std::printf("# warning: STREAM arrays below 64 MiB may sit in cache\n");
         std::printf("# bytes per cell update: 9 doubles read + 9 written = %.0f B (two-array pull, STREAM "
                     "convention, no write-allocate)\n",
                     kBytesPerCell);
-        std::printf("# roofline_MLUPS = aggregate copy GB/s / 144 B; roofline_triad_MLUPS = aggregate triad GB/s "
-                    "/ 144 B\n");
+        std::printf(
+            "# roofline_MLUPS = aggregate copy GB/s / 144 B; roofline_triad_MLUPS = aggregate triad GB/s "
+            "/ 144 B\n");
         std::fflush(stdout);
     }
 
@@ -483,7 +494,8 @@ int run(int argc, char** argv) {
     if (rank == 0) {
         for (int r = 0; r < ranks; ++r)
             std::printf("# stream rank %d: copy %.2f GB/s  triad %.2f GB/s\n", r,
-                        bw.copyPerRank[static_cast<std::size_t>(r)], bw.triadPerRank[static_cast<std::size_t>(r)]);
+                        bw.copyPerRank[static_cast<std::size_t>(r)],
+                        bw.triadPerRank[static_cast<std::size_t>(r)]);
         std::printf("# stream aggregate (%d rank%s at once): copy %.2f GB/s  triad %.2f GB/s\n", ranks,
                     ranks == 1 ? "" : "s", bw.copyAggregate, bw.triadAggregate);
         std::fflush(stdout);
@@ -517,20 +529,21 @@ int run(int argc, char** argv) {
                              n, n, r.waveMeasured, r.warmupSteps + r.steps, r.waveExpected);
             broken = true;
         } else if (rank == 0 && resolvable) {
-            std::printf("# %dx%d self-check: shear-wave peak |u| %.6e, expected %.6e (rel. diff %.1e)\n", n, n,
-                        r.waveMeasured, r.waveExpected, rel);
+            std::printf("# %dx%d self-check: shear-wave peak |u| %.6e, expected %.6e (rel. diff %.1e)\n", n,
+                        n, r.waveMeasured, r.waveExpected, rel);
         } else if (rank == 0) {
-            std::printf("# %dx%d self-check: shear wave decayed to |u| %.1e as expected (%.1e; below round-off "
-                        "to compare)\n",
-                        n, n, r.waveMeasured, r.waveExpected);
+            std::printf(
+                "# %dx%d self-check: shear wave decayed to |u| %.1e as expected (%.1e; below round-off "
+                "to compare)\n",
+                n, n, r.waveMeasured, r.waveExpected);
         }
         if (rank == 0) std::fflush(stdout);
         results.push_back(r);
     }
 
     if (rank == 0) {
-        std::printf("%6s %6s %8s %9s %9s %11s %16s %17s %15s %18s %21s\n", "size", "ranks", "steps", "seconds",
-                    "MLUPS", "MLUPS/rank", "stream_copy_GBs", "stream_triad_GBs", "roofline_MLUPS",
+        std::printf("%6s %6s %8s %9s %9s %11s %16s %17s %15s %18s %21s\n", "size", "ranks", "steps",
+                    "seconds", "MLUPS", "MLUPS/rank", "stream_copy_GBs", "stream_triad_GBs", "roofline_MLUPS",
                     "roofline_fraction", "roofline_triad_MLUPS");
         for (const auto& r : results)
             std::printf("%6d %6d %8ld %9.3f %9.2f %11.2f %16.2f %17.2f %15.2f %18.3f %21.2f\n", r.size, ranks,
@@ -544,12 +557,13 @@ int run(int argc, char** argv) {
                             r.size, r.size, r.size, base, r.mlups, ranks, base, r.mlups / (ranks * base));
         }
         for (const auto& r : results) {
-            std::printf("RESULT size=%d ranks=%d collision=%s steps=%ld seconds=%.4f mlups=%.3f mlups_per_rank=%.3f "
-                        "copy_gbs=%.3f triad_gbs=%.3f copy_gbs_rank0=%.3f triad_gbs_rank0=%.3f roofline_mlups=%.3f "
-                        "roofline_triad_mlups=%.3f fraction=%.4f fraction_triad=%.4f",
-                        r.size, ranks, o.model == CollisionModel::MRT ? "mrt" : "bgk", r.steps, r.seconds, r.mlups,
-                        r.mlups / ranks, bw.copyAggregate, bw.triadAggregate, bw.copyPerRank[0], bw.triadPerRank[0],
-                        rooflineCopy, rooflineTriad, r.mlups / rooflineCopy, r.mlups / rooflineTriad);
+            std::printf(
+                "RESULT size=%d ranks=%d collision=%s steps=%ld seconds=%.4f mlups=%.3f mlups_per_rank=%.3f "
+                "copy_gbs=%.3f triad_gbs=%.3f copy_gbs_rank0=%.3f triad_gbs_rank0=%.3f roofline_mlups=%.3f "
+                "roofline_triad_mlups=%.3f fraction=%.4f fraction_triad=%.4f",
+                r.size, ranks, o.model == CollisionModel::MRT ? "mrt" : "bgk", r.steps, r.seconds, r.mlups,
+                r.mlups / ranks, bw.copyAggregate, bw.triadAggregate, bw.copyPerRank[0], bw.triadPerRank[0],
+                rooflineCopy, rooflineTriad, r.mlups / rooflineCopy, r.mlups / rooflineTriad);
             const double base = baselineFor(r.size);
             if (base > 0) std::printf(" baseline_mlups=%.3f efficiency=%.4f", base, r.mlups / (ranks * base));
             std::printf("\n");
@@ -559,7 +573,7 @@ int run(int argc, char** argv) {
     return broken ? 1 : 0;
 }
 
-}  // namespace
+} // namespace
 
 int main(int argc, char** argv) {
     MPI_Init(&argc, &argv);

@@ -7,12 +7,20 @@ namespace lbdem::log {
 namespace {
 int gRank = 0;
 bool gQuiet = false;
-}  // namespace
+} // namespace
 
-void setRank(int r) { gRank = r; }
-int rank() { return gRank; }
-void setQuiet(bool q) { gQuiet = q; }
-bool quiet() { return gQuiet; }
+void setRank(int r) {
+    gRank = r;
+}
+int rank() {
+    return gRank;
+}
+void setQuiet(bool q) {
+    gQuiet = q;
+}
+bool quiet() {
+    return gQuiet;
+}
 
 void info(const std::string& msg) {
     if (gRank == 0 && !gQuiet) std::cout << msg << std::endl;
@@ -23,6 +31,8 @@ void result(const std::string& msg) {
 void warn(const std::string& msg) {
     if (gRank == 0) std::cerr << "lbdem: warning: " << msg << std::endl;
 }
-void error(const std::string& msg) { std::cerr << "lbdem: error: " << msg << std::endl; }
+void error(const std::string& msg) {
+    std::cerr << "lbdem: error: " << msg << std::endl;
+}
 
-}  // namespace lbdem::log
+} // namespace lbdem::log

@@ -36,15 +36,16 @@ class SceneData {
 public:
     std::string name;
     toml::value root;
-    std::set<std::string> bareOverrides;      // --set values that were not valid TOML (kept as text)
-    std::map<std::string, std::string> used;  // dotted key -> resolved value as JSON
+    std::set<std::string> bareOverrides;     // --set values that were not valid TOML (kept as text)
+    std::map<std::string, std::string> used; // dotted key -> resolved value as JSON
 
     const toml::value* find(const std::string& path) const {
         const toml::value* v = &root;
         std::size_t start = 0;
         while (start <= path.size() && !path.empty()) {
             const std::size_t dot = path.find('.', start);
-            const std::string part = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+            const std::string part =
+                path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
             if (v->is_table()) {
                 const auto& t = v->as_table();
                 auto it = t.find(part);
@@ -77,8 +78,10 @@ static std::string joinKey(const std::string& path, std::string_view key) {
 
 static std::string show(const toml::value& v) {
     std::ostringstream s;
-    if (v.is_string()) s << '"' << v.as_string().str << '"';
-    else s << toml::format(v, 0);
+    if (v.is_string())
+        s << '"' << v.as_string().str << '"';
+    else
+        s << toml::format(v, 0);
     std::string out = s.str();
     while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
     return out;
@@ -88,7 +91,10 @@ static std::string jsonString(const std::string& s) {
     std::string out = "\"";
     for (char c : s) {
         if (c == '"' || c == '\\') out += '\\';
-        if (c == '\n') { out += "\\n"; continue; }
+        if (c == '\n') {
+            out += "\\n";
+            continue;
+        }
         out += c;
     }
     return out + "\"";
@@ -105,9 +111,13 @@ static std::string jsonNumber(double v) {
 SceneTable::SceneTable(std::shared_ptr<SceneData> data, std::string path)
     : data_(std::move(data)), path_(std::move(path)) {}
 
-std::string SceneTable::fullKey(std::string_view key) const { return joinKey(path_, key); }
+std::string SceneTable::fullKey(std::string_view key) const {
+    return joinKey(path_, key);
+}
 
-bool SceneTable::has(std::string_view key) const { return data_->find(fullKey(key)) != nullptr; }
+bool SceneTable::has(std::string_view key) const {
+    return data_->find(fullKey(key)) != nullptr;
+}
 
 void SceneTable::fail(std::string_view key, const std::string& why) const {
     const std::string k = fullKey(key);
@@ -126,7 +136,8 @@ SceneTable SceneTable::table(std::string_view key) const {
 bool SceneTable::isTableArray(std::string_view key) const {
     const toml::value* v = data_->find(fullKey(key));
     if (!v || !v->is_array() || v->as_array().empty()) return false;
-    return std::all_of(v->as_array().begin(), v->as_array().end(), [](const toml::value& e) { return e.is_table(); });
+    return std::all_of(v->as_array().begin(), v->as_array().end(),
+                       [](const toml::value& e) { return e.is_table(); });
 }
 
 std::vector<SceneTable> SceneTable::tableArray(std::string_view key) const {
@@ -141,11 +152,17 @@ std::vector<SceneTable> SceneTable::tableArray(std::string_view key) const {
 
 namespace {
 bool toDouble(const toml::value& v, double& out) {
-    if (v.is_floating()) { out = v.as_floating(); return true; }
-    if (v.is_integer()) { out = static_cast<double>(v.as_integer()); return true; }
+    if (v.is_floating()) {
+        out = v.as_floating();
+        return true;
+    }
+    if (v.is_integer()) {
+        out = static_cast<double>(v.as_integer());
+        return true;
+    }
     return false;
 }
-}  // namespace
+} // namespace
 
 double SceneTable::number(std::string_view key, Range r) const {
     if (!has(key)) fail(key, "is required (a number in " + r.text() + ")");
@@ -243,7 +260,8 @@ std::array<double, 2> SceneTable::vec2(std::string_view key, std::array<double, 
     return x;
 }
 
-std::vector<long> SceneTable::integerList(std::string_view key, const std::vector<long>& fallback, Range r) const {
+std::vector<long> SceneTable::integerList(std::string_view key, const std::vector<long>& fallback,
+                                          Range r) const {
     const std::string k = fullKey(key);
     const toml::value* v = data_->find(k);
     std::vector<long> x = fallback;
@@ -264,7 +282,8 @@ std::vector<long> SceneTable::integerList(std::string_view key, const std::vecto
     return x;
 }
 
-std::vector<std::string> SceneTable::choiceList(std::string_view key, const std::vector<std::string>& fallback,
+std::vector<std::string> SceneTable::choiceList(std::string_view key,
+                                                const std::vector<std::string>& fallback,
                                                 const std::vector<std::string>& allowed) const {
     const std::string k = fullKey(key);
     const toml::value* v = data_->find(k);
@@ -311,7 +330,8 @@ void collectLeaves(const toml::value& v, const std::string& path, std::vector<st
         for (const auto& [k, child] : v.as_table()) collectLeaves(child, joinKey(path, k), out);
         if (v.as_table().empty() && !path.empty()) out.push_back(path);
     } else if (v.is_array() && !v.as_array().empty() &&
-               std::all_of(v.as_array().begin(), v.as_array().end(), [](const toml::value& e) { return e.is_table(); })) {
+               std::all_of(v.as_array().begin(), v.as_array().end(),
+                           [](const toml::value& e) { return e.is_table(); })) {
         for (std::size_t i = 0; i < v.as_array().size(); ++i)
             collectLeaves(v.as_array()[i], path + "." + std::to_string(i), out);
     } else {
@@ -322,11 +342,11 @@ void collectLeaves(const toml::value& v, const std::string& path, std::vector<st
 void applyOverride(SceneData& d, const std::string& spec) {
     const auto eq = spec.find('=');
     const std::string key = eq == std::string::npos ? spec : spec.substr(0, eq);
-    const bool keyOk = !key.empty() && key.front() != '.' && key.back() != '.' &&
-                       key.find("..") == std::string::npos &&
-                       std::all_of(key.begin(), key.end(), [](char c) {
-                           return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
-                       });
+    const bool keyOk =
+        !key.empty() && key.front() != '.' && key.back() != '.' && key.find("..") == std::string::npos &&
+        std::all_of(key.begin(), key.end(), [](char c) {
+            return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+        });
     if (eq == std::string::npos || !keyOk || eq + 1 >= spec.size())
         throw SceneError("--set '" + spec + "': expected key.path=value (e.g. --set fluid.viscosity=1e-6)");
     const std::string valueText = spec.substr(eq + 1);
@@ -336,15 +356,17 @@ void applyOverride(SceneData& d, const std::string& spec) {
         std::istringstream in("v = " + valueText + "\n");
         value = toml::parse(in, "--set").as_table().at("v");
     } catch (const std::exception&) {
-        value = toml::value(valueText);  // not TOML: kept as text; a getter that wants a number refuses it
+        value = toml::value(valueText); // not TOML: kept as text; a getter that wants a number refuses it
         bare = true;
     }
     toml::value* node = &d.root;
     std::size_t start = 0;
     while (true) {
         const std::size_t dot = key.find('.', start);
-        const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-        if (node->is_array() && std::all_of(part.begin(), part.end(), [](char c) { return std::isdigit(c); })) {
+        const std::string part =
+            key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+        if (node->is_array() &&
+            std::all_of(part.begin(), part.end(), [](char c) { return std::isdigit(c); })) {
             const std::size_t i = std::stoul(part);
             if (i >= node->as_array().size())
                 throw SceneError("--set '" + spec + "': index " + part + " is past the end of '" +
@@ -366,7 +388,7 @@ void applyOverride(SceneData& d, const std::string& spec) {
     if (bare) d.bareOverrides.insert(key);
 }
 
-}  // namespace
+} // namespace
 
 Scene Scene::fromFile(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
     std::ifstream in(file);
@@ -376,7 +398,8 @@ Scene Scene::fromFile(const std::filesystem::path& file, const std::vector<std::
     return fromString(buffer.str(), file.string(), overrides);
 }
 
-Scene Scene::fromString(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
+Scene Scene::fromString(const std::string& text, const std::string& name,
+                        const std::vector<std::string>& overrides) {
     Scene s;
     s.data_ = std::make_shared<SceneData>();
     s.data_->name = name;
@@ -390,9 +413,15 @@ Scene Scene::fromString(const std::string& text, const std::string& name, const 
     return s;
 }
 
-SceneTable Scene::root() const { return SceneTable(data_, ""); }
-const std::string& Scene::name() const { return data_->name; }
-std::string Scene::stem() const { return std::filesystem::path(data_->name).stem().string(); }
+SceneTable Scene::root() const {
+    return SceneTable(data_, "");
+}
+const std::string& Scene::name() const {
+    return data_->name;
+}
+std::string Scene::stem() const {
+    return std::filesystem::path(data_->name).stem().string();
+}
 
 void Scene::checkAllKeysUsed() const {
     std::vector<std::string> leaves;
@@ -406,7 +435,10 @@ void Scene::checkAllKeysUsed() const {
         std::size_t bestD = 4;
         for (const auto& [k, _] : data_->used) {
             const std::size_t dist = editDistance(leaf, k);
-            if (dist < bestD) { bestD = dist; best = k; }
+            if (dist < bestD) {
+                bestD = dist;
+                best = k;
+            }
         }
         if (!best.empty()) msg += " (did you mean '" + best + "'?)";
     }
@@ -424,4 +456,4 @@ std::string Scene::resolvedJson(int indent) const {
     return out + "\n" + pad + "}";
 }
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -12,7 +12,8 @@ std::vector<ParticleSpec> randomPacking(const PackingRequest& q) {
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     const double cell = q.dmax;
     const double w = q.box[2] - q.box[0], h = q.box[3] - q.box[1];
-    const int ncx = std::max(1, static_cast<int>(w / cell) + 1), ncy = std::max(1, static_cast<int>(h / cell) + 1);
+    const int ncx = std::max(1, static_cast<int>(w / cell) + 1),
+              ncy = std::max(1, static_cast<int>(h / cell) + 1);
     std::vector<std::vector<int>> grid(static_cast<std::size_t>(ncx) * ncy);
     std::vector<ParticleSpec> out;
     out.reserve(static_cast<std::size_t>(q.count));
@@ -23,8 +24,9 @@ std::vector<ParticleSpec> randomPacking(const PackingRequest& q) {
         bool placed = false;
         while (!placed) {
             if (++attempts > budget)
-                throw std::runtime_error("placed only " + std::to_string(out.size()) + " of " + std::to_string(q.count) +
-                                         " discs in the box after " + std::to_string(budget) +
+                throw std::runtime_error("placed only " + std::to_string(out.size()) + " of " +
+                                         std::to_string(q.count) + " discs in the box after " +
+                                         std::to_string(budget) +
                                          " attempts: enlarge the box or lower the count");
             const double x = q.box[0] + r + (w - 2 * r) * unit(rng);
             const double y = q.box[1] + r + (h - 2 * r) * unit(rng);
@@ -54,4 +56,4 @@ std::vector<ParticleSpec> randomPacking(const PackingRequest& q) {
     return out;
 }
 
-}  // namespace lbdem::dem
+} // namespace lbdem::dem

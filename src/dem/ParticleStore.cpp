@@ -12,8 +12,8 @@ void ParticleStore::resize(int n) {
     motion.resize(s);
     eroded.resize(s);
     rank.resize(s);
-    for (auto* v : {&x, &y, &vx, &vy, &w, &r, &m, &invM, &inertia, &invI, &fx, &fy, &t, &hx, &hy, &ht, &dvx, &dvy,
-                    &dw, &x0, &y0})
+    for (auto* v : {&x,  &y, &vx, &vy, &w,  &r,   &m,   &invM, &inertia, &invI, &fx,
+                    &fy, &t, &hx, &hy, &ht, &dvx, &dvy, &dw,   &x0,      &y0})
         v->resize(s, 0.0);
     wallHistory.resize(s * kWalls);
 }
@@ -61,8 +61,8 @@ void ParticleStore::removeOwned(const std::vector<std::uint8_t>& remove) {
             motion[k] = motion[i];
             eroded[k] = eroded[i];
             rank[k] = rank[i];
-            for (auto* v : {&x, &y, &vx, &vy, &w, &r, &m, &invM, &inertia, &invI, &fx, &fy, &t, &hx, &hy, &ht, &dvx,
-                            &dvy, &dw, &x0, &y0})
+            for (auto* v : {&x,  &y, &vx, &vy, &w,  &r,   &m,   &invM, &inertia, &invI, &fx,
+                            &fy, &t, &hx, &hy, &ht, &dvx, &dvy, &dw,   &x0,      &y0})
                 (*v)[k] = (*v)[i];
             for (int s = 0; s < kWalls; ++s) wallHistory[k * kWalls + s] = wallHistory[i * kWalls + s];
         }
@@ -73,9 +73,24 @@ void ParticleStore::removeOwned(const std::vector<std::uint8_t>& remove) {
 }
 
 void ParticleStore::packMigrate(int i, std::vector<double>& out) const {
-    const double v[18] = {static_cast<double>(id[i]), static_cast<double>(motion[i]), static_cast<double>(eroded[i]),
-                          x[i], y[i], vx[i], vy[i], w[i], r[i], hx[i], hy[i], ht[i], dvx[i], dvy[i], dw[i],
-                          x0[i], y0[i], 0.0};
+    const double v[18] = {static_cast<double>(id[i]),
+                          static_cast<double>(motion[i]),
+                          static_cast<double>(eroded[i]),
+                          x[i],
+                          y[i],
+                          vx[i],
+                          vy[i],
+                          w[i],
+                          r[i],
+                          hx[i],
+                          hy[i],
+                          ht[i],
+                          dvx[i],
+                          dvy[i],
+                          dw[i],
+                          x0[i],
+                          y0[i],
+                          0.0};
     out.insert(out.end(), v, v + 18);
     for (int s = 0; s < kWalls; ++s) {
         out.push_back(wallHistory[i * kWalls + s].xi);
@@ -111,8 +126,8 @@ void ParticleStore::unpackMigrate(const double* in) {
 }
 
 void ParticleStore::packGhost(int i, std::vector<double>& out) const {
-    const double v[kGhostDoubles] = {static_cast<double>(id[i]), static_cast<double>(motion[i]), x[i], y[i],
-                                     vx[i], vy[i], w[i], r[i]};
+    const double v[kGhostDoubles] = {
+        static_cast<double>(id[i]), static_cast<double>(motion[i]), x[i], y[i], vx[i], vy[i], w[i], r[i]};
     out.insert(out.end(), v, v + kGhostDoubles);
 }
 
@@ -148,4 +163,4 @@ void ParticleStore::unpackForward(int i, const double* in) {
     w[i] = in[4];
 }
 
-}  // namespace lbdem::dem
+} // namespace lbdem::dem

@@ -9,8 +9,10 @@
 namespace lbdem::dem {
 
 namespace {
-bool keyLess(const Pair& p, const Pair& q) { return p.lo < q.lo || (p.lo == q.lo && p.hi < q.hi); }
-}  // namespace
+bool keyLess(const Pair& p, const Pair& q) {
+    return p.lo < q.lo || (p.lo == q.lo && p.hi < q.hi);
+}
+} // namespace
 
 ParticleSystem::ParticleSystem(const LawParams& laws, const WallSpec& walls, double density,
                                std::array<double, 2> gravity, double erosionThreshold, int rank)
@@ -60,7 +62,7 @@ void ParticleSystem::buildPairs() {
             const bool oi = i < owned, oj = j < owned;
             if (!oi && !oj) return;
             const int ri = oi ? rank_ : s.rank[i], rj = oj ? rank_ : s.rank[j];
-            if (std::min(ri, rj) != rank_) return;  // the other rank owns this pair
+            if (std::min(ri, rj) != rank_) return; // the other rank owns this pair
             const double dx = s.x[j] - s.x[i], dy = s.y[j] - s.y[i];
             const double reach = s.r[i] + s.r[j] + skin_;
             if (dx * dx + dy * dy >= reach * reach) return;
@@ -100,12 +102,13 @@ void ParticleSystem::buildPairs() {
         for (const Pair& q : scratch_) ++bucket_[idRank_[q.a] + 1];
         std::partial_sum(bucket_.begin(), bucket_.end(), bucket_.begin());
         sorted_.resize(scratch_.size());
-        std::vector<int>& fill = cellOf_;  // reuse as the fill pointers
+        std::vector<int>& fill = cellOf_; // reuse as the fill pointers
         fill.assign(bucket_.begin(), bucket_.end() - 1);
         for (const Pair& q : scratch_) sorted_[fill[idRank_[q.a]]++] = q;
-        for (int k = 0; k < n; ++k)  // insertion sort: a handful of partners each
+        for (int k = 0; k < n; ++k) // insertion sort: a handful of partners each
             for (int u = bucket_[k] + 1; u < bucket_[k + 1]; ++u)
-                for (int v = u; v > bucket_[k] && sorted_[v].hi < sorted_[v - 1].hi; --v) std::swap(sorted_[v], sorted_[v - 1]);
+                for (int v = u; v > bucket_[k] && sorted_[v].hi < sorted_[v - 1].hi; --v)
+                    std::swap(sorted_[v], sorted_[v - 1]);
         scratch_.swap(sorted_);
     }
     // carry the history of the existing records (both lists sorted by key); records received in a
@@ -138,7 +141,7 @@ void ParticleSystem::buildPairs() {
             for (Pair q : missing) {
                 q.a = find(q.lo);
                 q.b = find(q.hi);
-                if (q.a < 0 || q.b < 0) continue;  // reported as a lost bond below
+                if (q.a < 0 || q.b < 0) continue; // reported as a lost bond below
                 scratch_.push_back(q);
             }
             std::sort(scratch_.begin(), scratch_.end(), keyLess);
@@ -148,9 +151,10 @@ void ParticleSystem::buildPairs() {
     for (Pair& p : scratch_) {
         while (k < pairs_.size() && keyLess(pairs_[k], p)) {
             if (pairs_[k].bonded)
-                throw std::runtime_error("intact bond " + std::to_string(pairs_[k].bondId) + " between particles " +
-                                         std::to_string(pairs_[k].lo) + " and " + std::to_string(pairs_[k].hi) +
-                                         " lost its partner at a neighbour build on rank " + std::to_string(rank_));
+                throw std::runtime_error(
+                    "intact bond " + std::to_string(pairs_[k].bondId) + " between particles " +
+                    std::to_string(pairs_[k].lo) + " and " + std::to_string(pairs_[k].hi) +
+                    " lost its partner at a neighbour build on rank " + std::to_string(rank_));
             ++k;
         }
         if (k < pairs_.size() && pairs_[k].lo == p.lo && pairs_[k].hi == p.hi) {
@@ -166,9 +170,10 @@ void ParticleSystem::buildPairs() {
     }
     for (; k < pairs_.size(); ++k)
         if (pairs_[k].bonded)
-            throw std::runtime_error("intact bond " + std::to_string(pairs_[k].bondId) + " between particles " +
-                                     std::to_string(pairs_[k].lo) + " and " + std::to_string(pairs_[k].hi) +
-                                     " lost its partner at a neighbour build on rank " + std::to_string(rank_));
+            throw std::runtime_error(
+                "intact bond " + std::to_string(pairs_[k].bondId) + " between particles " +
+                std::to_string(pairs_[k].lo) + " and " + std::to_string(pairs_[k].hi) +
+                " lost its partner at a neighbour build on rank " + std::to_string(rank_));
     pairs_.swap(scratch_);
 
     // slots that belong to ghosts go to their owners
@@ -193,7 +198,8 @@ void ParticleSystem::buildPairs() {
     // order the outgoing lists by destination rank so both sides agree on the message order
     std::vector<std::size_t> order(outgoingRanks_.size());
     std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](std::size_t u, std::size_t v) { return outgoingRanks_[u] < outgoingRanks_[v]; });
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t u, std::size_t v) { return outgoingRanks_[u] < outgoingRanks_[v]; });
     std::vector<std::vector<OutgoingSlot>> o2;
     std::vector<int> r2;
     for (auto u : order) {
@@ -261,18 +267,18 @@ void ParticleSystem::kickDrift(double dt) {
     const double h = 0.5 * dt;
     for (int i = 0; i < owned; ++i) {
         switch (s.motion[i]) {
-            case Motion::Free:
-                s.vx[i] += h * s.fx[i] * s.invM[i];
-                s.vy[i] += h * s.fy[i] * s.invM[i];
-                s.w[i] += h * s.t[i] * s.invI[i];
-                break;
-            case Motion::Driven:
-                s.vx[i] = s.dvx[i];
-                s.vy[i] = s.dvy[i];
-                s.w[i] = s.dw[i];
-                break;
-            case Motion::Fixed:
-                continue;
+        case Motion::Free:
+            s.vx[i] += h * s.fx[i] * s.invM[i];
+            s.vy[i] += h * s.fy[i] * s.invM[i];
+            s.w[i] += h * s.t[i] * s.invI[i];
+            break;
+        case Motion::Driven:
+            s.vx[i] = s.dvx[i];
+            s.vy[i] = s.dvy[i];
+            s.w[i] = s.dw[i];
+            break;
+        case Motion::Fixed:
+            continue;
         }
         s.x[i] += dt * s.vx[i];
         s.y[i] += dt * s.vy[i];
@@ -289,8 +295,7 @@ double ParticleSystem::maxDisplacementSq() const {
     return m;
 }
 
-template <class Tangential, bool Bonds>
-void ParticleSystem::pairKernel(double time) {
+template <class Tangential, bool Bonds> void ParticleSystem::pairKernel(double time) {
     const ParticleStore& s = store_;
     const LawParams& law = laws_;
     double* __restrict cf = contrib_.data();
@@ -332,7 +337,7 @@ void ParticleSystem::pairKernel(double time) {
         k.wRel = s.w[i] - s.w[j];
         k.rEff = s.r[i] * s.r[j] / rs;
         k.mEff = 1.0 / invSum;
-        k.mTan = k.mEff / 3.0;  // discs: r^2 / I = 2 / m on each side
+        k.mTan = k.mEff / 3.0; // discs: r^2 / I = 2 / m on each side
         FrameForce f;
         bool contact = true;
         if constexpr (Bonds) {
@@ -365,11 +370,15 @@ void ParticleSystem::pairKernel(double time) {
 void ParticleSystem::computePairForces(double time) {
     const bool bonds = laws_.bonds();
     if (laws_.tangential == TangentialLaw::Elastic) {
-        if (bonds) pairKernel<ElasticTangentialLaw, true>(time);
-        else pairKernel<ElasticTangentialLaw, false>(time);
+        if (bonds)
+            pairKernel<ElasticTangentialLaw, true>(time);
+        else
+            pairKernel<ElasticTangentialLaw, false>(time);
     } else {
-        if (bonds) pairKernel<ViscousTangentialLaw, true>(time);
-        else pairKernel<ViscousTangentialLaw, false>(time);
+        if (bonds)
+            pairKernel<ViscousTangentialLaw, true>(time);
+        else
+            pairKernel<ViscousTangentialLaw, false>(time);
     }
 }
 
@@ -378,10 +387,22 @@ void ParticleSystem::wallForce(int i, int wall, double& fx, double& fy, double& 
     // unit normal from the particle towards the wall, and the centre-to-wall distance
     double nx = 0, ny = 0, dist = 0;
     switch (wall) {
-        case 0: nx = -1; dist = s.x[i] - walls_.xmin; break;
-        case 1: nx = 1; dist = walls_.xmax - s.x[i]; break;
-        case 2: ny = -1; dist = s.y[i] - walls_.ymin; break;
-        default: ny = 1; dist = walls_.ymax - s.y[i]; break;
+    case 0:
+        nx = -1;
+        dist = s.x[i] - walls_.xmin;
+        break;
+    case 1:
+        nx = 1;
+        dist = walls_.xmax - s.x[i];
+        break;
+    case 2:
+        ny = -1;
+        dist = s.y[i] - walls_.ymin;
+        break;
+    default:
+        ny = 1;
+        dist = walls_.ymax - s.y[i];
+        break;
     }
     PairHistory& h = s.wallHistory[static_cast<std::size_t>(i) * kWalls + wall];
     if (dist >= s.r[i]) {
@@ -393,13 +414,14 @@ void ParticleSystem::wallForce(int i, int wall, double& fx, double& fy, double& 
     k.delta = s.r[i] - dist;
     k.deltaDot = s.vx[i] * nx + s.vy[i] * ny;
     k.vt = -(s.vx[i] * tx + s.vy[i] * ty) - s.w[i] * dist;
-    k.vtHalf = k.vt;  // a plane wall does not turn: no frame rotation to correct
+    k.vtHalf = k.vt; // a plane wall does not turn: no frame rotation to correct
     k.wRel = s.w[i];
     k.rEff = s.r[i];
     k.mEff = s.m[i];
     k.mTan = s.m[i] / 3.0;
-    const FrameForce f = laws_.tangential == TangentialLaw::Elastic ? contactForce<ElasticTangentialLaw>(laws_, k, h)
-                                                                     : contactForce<ViscousTangentialLaw>(laws_, k, h);
+    const FrameForce f = laws_.tangential == TangentialLaw::Elastic
+                             ? contactForce<ElasticTangentialLaw>(laws_, k, h)
+                             : contactForce<ViscousTangentialLaw>(laws_, k, h);
     fx += -f.fn * nx + f.fs * tx;
     fy += -f.fn * ny + f.fs * ty;
     tq += dist * f.fs + f.mr;
@@ -498,15 +520,19 @@ double ParticleSystem::elasticEnergy() const {
         const double delta = s.r[q.a] + s.r[q.b] - d;
         const double rEff = s.r[q.a] * s.r[q.b] / (s.r[q.a] + s.r[q.b]);
         if (delta > 0.0) e += spring(laws_.kn, delta);
-        if (q.bonded) e += spring(laws_.knb, d - q.d0) + spring(laws_.ksb, q.h.xi);
-        else if (laws_.tangential == TangentialLaw::Elastic) e += spring(laws_.ks, q.h.xi);
+        if (q.bonded)
+            e += spring(laws_.knb, d - q.d0) + spring(laws_.ksb, q.h.xi);
+        else if (laws_.tangential == TangentialLaw::Elastic)
+            e += spring(laws_.ks, q.h.xi);
         e += spring(laws_.kRollRatio * laws_.kn * rEff * rEff, q.h.theta);
     }
     for (int i = 0; i < s.owned(); ++i)
         for (int wl = 0; wl < kWalls; ++wl) {
             if (!walls_.on[wl]) continue;
-            const double dist = wl == 0 ? s.x[i] - walls_.xmin : wl == 1 ? walls_.xmax - s.x[i]
-                                : wl == 2 ? s.y[i] - walls_.ymin : walls_.ymax - s.y[i];
+            const double dist = wl == 0   ? s.x[i] - walls_.xmin
+                                : wl == 1 ? walls_.xmax - s.x[i]
+                                : wl == 2 ? s.y[i] - walls_.ymin
+                                          : walls_.ymax - s.y[i];
             const PairHistory& h = s.wallHistory[static_cast<std::size_t>(i) * kWalls + wl];
             if (dist < s.r[i]) e += spring(laws_.kn, s.r[i] - dist) + spring(laws_.ks, h.xi);
             e += spring(laws_.kRollRatio * laws_.kn * s.r[i] * s.r[i], h.theta);
@@ -541,4 +567,4 @@ void ParticleSystem::stepSerial(double dt, double time) {
     kick(dt);
 }
 
-}  // namespace lbdem::dem
+} // namespace lbdem::dem

@@ -12,10 +12,14 @@ using namespace d2q9;
 
 std::string toString(BoundaryKind k) {
     switch (k) {
-    case BoundaryKind::Periodic: return "periodic";
-    case BoundaryKind::Wall: return "wall";
-    case BoundaryKind::Velocity: return "velocity";
-    case BoundaryKind::Pressure: return "pressure";
+    case BoundaryKind::Periodic:
+        return "periodic";
+    case BoundaryKind::Wall:
+        return "wall";
+    case BoundaryKind::Velocity:
+        return "velocity";
+    case BoundaryKind::Pressure:
+        return "pressure";
     }
     return "?";
 }
@@ -35,8 +39,8 @@ bool BoundarySpec::periodicY() const {
 const BoundarySegment& BoundarySpec::segmentAt(Side s, int cell) const {
     for (const auto& seg : sides[static_cast<int>(s)])
         if (cell >= seg.begin && cell < seg.end) return seg;
-    throw std::logic_error(std::string("no boundary segment covers cell ") + std::to_string(cell) + " of the " +
-                           sideName(s) + " side");
+    throw std::logic_error(std::string("no boundary segment covers cell ") + std::to_string(cell) +
+                           " of the " + sideName(s) + " side");
 }
 
 std::string BoundarySpec::validate() const {
@@ -48,14 +52,17 @@ std::string BoundarySpec::validate() const {
                 return std::string("the segments of the ") + sideName(static_cast<Side>(s)) +
                        " side do not tile it (gap or overlap at cell " + std::to_string(next) + ")";
             if (seg.kind == BoundaryKind::Periodic && (seg.begin != 0 || seg.end != n))
-                return std::string("periodic must cover the whole ") + sideName(static_cast<Side>(s)) + " side";
+                return std::string("periodic must cover the whole ") + sideName(static_cast<Side>(s)) +
+                       " side";
             next = seg.end;
         }
         if (next != n)
-            return std::string("the segments of the ") + sideName(static_cast<Side>(s)) + " side end at cell " +
-                   std::to_string(next) + ", the side has " + std::to_string(n);
+            return std::string("the segments of the ") + sideName(static_cast<Side>(s)) +
+                   " side end at cell " + std::to_string(next) + ", the side has " + std::to_string(n);
     }
-    auto isPeriodic = [&](int s) { return sides[s].size() == 1 && sides[s][0].kind == BoundaryKind::Periodic; };
+    auto isPeriodic = [&](int s) {
+        return sides[s].size() == 1 && sides[s][0].kind == BoundaryKind::Periodic;
+    };
     auto anyPeriodic = [&](int s) {
         for (const auto& seg : sides[s])
             if (seg.kind == BoundaryKind::Periodic) return true;
@@ -79,7 +86,8 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
     auto apply = [&](const BoundarySegment& seg, Side side, int g, int t, int i, int tx, int ty) {
         const bool vertical = side == Side::Left || side == Side::Right;
         switch (seg.kind) {
-        case BoundaryKind::Periodic: throw std::logic_error("periodic side reached apply()");
+        case BoundaryKind::Periodic:
+            throw std::logic_error("periodic side reached apply()");
         case BoundaryKind::Wall:
             if (seg.ux == 0.0 && seg.uy == 0.0) {
                 wall_.push(g, t, i);
@@ -98,7 +106,7 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
                 // link midpoint along the side, in cells from the side's origin
                 const double along = vertical ? ty + 0.5 - 0.5 * cy[i] : fr.x0 + tx + 0.5 - 0.5 * cx[i];
                 const double s = (along - seg.profileBegin) / (seg.profileEnd - seg.profileBegin);
-                factor = 6.0 * s * (1.0 - s);  // mean 1, peak 1.5
+                factor = 6.0 * s * (1.0 - s); // mean 1, peak 1.5
             }
             vs.links.push(g, t, i);
             vs.delta.push_back(6.0 * w[i] * factor * (cx[i] * seg.ux + cy[i] * seg.uy));
@@ -154,19 +162,25 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
                     // else: filled by the strip halo
                 } else if (!outX && outY) {
                     const BoundarySegment& seg = spec.segmentAt(ySide, fr.x0 + tx);
-                    if (seg.kind == BoundaryKind::Periodic) copyLocal_.push(g, idx(gxl, wrapY), i);
-                    else apply(seg, ySide, g, t, i, tx, ty);
-                } else {  // corner ghost: the link leaves through a corner of the strip
+                    if (seg.kind == BoundaryKind::Periodic)
+                        copyLocal_.push(g, idx(gxl, wrapY), i);
+                    else
+                        apply(seg, ySide, g, t, i, tx, ty);
+                } else { // corner ghost: the link leaves through a corner of the strip
                     const BoundarySegment& ySeg = spec.segmentAt(ySide, fr.x0 + tx);
                     if (!xEdge) {
-                        if (ySeg.kind == BoundaryKind::Periodic) copyAfterHalo_.push(g, idx(gxl, wrapY), i);
-                        else apply(ySeg, ySide, g, t, i, tx, ty);
+                        if (ySeg.kind == BoundaryKind::Periodic)
+                            copyAfterHalo_.push(g, idx(gxl, wrapY), i);
+                        else
+                            apply(ySeg, ySide, g, t, i, tx, ty);
                     } else {
                         const BoundarySegment& xSeg = spec.segmentAt(xSide, ty);
-                        const bool useX = ySeg.kind == BoundaryKind::Periodic || xSeg.kind == BoundaryKind::Wall ||
-                                          ySeg.kind != BoundaryKind::Wall;
-                        if (useX) apply(xSeg, xSide, g, t, i, tx, ty);
-                        else apply(ySeg, ySide, g, t, i, tx, ty);
+                        const bool useX = ySeg.kind == BoundaryKind::Periodic ||
+                                          xSeg.kind == BoundaryKind::Wall || ySeg.kind != BoundaryKind::Wall;
+                        if (useX)
+                            apply(xSeg, xSide, g, t, i, tx, ty);
+                        else
+                            apply(ySeg, ySide, g, t, i, tx, ty);
                     }
                 }
             }
@@ -214,7 +228,8 @@ void BoundaryLinks::fillPressure(PopulationField& f, const Links& links, double 
         // ghost = equilibrium at the density extrapolated through the face, rho_g = 2 rho_w - rho_b,
         // plus the non-equilibrium part of the inward node b
         f.dir(d)[links.ghost[k]] =
-            f.dir(d)[b] + 2.0 * w[d] * (rhoW - rho) * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * (ux * ux + uy * uy));
+            f.dir(d)[b] +
+            2.0 * w[d] * (rhoW - rho) * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * (ux * ux + uy * uy));
     }
 }
 
@@ -226,4 +241,4 @@ void BoundaryLinks::fillAfterHalo(PopulationField& f) const {
     }
 }
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -7,7 +7,8 @@ namespace lbdem {
 
 using namespace d2q9;
 
-FluidLattice::FluidLattice(const StripFrame& frame, const CollisionParams& collision, const BoundarySpec& boundaries)
+FluidLattice::FluidLattice(const StripFrame& frame, const CollisionParams& collision,
+                           const BoundarySpec& boundaries)
     : frame_(frame), params_(collision), kernel_(selectStreamCollide(collision)), a_(frame.nx, frame.ny),
       b_(frame.nx, frame.ny), src_(&a_), dst_(&b_), links_(boundaries, frame, collision.gx, collision.gy) {}
 
@@ -22,7 +23,8 @@ void FluidLattice::initialise(const std::function<void(int, int, double&, double
         }
 }
 
-void FluidLattice::macroscopic(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const {
+void FluidLattice::macroscopic(std::vector<double>& rho, std::vector<double>& ux,
+                               std::vector<double>& uy) const {
     const int nx = frame_.nx, ny = frame_.ny;
     rho.resize(static_cast<std::size_t>(nx) * ny);
     ux.resize(rho.size());
@@ -77,10 +79,10 @@ bool FluidLattice::allFinite() const {
         for (int x = 0; x < frame_.nx; ++x) {
             const double* p = src_->dir(i) + src_->index(x, 0);
             double s = 0;
-            for (int y = 0; y < frame_.ny; ++y) s += p[y] * 0.0;  // NaN or inf make s NaN
+            for (int y = 0; y < frame_.ny; ++y) s += p[y] * 0.0; // NaN or inf make s NaN
             if (s != 0.0) return false;
         }
     return true;
 }
 
-}  // namespace lbdem
+} // namespace lbdem

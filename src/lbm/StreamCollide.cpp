@@ -12,8 +12,7 @@ struct Cell {
     double f0, f1, f2, f3, f4, f5, f6, f7, f8;
 };
 
-template <CollisionModel M, bool Force>
-inline void collide(Cell& c, const CollisionParams& p) {
+template <CollisionModel M, bool Force> inline void collide(Cell& c, const CollisionParams& p) {
     const double rho = c.f0 + c.f1 + c.f2 + c.f3 + c.f4 + c.f5 + c.f6 + c.f7 + c.f8;
     const double jx = c.f1 - c.f3 + c.f5 - c.f6 - c.f7 + c.f8;
     const double jy = c.f2 - c.f4 + c.f5 + c.f6 - c.f7 - c.f8;
@@ -118,7 +117,7 @@ void columnKernel(const double* __restrict s0, const double* __restrict s1, cons
                   double* __restrict d0, double* __restrict d1, double* __restrict d2, double* __restrict d3,
                   double* __restrict d4, double* __restrict d5, double* __restrict d6, double* __restrict d7,
                   double* __restrict d8, int n, const CollisionParams& p) {
-    const CollisionParams q = p;  // local copy: no aliasing with the stores
+    const CollisionParams q = p; // local copy: no aliasing with the stores
 #pragma GCC ivdep
     for (int y = 0; y < n; ++y) {
         Cell c{s0[y], s1[y], s2[y], s3[y], s4[y], s5[y], s6[y], s7[y], s8[y]};
@@ -136,7 +135,8 @@ void columnKernel(const double* __restrict s0, const double* __restrict s1, cons
 }
 
 template <CollisionModel M, bool Force>
-void streamCollide(const PopulationField& src, PopulationField& dst, int x0, int x1, const CollisionParams& p) {
+void streamCollide(const PopulationField& src, PopulationField& dst, int x0, int x1,
+                   const CollisionParams& p) {
     const int S = src.stride();
     const int ny = src.ny();
     for (int x = x0; x < x1; ++x) {
@@ -150,22 +150,28 @@ void streamCollide(const PopulationField& src, PopulationField& dst, int x0, int
     }
 }
 
-}  // namespace
+} // namespace
 
 StreamCollideFn selectStreamCollide(const CollisionParams& p) {
     if (p.model == CollisionModel::MRT)
-        return p.forcing() ? &streamCollide<CollisionModel::MRT, true> : &streamCollide<CollisionModel::MRT, false>;
-    return p.forcing() ? &streamCollide<CollisionModel::BGK, true> : &streamCollide<CollisionModel::BGK, false>;
+        return p.forcing() ? &streamCollide<CollisionModel::MRT, true>
+                           : &streamCollide<CollisionModel::MRT, false>;
+    return p.forcing() ? &streamCollide<CollisionModel::BGK, true>
+                       : &streamCollide<CollisionModel::BGK, false>;
 }
 
 void collideCell(double f[9], const CollisionParams& p) {
     Cell c{f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8]};
     if (p.model == CollisionModel::MRT) {
-        if (p.forcing()) collide<CollisionModel::MRT, true>(c, p);
-        else collide<CollisionModel::MRT, false>(c, p);
+        if (p.forcing())
+            collide<CollisionModel::MRT, true>(c, p);
+        else
+            collide<CollisionModel::MRT, false>(c, p);
     } else {
-        if (p.forcing()) collide<CollisionModel::BGK, true>(c, p);
-        else collide<CollisionModel::BGK, false>(c, p);
+        if (p.forcing())
+            collide<CollisionModel::BGK, true>(c, p);
+        else
+            collide<CollisionModel::BGK, false>(c, p);
     }
     const double out[9] = {c.f0, c.f1, c.f2, c.f3, c.f4, c.f5, c.f6, c.f7, c.f8};
     for (int i = 0; i < 9; ++i) f[i] = out[i];
@@ -181,4 +187,4 @@ std::string describe(const CollisionParams& p) {
     return s.str();
 }
 
-}  // namespace lbdem
+} // namespace lbdem

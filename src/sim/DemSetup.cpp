@@ -35,7 +35,7 @@ std::vector<dem::ParticleSpec> readCsv(const SceneTable& t, const std::string& f
         std::vector<std::string> cells;
         for (std::string c; ls >> c;) cells.push_back(c);
         if (cells.empty()) continue;
-        if (lineNo == 1 && cells[0] == "x") continue;  // header
+        if (lineNo == 1 && cells[0] == "x") continue; // header
         auto num = [&](std::size_t k) {
             try {
                 std::size_t used = 0;
@@ -43,11 +43,13 @@ std::vector<dem::ParticleSpec> readCsv(const SceneTable& t, const std::string& f
                 if (used != cells[k].size()) throw std::invalid_argument("trailing");
                 return v;
             } catch (const std::exception&) {
-                t.fail("file", file + " line " + std::to_string(lineNo) + ": '" + cells[k] + "' is not a number");
+                t.fail("file",
+                       file + " line " + std::to_string(lineNo) + ": '" + cells[k] + "' is not a number");
             }
         };
         if (cells.size() < 3)
-            t.fail("file", file + " line " + std::to_string(lineNo) + ": expected x, y, r[, kind, vx, vy, omega]");
+            t.fail("file",
+                   file + " line " + std::to_string(lineNo) + ": expected x, y, r[, kind, vx, vy, omega]");
         dem::ParticleSpec p;
         p.x = num(0);
         p.y = num(1);
@@ -66,7 +68,7 @@ std::vector<dem::ParticleSpec> readCsv(const SceneTable& t, const std::string& f
     }
     return out;
 }
-}  // namespace
+} // namespace
 
 DemSetup readDemSetup(const Scene& scene, double length, double height, double fluidDensity) {
     DemSetup d;
@@ -85,7 +87,8 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     d.erosionThreshold = pt.number("erosion_threshold", 2e-5, Range::positive());
     const auto walls = pt.choiceList("walls", kWallNames, kWallNames);
     for (int w = 0; w < dem::kWalls; ++w)
-        d.walls.on[w] = std::find(walls.begin(), walls.end(), kWallNames[static_cast<std::size_t>(w)]) != walls.end();
+        d.walls.on[w] =
+            std::find(walls.begin(), walls.end(), kWallNames[static_cast<std::size_t>(w)]) != walls.end();
     d.walls.xmin = 0;
     d.walls.xmax = length;
     d.walls.ymin = 0;
@@ -107,7 +110,8 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
             p.id = static_cast<std::int64_t>(d.particles.size());
             d.particles.push_back(p);
         }
-        if (d.particles.empty()) pt.fail("grain", "source = \"grains\" needs at least one [[particles.grain]]");
+        if (d.particles.empty())
+            pt.fail("grain", "source = \"grains\" needs at least one [[particles.grain]]");
     } else if (d.source == "csv") {
         d.particles = readCsv(pt, pt.text("file", ""));
     } else if (d.source == "bed") {
@@ -130,7 +134,8 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
             p.w = t.omega[k];
             d.particles.push_back(p);
         }
-        std::sort(d.particles.begin(), d.particles.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+        std::sort(d.particles.begin(), d.particles.end(),
+                  [](const auto& a, const auto& b) { return a.id < b.id; });
         for (std::size_t k = 0; k < d.particles.size(); ++k)
             if (d.particles[k].id != static_cast<std::int64_t>(k))
                 pt.fail("file", file + ": particle ids are not 0.." + std::to_string(d.particles.size() - 1));
@@ -143,10 +148,12 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
         q.count = g.integer("count", Range::closed(1, 1e8));
         q.dmin = g.number("diameter_min", Range::positive());
         q.dmax = g.number("diameter_max", Range::positive());
-        if (q.dmax < q.dmin) g.fail("diameter_max", "must not be below diameter_min = " + std::to_string(q.dmin));
+        if (q.dmax < q.dmin)
+            g.fail("diameter_max", "must not be below diameter_min = " + std::to_string(q.dmin));
         const auto lo = g.vec2("box_min", {0.0, 0.0}), hi = g.vec2("box_max", {length, height});
         q.box = {lo[0], lo[1], hi[0], hi[1]};
-        if (lo[0] < 0 || lo[1] < 0 || hi[0] > length || hi[1] > height || hi[0] - lo[0] < q.dmax || hi[1] - lo[1] < q.dmax)
+        if (lo[0] < 0 || lo[1] < 0 || hi[0] > length || hi[1] > height || hi[0] - lo[0] < q.dmax ||
+            hi[1] - lo[1] < q.dmax)
             g.fail("box_max", "the box must lie in the domain [0, " + std::to_string(length) + "] x [0, " +
                                   std::to_string(height) + "] m and be wider and taller than diameter_max");
         try {
@@ -162,8 +169,9 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     d.rmin = d.particles.front().r;
     d.rmax = d.rmin;
     for (const auto& p : d.particles) {
-        if (!(p.r > 0.0)) pt.fail("source", "particle " + std::to_string(p.id) + " has radius " + std::to_string(p.r));
-        const double in = 0.9 * p.r;  // allowed: wall overlaps up to 10 % of the radius
+        if (!(p.r > 0.0))
+            pt.fail("source", "particle " + std::to_string(p.id) + " has radius " + std::to_string(p.r));
+        const double in = 0.9 * p.r; // allowed: wall overlaps up to 10 % of the radius
         if (!(p.x - in >= 0 && p.x + in <= length && p.y - in >= 0 && p.y + in <= height))
             pt.fail("source", "particle " + std::to_string(p.id) + " at (" + std::to_string(p.x) + ", " +
                                   std::to_string(p.y) + ") m with r = " + std::to_string(p.r) +
@@ -181,8 +189,9 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     L.restitution = c.number("restitution", 0.3, Range{0.0, 1.0, true, false});
     L.calibratedDamping = c.choice("damping", "calibrated", {"calibrated", "textbook"}) == "calibrated";
     L.mu = c.number("friction", 0.3, Range::nonNegative());
-    L.tangential = c.choice("tangential", "elastic", kTangentialLaws) == "elastic" ? dem::TangentialLaw::Elastic
-                                                                                    : dem::TangentialLaw::Viscous;
+    L.tangential = c.choice("tangential", "elastic", kTangentialLaws) == "elastic"
+                       ? dem::TangentialLaw::Elastic
+                       : dem::TangentialLaw::Viscous;
     if (L.tangential == dem::TangentialLaw::Viscous) L.gammaS = c.number("gamma_s", Range::positive());
     L.kRollRatio = c.number("rolling_stiffness", 0.1, Range::nonNegative());
     L.muRoll = c.number("rolling_friction", L.mu / 3.0, Range::nonNegative());
@@ -218,9 +227,10 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
         d.dt = st.number("dt", Range::positive());
         if (d.dt > d.dtLimit) {
             std::ostringstream m;
-            m << std::setprecision(4) << "= " << d.dt << " s exceeds dem.max_dt_fraction x dt_crit = " << maxFraction
-              << " x " << d.dtCritical << " = " << d.dtLimit << " s; dt_crit = 2 sqrt(m_min / k_max) with m_min = "
-              << d.mMin << " kg/m (r_min = " << d.rmin << " m, particles.density = " << d.density
+            m << std::setprecision(4) << "= " << d.dt
+              << " s exceeds dem.max_dt_fraction x dt_crit = " << maxFraction << " x " << d.dtCritical
+              << " = " << d.dtLimit << " s; dt_crit = 2 sqrt(m_min / k_max) with m_min = " << d.mMin
+              << " kg/m (r_min = " << d.rmin << " m, particles.density = " << d.density
               << " kg/m^3) and k_max = " << d.kMax << " N/m (" << d.kMaxFrom << ")";
             st.fail("dt", m.str());
         }
@@ -248,22 +258,23 @@ std::string DemSetup::summary() const {
     std::ostringstream o;
     o << std::setprecision(6);
     o << "  particles      " << particles.size() << " from " << source << ", r = " << rmin << " - " << rmax
-      << " m, density " << density << " kg/m^3, reduced gravity (" << reducedGravity[0] << ", " << reducedGravity[1]
-      << ") m/s^2\n"
+      << " m, density " << density << " kg/m^3, reduced gravity (" << reducedGravity[0] << ", "
+      << reducedGravity[1] << ") m/s^2\n"
       << "  contact        kn = " << laws.kn << " N/m, e_n = " << laws.restitution << " ("
       << (laws.calibratedDamping ? "calibrated" : "textbook") << " damping), mu = " << laws.mu << ", "
-      << (laws.tangential == dem::TangentialLaw::Elastic ? "elastic" : "viscous") << " tangential, rolling k_omega = "
-      << laws.kRollRatio << " kn, mu_omega = " << laws.muRoll << "\n";
+      << (laws.tangential == dem::TangentialLaw::Elastic ? "elastic" : "viscous")
+      << " tangential, rolling k_omega = " << laws.kRollRatio << " kn, mu_omega = " << laws.muRoll << "\n";
     if (laws.bonds())
-        o << "  bonds          C = " << laws.bondStrength << " N, k_nb = " << laws.knb << ", k_sb = " << laws.ksb
-          << " N/m, gap " << laws.bondGap << " m, damping ratio " << laws.bondDampingRatio << "\n";
+        o << "  bonds          C = " << laws.bondStrength << " N, k_nb = " << laws.knb
+          << ", k_sb = " << laws.ksb << " N/m, gap " << laws.bondGap << " m, damping ratio "
+          << laws.bondDampingRatio << "\n";
     else
         o << "  bonds          none\n";
-    o << "  DEM step       dt = " << dt << " s = " << dt / dtCritical << " dt_crit (dt_crit = 2 sqrt(m_min/k_max) = "
-      << dtCritical << " s, m_min = " << mMin << " kg/m, k_max = " << kMax << " N/m from " << kMaxFrom
-      << "; allowed up to " << dtLimit << " s)\n"
+    o << "  DEM step       dt = " << dt << " s = " << dt / dtCritical
+      << " dt_crit (dt_crit = 2 sqrt(m_min/k_max) = " << dtCritical << " s, m_min = " << mMin
+      << " kg/m, k_max = " << kMax << " N/m from " << kMaxFrom << "; allowed up to " << dtLimit << " s)\n"
       << "  neighbours     skin " << skin << " m, ghost range " << ghostRange << " m\n";
     return o.str();
 }
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -25,15 +25,17 @@ std::vector<BoundarySegment> readSide(const SceneTable& bc, const char* side, in
     const UnitConverter u = s.units();
     std::vector<BoundarySegment> perCell(static_cast<std::size_t>(cells));
     std::vector<int> owner(static_cast<std::size_t>(cells), -1);
-    if (!bc.has(side)) bc.fail(side, "is required: one of wall, periodic, outlet, or [[boundary." +
-                                         std::string(side) + "]] segments");
+    if (!bc.has(side))
+        bc.fail(side, "is required: one of wall, periodic, outlet, or [[boundary." + std::string(side) +
+                          "]] segments");
     std::vector<SceneTable> segs;
     if (!bc.isTableArray(side)) {
         const std::string k = bc.choice(side, kKinds);
         BoundarySegment seg;
         seg.kind = kindOf(k);
         if (seg.kind == BoundaryKind::Velocity)
-            bc.fail(side, "a velocity inlet needs [[boundary." + std::string(side) + "]] with kind and velocity");
+            bc.fail(side,
+                    "a velocity inlet needs [[boundary." + std::string(side) + "]] with kind and velocity");
         seg.rho = 1.0;
         std::fill(perCell.begin(), perCell.end(), seg);
         std::fill(owner.begin(), owner.end(), 0);
@@ -47,9 +49,12 @@ std::vector<BoundarySegment> readSide(const SceneTable& bc, const char* side, in
         seg.kind = kindOf(t.choice("kind", kKinds));
         const double from = t.number("from", 0.0, Range::closed(0.0, sideLength));
         const double to = t.number("to", sideLength, Range::closed(0.0, sideLength));
-        const int b = static_cast<int>(std::lround(from / s.dx)), e = static_cast<int>(std::lround(to / s.dx));
-        if (e <= b) t.fail("to", "the segment is empty at this resolution (from = " + std::to_string(from) +
-                                     " m gives cell " + std::to_string(b) + ", to gives cell " + std::to_string(e) + ")");
+        const int b = static_cast<int>(std::lround(from / s.dx)),
+                  e = static_cast<int>(std::lround(to / s.dx));
+        if (e <= b)
+            t.fail("to", "the segment is empty at this resolution (from = " + std::to_string(from) +
+                             " m gives cell " + std::to_string(b) + ", to gives cell " + std::to_string(e) +
+                             ")");
         seg.profileBegin = b;
         seg.profileEnd = e;
         if (seg.kind == BoundaryKind::Periodic && (b != 0 || e != cells))
@@ -62,9 +67,10 @@ std::vector<BoundarySegment> readSide(const SceneTable& bc, const char* side, in
             seg.uy = u.velocityToLattice(v[1]);
             double speed = std::hypot(v[0], v[1]);
             if (seg.kind == BoundaryKind::Velocity) {
-                seg.profile = t.choice("profile", "uniform", {"uniform", "parabolic"}) == "parabolic" ? Profile::Parabolic
-                                                                                                      : Profile::Uniform;
-                if (seg.profile == Profile::Parabolic) speed *= 1.5;  // velocity is the mean
+                seg.profile = t.choice("profile", "uniform", {"uniform", "parabolic"}) == "parabolic"
+                                  ? Profile::Parabolic
+                                  : Profile::Uniform;
+                if (seg.profile == Profile::Parabolic) speed *= 1.5; // velocity is the mean
                 seg.rampSteps = t.number("ramp_time", 0.0, Range::nonNegative()) / s.dt;
             }
             maxSpeed = std::max(maxSpeed, speed);
@@ -73,9 +79,11 @@ std::vector<BoundarySegment> readSide(const SceneTable& bc, const char* side, in
             const double p = t.number("pressure", 0.0, Range::any());
             seg.rho = u.pressureToLatticeDensity(p);
             if (seg.rho < 0.5 || seg.rho > 1.5)
-                t.fail("pressure", "gives a lattice density of " + std::to_string(seg.rho) +
-                                       "; allowed are gauge pressures within +-" +
-                                       std::to_string(0.5 * s.density * u.latticeSpeed() * u.latticeSpeed() / 3.0) + " Pa");
+                t.fail("pressure",
+                       "gives a lattice density of " + std::to_string(seg.rho) +
+                           "; allowed are gauge pressures within +-" +
+                           std::to_string(0.5 * s.density * u.latticeSpeed() * u.latticeSpeed() / 3.0) +
+                           " Pa");
         }
         for (int c = b; c < e; ++c) {
             perCell[static_cast<std::size_t>(c)] = seg;
@@ -84,7 +92,8 @@ std::vector<BoundarySegment> readSide(const SceneTable& bc, const char* side, in
     }
     for (int c = 0; c < cells; ++c)
         if (owner[static_cast<std::size_t>(c)] < 0)
-            bc.fail(side, "the segments leave cell " + std::to_string(c) + " (at " + std::to_string((c + 0.5) * s.dx) +
+            bc.fail(side, "the segments leave cell " + std::to_string(c) + " (at " +
+                              std::to_string((c + 0.5) * s.dx) +
                               " m) uncovered; start with a segment over the whole side");
     // merge runs of cells that come from the same segment
     std::vector<BoundarySegment> out;
@@ -100,7 +109,7 @@ std::vector<BoundarySegment> readSide(const SceneTable& bc, const char* side, in
     return out;
 }
 
-}  // namespace
+} // namespace
 
 FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
     FluidSetup s;
@@ -119,7 +128,8 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
     s.fluid = root.has("fluid");
     if (!s.fluid) {
         s.output.fields.clear();
-        if (root.has("boundary")) scene["boundary"].fail("left", "a scene without [fluid] has no fluid boundaries");
+        if (root.has("boundary"))
+            scene["boundary"].fail("left", "a scene without [fluid] has no fluid boundaries");
         return s;
     }
     const SceneTable fluid = scene["fluid"];
@@ -129,9 +139,12 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
     if (timeKeys != 1)
         fluid.fail(fluid.has("dt") ? "dt" : "lattice_speed",
                    "give exactly one of fluid.lattice_speed (m/s), fluid.dt (s) or fluid.tau");
-    if (fluid.has("lattice_speed")) s.dt = s.dx / fluid.number("lattice_speed", Range::positive());
-    else if (fluid.has("dt")) s.dt = fluid.number("dt", Range::positive());
-    else s.dt = (fluid.number("tau", Range::greaterThan(0.5)) - 0.5) / 3.0 * s.dx * s.dx / s.viscosity;
+    if (fluid.has("lattice_speed"))
+        s.dt = s.dx / fluid.number("lattice_speed", Range::positive());
+    else if (fluid.has("dt"))
+        s.dt = fluid.number("dt", Range::positive());
+    else
+        s.dt = (fluid.number("tau", Range::greaterThan(0.5)) - 0.5) / 3.0 * s.dx * s.dx / s.viscosity;
     s.nuLattice = s.viscosity * s.dt / (s.dx * s.dx);
     s.tau = 3.0 * s.nuLattice + 0.5;
     if (s.tau <= 0.5 + 1e-12) {
@@ -168,10 +181,11 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
     s.maxBoundarySpeed = maxSpeed;
     s.mach = u.velocityToLattice(maxSpeed) * std::sqrt(3.0);
     if (s.mach > s.machLimit)
-        bc.fail("top", "the largest boundary or initial speed, " + std::to_string(maxSpeed) + " m/s, is Mach " +
-                           std::to_string(s.mach) + " in the lattice (u_lb = " +
-                           std::to_string(u.velocityToLattice(maxSpeed)) + "); allowed up to fluid.mach_limit = " +
-                           std::to_string(s.machLimit) + ": lower the speed or raise fluid.lattice_speed");
+        bc.fail("top", "the largest boundary or initial speed, " + std::to_string(maxSpeed) +
+                           " m/s, is Mach " + std::to_string(s.mach) +
+                           " in the lattice (u_lb = " + std::to_string(u.velocityToLattice(maxSpeed)) +
+                           "); allowed up to fluid.mach_limit = " + std::to_string(s.machLimit) +
+                           ": lower the speed or raise fluid.lattice_speed");
 
     if (withRun) readRunSetup(scene, s);
     return s;
@@ -179,9 +193,12 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
 
 void readRunSetup(const Scene& scene, FluidSetup& s) {
     const SceneTable run = scene["run"];
-    if (run.has("steps") == run.has("end_time")) run.fail("steps", "give exactly one of run.steps or run.end_time (s)");
-    if (run.has("steps")) s.steps = run.integer("steps", Range::closed(0, 1e12));
-    else s.steps = std::lround(run.number("end_time", Range::nonNegative()) / s.dt);
+    if (run.has("steps") == run.has("end_time"))
+        run.fail("steps", "give exactly one of run.steps or run.end_time (s)");
+    if (run.has("steps"))
+        s.steps = run.integer("steps", Range::closed(0, 1e12));
+    else
+        s.steps = std::lround(run.number("end_time", Range::nonNegative()) / s.dt);
     s.endTime = s.steps * s.dt;
 
     const SceneTable out = scene["output"];
@@ -192,15 +209,16 @@ void readRunSetup(const Scene& scene, FluidSetup& s) {
     };
     s.output.snapshotEvery = stepsOf("snapshot_interval", 0.0);
     s.output.seriesEvery = std::max(1L, stepsOf("series_interval", s.endTime / 100.0));
-    if (s.fluid) s.output.fields = out.choiceList("fields", {"rho", "ux", "uy"}, {"rho", "ux", "uy", "pressure"});
+    if (s.fluid)
+        s.output.fields = out.choiceList("fields", {"rho", "ux", "uy"}, {"rho", "ux", "uy", "pressure"});
 }
 
 std::string FluidSetup::summary(int ranks, std::size_t bytesPerRank) const {
     std::ostringstream o;
     o << std::setprecision(6);
     const UnitConverter u = units();
-    o << "  lattice        " << nx << " x " << ny << " cells (" << length << " m x " << height << " m), dx = " << dx
-      << " m\n"
+    o << "  lattice        " << nx << " x " << ny << " cells (" << length << " m x " << height
+      << " m), dx = " << dx << " m\n"
       << "  time step      dt = " << dt << " s, lattice speed c = dx/dt = " << u.latticeSpeed() << " m/s\n"
       << "  relaxation     tau = " << tau << ", nu_lb = " << nuLattice << ", " << describe(collision) << "\n"
       << "  boundary speed " << maxBoundarySpeed << " m/s -> u_lb = " << u.velocityToLattice(maxBoundarySpeed)
@@ -212,4 +230,4 @@ std::string FluidSetup::summary(int ranks, std::size_t bytesPerRank) const {
     return o.str();
 }
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -20,7 +20,9 @@ int commSize(MPI_Comm c) {
     MPI_Comm_size(c, &n);
     return n;
 }
-FluidSetup domainAndFluid(const Scene& scene) { return readFluidSetup(scene, false); }
+FluidSetup domainAndFluid(const Scene& scene) {
+    return readFluidSetup(scene, false);
+}
 StripLayout makeLayout(const Scene& scene, const FluidSetup& s, int ranks) {
     try {
         return StripLayout(s.nx, ranks);
@@ -28,7 +30,7 @@ StripLayout makeLayout(const Scene& scene, const FluidSetup& s, int ranks) {
         throw SceneError(scene.name() + ": " + e.what());
     }
 }
-}  // namespace
+} // namespace
 
 Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     : comm_(comm), rank_(commRank(comm)), ranks_(commSize(comm)), sceneName_(scene.name()),
@@ -36,10 +38,12 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
       dem_(readDemSetup(scene, setup_.length, setup_.height, setup_.fluid ? setup_.density : 0.0)),
       layout_(makeLayout(scene, setup_, ranks_)), options_(std::move(options)) {
     if (!setup_.fluid && !dem_.enabled)
-        throw SceneError(scene.name() + ": the scene has neither a [fluid] nor a [particles] section: nothing to run");
+        throw SceneError(scene.name() +
+                         ": the scene has neither a [fluid] nor a [particles] section: nothing to run");
     if (setup_.fluid && dem_.enabled)
-        throw SceneError(scene.name() + ": [fluid] and [particles] together need the fluid-particle coupling, which "
-                                        "this version does not have yet; run the fluid or the particles alone");
+        throw SceneError(scene.name() +
+                         ": [fluid] and [particles] together need the fluid-particle coupling, which "
+                         "this version does not have yet; run the fluid or the particles alone");
     if (!setup_.fluid) setup_.dt = dem_.dt;
     readRunSetup(scene, setup_);
     scene.checkAllKeysUsed();
@@ -58,20 +62,22 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         if (ranks_ > 1)
             for (int r = 0; r < ranks_; ++r)
                 if (layout_.width(r) * setup_.dx < dem_.ghostRange)
-                    throw SceneError(scene.name() + ": strip " + std::to_string(r) + " is " +
-                                     std::to_string(layout_.width(r) * setup_.dx) +
-                                     " m wide, narrower than the particle ghost range " +
-                                     std::to_string(dem_.ghostRange) + " m (2 r_max + skin): use at most " +
-                                     std::to_string(std::max(1, static_cast<int>(setup_.length / dem_.ghostRange))) +
-                                     " ranks for this scene");
-        particles_ = std::make_unique<dem::ParticleSystem>(dem_.laws, dem_.walls, dem_.density, dem_.reducedGravity,
-                                                           dem_.erosionThreshold, rank_);
+                    throw SceneError(
+                        scene.name() + ": strip " + std::to_string(r) + " is " +
+                        std::to_string(layout_.width(r) * setup_.dx) +
+                        " m wide, narrower than the particle ghost range " + std::to_string(dem_.ghostRange) +
+                        " m (2 r_max + skin): use at most " +
+                        std::to_string(std::max(1, static_cast<int>(setup_.length / dem_.ghostRange))) +
+                        " ranks for this scene");
+        particles_ = std::make_unique<dem::ParticleSystem>(dem_.laws, dem_.walls, dem_.density,
+                                                           dem_.reducedGravity, dem_.erosionThreshold, rank_);
         particles_->setGeometry(dem_.rmax, dem_.skin);
         exchange_ = std::make_unique<ParticleExchange>(comm_, layout_, setup_.dx, dem_.ghostRange);
     }
 
     if (setup_.fluid && setup_.mach > setup_.machWarn)
-        log::warn(log::cat("boundary Mach number ", setup_.mach, " is above fluid.mach_warn = ", setup_.machWarn,
+        log::warn(log::cat("boundary Mach number ", setup_.mach,
+                           " is above fluid.mach_warn = ", setup_.machWarn,
                            ": expect compressibility errors of order Ma^2 = ", setup_.mach * setup_.mach));
 
     if (!options_.outDir.empty() && setup_.output.enabled) {
@@ -103,10 +109,12 @@ Simulation::~Simulation() = default;
 
 std::string Simulation::summary() const {
     std::string s;
-    if (fluid_) s += setup_.summary(ranks_, fluid_->bytes());
+    if (fluid_)
+        s += setup_.summary(ranks_, fluid_->bytes());
     else
-        s += log::cat("  domain         ", setup_.length, " m x ", setup_.height, " m, strips of dx = ", setup_.dx,
-                      " m\n  run            ", setup_.steps, " steps, ", setup_.endTime, " s\n");
+        s += log::cat("  domain         ", setup_.length, " m x ", setup_.height,
+                      " m, strips of dx = ", setup_.dx, " m\n  run            ", setup_.steps, " steps, ",
+                      setup_.endTime, " s\n");
     if (particles_) s += dem_.summary();
     return s + "  strips         " + layout_.describe() + "\n";
 }
@@ -176,7 +184,10 @@ void Simulation::localFields() {
 
 std::vector<double> Simulation::gather(const std::string& field) {
     localFields();
-    const std::vector<double>* src = field == "rho" ? &rho_ : field == "ux" ? &ux_ : field == "uy" ? &uy_ : &p_;
+    const std::vector<double>* src = field == "rho"  ? &rho_
+                                     : field == "ux" ? &ux_
+                                     : field == "uy" ? &uy_
+                                                     : &p_;
     return gatherRowMajor(comm_, layout_, setup_.ny, *src);
 }
 
@@ -186,10 +197,14 @@ void Simulation::writeSnapshot() {
     localFields();
     std::vector<io::FieldSlab> slabs;
     for (const auto& name : setup_.output.fields) {
-        if (name == "rho") slabs.push_back({"rho", &rho_, "kg/m^3"});
-        else if (name == "ux") slabs.push_back({"ux", &ux_, "m/s"});
-        else if (name == "uy") slabs.push_back({"uy", &uy_, "m/s"});
-        else if (name == "pressure") slabs.push_back({"pressure", &p_, "Pa (gauge)"});
+        if (name == "rho")
+            slabs.push_back({"rho", &rho_, "kg/m^3"});
+        else if (name == "ux")
+            slabs.push_back({"ux", &ux_, "m/s"});
+        else if (name == "uy")
+            slabs.push_back({"uy", &uy_, "m/s"});
+        else if (name == "pressure")
+            slabs.push_back({"pressure", &p_, "Pa (gauge)"});
     }
     io::SnapshotMeta m;
     m.time = time();
@@ -209,8 +224,10 @@ void Simulation::checkHealth(double ulb) {
         MPI_Allreduce(MPI_IN_PLACE, &firstBad, 1, MPI_INT, MPI_MIN, comm_);
         std::ostringstream s;
         s << "the fluid went unstable at step " << step_ << " (t = " << time() << " s): ";
-        if (!std::isfinite(ulb)) s << "non-finite populations";
-        else s << "lattice speed " << ulb << " above the lattice sound speed";
+        if (!std::isfinite(ulb))
+            s << "non-finite populations";
+        else
+            s << "lattice speed " << ulb << " above the lattice sound speed";
         if (firstBad < ranks_)
             s << " (first on rank " << firstBad << ", columns " << layout_.begin(firstBad) << "-"
               << layout_.end(firstBad) - 1 << ")";
@@ -224,7 +241,7 @@ void Simulation::writeSeriesRow() {
     std::vector<double> row{time(), static_cast<double>(step_)};
     if (fluid_) {
         const double mass = totalMass();
-        const double umaxLb = globalMax(comm_, fluid_->maxSpeed());  // NaN anywhere wins
+        const double umaxLb = globalMax(comm_, fluid_->maxSpeed()); // NaN anywhere wins
         checkHealth(umaxLb);
         const double umax = setup_.units().velocityToSI(umaxLb);
         row.insert(row.end(), {mass, (mass - massInitial_) / massInitial_, umax, umaxLb * std::sqrt(3.0)});
@@ -233,9 +250,9 @@ void Simulation::writeSeriesRow() {
         checkParticles();
         const ParticleDiagnostics d = particleDiagnostics();
         lastKinetic_ = d.kinetic;
-        row.insert(row.end(), {d.kinetic, static_cast<double>(d.intactBonds), static_cast<double>(d.brokenBonds),
-                               static_cast<double>(d.eroded), d.erodedMassFraction, d.maxOverlap,
-                               static_cast<double>(neighbourBuilds_)});
+        row.insert(row.end(), {d.kinetic, static_cast<double>(d.intactBonds),
+                               static_cast<double>(d.brokenBonds), static_cast<double>(d.eroded),
+                               d.erodedMassFraction, d.maxOverlap, static_cast<double>(neighbourBuilds_)});
     }
     series_.row(row);
 }
@@ -259,7 +276,10 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     j.add("strips", strips + "]");
     io::JsonObject d;
     const UnitConverter u = setup_.units();
-    d.addNumber("nx", setup_.nx).addNumber("ny", setup_.ny).addNumber("dx", setup_.dx).addNumber("dt", setup_.dt);
+    d.addNumber("nx", setup_.nx)
+        .addNumber("ny", setup_.ny)
+        .addNumber("dx", setup_.dx)
+        .addNumber("dt", setup_.dt);
     d.addNumber("tau", setup_.tau).addNumber("nu_lattice", setup_.nuLattice);
     d.addNumber("lattice_speed", u.latticeSpeed()).addNumber("max_boundary_speed", setup_.maxBoundarySpeed);
     d.addNumber("u_lattice", u.velocityToLattice(setup_.maxBoundarySpeed)).addNumber("mach", setup_.mach);
@@ -267,8 +287,11 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     d.addString("collision", describe(setup_.collision));
     if (fluid_) d.addNumber("memory_per_rank_bytes", static_cast<double>(fluid_->bytes()));
     if (particles_) {
-        d.addNumber("particles", static_cast<double>(totalParticles_)).addNumber("bonds", static_cast<double>(totalBonds_));
-        d.addNumber("dem_dt", dem_.dt).addNumber("dem_dt_critical", dem_.dtCritical).addNumber("dem_dt_limit", dem_.dtLimit);
+        d.addNumber("particles", static_cast<double>(totalParticles_))
+            .addNumber("bonds", static_cast<double>(totalBonds_));
+        d.addNumber("dem_dt", dem_.dt)
+            .addNumber("dem_dt_critical", dem_.dtCritical)
+            .addNumber("dem_dt_limit", dem_.dtLimit);
         d.addNumber("skin", dem_.skin).addNumber("ghost_range", dem_.ghostRange);
         d.addNumber("reduced_gravity_y", dem_.reducedGravity[1]);
     }
@@ -278,7 +301,8 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
         j.addNumber("wall_seconds", stats->wallSeconds);
         j.addNumber("mlups", stats->mlups);
         if (particles_) {
-            j.addNumber("particle_steps_per_second", stats->wallSeconds > 0 ? stats->particleSteps / stats->wallSeconds : 0);
+            j.addNumber("particle_steps_per_second",
+                        stats->wallSeconds > 0 ? stats->particleSteps / stats->wallSeconds : 0);
             j.addNumber("neighbour_builds", static_cast<double>(stats->neighbourBuilds));
             j.addString("stopped_by", stats->stoppedEarly ? "run.stop_kinetic_energy" : "run end");
         }
@@ -286,7 +310,8 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
         j.addNumber("mass_final", stats->massFinal);
         io::JsonObject t;
         for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
-            t.addNumber(std::string(kStageNames[static_cast<std::size_t>(s)]), stats->timers.get(static_cast<Stage>(s)));
+            t.addNumber(std::string(kStageNames[static_cast<std::size_t>(s)]),
+                        stats->timers.get(static_cast<Stage>(s)));
         j.add("time_split_rank0_seconds", t.str(2));
     }
     io::writeFileAtomically(options_.outDir / "run.json", j.str() + "\n");
@@ -308,8 +333,8 @@ RunStats Simulation::run() {
             advance();
             if (particles_ && dem_.checkBondsEvery > 0 && step_ % dem_.checkBondsEvery == 0) checkBonds();
             bool last = step_ == total;
-            if (!last && particles_ && dem_.stopKineticEnergy >= 0 && step_ % seriesEvery == 0 && time() >= dem_.stopAfter &&
-                particleDiagnostics().kinetic < dem_.stopKineticEnergy) {
+            if (!last && particles_ && dem_.stopKineticEnergy >= 0 && step_ % seriesEvery == 0 &&
+                time() >= dem_.stopAfter && particleDiagnostics().kinetic < dem_.stopKineticEnergy) {
                 last = true;
                 stats.stoppedEarly = true;
             }
@@ -319,9 +344,10 @@ RunStats Simulation::run() {
             if (now - lastReport > 5.0 && rank_ == 0) {
                 lastReport = now;
                 const double rate = step_ / (now - start);
-                log::info(log::cat("step ", step_, "/", total, "  t = ", time(), " s  ", std::setprecision(3), rate,
-                                   " steps/s  ETA ", (total - step_) / rate, " s",
-                                   particles_ ? log::cat("  kinetic energy ", lastKinetic_, " J/m") : std::string()));
+                log::info(log::cat("step ", step_, "/", total, "  t = ", time(), " s  ", std::setprecision(3),
+                                   rate, " steps/s  ETA ", (total - step_) / rate, " s",
+                                   particles_ ? log::cat("  kinetic energy ", lastKinetic_, " J/m")
+                                              : std::string()));
             }
             if (last) break;
         }
@@ -346,4 +372,4 @@ RunStats Simulation::run() {
     return stats;
 }
 
-}  // namespace lbdem
+} // namespace lbdem

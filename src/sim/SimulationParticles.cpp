@@ -17,10 +17,11 @@ using dem::Pair;
 
 namespace {
 std::uint64_t keyHash(std::int64_t lo, std::int64_t hi) {
-    std::uint64_t h = static_cast<std::uint64_t>(lo) * 0x9E3779B97F4A7C15ULL ^ static_cast<std::uint64_t>(hi) * 0xC2B2AE3D27D4EB4FULL;
+    std::uint64_t h = static_cast<std::uint64_t>(lo) * 0x9E3779B97F4A7C15ULL ^
+                      static_cast<std::uint64_t>(hi) * 0xC2B2AE3D27D4EB4FULL;
     return h ^ (h >> 29);
 }
-}  // namespace
+} // namespace
 
 // One DEM step (velocity Verlet, kick-drift-kick):
 //  1. half kick and drift of the owned particles;
@@ -36,8 +37,10 @@ void Simulation::advanceParticles() {
     double t0 = wallSeconds();
     timers_.add(Stage::DemIntegrate, t0 - tk);
     const double moved = ranks_ > 1 ? globalMax(comm_, p.maxDisplacementSq()) : p.maxDisplacementSq();
-    if (!(moved <= 0.25 * dem_.skin * dem_.skin)) neighbourBuild();
-    else exchange_->forward(p);
+    if (!(moved <= 0.25 * dem_.skin * dem_.skin))
+        neighbourBuild();
+    else
+        exchange_->forward(p);
     double t1 = wallSeconds();
     timers_.add(Stage::DemComm, t1 - t0);
     p.computePairForces(time() + dt);
@@ -53,7 +56,7 @@ void Simulation::advanceParticles() {
 
 void Simulation::neighbourBuild() {
     dem::ParticleSystem& p = *particles_;
-    exchange_->forward(p);  // ghosts' current positions decide where pair records go
+    exchange_->forward(p); // ghosts' current positions decide where pair records go
     exchange_->migrate(p);
     exchange_->borders(p);
     p.buildPairs();
@@ -125,7 +128,8 @@ void Simulation::checkBonds() {
     MPI_Allreduce(local, all, 2, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm_);
     if (static_cast<long>(all[0]) != totalBonds_ || all[1] != bondChecksum_)
         throw std::logic_error(log::cat("bond bookkeeping broken at step ", step_, ": ", all[0],
-                                        " bonds held (intact + broken) over all ranks instead of ", totalBonds_,
+                                        " bonds held (intact + broken) over all ranks instead of ",
+                                        totalBonds_,
                                         all[1] != bondChecksum_ ? ", and the set of bond keys changed" : ""));
 }
 
@@ -133,18 +137,19 @@ void Simulation::checkParticles() {
     const dem::ParticleStore& s = particles_->store();
     int bad = -1;
     for (int i = 0; i < s.owned() && bad < 0; ++i)
-        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.vx[i]) || !std::isfinite(s.vy[i]) ||
-            !std::isfinite(s.w[i]) || s.x[i] < -s.r[i] || s.x[i] > setup_.length + s.r[i] || s.y[i] < -s.r[i] ||
-            s.y[i] > setup_.height + s.r[i])
+        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.vx[i]) ||
+            !std::isfinite(s.vy[i]) || !std::isfinite(s.w[i]) || s.x[i] < -s.r[i] ||
+            s.x[i] > setup_.length + s.r[i] || s.y[i] < -s.r[i] || s.y[i] > setup_.height + s.r[i])
             bad = i;
     const int where = firstRankWhere(comm_, bad >= 0);
     if (where < 0) return;
     std::ostringstream m;
     if (bad >= 0)
-        m << "the particles went unstable at step " << step_ << " (t = " << time() << " s): particle " << s.id[bad]
-          << " on rank " << rank_ << " at (" << s.x[bad] << ", " << s.y[bad] << ") m with velocity (" << s.vx[bad]
-          << ", " << s.vy[bad] << ") m/s is non-finite or outside the domain [0, " << setup_.length << "] x [0, "
-          << setup_.height << "] m; the last snapshot written before this step is intact";
+        m << "the particles went unstable at step " << step_ << " (t = " << time() << " s): particle "
+          << s.id[bad] << " on rank " << rank_ << " at (" << s.x[bad] << ", " << s.y[bad]
+          << ") m with velocity (" << s.vx[bad] << ", " << s.vy[bad]
+          << ") m/s is non-finite or outside the domain [0, " << setup_.length << "] x [0, " << setup_.height
+          << "] m; the last snapshot written before this step is intact";
     throw UnstableRun(broadcastText(comm_, where, m.str()));
 }
 
@@ -154,7 +159,9 @@ std::vector<io::TableSlab> Simulation::particleTables() {
     const dem::ParticleStore& s = particles_->store();
     const int n = s.owned();
     pId_.assign(s.id.begin(), s.id.begin() + n);
-    auto take = [n](const std::vector<double>& src, std::vector<double>& dst) { dst.assign(src.begin(), src.begin() + n); };
+    auto take = [n](const std::vector<double>& src, std::vector<double>& dst) {
+        dst.assign(src.begin(), src.begin() + n);
+    };
     take(s.x, pX_);
     take(s.y, pY_);
     take(s.r, pR_);
@@ -172,12 +179,18 @@ std::vector<io::TableSlab> Simulation::particleTables() {
         pKind_[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(s.motion[i]);
     }
     io::TableSlab pt{"particles", totalParticles_, &pId_, {}};
-    pt.columns = {{"id", nullptr, &pId_, "", 1},          {"x", &pX_, nullptr, "m", 1},
-                  {"y", &pY_, nullptr, "m", 1},           {"r", &pR_, nullptr, "m", 1},
-                  {"vx", &pVx_, nullptr, "m/s", 1},       {"vy", &pVy_, nullptr, "m/s", 1},
-                  {"omega", &pW_, nullptr, "rad/s", 1},   {"fx", &pFx_, nullptr, "N/m", 1},
-                  {"fy", &pFy_, nullptr, "N/m", 1},       {"torque", &pT_, nullptr, "N m/m", 1},
-                  {"eroded", nullptr, &pEroded_, "", 1},  {"rank", nullptr, &pRank_, "", 1},
+    pt.columns = {{"id", nullptr, &pId_, "", 1},
+                  {"x", &pX_, nullptr, "m", 1},
+                  {"y", &pY_, nullptr, "m", 1},
+                  {"r", &pR_, nullptr, "m", 1},
+                  {"vx", &pVx_, nullptr, "m/s", 1},
+                  {"vy", &pVy_, nullptr, "m/s", 1},
+                  {"omega", &pW_, nullptr, "rad/s", 1},
+                  {"fx", &pFx_, nullptr, "N/m", 1},
+                  {"fy", &pFy_, nullptr, "N/m", 1},
+                  {"torque", &pT_, nullptr, "N m/m", 1},
+                  {"eroded", nullptr, &pEroded_, "", 1},
+                  {"rank", nullptr, &pRank_, "", 1},
                   {"kind", nullptr, &pKind_, "0 free, 1 fixed, 2 driven", 1}};
     out.push_back(std::move(pt));
     if (totalBonds_ > 0) {
@@ -218,9 +231,11 @@ std::vector<io::TableSlab> Simulation::particleTables() {
 void Simulation::writeBed() {
     const dem::ParticleStore& s = particles_->store();
     const int n = s.owned();
-    std::vector<double> keepLocal(static_cast<std::size_t>(totalParticles_), 0.0), keep(keepLocal.size(), 0.0);
+    std::vector<double> keepLocal(static_cast<std::size_t>(totalParticles_), 0.0),
+        keep(keepLocal.size(), 0.0);
     for (int i = 0; i < n; ++i)
-        keepLocal[static_cast<std::size_t>(s.id[i])] = (dem_.trimHeight < 0 || s.y[i] <= dem_.trimHeight) ? 1.0 : 0.0;
+        keepLocal[static_cast<std::size_t>(s.id[i])] =
+            (dem_.trimHeight < 0 || s.y[i] <= dem_.trimHeight) ? 1.0 : 0.0;
     MPI_Allreduce(keepLocal.data(), keep.data(), static_cast<int>(keep.size()), MPI_DOUBLE, MPI_SUM, comm_);
     std::vector<std::int64_t> newId(keep.size(), -1);
     long kept = 0;
@@ -251,8 +266,9 @@ void Simulation::writeBed() {
     m.step = step_;
     snapshots_->writeTables(options_.outDir / dem_.bedOutput, {pt}, m);
     log::info(log::cat("bed: ", kept, " of ", totalParticles_, " grains kept",
-                       dem_.trimHeight >= 0 ? log::cat(" (centres at or below ", dem_.trimHeight, " m)") : std::string(),
+                       dem_.trimHeight >= 0 ? log::cat(" (centres at or below ", dem_.trimHeight, " m)")
+                                            : std::string(),
                        ", written to ", (options_.outDir / dem_.bedOutput).string()));
 }
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -34,12 +34,12 @@ void step(FluidLattice& f, long n) {
     f.updateEdges();
     f.swap();
 }
-}  // namespace
+} // namespace
 
 TEST(Boundary, ClosedBoxConservesMass) {
     const int nx = 24, ny = 16;
     BoundarySpec b = box(nx, ny, BoundaryKind::Wall, BoundaryKind::Wall);
-    b.sides[3][0].ux = 0.05;  // lid-driven cavity: a moving wall injects no mass either
+    b.sides[3][0].ux = 0.05; // lid-driven cavity: a moving wall injects no mass either
     StripFrame fr{0, nx, ny, true, true};
     CollisionParams p;
     p.sNu = 1.0 / 0.6;
@@ -53,7 +53,7 @@ TEST(Boundary, ClosedBoxConservesMass) {
     EXPECT_NEAR(mass(f) / m0, 1.0, 1e-13);
     std::vector<double> rho, ux, uy;
     f.macroscopic(rho, ux, uy);
-    EXPECT_GT(ux[static_cast<std::size_t>(ny - 1) * nx + nx / 2], 0.01);  // the lid drags the top row
+    EXPECT_GT(ux[static_cast<std::size_t>(ny - 1) * nx + nx / 2], 0.01); // the lid drags the top row
 }
 
 TEST(Boundary, PeriodicYKeepsMassWhileWallsDecayTheFlow) {

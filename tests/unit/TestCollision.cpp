@@ -24,7 +24,7 @@ void moments(const double f[9], double& rho, double& jx, double& jy) {
         jy += cy[i] * f[i];
     }
 }
-}  // namespace
+} // namespace
 
 TEST(Collision, ConservesMassAndMomentum) {
     std::mt19937 rng(1);

@@ -15,7 +15,7 @@ struct Outcome {
 };
 // Two discs on the x axis, symplectic Euler (velocity first, then position), dt = tc / 200.
 Outcome collide(double en, double r, double rho, double kn, double v0) {
-    const double m = rho * std::numbers::pi * r * r;  // unit thickness
+    const double m = rho * std::numbers::pi * r * r; // unit thickness
     const double meff = effectiveMass(m, m);
     const double eta = normalDamping(en, meff, kn);
     const double dt = contactDuration(kn, meff, en) / 200.0;
@@ -37,7 +37,7 @@ Outcome collide(double en, double r, double rho, double kn, double v0) {
     }
     return {(u2 - u1) / v0, tOut - tIn};
 }
-}  // namespace
+} // namespace
 
 TEST(ContactLaw, HeadOnRestitutionMatchesCoefficient) {
     for (double en : {0.3, 0.5, 0.9}) {
@@ -53,7 +53,7 @@ TEST(ContactLaw, UnclippedTextbookDampingRebouncesLivelierWithTheClip) {
 }
 
 TEST(ContactLaw, ClipsTensionAndDampingRatioLimits) {
-    EXPECT_EQ(kelvinVoigtNormal(1e-6, -1.0, 1e5, 10.0), 0.0);  // separating fast: no pull
+    EXPECT_EQ(kelvinVoigtNormal(1e-6, -1.0, 1e5, 10.0), 0.0); // separating fast: no pull
     EXPECT_NEAR(dampingRatio(1.0), 0.0, 1e-15);
     EXPECT_GT(dampingRatio(0.01), 0.8);
 }

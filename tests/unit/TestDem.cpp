@@ -14,8 +14,12 @@ using namespace lbdem::dem;
 namespace {
 constexpr double kRho = 2230.0, kR = 1.5e-3, kKn = 1.1e5;
 
-double discMass(double r) { return kRho * std::numbers::pi * r * r; }
-double criticalDt(double r, double k) { return 2.0 * std::sqrt(discMass(r) / k); }
+double discMass(double r) {
+    return kRho * std::numbers::pi * r * r;
+}
+double criticalDt(double r, double k) {
+    return 2.0 * std::sqrt(discMass(r) / k);
+}
 
 WallSpec noWalls() {
     WallSpec w;
@@ -37,7 +41,7 @@ void start(ParticleSystem& s) {
     s.computePairForces(0.0);
     s.sumForces();
 }
-}  // namespace
+} // namespace
 
 TEST(Dem, HeadOnCollisionThroughTheEngineRebouncesWithRestitution) {
     for (double en : {0.3, 0.5, 0.9}) {
@@ -51,7 +55,7 @@ TEST(Dem, HeadOnCollisionThroughTheEngineRebouncesWithRestitution) {
         for (int n = 0; n < 4000; ++n) s.stepSerial(dt, n * dt);
         const auto& st = s.store();
         EXPECT_NEAR((st.vx[1] - st.vx[0]) / 0.1, en, 0.01 * en) << "e_n = " << en;
-        EXPECT_NEAR(st.vx[0] + st.vx[1], 0.0, 1e-15);  // momentum
+        EXPECT_NEAR(st.vx[0] + st.vx[1], 0.0, 1e-15); // momentum
     }
 }
 
@@ -65,7 +69,7 @@ SlopeRun slope(double angleDeg, bool rollingBlocked, double time) {
     LawParams p;
     p.mu = 0.3;
     if (rollingBlocked) {
-        p.muRoll = 1e3;  // the rolling spring holds any moment: the disc can only slide
+        p.muRoll = 1e3; // the rolling spring holds any moment: the disc can only slide
         p.kRollRatio = 1.0;
     } else {
         p.muRoll = 0.0;
@@ -94,21 +98,22 @@ SlopeRun slope(double angleDeg, bool rollingBlocked, double time) {
     // rolling without slip means x = -spin r
     return {x, x + spin * kR, (s.store().vx[0] - vHalf) / ((n - 1 - n / 2) * dt)};
 }
-}  // namespace
+} // namespace
 
 TEST(Dem, DiscOnASlopeSticksBelowAtanMuAndSlidesAbove) {
-    const double mu = 0.3, g = 9.81, phi = std::atan(mu) * 180.0 / std::numbers::pi;  // 16.7 deg
+    const double mu = 0.3, g = 9.81, phi = std::atan(mu) * 180.0 / std::numbers::pi; // 16.7 deg
     // rotation held by the rolling spring: a block-like disc
     const SlopeRun stick = slope(phi - 2.0, true, 0.2);
-    EXPECT_LT(std::abs(stick.travel), 1e-5);  // elastic creep of the tangential spring only
+    EXPECT_LT(std::abs(stick.travel), 1e-5); // elastic creep of the tangential spring only
     const SlopeRun slide = slope(phi + 2.0, true, 0.2);
     const double a = (phi + 2.0) * std::numbers::pi / 180.0;
-    EXPECT_NEAR(slide.accel, g * (std::sin(a) - mu * std::cos(a)), 0.01 * g * (std::sin(a) - mu * std::cos(a)));
+    EXPECT_NEAR(slide.accel, g * (std::sin(a) - mu * std::cos(a)),
+                0.01 * g * (std::sin(a) - mu * std::cos(a)));
     // free to roll: rolls without slip up to atan(3 mu), slips above
-    const SlopeRun roll = slope(30.0, false, 0.1);  // tan 30 = 0.58 < 3 mu
+    const SlopeRun roll = slope(30.0, false, 0.1); // tan 30 = 0.58 < 3 mu
     EXPECT_NEAR(roll.accel, 2.0 / 3.0 * g * 0.5, 0.01 * g / 3.0);
     EXPECT_LT(std::abs(roll.slip), 1e-3 * std::abs(roll.travel));
-    const SlopeRun skid = slope(50.0, false, 0.1);  // tan 50 = 1.19 > 3 mu
+    const SlopeRun skid = slope(50.0, false, 0.1); // tan 50 = 1.19 > 3 mu
     EXPECT_GT(std::abs(skid.slip), 0.1 * std::abs(skid.travel));
 }
 
@@ -123,7 +128,8 @@ BrokenBond pullBond(double dirDeg, double C) {
     p.bondGap = 0.05 * 2 * kR;
     const double dt = criticalDt(kR, kKn) / 50.0;
     ParticleSystem s = makeSystem(p, noWalls(), {0.0, 0.0}, dt);
-    const double a = dirDeg * std::numbers::pi / 180.0, v = 2e-4;  // m/s: the force grows by < 0.1 % C per step
+    const double a = dirDeg * std::numbers::pi / 180.0,
+                 v = 2e-4; // m/s: the force grows by < 0.1 % C per step
     s.store().addOwned({0, 0.0, 0.0, kR, Motion::Fixed, 0, 0, 0});
     s.store().addOwned({1, 2.0 * kR + 1e-5, 0.0, kR, Motion::Driven, v * std::cos(a), v * std::sin(a), 0});
     start(s);
@@ -133,7 +139,7 @@ BrokenBond pullBond(double dirDeg, double C) {
     EXPECT_EQ(s.intactBonds(), 0);
     return s.brokenBonds().empty() ? BrokenBond{} : s.brokenBonds().front();
 }
-}  // namespace
+} // namespace
 
 TEST(Dem, BondBreaksOnTheParabolicYieldSurface) {
     const double C = 2.0;
@@ -157,11 +163,11 @@ TEST(Dem, BondBreaksOnTheParabolicYieldSurface) {
 TEST(Dem, UndampedBondedClusterConservesEnergy) {
     LawParams p;
     p.restitution = 1.0;
-    p.bondStrength = 1e6;  // never breaks
+    p.bondStrength = 1e6; // never breaks
     p.knb = 0.5 * kKn;
     p.ksb = 0.2 * kKn;
     p.bondGap = 0.05 * 2 * kR;
-    p.muRoll = 1e12;  // the rolling springs never slip (slip is dissipation, not drift)
+    p.muRoll = 1e12; // the rolling springs never slip (slip is dissipation, not drift)
     // The shear spring makes the system non-holonomic, so velocity Verlet has a secular drift of
     // order dt^2 (measured: 2.4e-5 at dt_crit/20, 3.4e-7 at dt_crit/160 over the same time).
     const double dt = criticalDt(kR, kKn) / 100.0;
@@ -172,8 +178,8 @@ TEST(Dem, UndampedBondedClusterConservesEnergy) {
     int id = 0;
     for (int row = 0; row < 8; ++row)
         for (int col = 0; col < 8; ++col)
-            s.store().addOwned({id++, col * pitch + (row % 2) * 0.5 * pitch, row * pitch * std::sqrt(3.0) / 2, kR,
-                                Motion::Free, 1e-3 * u(rng), 1e-3 * u(rng), 0.3 * u(rng)});
+            s.store().addOwned({id++, col * pitch + (row % 2) * 0.5 * pitch, row * pitch * std::sqrt(3.0) / 2,
+                                kR, Motion::Free, 1e-3 * u(rng), 1e-3 * u(rng), 0.3 * u(rng)});
     start(s);
     ASSERT_GT(s.createBonds(s.bondCandidates()), 150);
     s.computePairForces(0.0);
@@ -190,8 +196,9 @@ TEST(Dem, UndampedBondedClusterConservesEnergy) {
     }
     EXPECT_GT(s.intactBonds(), 150);
     RecordProperty("max_relative_deviation", std::to_string(dev));
-    std::printf("energy: drift of the 1000-step means over 1e4 steps %.3e, largest instantaneous deviation %.3e\n",
-                std::abs(last - first) / first, dev);
+    std::printf(
+        "energy: drift of the 1000-step means over 1e4 steps %.3e, largest instantaneous deviation %.3e\n",
+        std::abs(last - first) / first, dev);
     EXPECT_LT(std::abs(last - first) / first, 1e-6);
 }
 
@@ -222,7 +229,7 @@ double rollOutSpeed(TangentialLaw law, double gammaS) {
     EXPECT_NEAR(s.store().w[0] * kR, -s.store().vx[0], 1e-2 * 0.1) << "gamma_s = " << gammaS;
     return s.store().vx[0];
 }
-}  // namespace
+} // namespace
 
 TEST(Dem, SlidingDiscRollsOutAtTwoThirdsOfItsSpeedWithEitherTangentialLaw) {
     EXPECT_NEAR(rollOutSpeed(TangentialLaw::Elastic, 0.0), 0.1 * 2.0 / 3.0, 0.01 * 0.1 * 2.0 / 3.0);

@@ -35,7 +35,7 @@ std::string errorOf(const std::string& text, const std::vector<std::string>& set
     }
     return "";
 }
-}  // namespace
+} // namespace
 
 TEST(Scene, ValidChannelReads) {
     const Scene s = Scene::fromString(kChannel, "test.toml");
@@ -52,7 +52,7 @@ TEST(Scene, MisspelledKeyIsNamedWithSuggestion) {
     std::string t = kChannel;
     t.replace(t.find("viscosity"), 9, "viscosty");
     const std::string e = errorOf(t);
-    EXPECT_NE(e.find("fluid.viscosity"), std::string::npos) << e;  // required key missing
+    EXPECT_NE(e.find("fluid.viscosity"), std::string::npos) << e; // required key missing
     std::string t2 = std::string(kChannel) + "[output]\nsnapshot_intervall = 1.0\n";
     const std::string e2 = errorOf(t2);
     EXPECT_NE(e2.find("output.snapshot_intervall"), std::string::npos) << e2;

@@ -23,9 +23,9 @@ TEST(StripLayout, UniformStripsCoverAndBalance) {
 
 TEST(StripLayout, WeightsMoveTheCuts) {
     std::vector<double> w(100, 1.0);
-    for (int x = 0; x < 50; ++x) w[static_cast<std::size_t>(x)] = 3.0;  // left half three times dearer
+    for (int x = 0; x < 50; ++x) w[static_cast<std::size_t>(x)] = 3.0; // left half three times dearer
     const StripLayout l(100, 2, w);
-    EXPECT_EQ(l.begin(1), 33);  // 150 + 50 = 200; half is 100 = 33.3 columns of weight 3
+    EXPECT_EQ(l.begin(1), 33); // 150 + 50 = 200; half is 100 = 33.3 columns of weight 3
 }
 
 TEST(StripLayout, RefusesTooManyRanks) {

@@ -32,8 +32,8 @@ constexpr double H = 1e-3, NU = 1e-6, RHO = 1000.0, U = 1e-3, TAU = 0.8;
 
 struct Case {
     std::string name;
-    double bound;           // relative L2 error allowed at the finest resolution
-    std::string scene;      // TOML with {N}-dependent parts filled in by make()
+    double bound;      // relative L2 error allowed at the finest resolution
+    std::string scene; // TOML with {N}-dependent parts filled in by make()
 };
 
 std::string num(double v) {
@@ -68,7 +68,9 @@ Result runOne(const std::string& which, int n) {
         const double L = 2.0 * H;
         const double dp = 8.0 * RHO * NU * U * L / (H * H);
         endTime = 2.0 * H * H / NU;
-        text = common(dx, L, H) + "[boundary]\nbottom = \"wall\"\ntop = \"wall\"\n[[boundary.left]]\nkind = \"pressure\"\npressure = " +
+        text = common(dx, L, H) +
+               "[boundary]\nbottom = \"wall\"\ntop = \"wall\"\n[[boundary.left]]\nkind = "
+               "\"pressure\"\npressure = " +
                num(dp) + "\n[[boundary.right]]\nkind = \"pressure\"\npressure = 0.0\n";
         init = [=](double x, double y, double& rho, double& ux, double& uy) {
             const double c = dx / ((TAU - 0.5) / 3.0 * dx * dx / NU);
@@ -78,11 +80,14 @@ Result runOne(const std::string& which, int n) {
         };
     } else if (which == "couette") {
         endTime = 0.1 * H * H / NU;
-        text = common(dx, 8 * dx, H) + "[boundary]\nleft = \"periodic\"\nright = \"periodic\"\nbottom = \"wall\"\n"
-               "[[boundary.top]]\nkind = \"wall\"\nvelocity = [" + num(U) + ", 0.0]\n";
+        text = common(dx, 8 * dx, H) +
+               "[boundary]\nleft = \"periodic\"\nright = \"periodic\"\nbottom = \"wall\"\n"
+               "[[boundary.top]]\nkind = \"wall\"\nvelocity = [" +
+               num(U) + ", 0.0]\n";
     } else if (which == "taylor_green") {
         endTime = std::log(2.0) / (2.0 * NU * k * k);
-        text = common(dx, H, H) + "[boundary]\nleft = \"periodic\"\nright = \"periodic\"\nbottom = \"periodic\"\ntop = \"periodic\"\n";
+        text = common(dx, H, H) + "[boundary]\nleft = \"periodic\"\nright = \"periodic\"\nbottom = "
+                                  "\"periodic\"\ntop = \"periodic\"\n";
         init = [=](double x, double y, double& rho, double& ux, double& uy) {
             const double c = dx / ((TAU - 0.5) / 3.0 * dx * dx / NU);
             const double p = -RHO * U * U / 4.0 * (std::cos(2 * k * x) + std::cos(2 * k * y));
@@ -91,7 +96,8 @@ Result runOne(const std::string& which, int n) {
             uy = U * std::sin(k * x) * std::cos(k * y);
         };
     } else {
-        throw SceneError("unknown validation case '" + which + "' (poiseuille_force, poiseuille_pressure, couette, taylor_green)");
+        throw SceneError("unknown validation case '" + which +
+                         "' (poiseuille_force, poiseuille_pressure, couette, taylor_green)");
     }
     text += "[run]\nend_time = " + num(endTime) + "\n[output]\nenabled = false\n";
     const Scene scene = Scene::fromString(text, which + "-" + std::to_string(n));
@@ -100,7 +106,7 @@ Result runOne(const std::string& which, int n) {
     const RunStats st = sim.run();
     const std::vector<double> ux = sim.gather("ux"), uy = sim.gather("uy");
     Result r{n, 0.0, st.wallSeconds, st.mlups};
-    if (ux.empty()) return r;  // not rank 0
+    if (ux.empty()) return r; // not rank 0
     const int nx = sim.setup().nx, ny = sim.setup().ny;
     const double t = sim.time();
     double num2 = 0, den2 = 0;
@@ -113,7 +119,8 @@ Result runOne(const std::string& which, int n) {
             } else if (which == "couette") {
                 ax = U * y / H;
                 for (int m = 1; m <= 400; ++m)
-                    ax -= 2.0 * U / std::numbers::pi * ((m % 2) ? 1.0 : -1.0) / m * std::sin(m * std::numbers::pi * y / H) *
+                    ax -= 2.0 * U / std::numbers::pi * ((m % 2) ? 1.0 : -1.0) / m *
+                          std::sin(m * std::numbers::pi * y / H) *
                           std::exp(-m * m * std::numbers::pi * std::numbers::pi * NU * t / (H * H));
             } else {
                 const double decay = std::exp(-2.0 * NU * k * k * t);
@@ -128,7 +135,7 @@ Result runOne(const std::string& which, int n) {
     return r;
 }
 
-}  // namespace
+} // namespace
 
 int main(int argc, char** argv) {
     MPI_Init(&argc, &argv);
@@ -145,7 +152,8 @@ int main(int argc, char** argv) {
         std::vector<int> res{16, 32, 64};
         for (int i = 2; i + 1 < argc; i += 2) {
             const std::string o = argv[i];
-            if (o == "--csv") csv = argv[i + 1];
+            if (o == "--csv")
+                csv = argv[i + 1];
             else if (o == "--resolutions") {
                 res.clear();
                 std::stringstream ss(argv[i + 1]);
@@ -153,8 +161,10 @@ int main(int argc, char** argv) {
                 while (std::getline(ss, tok, ',')) res.push_back(std::stoi(tok));
             }
         }
-        const double bound = which == "poiseuille_force" ? 2e-3 : which == "poiseuille_pressure" ? 5e-3
-                           : which == "couette" ? 5e-3 : 2e-3;
+        const double bound = which == "poiseuille_force"      ? 2e-3
+                             : which == "poiseuille_pressure" ? 5e-3
+                             : which == "couette"             ? 5e-3
+                                                              : 2e-3;
         std::vector<Result> rs;
         for (int n : res) rs.push_back(runOne(which, n));
         if (rank == 0) {
@@ -162,32 +172,40 @@ int main(int argc, char** argv) {
                       << ", bound at the finest resolution " << bound << "\n"
                       << "resolution, L2 error, wall seconds, MLUPS, order\n";
             for (std::size_t i = 0; i < rs.size(); ++i) {
-                std::cout << std::setw(10) << rs[i].n << ", " << std::scientific << std::setprecision(4) << rs[i].error
-                          << ", " << std::fixed << std::setprecision(3) << rs[i].seconds << ", " << std::setprecision(1)
-                          << rs[i].mlups << ", ";
-                if (i) std::cout << std::setprecision(3) << std::log(rs[i - 1].error / rs[i].error) / std::log(double(rs[i].n) / rs[i - 1].n);
-                else std::cout << "-";
+                std::cout << std::setw(10) << rs[i].n << ", " << std::scientific << std::setprecision(4)
+                          << rs[i].error << ", " << std::fixed << std::setprecision(3) << rs[i].seconds
+                          << ", " << std::setprecision(1) << rs[i].mlups << ", ";
+                if (i)
+                    std::cout << std::setprecision(3)
+                              << std::log(rs[i - 1].error / rs[i].error) /
+                                     std::log(double(rs[i].n) / rs[i - 1].n);
+                else
+                    std::cout << "-";
                 std::cout << "\n";
             }
             // least-squares slope of log error against log resolution
             double sx = 0, sy = 0, sxx = 0, sxy = 0;
             for (const auto& r : rs) {
                 const double x = std::log(r.n), y = std::log(r.error);
-                sx += x; sy += y; sxx += x * x; sxy += x * y;
+                sx += x;
+                sy += y;
+                sxx += x * x;
+                sxy += x * y;
             }
             const double m = static_cast<double>(rs.size());
             const double order = -(m * sxy - sx * sy) / (m * sxx - sx * sx);
             const bool ok = rs.back().error <= bound && order >= 1.8;
-            std::cout << "observed order (least squares) " << std::setprecision(3) << order << "; finest error "
-                      << std::scientific << rs.back().error << (ok ? " <= " : " > ") << bound << " -> "
-                      << (ok ? "PASS" : "FAIL") << std::endl;
+            std::cout << "observed order (least squares) " << std::setprecision(3) << order
+                      << "; finest error " << std::scientific << rs.back().error << (ok ? " <= " : " > ")
+                      << bound << " -> " << (ok ? "PASS" : "FAIL") << std::endl;
             if (!csv.empty()) {
                 std::filesystem::create_directories(std::filesystem::path(csv).parent_path());
                 std::ofstream out(csv);
-                out << "case,resolution,l2_error,wall_seconds,mlups,ranks,bound,order\n" << std::setprecision(10);
+                out << "case,resolution,l2_error,wall_seconds,mlups,ranks,bound,order\n"
+                    << std::setprecision(10);
                 for (const auto& r : rs)
-                    out << which << "," << r.n << "," << r.error << "," << r.seconds << "," << r.mlups << "," << ranks << ","
-                        << bound << "," << order << "\n";
+                    out << which << "," << r.n << "," << r.error << "," << r.seconds << "," << r.mlups << ","
+                        << ranks << "," << bound << "," << order << "\n";
             }
             code = ok ? 0 : 1;
         }

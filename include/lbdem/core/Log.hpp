@@ -12,17 +12,16 @@ int rank();
 void setQuiet(bool quiet);
 bool quiet();
 
-void info(const std::string& msg);     // rank 0, suppressed by --quiet
-void result(const std::string& msg);   // rank 0, always (figures of merit, self-checks)
-void warn(const std::string& msg);     // rank 0, always, to stderr
-void error(const std::string& msg);    // this rank, always, to stderr
+void info(const std::string& msg);   // rank 0, suppressed by --quiet
+void result(const std::string& msg); // rank 0, always (figures of merit, self-checks)
+void warn(const std::string& msg);   // rank 0, always, to stderr
+void error(const std::string& msg);  // this rank, always, to stderr
 
 /// Formats anything streamable: log::info(log::cat("step ", n, " of ", total)).
-template <class... Args>
-std::string cat(const Args&... args) {
+template <class... Args> std::string cat(const Args&... args) {
     std::ostringstream s;
     (s << ... << args);
     return s.str();
 }
 
-}  // namespace lbdem::log
+} // namespace lbdem::log

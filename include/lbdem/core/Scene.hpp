@@ -40,7 +40,7 @@ struct Range {
     std::string text() const;
 };
 
-class SceneData;  // the parsed tree and the bookkeeping, shared by all views
+class SceneData; // the parsed tree and the bookkeeping, shared by all views
 
 /// A view of one table of the scene (the root, a section, or one element of an array of tables).
 class SceneTable {
@@ -56,13 +56,13 @@ public:
     bool isTableArray(std::string_view key) const;
 
     double number(std::string_view key, double fallback, Range r = Range::any()) const;
-    double number(std::string_view key, Range r = Range::any()) const;  // required
+    double number(std::string_view key, Range r = Range::any()) const; // required
     long integer(std::string_view key, long fallback, Range r = Range::any()) const;
-    long integer(std::string_view key, Range r = Range::any()) const;   // required
+    long integer(std::string_view key, Range r = Range::any()) const; // required
     bool boolean(std::string_view key, bool fallback) const;
     std::string choice(std::string_view key, std::string_view fallback,
                        const std::vector<std::string>& allowed) const;
-    std::string choice(std::string_view key, const std::vector<std::string>& allowed) const;  // required
+    std::string choice(std::string_view key, const std::vector<std::string>& allowed) const; // required
     std::string text(std::string_view key, std::string_view fallback) const;
     std::array<double, 2> vec2(std::string_view key, std::array<double, 2> fallback,
                                Range r = Range::any()) const;
@@ -93,8 +93,8 @@ public:
 
     SceneTable root() const;
     SceneTable operator[](std::string_view section) const { return root().table(section); }
-    const std::string& name() const;  // the file as given, for messages
-    std::string stem() const;         // the file's stem, default output folder name
+    const std::string& name() const; // the file as given, for messages
+    std::string stem() const;        // the file's stem, default output folder name
 
     /// Throws a SceneError listing every key in the file that no getter read.
     void checkAllKeysUsed() const;
@@ -105,4 +105,4 @@ private:
     std::shared_ptr<SceneData> data_;
 };
 
-}  // namespace lbdem
+} // namespace lbdem

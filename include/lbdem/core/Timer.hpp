@@ -17,11 +17,21 @@ inline double wallSeconds() {
 /// (ghost forward, reactions, neighbour builds with migration, the rebuild vote), dem_integrate
 /// (kicks, drift, per-particle sums, walls).
 enum class Stage : int {
-    Boundaries, Interior, HaloWait, Edges, DemPairs, DemComm, DemIntegrate, Diagnostics, Output, Count
+    Boundaries,
+    Interior,
+    HaloWait,
+    Edges,
+    DemPairs,
+    DemComm,
+    DemIntegrate,
+    Diagnostics,
+    Output,
+    Count
 };
 
 inline constexpr std::array<std::string_view, static_cast<int>(Stage::Count)> kStageNames = {
-    "boundaries", "interior", "halo_wait", "edges", "dem_pairs", "dem_comm", "dem_integrate", "diagnostics", "output"};
+    "boundaries", "interior",      "halo_wait",   "edges", "dem_pairs",
+    "dem_comm",   "dem_integrate", "diagnostics", "output"};
 
 class StageTimers {
 public:
@@ -51,4 +61,4 @@ private:
     double start_;
 };
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -11,7 +11,7 @@ public:
     double dx() const { return dx_; }
     double dt() const { return dt_; }
     double rhoRef() const { return rho_; }
-    double latticeSpeed() const { return dx_ / dt_; }  // c = dx/dt, m/s
+    double latticeSpeed() const { return dx_ / dt_; } // c = dx/dt, m/s
 
     double velocityToLattice(double u) const { return u * dt_ / dx_; }
     double velocityToSI(double u) const { return u * dx_ / dt_; }
@@ -19,7 +19,9 @@ public:
     double accelerationToLattice(double a) const { return a * dt_ * dt_ / dx_; }
     double densityToSI(double rhoLb) const { return rhoLb * rho_; }
     /// Gauge pressure p (Pa) to lattice density: p = c_s^2 (rho_lb - 1) rho c^2, c_s^2 = 1/3.
-    double pressureToLatticeDensity(double p) const { return 1.0 + 3.0 * p / (rho_ * latticeSpeed() * latticeSpeed()); }
+    double pressureToLatticeDensity(double p) const {
+        return 1.0 + 3.0 * p / (rho_ * latticeSpeed() * latticeSpeed());
+    }
     double latticeDensityToPressure(double rhoLb) const {
         return (rhoLb - 1.0) / 3.0 * rho_ * latticeSpeed() * latticeSpeed();
     }
@@ -35,4 +37,4 @@ private:
     double dx_, dt_, rho_;
 };
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -16,11 +16,11 @@ struct PackingRequest {
     std::uint64_t seed = 1;
     long count = 0;
     double dmin = 0, dmax = 0;
-    std::array<double, 4> box{0, 0, 0, 0};  // xmin, ymin, xmax, ymax (centres keep r from the box)
-    long maxAttempts = 0;                   // 0: 1000 per disc
+    std::array<double, 4> box{0, 0, 0, 0}; // xmin, ymin, xmax, ymax (centres keep r from the box)
+    long maxAttempts = 0;                  // 0: 1000 per disc
 };
 
 /// Throws std::runtime_error if the discs do not fit within the attempts.
 std::vector<ParticleSpec> randomPacking(const PackingRequest& q);
 
-}  // namespace lbdem::dem
+} // namespace lbdem::dem

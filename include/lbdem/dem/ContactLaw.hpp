@@ -21,10 +21,11 @@ inline double dampingRatio(double restitution) {
 /// beta = eta / (2 m_eff), w0^2 = k / m_eff, w^2 = w0^2 - beta^2.
 inline double clippedRestitution(double beta, double w0) {
     if (beta <= 0.0) return 1.0;
-    if (beta >= w0) return 0.0;  // overdamped: treat as fully inelastic (never used in practice)
+    if (beta >= w0) return 0.0; // overdamped: treat as fully inelastic (never used in practice)
     const double w = std::sqrt(w0 * w0 - beta * beta);
-    const double a = beta < w0 / std::sqrt(2.0) ? std::numbers::pi - std::atan(2.0 * beta * w / (w * w - beta * beta))
-                                                : std::atan(2.0 * beta * w / (beta * beta - w * w));
+    const double a = beta < w0 / std::sqrt(2.0)
+                         ? std::numbers::pi - std::atan(2.0 * beta * w / (w * w - beta * beta))
+                         : std::atan(2.0 * beta * w / (beta * beta - w * w));
     return std::exp(-beta / w * a);
 }
 
@@ -33,7 +34,7 @@ inline double clippedRestitution(double beta, double w0) {
 /// dashpot may pull; with the clip it would give 0.40 instead of 0.3.
 inline double normalDamping(double restitution, double effectiveMass, double kn) {
     const double w0 = std::sqrt(kn / effectiveMass);
-    double lo = 0.0, hi = w0;  // e is decreasing in beta on [0, w0)
+    double lo = 0.0, hi = w0; // e is decreasing in beta on [0, w0)
     for (int it = 0; it < 100; ++it) {
         const double mid = 0.5 * (lo + hi);
         (clippedRestitution(mid, w0) > restitution ? lo : hi) = mid;
@@ -47,7 +48,9 @@ inline double normalDampingUnclipped(double restitution, double effectiveMass, d
     return 2.0 * dampingRatio(restitution) * std::sqrt(effectiveMass * kn);
 }
 
-inline double effectiveMass(double mi, double mj) { return mi * mj / (mi + mj); }
+inline double effectiveMass(double mi, double mj) {
+    return mi * mj / (mi + mj);
+}
 
 /// Normal force magnitude (positive = repulsive) for overlap delta > 0 and overlap rate
 /// deltaDot = d(delta)/dt; clipped at zero (an unbonded contact never pulls).
@@ -61,4 +64,4 @@ inline double contactDuration(double kn, double effMass, double restitution) {
     return std::numbers::pi / std::sqrt(kn / effMass - beta * beta);
 }
 
-}  // namespace lbdem::dem
+} // namespace lbdem::dem

@@ -18,48 +18,49 @@ enum class TangentialLaw : std::uint8_t { Elastic, Viscous };
 
 /// Law parameters of one scene (the same for every pair; the pair's masses enter per call).
 struct LawParams {
-    double kn = 1.1e5;            // N/m, normal contact stiffness
-    double ks = 1.1e5;            // N/m, tangential spring (elastic law)
-    double restitution = 0.3;     // e_n
-    bool calibratedDamping = true;  // eta_n calibrated for the clipped law (default) or SPEC's textbook form
-    double mu = 0.3;              // sliding friction
+    double kn = 1.1e5;             // N/m, normal contact stiffness
+    double ks = 1.1e5;             // N/m, tangential spring (elastic law)
+    double restitution = 0.3;      // e_n
+    bool calibratedDamping = true; // eta_n calibrated for the clipped law (default) or SPEC's textbook form
+    double mu = 0.3;               // sliding friction
     TangentialLaw tangential = TangentialLaw::Elastic;
-    double gammaS = 0.0;          // N s/m, viscous law's regularisation
-    double kRollRatio = 0.1;      // k_omega / k_n; k_r = k_omega r_eff^2
-    double muRoll = 0.1;          // mu_omega (SPEC: mu / 3)
+    double gammaS = 0.0;     // N s/m, viscous law's regularisation
+    double kRollRatio = 0.1; // k_omega / k_n; k_r = k_omega r_eff^2
+    double muRoll = 0.1;     // mu_omega (SPEC: mu / 3)
     // bonds (strength 0: no bonds at all)
-    double bondStrength = 0.0;    // C = C_n = 2 C_s, N
-    double knb = 0.55e5, ksb = 0.22e5;  // N/m
-    double bondDampingRatio = 0.0;      // zeta of the bond dashpots (0: undamped springs)
-    double bondGap = 0.0;         // m, pairs closer than this gap are bonded at bonding time
-    double dt = 0.0;              // s, DEM step (for the viscous cap and the incremental springs)
+    double bondStrength = 0.0;         // C = C_n = 2 C_s, N
+    double knb = 0.55e5, ksb = 0.22e5; // N/m
+    double bondDampingRatio = 0.0;     // zeta of the bond dashpots (0: undamped springs)
+    double bondGap = 0.0;              // m, pairs closer than this gap are bonded at bonding time
+    double dt = 0.0;                   // s, DEM step (for the viscous cap and the incremental springs)
 
-    double etaUnit = 0.0;         // eta_n = etaUnit sqrt(m_eff k_n), set by finalise()
+    double etaUnit = 0.0; // eta_n = etaUnit sqrt(m_eff k_n), set by finalise()
 
     bool bonds() const { return bondStrength > 0.0; }
     /// Derives etaUnit (eta_n is linear in sqrt(m_eff k_n) at fixed e_n, so one calibration serves
     /// every pair). Call after setting the parameters.
     void finalise() {
-        etaUnit = calibratedDamping ? normalDamping(restitution, 1.0, 1.0) : normalDampingUnclipped(restitution, 1.0, 1.0);
+        etaUnit = calibratedDamping ? normalDamping(restitution, 1.0, 1.0)
+                                    : normalDampingUnclipped(restitution, 1.0, 1.0);
     }
 };
 
 /// Per-pair history that follows the pair across ranks (and, for walls, the particle).
 struct PairHistory {
-    double xi = 0.0;      // m: tangential spring elongation (contact) or bond shear displacement (bond)
-    double theta = 0.0;   // rad: rolling spring rotation
+    double xi = 0.0;    // m: tangential spring elongation (contact) or bond shear displacement (bond)
+    double theta = 0.0; // rad: rolling spring rotation
 };
 
 /// Kinematics of one contact in its frame: overlap and rates.
 struct ContactKinematics {
-    double delta;      // m, geometric overlap r_lo + r_hi - d (> 0 in contact)
-    double deltaDot;   // m/s, d(delta)/dt
-    double vt;         // m/s, tangential velocity of the higher body's contact point relative to the lower's
-    double vtHalf;     // m/s, the same with the geometry of the half step (for the spring increments)
-    double wRel;       // rad/s, omega_lo - omega_hi (rolling)
-    double rEff;       // m
-    double mEff;       // kg/m, normal effective mass
-    double mTan;       // kg/m, tangential effective mass (rotation included): 1/m_t = sum 1/m + r^2/I
+    double delta;    // m, geometric overlap r_lo + r_hi - d (> 0 in contact)
+    double deltaDot; // m/s, d(delta)/dt
+    double vt;       // m/s, tangential velocity of the higher body's contact point relative to the lower's
+    double vtHalf;   // m/s, the same with the geometry of the half step (for the spring increments)
+    double wRel;     // rad/s, omega_lo - omega_hi (rolling)
+    double rEff;     // m
+    double mEff;     // kg/m, normal effective mass
+    double mTan;     // kg/m, tangential effective mass (rotation included): 1/m_t = sum 1/m + r^2/I
 };
 
 /// Result in the contact frame, as felt by the lower body: normal force along -n is repulsion
@@ -139,8 +140,8 @@ inline double bondYield(double tension, double shear, double strength) {
 /// contact law where the discs overlap and rolling resistance as for a contact (capped by the bond's
 /// normal force, which may be tensile). Returns false (and leaves `out` untouched) if the bond
 /// yields this step: the caller then treats the pair as a plain contact with fresh history.
-inline bool bondForce(const LawParams& p, const ContactKinematics& k, double stretch /* d - d0 */, PairHistory& h,
-                      FrameForce& out, BondElastic& elastic) {
+inline bool bondForce(const LawParams& p, const ContactKinematics& k, double stretch /* d - d0 */,
+                      PairHistory& h, FrameForce& out, BondElastic& elastic) {
     const double xi = h.xi + k.vtHalf * p.dt;
     elastic.tension = p.knb * stretch;
     elastic.shear = p.ksb * xi;
@@ -149,11 +150,12 @@ inline bool bondForce(const LawParams& p, const ContactKinematics& k, double str
     const double zeta2 = 2.0 * p.bondDampingRatio;
     double fn = -elastic.tension + zeta2 * std::sqrt(k.mEff * p.knb) * k.deltaDot;
     double fs = elastic.shear + zeta2 * std::sqrt(k.mTan * p.ksb) * k.vt;
-    if (k.delta > 0.0) fn += kelvinVoigtNormal(k.delta, k.deltaDot, p.kn, p.etaUnit * std::sqrt(k.mEff * p.kn));
+    if (k.delta > 0.0)
+        fn += kelvinVoigtNormal(k.delta, k.deltaDot, p.kn, p.etaUnit * std::sqrt(k.mEff * p.kn));
     out.fn = fn;
     out.fs = fs;
     out.mr = rollingMoment(p, k, fn, h.theta);
     return true;
 }
 
-}  // namespace lbdem::dem
+} // namespace lbdem::dem

@@ -15,14 +15,14 @@ namespace lbdem::dem {
 
 enum class Motion : std::uint8_t { Free = 0, Fixed = 1, Driven = 2 };
 
-constexpr int kWalls = 4;  // left, right, bottom, top: per-particle wall-contact history slots
+constexpr int kWalls = 4; // left, right, bottom, top: per-particle wall-contact history slots
 
 /// One particle as a scene or a bed file gives it (global description, before distribution).
 struct ParticleSpec {
     std::int64_t id = 0;
     double x = 0, y = 0, r = 0;
     Motion motion = Motion::Free;
-    double vx = 0, vy = 0, w = 0;  // initial, or prescribed for Driven
+    double vx = 0, vy = 0, w = 0; // initial, or prescribed for Driven
 };
 
 class ParticleStore {
@@ -47,9 +47,9 @@ public:
     void removeOwned(const std::vector<std::uint8_t>& remove);
 
     void packMigrate(int i, std::vector<double>& out) const;
-    void unpackMigrate(const double* in);  // appends an owned particle (no ghosts may exist)
+    void unpackMigrate(const double* in); // appends an owned particle (no ghosts may exist)
     void packGhost(int i, std::vector<double>& out) const;
-    void unpackGhost(const double* in, int ownerRank);  // appends a ghost
+    void unpackGhost(const double* in, int ownerRank); // appends a ghost
     void packForward(int i, double* out) const;
     void unpackForward(int i, const double* in);
 
@@ -61,14 +61,14 @@ public:
     std::vector<std::int64_t> id;
     std::vector<Motion> motion;
     std::vector<std::uint8_t> eroded;
-    std::vector<int> rank;                 // owning rank (this rank for owned particles)
-    std::vector<double> x, y, vx, vy, w;   // position, velocity, angular velocity
+    std::vector<int> rank;               // owning rank (this rank for owned particles)
+    std::vector<double> x, y, vx, vy, w; // position, velocity, angular velocity
     std::vector<double> r, m, invM, inertia, invI;
-    std::vector<double> fx, fy, t;         // total force and torque of the last evaluation
-    std::vector<double> hx, hy, ht;        // external (hydrodynamic) load, held over sub-steps
-    std::vector<double> dvx, dvy, dw;      // prescribed velocity of a Driven particle
-    std::vector<double> x0, y0;            // position at the last neighbour build (owned)
-    std::vector<PairHistory> wallHistory;  // kWalls per particle (owned)
+    std::vector<double> fx, fy, t;        // total force and torque of the last evaluation
+    std::vector<double> hx, hy, ht;       // external (hydrodynamic) load, held over sub-steps
+    std::vector<double> dvx, dvy, dw;     // prescribed velocity of a Driven particle
+    std::vector<double> x0, y0;           // position at the last neighbour build (owned)
+    std::vector<PairHistory> wallHistory; // kWalls per particle (owned)
 
 private:
     void resize(int n);
@@ -77,4 +77,4 @@ private:
     int owned_ = 0;
 };
 
-}  // namespace lbdem::dem
+} // namespace lbdem::dem

@@ -25,13 +25,13 @@ namespace lbdem::dem {
 
 /// The record of one interacting pair, keyed by the global ids (lo < hi).
 struct Pair {
-    int a = -1, b = -1;          // local indices of lo and hi (valid between neighbour builds)
+    int a = -1, b = -1; // local indices of lo and hi (valid between neighbour builds)
     std::int64_t lo = 0, hi = 0;
     PairHistory h;
-    double d0 = 0.0;             // m, centre distance at bonding
-    std::int32_t bondId = -1;    // row in /bonds (>= 0 while bonded)
+    double d0 = 0.0;          // m, centre distance at bonding
+    std::int32_t bondId = -1; // row in /bonds (>= 0 while bonded)
     std::uint8_t bonded = 0;
-    double tension = 0.0, shear = 0.0;  // N, last elastic bond forces (output)
+    double tension = 0.0, shear = 0.0; // N, last elastic bond forces (output)
 
     static constexpr int kPackDoubles = 9;
 };
@@ -39,8 +39,8 @@ struct Pair {
 struct BrokenBond {
     std::int32_t bondId;
     std::int64_t lo, hi;
-    double tension, shear;  // at rupture
-    double time;            // s
+    double tension, shear; // at rupture
+    double time;           // s
 };
 
 /// Domain walls acting on particles through the contact laws (left, right, bottom, top).
@@ -51,8 +51,8 @@ struct WallSpec {
 
 class ParticleSystem {
 public:
-    ParticleSystem(const LawParams& laws, const WallSpec& walls, double density, std::array<double, 2> gravity,
-                   double erosionThreshold, int rank);
+    ParticleSystem(const LawParams& laws, const WallSpec& walls, double density,
+                   std::array<double, 2> gravity, double erosionThreshold, int rank);
 
     ParticleStore& store() { return store_; }
     const ParticleStore& store() const { return store_; }
@@ -106,7 +106,7 @@ public:
 
     // --- for tests and diagnostics (owned particles and owned pairs only) ---
     double kineticEnergy() const;
-    double elasticEnergy() const;  // springs of contacts, bonds and rolling (exact for linear springs)
+    double elasticEnergy() const; // springs of contacts, bonds and rolling (exact for linear springs)
     /// Largest overlap relative to the smaller radius, over owned pairs.
     double maxRelativeOverlap() const;
     /// Serial step for a single rank without ghosts (tests): kick-drift, rebuild when needed, forces, kick.
@@ -115,8 +115,7 @@ public:
     long contactsTouching() const;
 
 private:
-    template <class Tangential, bool Bonds>
-    void pairKernel(double time);
+    template <class Tangential, bool Bonds> void pairKernel(double time);
     void wallForce(int i, int wall, double& fx, double& fy, double& t);
 
     LawParams laws_;
@@ -128,13 +127,13 @@ private:
     double maxRadius_ = 0.0, skin_ = 0.0;
     std::vector<Pair> pairs_;
     std::vector<BrokenBond> broken_;
-    std::vector<double> contrib_;  // 3 per slot: fx, fy, torque
+    std::vector<double> contrib_; // 3 per slot: fx, fy, torque
     std::vector<std::vector<OutgoingSlot>> outgoing_;
     std::vector<int> outgoingRanks_;
-    std::vector<int> sumStart_, sumSlot_;  // CSR over owned particles, slots sorted by partner id
+    std::vector<int> sumStart_, sumSlot_; // CSR over owned particles, slots sorted by partner id
     // cell-list scratch
     std::vector<int> cellStart_, cellItems_, cellOf_, idOrder_, idRank_, bucket_;
     std::vector<Pair> scratch_, sorted_;
 };
 
-}  // namespace lbdem::dem
+} // namespace lbdem::dem

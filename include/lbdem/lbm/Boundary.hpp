@@ -26,18 +26,18 @@ std::string toString(BoundaryKind k);
 
 struct BoundarySegment {
     BoundaryKind kind = BoundaryKind::Wall;
-    int begin = 0, end = 0;          // cells along the side, [begin, end), x for bottom/top, y for left/right
-    double ux = 0.0, uy = 0.0;       // wall or inlet velocity (mean over the segment for parabolic)
+    int begin = 0, end = 0;    // cells along the side, [begin, end), x for bottom/top, y for left/right
+    double ux = 0.0, uy = 0.0; // wall or inlet velocity (mean over the segment for parabolic)
     Profile profile = Profile::Uniform;
-    int profileBegin = 0, profileEnd = 0;  // cells the parabola spans (the segment as written)
-    double rho = 1.0;                // pressure: lattice density
-    double rampSteps = 0.0;          // velocity: smooth start over this many steps
+    int profileBegin = 0, profileEnd = 0; // cells the parabola spans (the segment as written)
+    double rho = 1.0;                     // pressure: lattice density
+    double rampSteps = 0.0;               // velocity: smooth start over this many steps
 };
 
 /// The four sides of the global lattice.
 struct BoundarySpec {
     int nx = 0, ny = 0;
-    std::array<std::vector<BoundarySegment>, 4> sides;  // by Side; segments tile the side
+    std::array<std::vector<BoundarySegment>, 4> sides; // by Side; segments tile the side
     bool periodicX() const;
     bool periodicY() const;
     const BoundarySegment& segmentAt(Side s, int cell) const;
@@ -47,10 +47,10 @@ struct BoundarySpec {
 
 /// Where one strip sits in the global lattice.
 struct StripFrame {
-    int x0 = 0;      // global x of local column 0
-    int nx = 0;      // local columns
+    int x0 = 0; // global x of local column 0
+    int nx = 0; // local columns
     int ny = 0;
-    bool leftIsDomainEdge = true;   // a physical (non-periodic) boundary is on this strip's left
+    bool leftIsDomainEdge = true; // a physical (non-periodic) boundary is on this strip's left
     bool rightIsDomainEdge = true;
 };
 
@@ -67,7 +67,7 @@ public:
     std::size_t linkCount() const;
 
 private:
-    struct Links {  // f_dir[ghost] = rule(f at target)
+    struct Links { // f_dir[ghost] = rule(f at target)
         std::vector<int> ghost, target;
         std::vector<std::uint8_t> dir;
         void push(int g, int t, int d) {
@@ -79,20 +79,20 @@ private:
     };
     struct VelocitySegment {
         Links links;
-        std::vector<double> delta;  // 6 w_i c_i.u_w at full speed
+        std::vector<double> delta; // 6 w_i c_i.u_w at full speed
         double rampSteps = 0.0;
     };
     struct PressureSegment {
-        Links links;       // target holds the inward node whose state is extrapolated
-        Links afterHalo;   // the same, where that node is a ghost-column cell
+        Links links;     // target holds the inward node whose state is extrapolated
+        Links afterHalo; // the same, where that node is a ghost-column cell
         double rho = 1.0;
     };
     void fillPressure(PopulationField& f, const Links& links, double rhoW) const;
     Links wall_;
     std::vector<VelocitySegment> velocity_;
     std::vector<PressureSegment> pressure_;
-    Links copyLocal_, copyAfterHalo_;  // periodic-y: target holds the source cell
+    Links copyLocal_, copyAfterHalo_; // periodic-y: target holds the source cell
     double gx_ = 0.0, gy_ = 0.0;
 };
 
-}  // namespace lbdem
+} // namespace lbdem

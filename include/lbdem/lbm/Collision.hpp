@@ -15,11 +15,11 @@ enum class CollisionModel { BGK, MRT };
 
 struct CollisionParams {
     CollisionModel model = CollisionModel::MRT;
-    double sNu = 1.0;   // shear rate: nu = (1/sNu - 1/2) / 3
-    double sE = 1.64;   // energy
-    double sEps = 1.54; // energy square
-    double sQ = 1.9;    // energy flux
-    double gx = 0.0, gy = 0.0;  // body acceleration (lattice units); zero selects the kernel without forcing
+    double sNu = 1.0;          // shear rate: nu = (1/sNu - 1/2) / 3
+    double sE = 1.64;          // energy
+    double sEps = 1.54;        // energy square
+    double sQ = 1.9;           // energy flux
+    double gx = 0.0, gy = 0.0; // body acceleration (lattice units); zero selects the kernel without forcing
     bool forcing() const { return gx != 0.0 || gy != 0.0; }
 };
 
@@ -34,4 +34,4 @@ void collideCell(double f[9], const CollisionParams& p);
 
 std::string describe(const CollisionParams& p);
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -24,4 +24,4 @@ constexpr double equilibrium(int i, double rho, double ux, double uy) {
     return w[i] * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * (ux * ux + uy * uy));
 }
 
-}  // namespace lbdem::d2q9
+} // namespace lbdem::d2q9

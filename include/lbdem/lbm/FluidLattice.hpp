@@ -16,7 +16,7 @@ namespace lbdem {
 class FluidLattice {
 public:
     FluidLattice(const StripFrame& frame, const CollisionParams& collision, const BoundarySpec& boundaries);
-    FluidLattice(const FluidLattice&) = delete;  // src_/dst_ point into this object
+    FluidLattice(const FluidLattice&) = delete; // src_/dst_ point into this object
     FluidLattice& operator=(const FluidLattice&) = delete;
 
     const StripFrame& frame() const { return frame_; }
@@ -32,7 +32,9 @@ public:
     void fillLocalGhosts(long step) { links_.fillLocal(*src_, step); }
     void fillAfterHalo() { links_.fillAfterHalo(*src_); }
     void updateColumns(int x0, int x1) { kernel_(*src_, *dst_, x0, x1, params_); }
-    void updateInterior() { if (frame_.nx > 2) updateColumns(1, frame_.nx - 1); }
+    void updateInterior() {
+        if (frame_.nx > 2) updateColumns(1, frame_.nx - 1);
+    }
     void updateEdges() {
         updateColumns(0, 1);
         if (frame_.nx > 1) updateColumns(frame_.nx - 1, frame_.nx);
@@ -60,4 +62,4 @@ private:
     BoundaryLinks links_;
 };
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -18,7 +18,7 @@ public:
     PopulationField() = default;
     PopulationField(int nx, int ny) : nx_(nx), ny_(ny), stride_(ny + 2) {
         const std::size_t cells = static_cast<std::size_t>(nx + 2) * static_cast<std::size_t>(stride_);
-        plane_ = (cells + 7) / 8 * 8;  // keep every direction 64-byte aligned
+        plane_ = (cells + 7) / 8 * 8; // keep every direction 64-byte aligned
         const std::size_t bytes = plane_ * d2q9::Q * sizeof(double);
         data_.reset(static_cast<double*>(std::aligned_alloc(64, bytes)));
         if (!data_) throw std::bad_alloc();
@@ -57,4 +57,4 @@ private:
     std::unique_ptr<double[], Free> data_;
 };
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -14,26 +14,26 @@ namespace lbdem {
 
 struct DemSetup {
     bool enabled = false;
-    std::vector<dem::ParticleSpec> particles;  // global, ids 0..N-1
-    std::string source;                        // "grains", "csv", "bed", "generate"
-    double density = 0;                        // kg/m^3
-    double fluidDensity = 0;                   // for buoyancy (reduced gravity)
-    std::array<double, 2> gravity{0, -9.81};   // as given, m/s^2
-    std::array<double, 2> reducedGravity{0, 0};  // g (1 - rho_f / rho_s)
-    double erosionThreshold = 2e-5;            // J/m
+    std::vector<dem::ParticleSpec> particles;   // global, ids 0..N-1
+    std::string source;                         // "grains", "csv", "bed", "generate"
+    double density = 0;                         // kg/m^3
+    double fluidDensity = 0;                    // for buoyancy (reduced gravity)
+    std::array<double, 2> gravity{0, -9.81};    // as given, m/s^2
+    std::array<double, 2> reducedGravity{0, 0}; // g (1 - rho_f / rho_s)
+    double erosionThreshold = 2e-5;             // J/m
     dem::LawParams laws;
     dem::WallSpec walls;
     double rmin = 0, rmax = 0;
-    double skin = 0;                 // m
-    double ghostRange = 0;           // m
-    double dt = 0, dtCritical = 0, dtLimit = 0;  // s
+    double skin = 0;                            // m
+    double ghostRange = 0;                      // m
+    double dt = 0, dtCritical = 0, dtLimit = 0; // s
     double kMax = 0, mMin = 0;
     std::string kMaxFrom;
-    double trimHeight = -1;          // m, bed trimming at the end of a preparation run (< 0: none)
-    long checkBondsEvery = 0;        // steps (0: never; Debug builds: every step)
-    double stopKineticEnergy = -1;   // J/m: end the run early below this (settling), < 0: never
-    double stopAfter = 0;            // s: not before this time
-    std::string bedOutput;           // file name in the output folder for the prepared bed ("" none)
+    double trimHeight = -1;        // m, bed trimming at the end of a preparation run (< 0: none)
+    long checkBondsEvery = 0;      // steps (0: never; Debug builds: every step)
+    double stopKineticEnergy = -1; // J/m: end the run early below this (settling), < 0: never
+    double stopAfter = 0;          // s: not before this time
+    std::string bedOutput;         // file name in the output folder for the prepared bed ("" none)
 
     std::string summary() const;
 };
@@ -41,4 +41,4 @@ struct DemSetup {
 /// Reads the particle sections (domain size from the [domain] section). Throws SceneError.
 DemSetup readDemSetup(const Scene& scene, double length, double height, double fluidDensity);
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -15,8 +15,8 @@ namespace lbdem {
 
 struct OutputSetup {
     bool enabled = true;
-    long snapshotEvery = 0;   // steps; 0: first and last only
-    long seriesEvery = 1;     // steps (the scene default is 1/100 of the run)
+    long snapshotEvery = 0; // steps; 0: first and last only
+    long seriesEvery = 1;   // steps (the scene default is 1/100 of the run)
     std::vector<std::string> fields{"rho", "ux", "uy"};
 };
 
@@ -29,9 +29,9 @@ struct FluidSetup {
     double tau = 0, nuLattice = 0;
     CollisionParams collision;
     BoundarySpec boundaries;
-    std::array<double, 2> initialVelocity{0, 0};  // m/s
-    double maxBoundarySpeed = 0;   // m/s, the largest inlet (peak) or wall speed
-    double mach = 0;               // of maxBoundarySpeed and the initial velocity
+    std::array<double, 2> initialVelocity{0, 0}; // m/s
+    double maxBoundarySpeed = 0;                 // m/s, the largest inlet (peak) or wall speed
+    double mach = 0;                             // of maxBoundarySpeed and the initial velocity
     double machLimit = 0.3, machWarn = 0.2;
     long steps = 0;
     double endTime = 0;
@@ -49,4 +49,4 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun = true);
 /// Reads [run] and [output] with the step s.dt.
 void readRunSetup(const Scene& scene, FluidSetup& s);
 
-}  // namespace lbdem
+} // namespace lbdem

@@ -5,8 +5,8 @@
 #include <mpi.h>
 
 #include <filesystem>
-#include <memory>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -24,7 +24,7 @@
 namespace lbdem {
 
 struct RunOptions {
-    std::filesystem::path outDir;  // empty: no files at all (tests)
+    std::filesystem::path outDir; // empty: no files at all (tests)
     bool overwrite = false;
     std::vector<std::string> commandLine;
 };
@@ -38,9 +38,9 @@ public:
 struct RunStats {
     long steps = 0;
     double wallSeconds = 0;
-    double mlups = 0;          // million lattice updates per second over the whole run, output included
-    double massInitial = 0, massFinal = 0;  // kg per metre of thickness
-    double particleSteps = 0;  // particles x DEM steps
+    double mlups = 0; // million lattice updates per second over the whole run, output included
+    double massInitial = 0, massFinal = 0; // kg per metre of thickness
+    double particleSteps = 0;              // particles x DEM steps
     long neighbourBuilds = 0;
     bool stoppedEarly = false; // the settling criterion ended the run
     StageTimers timers;        // this rank
@@ -132,4 +132,4 @@ private:
     std::vector<double> rho_, ux_, uy_, p_, columnScratch_;
 };
 
-}  // namespace lbdem
+} // namespace lbdem
