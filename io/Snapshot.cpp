@@ -97,6 +97,15 @@ void writeTable(hid_t file, const TableSlab& t, const fs::path& tmp) {
                               " (disk full?)");
     }
 }
+/// Creates `tmp` for collective writing by every rank of `comm`, with the time and step attributes.
+hid_t createCollective(MPI_Comm comm, const fs::path& tmp, const SnapshotMeta& m) {
+    Handle fapl{check(H5Pcreate(H5P_FILE_ACCESS), "creating a property list", tmp), H5Pclose};
+    H5Pset_fapl_mpio(fapl.id, comm, MPI_INFO_NULL);
+    const hid_t file = check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp);
+    attribute(file, "time", H5T_NATIVE_DOUBLE, &m.time, tmp);
+    attribute(file, "step", H5T_NATIVE_LONG, &m.step, tmp);
+    return file;
+}
 } // namespace
 
 SnapshotWriter::SnapshotWriter(MPI_Comm comm, fs::path dir) : comm_(comm), dir_(std::move(dir)) {
@@ -108,13 +117,7 @@ void SnapshotWriter::writeTables(const fs::path& target, const std::vector<Table
                                  const SnapshotMeta& m) {
     const fs::path tmp = target.string() + ".tmp";
     {
-        Handle fapl{check(H5Pcreate(H5P_FILE_ACCESS), "creating a property list", target), H5Pclose};
-        H5Pset_fapl_mpio(fapl.id, comm_, MPI_INFO_NULL);
-        Handle file{
-            check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp),
-            H5Fclose};
-        attribute(file.id, "time", H5T_NATIVE_DOUBLE, &m.time, tmp);
-        attribute(file.id, "step", H5T_NATIVE_LONG, &m.step, tmp);
+        Handle file{createCollective(comm_, tmp, m), H5Fclose};
         for (const auto& t : tables) writeTable(file.id, t, tmp);
         if (H5Fflush(file.id, H5F_SCOPE_GLOBAL) < 0) throw OutputError("HDF5 error flushing " + tmp.string());
     }
@@ -136,13 +139,7 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
     const fs::path h5 = dir_ / (name.str() + ".h5");
     const fs::path tmp = dir_ / (name.str() + ".h5.tmp");
     {
-        Handle fapl{check(H5Pcreate(H5P_FILE_ACCESS), "creating a property list", h5), H5Pclose};
-        H5Pset_fapl_mpio(fapl.id, comm_, MPI_INFO_NULL);
-        Handle file{
-            check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp),
-            H5Fclose};
-        attribute(file.id, "time", H5T_NATIVE_DOUBLE, &m.time, tmp);
-        attribute(file.id, "step", H5T_NATIVE_LONG, &m.step, tmp);
+        Handle file{createCollective(comm_, tmp, m), H5Fclose};
         attribute(file.id, "dx", H5T_NATIVE_DOUBLE, &m.dx, tmp);
         attribute(file.id, "dt", H5T_NATIVE_DOUBLE, &m.dt, tmp);
         for (const auto& t : tables) writeTable(file.id, t, tmp);

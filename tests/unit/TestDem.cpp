@@ -27,6 +27,17 @@ WallSpec noWalls() {
     return w;
 }
 
+/// Only the floor, at y = 0, far from any side.
+WallSpec floorOnly() {
+    WallSpec w = noWalls();
+    w.on[2] = true;
+    w.xmin = -1;
+    w.xmax = 10;
+    w.ymin = 0.0;
+    w.ymax = 1;
+    return w;
+}
+
 ParticleSystem makeSystem(const LawParams& p, const WallSpec& w, std::array<double, 2> g, double dt) {
     LawParams q = p;
     q.dt = dt;
@@ -75,12 +86,7 @@ SlopeRun slope(double angleDeg, bool rollingBlocked, double time) {
         p.muRoll = 0.0;
     }
     const double a = angleDeg * std::numbers::pi / 180.0, g = 9.81;
-    WallSpec w = noWalls();
-    w.on[2] = true;
-    w.xmin = -1;
-    w.xmax = 1;
-    w.ymin = 0.0;
-    w.ymax = 1;
+    const WallSpec w = floorOnly();
     const double dt = criticalDt(kR, kKn) / 50.0;
     ParticleSystem s = makeSystem(p, w, {g * std::sin(a), -g * std::cos(a)}, dt);
     const double m = discMass(kR);
@@ -211,12 +217,7 @@ double rollOutSpeed(TangentialLaw law, double gammaS) {
     p.muRoll = 0.0;
     p.tangential = law;
     p.gammaS = gammaS;
-    WallSpec w = noWalls();
-    w.on[2] = true;
-    w.xmin = -1;
-    w.xmax = 10;
-    w.ymin = 0.0;
-    w.ymax = 1;
+    const WallSpec w = floorOnly();
     const double dt = criticalDt(kR, kKn) / 50.0, g = 9.81, m = discMass(kR);
     ParticleSystem s = makeSystem(p, w, {0.0, -g}, dt);
     s.store().addOwned({0, 0.0, kR - m * g / kKn, kR, Motion::Free, 0.1, 0, 0});
