@@ -279,8 +279,9 @@ std::string SnapshotWriter::xdmfParticles(const Entry& e, const std::string& in)
     };
     s << in << "<Grid Name=\"particles\" GridType=\"Uniform\">\n"
       << in << "  <Time Value=\"" << e.time << "\" />\n"
-      << in << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
-      << "\" NodesPerElement=\"1\" />\n"
+      // explicit connectivity: row k of the table is particle k, so /particles/id lists the nodes
+      << in << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\">\n"
+      << "  " << item("id", "Int") << in << "  </Topology>\n"
       << in << "  <Geometry GeometryType=\"X_Y\">\n"
       << item("x", "Float") << item("y", "Float") << in << "  </Geometry>\n";
     for (const auto& c : e.particleColumns) {
