@@ -43,6 +43,7 @@ endif()
 add_subdirectory(src/core)            # lbdem_core: config, units, logging, timers
 add_subdirectory(src/lbm)             # lbdem_lbm: D2Q9, populations, collision, boundary links
 add_subdirectory(src/dem)             # lbdem_dem: particles, contact and bond laws, neighbour build, integrator
+add_subdirectory(src/coupling)        # lbdem_coupling: solid links, Bouzidi bounce-back, momentum exchange, refill
 add_subdirectory(decomposition)       # lbdem_decomposition: strips, halo exchange, reductions (MPI)
 add_subdirectory(io)                  # lbdem_io: HDF5 snapshots, XDMF, CSV, JSON (MPI, HDF5)
 add_subdirectory(src/sim)             # lbdem_sim: scene -> simulation, the step in order

@@ -19,7 +19,9 @@ namespace lbdem {
 
 class LatticeHalo {
 public:
-    LatticeHalo(MPI_Comm comm, const StripLayout& layout, bool periodicX, int ny);
+    /// `allPopulations`: send all nine populations of the edge columns (particles need the density
+    /// of ghost cells to refill the cells they uncover), not just the three that cross.
+    LatticeHalo(MPI_Comm comm, const StripLayout& layout, bool periodicX, int ny, bool allPopulations = false);
 
     /// Posts the receives, packs the edge columns of `f` and sends them (non-blocking).
     void start(const PopulationField& f);
@@ -30,6 +32,10 @@ public:
     int right() const { return right_; }
     bool leftIsDomainEdge() const { return left_ == MPI_PROC_NULL; }
     bool rightIsDomainEdge() const { return right_ == MPI_PROC_NULL; }
+    /// Sends the nine populations of the given rows of column 0 (left) and nx-1 (right) and receives
+    /// those of the given rows of the ghost columns -1 and nx (blocking; both sides know the rows).
+    void exchangeCells(PopulationField& f, const std::vector<int>& sendLeft, const std::vector<int>& sendRight,
+                       const std::vector<int>& recvLeft, const std::vector<int>& recvRight);
     /// Bytes sent per exchange by this rank.
     std::size_t bytesPerExchange() const;
 
@@ -37,6 +43,8 @@ private:
     MPI_Comm comm_;
     int left_ = MPI_PROC_NULL, right_ = MPI_PROC_NULL;
     int ny_;
+    bool all_ = false;
+    std::vector<double> cellSendL_, cellSendR_, cellRecvL_, cellRecvR_;
     std::vector<double> sendLeft_, sendRight_, recvLeft_, recvRight_;
     std::array<MPI_Request, 4> req_{};
 };

@@ -233,4 +233,58 @@ ParticleExchange::allKeys(const std::vector<std::pair<std::int64_t, std::int64_t
     return keys;
 }
 
+void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<dem::PartialLoad>& partials,
+                                   double forceScale, double torqueScale) {
+    ParticleStore& s = sys.store();
+    const int owned = s.owned();
+    // gid -> local index of every local particle (owned first)
+    std::vector<std::pair<std::int64_t, int>> index(static_cast<std::size_t>(s.size()));
+    for (int i = 0; i < s.size(); ++i) index[static_cast<std::size_t>(i)] = {s.id[i], i};
+    std::sort(index.begin(), index.end());
+    auto local = [&](std::int64_t gid) {
+        auto it = std::lower_bound(index.begin(), index.end(), std::make_pair(gid, -1));
+        return it != index.end() && it->first == gid ? it->second : -1;
+    };
+    for (int i = 0; i < owned; ++i) s.hx[i] = s.hy[i] = s.ht[i] = 0.0;
+    bufTL_.clear();
+    bufTR_.clear();
+    auto pack = [](std::vector<double>& b, const dem::PartialLoad& p) {
+        const double v[5] = {static_cast<double>(p.particle), static_cast<double>(p.column), p.fx, p.fy, p.t};
+        b.insert(b.end(), v, v + 5);
+    };
+    auto add = [&](int i, double fx, double fy, double t) {
+        s.hx[i] += fx;
+        s.hy[i] += fy;
+        s.ht[i] += t;
+    };
+    for (const auto& p : partials) {
+        const int i = local(p.particle);
+        if (i < 0) throw std::runtime_error("hydrodynamic load for particle " + std::to_string(p.particle) +
+                                            ", unknown on rank " + std::to_string(rank_));
+        if (i >= owned) pack(s.rank[i] == left_ ? bufTL_ : bufTR_, p);
+    }
+    swap(bufTL_, bufTR_, bufFL_, bufFR_, false);
+    // column order: the left neighbour's columns, ours, the right neighbour's
+    auto addBuffer = [&](const std::vector<double>& b) {
+        for (std::size_t k = 0; k + 4 < b.size(); k += 5) {
+            const int i = local(static_cast<std::int64_t>(b[k]));
+            if (i < 0 || i >= owned)
+                throw std::runtime_error("rank " + std::to_string(rank_) + " received the load of particle " +
+                                         std::to_string(static_cast<std::int64_t>(b[k])) + ", which it does not own");
+            add(i, b[k + 2], b[k + 3], b[k + 4]);
+        }
+    };
+    addBuffer(bufFL_);
+    for (const auto& p : partials) {
+        const int i = local(p.particle);
+        if (i < owned) add(i, p.fx, p.fy, p.t);
+    }
+    addBuffer(bufFR_);
+    for (int i = 0; i < owned; ++i) {
+        s.hx[i] *= forceScale;
+        s.hy[i] *= forceScale;
+        s.ht[i] *= torqueScale;
+    }
+}
+
 } // namespace lbdem

@@ -37,6 +37,12 @@ public:
     /// order, and installs the slots on this rank (ParticleSystem::setIncoming).
     void announceReactions(dem::ParticleSystem& sys);
     void reverse(dem::ParticleSystem& sys);
+    /// The held hydrodynamic load of the owned particles (store hx, hy, ht in SI: force and torque
+    /// scale factors from lattice units) from per-column partials: partials of ghosts go to their
+    /// owners, and every particle adds its partials in global column order (left neighbour's, its
+    /// own, right neighbour's), so the load is the same bit for bit at any rank count.
+    void reduceHydro(dem::ParticleSystem& sys, const std::vector<dem::PartialLoad>& partials, double forceScale,
+                     double torqueScale);
 
     /// All ranks' keys, sorted (for global bond numbering).
     std::vector<std::pair<std::int64_t, std::int64_t>>

@@ -46,6 +46,16 @@ void FluidLattice::columnMass(std::vector<double>& mass) const {
     mass.assign(static_cast<std::size_t>(frame_.nx), 0.0);
     for (int x = 0; x < frame_.nx; ++x) {
         double m = 0;
+        if (mask_) {  // fluid cells only (particles present)
+            const int c0 = src_->index(x, 0);
+            double s = 0;
+            for (int y = 0; y < frame_.ny; ++y) {
+                if ((*mask_)[static_cast<std::size_t>(c0 + y)] >= 0) continue;
+                for (int i = 0; i < Q; ++i) s += src_->dir(i)[c0 + y];
+            }
+            mass[static_cast<std::size_t>(x)] = s;
+            continue;
+        }
         for (int i = 0; i < Q; ++i) {
             const double* p = src_->dir(i) + src_->index(x, 0);
             double s = 0;

@@ -6,6 +6,7 @@
 
 #include "decomposition/Reduction.hpp"
 #include "lbdem/core/Log.hpp"
+#include "lbdem/coupling/SolidCoupling.hpp"
 
 namespace lbdem {
 
@@ -23,9 +24,10 @@ int commSize(MPI_Comm c) {
 FluidSetup domainAndFluid(const Scene& scene) {
     return readFluidSetup(scene, false);
 }
-StripLayout makeLayout(const Scene& scene, const FluidSetup& s, int ranks) {
+StripLayout makeLayout(const Scene& scene, const FluidSetup& s, int ranks, bool coupled) {
     try {
-        return StripLayout(s.nx, ranks);
+        // coupled: two edge columns on each side (late link fills), so at least four per strip
+        return StripLayout(s.nx, ranks, {}, coupled ? 4 : 2);
     } catch (const std::invalid_argument& e) {
         throw SceneError(scene.name() + ": " + e.what());
     }
@@ -36,20 +38,39 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     : comm_(comm), rank_(commRank(comm)), ranks_(commSize(comm)), sceneName_(scene.name()),
       setup_(domainAndFluid(scene)),
       dem_(readDemSetup(scene, setup_.length, setup_.height, setup_.fluid ? setup_.density : 0.0)),
-      layout_(makeLayout(scene, setup_, ranks_)), options_(std::move(options)) {
+      layout_(makeLayout(scene, setup_, ranks_, setup_.fluid && dem_.enabled)), options_(std::move(options)) {
     if (!setup_.fluid && !dem_.enabled)
         throw SceneError(scene.name() +
                          ": the scene has neither a [fluid] nor a [particles] section: nothing to run");
-    if (setup_.fluid && dem_.enabled)
-        throw SceneError(scene.name() +
-                         ": [fluid] and [particles] together need the fluid-particle coupling, which "
-                         "this version does not have yet; run the fluid or the particles alone");
+    const bool coupled = setup_.fluid && dem_.enabled;
+    if (coupled) {
+        // sub-cycling (Feng et al. 2007): n_sub DEM steps per lattice step, the hydrodynamic load held
+        const SceneTable c = scene["coupling"];
+        hydraulicRatio_ = c.number("hydraulic_radius", 0.8, Range{0.0, 1.0, true, false});
+        const long minimum = static_cast<long>(std::ceil(setup_.dt / dem_.dtLimit * (1.0 - 1e-12)));
+        if (c.has("substeps")) {
+            substeps_ = c.integer("substeps", Range::closed(1, 100000));
+            if (substeps_ < minimum)
+                c.fail("substeps", log::cat("= ", substeps_, " gives a DEM step of ", setup_.dt / substeps_,
+                                            " s, above dem.max_dt_fraction x dt_crit = ", dem_.dtLimit,
+                                            " s (dt_crit = ", dem_.dtCritical, " s from m_min = ", dem_.mMin,
+                                            " kg/m and k_max = ", dem_.kMax, " N/m, ", dem_.kMaxFrom,
+                                            "); the lattice step ", setup_.dt, " s needs at least ", minimum));
+        } else {
+            substeps_ = std::max(1L, static_cast<long>(std::ceil(setup_.dt / dem_.dt * (1.0 - 1e-12))));
+        }
+        dem_.dt = setup_.dt / static_cast<double>(substeps_);
+        dem_.laws.dt = dem_.dt;
+        if (setup_.boundaries.periodicX())
+            throw SceneError(scene.name() + ": particles with a periodic x boundary are not supported (strips "
+                                            "exchange particles with their neighbours only)");
+    }
     if (!setup_.fluid) setup_.dt = dem_.dt;
     readRunSetup(scene, setup_);
     scene.checkAllKeysUsed();
     resolvedScene_ = scene.resolvedJson(2);
     if (setup_.fluid) {
-        halo_ = std::make_unique<LatticeHalo>(comm_, layout_, setup_.boundaries.periodicX(), setup_.ny);
+        halo_ = std::make_unique<LatticeHalo>(comm_, layout_, setup_.boundaries.periodicX(), setup_.ny, coupled);
         StripFrame frame;
         frame.x0 = layout_.begin(rank_);
         frame.nx = layout_.width(rank_);
@@ -57,6 +78,11 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         frame.leftIsDomainEdge = halo_->leftIsDomainEdge();
         frame.rightIsDomainEdge = halo_->rightIsDomainEdge();
         fluid_ = std::make_unique<FluidLattice>(frame, setup_.collision, setup_.boundaries);
+        if (coupled) {
+            coupling_ = std::make_unique<coupling::SolidCoupling>(frame, hydraulicRatio_, setup_.dx, setup_.dt);
+            fluid_->setEdgeWidth(coupling::SolidCoupling::kEdgeWidth);
+            fluid_->setSolidMask(&coupling_->solid());
+        }
     }
     if (dem_.enabled) {
         if (ranks_ > 1)
@@ -134,13 +160,21 @@ void Simulation::initialise(const InitialState& state) {
         uy = u.velocityToLattice(vy);
     });
     step_ = 0;
+    if (coupling_) {  // the particles' cells are solid from the start (mass bookkeeping, output)
+        coupling_->remap(particles_->store(), fluid_->current());
+        coupling_->settleSolid(fluid_->current());
+    }
     massInitial_ = totalMass();
 }
 
 void Simulation::advance() {
     if (!fluid_) {
-        advanceParticles();
+        advanceParticles(time());
         ++step_;
+        return;
+    }
+    if (coupling_) {
+        advanceCoupled();
         return;
     }
     FluidLattice& f = *fluid_;
@@ -159,6 +193,53 @@ void Simulation::advance() {
     f.updateEdges();
     f.swap();
     timers_.add(Stage::Edges, wallSeconds() - t3);
+    ++step_;
+}
+
+// The coupled step, in order (STYLE "the step, in one place"):
+//  1. map the particles onto the lattice: solid cells, refills scheduled, links;
+//  2. start the halo (all nine populations); domain boundaries; refills and link fills that need no
+//     halo data; collide-stream the interior columns;
+//  3. finish the halo; late refills (edge columns) and their exchange; late link fills; the edge
+//     columns; swap; solid cells back to equilibrium;
+//  4. reduce the per-column partial forces to the particles' owners (column order);
+//  5. n_sub DEM sub-steps with that load held (each with its ghost update and reactions), then
+//     the ghosts' full-step velocities for the next map.
+void Simulation::advanceCoupled() {
+    FluidLattice& f = *fluid_;
+    coupling::SolidCoupling& c = *coupling_;
+    double t0 = wallSeconds();
+    c.remap(particles_->store(), f.current());
+    double t1 = wallSeconds();
+    timers_.add(Stage::Coupling, t1 - t0);
+    halo_->start(f.current());
+    f.fillLocalGhosts(step_);
+    c.applyEarly(f.current());
+    double t2 = wallSeconds();
+    timers_.add(Stage::Boundaries, t2 - t1);
+    f.updateInterior();
+    double t3 = wallSeconds();
+    timers_.add(Stage::Interior, t3 - t2);
+    halo_->finish(f.current());
+    f.fillAfterHalo();
+    c.applyLateRefills(f.current());
+    halo_->exchangeCells(f.current(), c.refilledEdgeRows(0), c.refilledEdgeRows(1), c.refilledGhostRows(0),
+                         c.refilledGhostRows(1));
+    c.applyLateLinks(f.current());
+    double t4 = wallSeconds();
+    timers_.add(Stage::HaloWait, t4 - t3);
+    f.updateEdges();
+    f.swap();
+    c.settleSolid(f.current());
+    double t5 = wallSeconds();
+    timers_.add(Stage::Edges, t5 - t4);
+    const UnitConverter u = setup_.units();
+    exchange_->reduceHydro(*particles_, c.forces(), u.forceToSI(1.0), u.forceToSI(1.0) * setup_.dx);
+    timers_.add(Stage::Coupling, wallSeconds() - t5);
+    const double t = time();
+    for (long k = 0; k < substeps_; ++k) advanceParticles(t + static_cast<double>(k) * dem_.dt);
+    // ghosts carry half-step velocities after a DEM step; the lattice needs the full-step ones
+    exchange_->forward(*particles_);
     ++step_;
 }
 

@@ -29,7 +29,7 @@ std::uint64_t keyHash(std::int64_t lo, std::int64_t hi) {
 //     than skin/2 since the last one, otherwise forward the ghosts' positions and velocities;
 //  3. pair forces on the owned pairs; 4. reactions to the ranks owning the ghosts;
 //  5. per-particle sums in partner-id order, walls, gravity; 6. half kick, erosion flags.
-void Simulation::advanceParticles() {
+void Simulation::advanceParticles(double time) {
     dem::ParticleSystem& p = *particles_;
     const double dt = dem_.dt;
     const double tk = wallSeconds();
@@ -43,7 +43,7 @@ void Simulation::advanceParticles() {
         exchange_->forward(p);
     double t1 = wallSeconds();
     timers_.add(Stage::DemComm, t1 - t0);
-    p.computePairForces(time() + dt);
+    p.computePairForces(time + dt);
     double t2 = wallSeconds();
     timers_.add(Stage::DemPairs, t2 - t1);
     exchange_->reverse(p);

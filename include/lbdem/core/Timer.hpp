@@ -13,7 +13,8 @@ inline double wallSeconds() {
 }
 
 /// Stages of a step, in the order of the step; the time split reports them in this order.
-/// Fluid: boundaries, interior, halo_wait, edges. Particles: dem_pairs (pair kernel), dem_comm
+/// Fluid: boundaries, interior, halo_wait, edges (with particles the link fills count with
+/// boundaries and halo_wait). Coupling: the particle map and the force reduction. Particles: dem_pairs (pair kernel), dem_comm
 /// (ghost forward, reactions, neighbour builds with migration, the rebuild vote), dem_integrate
 /// (kicks, drift, per-particle sums, walls).
 enum class Stage : int {
@@ -21,6 +22,7 @@ enum class Stage : int {
     Interior,
     HaloWait,
     Edges,
+    Coupling,
     DemPairs,
     DemComm,
     DemIntegrate,
@@ -30,8 +32,8 @@ enum class Stage : int {
 };
 
 inline constexpr std::array<std::string_view, static_cast<int>(Stage::Count)> kStageNames = {
-    "boundaries", "interior",      "halo_wait",   "edges", "dem_pairs",
-    "dem_comm",   "dem_integrate", "diagnostics", "output"};
+    "boundaries", "interior", "halo_wait",     "edges",       "coupling",
+    "dem_pairs",  "dem_comm", "dem_integrate", "diagnostics", "output"};
 
 class StageTimers {
 public:

@@ -25,6 +25,14 @@ struct ParticleSpec {
     double vx = 0, vy = 0, w = 0; // initial, or prescribed for Driven
 };
 
+/// Part of a particle's hydrodynamic load: force and torque about its centre from the lattice
+/// links of one column (lattice units), summed by the owner in column order.
+struct PartialLoad {
+    std::int64_t particle;  // global id
+    int column;             // global lattice column
+    double fx, fy, t;
+};
+
 class ParticleStore {
 public:
     // Records exchanged between ranks, packed as doubles (ids are exact below 2^53).

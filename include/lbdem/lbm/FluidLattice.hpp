@@ -4,6 +4,7 @@
 // Invariant: current() holds post-collision populations of the interior; ghosts are scratch.
 #pragma once
 
+#include <algorithm>
 #include <functional>
 #include <vector>
 
@@ -32,13 +33,20 @@ public:
     void fillLocalGhosts(long step) { links_.fillLocal(*src_, step); }
     void fillAfterHalo() { links_.fillAfterHalo(*src_); }
     void updateColumns(int x0, int x1) { kernel_(*src_, *dst_, x0, x1, params_); }
+    /// Interior: columns [w, nx - w) with w = edgeWidth() (1, or 2 with particles: their late
+    /// link fills reach one column further); edges: the rest, after the halo.
     void updateInterior() {
-        if (frame_.nx > 2) updateColumns(1, frame_.nx - 1);
+        if (frame_.nx > 2 * edge_) updateColumns(edge_, frame_.nx - edge_);
     }
     void updateEdges() {
-        updateColumns(0, 1);
-        if (frame_.nx > 1) updateColumns(frame_.nx - 1, frame_.nx);
+        const int w = std::min(edge_, frame_.nx);
+        updateColumns(0, w);
+        if (frame_.nx > w) updateColumns(std::max(w, frame_.nx - edge_), frame_.nx);
     }
+    void setEdgeWidth(int w) { edge_ = w; }
+    int edgeWidth() const { return edge_; }
+    /// Cells where mask[c] >= 0 (PopulationField indexing) are solid: left out of the mass.
+    void setSolidMask(const std::vector<int>* mask) { mask_ = mask; }
     void swap() { std::swap(src_, dst_); }
 
     /// Density and velocity of the interior, row-major [ny][nx] (the layout of the snapshots).
@@ -60,6 +68,8 @@ private:
     PopulationField* src_;
     PopulationField* dst_;
     BoundaryLinks links_;
+    int edge_ = 1;
+    const std::vector<int>* mask_ = nullptr;
 };
 
 } // namespace lbdem

@@ -21,6 +21,10 @@
 #include "lbdem/sim/DemSetup.hpp"
 #include "lbdem/sim/FluidSetup.hpp"
 
+namespace lbdem::coupling {
+class SolidCoupling;
+}
+
 namespace lbdem {
 
 struct RunOptions {
@@ -99,7 +103,8 @@ private:
     void writeSeriesRow();
     void writeRunJson(const std::string& status, const RunStats* stats);
     void checkHealth(double maxLatticeSpeed);
-    void advanceParticles();
+    void advanceParticles(double time);
+    void advanceCoupled();
     void neighbourBuild();
     void initialiseParticles();
     void checkParticles();
@@ -118,6 +123,9 @@ private:
     std::unique_ptr<LatticeHalo> halo_;
     std::unique_ptr<dem::ParticleSystem> particles_;
     std::unique_ptr<ParticleExchange> exchange_;
+    std::unique_ptr<coupling::SolidCoupling> coupling_;
+    double hydraulicRatio_ = 0.8;
+    long substeps_ = 1;
     long totalParticles_ = 0, totalBonds_ = 0, neighbourBuilds_ = 0;
     double particleMass_ = 0, lastKinetic_ = 0;
     std::uint64_t bondChecksum_ = 0;

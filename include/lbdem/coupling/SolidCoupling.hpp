@@ -1,0 +1,104 @@
+// SolidCoupling: the particles seen by the lattice of one strip. Each particle's hydraulic circle
+// (radius R_h r) marks the cells whose centre it covers as solid; the lattice links from fluid
+// cells of this strip into them get the interpolated bounce-back of Bouzidi, Firdaouss & Lallemand
+// (2001) with the moving-wall term, and the momentum they exchange is the hydrodynamic force and
+// torque, in the Galilean-invariant form of Wen et al. (2014). Cells a particle uncovers are refilled
+// with the equilibrium at the local wall velocity and the mean density of their old fluid
+// neighbours. Serial, lattice units; the caller converts forces to SI and reduces them to owners.
+//
+// Invariants. The map covers the strip's columns and its ghost columns ([-1, nx]); links start from
+// fluid cells of this strip only. Writes go to the solid end of a link, the slot the fluid cell
+// pulls next step, so the stream-collide kernel needs no branch. Work touching the edge columns
+// (0, 1, nx-2, nx-1) or the ghost columns waits for the halo ("late"); the rest runs before the
+// interior update ("early"). The halo must carry all nine populations (for the refill densities).
+// Forces come as per-(particle, column) partial sums, each summed over the column's links in
+// (y, direction) order: summed in column order by the owner they give the same bits at any rank count.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "lbdem/dem/ParticleStore.hpp"
+#include "lbdem/lbm/Boundary.hpp"
+#include "lbdem/lbm/PopulationField.hpp"
+
+namespace lbdem::coupling {
+
+using ColumnForce = dem::PartialLoad;
+
+struct CouplingStats {
+    long links = 0, solidCells = 0, refilled = 0, covered = 0;
+    std::vector<double> refilledMass, coveredMass;  // per local column, lattice units, cumulative
+};
+
+class SolidCoupling {
+public:
+    /// `hydraulicRatio` R_h, `dx` (m) and `dt` (s, the lattice step) to put particles in lattice units.
+    SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt);
+
+    /// Marks the cells covered by the particles (owned and ghosts) at their current positions,
+    /// schedules refills for cells that stopped being solid and builds the link list. Reads `f`
+    /// (post-collision populations) for the mass bookkeeping of newly covered cells.
+    void remap(const dem::ParticleStore& p, const PopulationField& f);
+    /// Refills and link fills that need no halo data (before the interior update).
+    void applyEarly(PopulationField& f);
+    /// After the halo: refills of cells in the edge columns (their neighbours include ghost cells).
+    void applyLateRefills(PopulationField& f);
+    /// Rows of this strip's column 0 (side 0) or nx-1 (side 1) refilled late: the neighbour's ghost
+    /// copies must receive them before the link fills. And the ghost rows to expect in return.
+    const std::vector<int>& refilledEdgeRows(int side) const { return edgeRefill_[side]; }
+    const std::vector<int>& refilledGhostRows(int side) const { return ghostRefill_[side]; }
+    /// The link fills of the edge columns (after the refilled ghost cells have arrived); then the
+    /// partial forces of the step are ready.
+    void applyLateLinks(PopulationField& f);
+    /// After the update: solid cells back to the equilibrium at their wall velocity (keeps them
+    /// finite and makes the output show the particles' velocity there).
+    void settleSolid(PopulationField& f) const;
+
+    /// Partial forces of the step, grouped by particle (in local order), columns increasing.
+    const std::vector<ColumnForce>& forces() const { return forces_; }
+    /// Per cell (PopulationField indexing): >= 0 solid (local particle index at remap), -1 fluid.
+    const std::vector<int>& solid() const { return solid_; }
+    const CouplingStats& stats() const { return stats_; }
+    static constexpr int kEdgeWidth = 2;  // the kernel's edge columns on each side
+
+private:
+    struct Link {
+        int cell;        // fluid cell x_f
+        int second;      // x_f - c_i, or -1 if not a fluid cell (fallback: half-way bounce-back)
+        int solidCell;   // x_f + c_i
+        int column;      // global column of x_f
+        std::uint8_t i;  // direction from x_f into the solid
+        double q;        // wall distance along the link, (0, 1]
+        double uwx, uwy; // wall velocity at the boundary point (lattice units)
+        double rx, ry;   // boundary point minus particle centre (lattice units)
+        int particle;    // local index
+    };
+    struct SolidCell {
+        int cell;
+        double ux, uy;   // wall velocity at the cell centre (lattice units)
+    };
+    struct Disc {
+        double x, y, r, ux, uy, w;  // global lattice coordinates and lattice units
+        std::int64_t id;
+    };
+    void fillLinks(PopulationField& f, const std::vector<int>& which);
+    void refill(PopulationField& f, const std::vector<SolidCell>& cells);
+    void collectForces();
+
+    StripFrame frame_;
+    double ratio_, dx_, dt_;
+    int stride_;
+    std::vector<int> solid_;
+    std::vector<std::uint8_t> wasSolid_;
+    std::vector<Disc> discs_;
+    std::vector<SolidCell> solidCells_, previous_, earlyRefill_, lateRefill_;
+    std::vector<int> edgeRefill_[2], ghostRefill_[2];
+    std::vector<Link> links_;
+    std::vector<double> linkForce_;            // 3 per link: fx, fy, torque
+    std::vector<int> earlyLinks_, lateLinks_;  // indices into links_
+    std::vector<ColumnForce> forces_;
+    CouplingStats stats_;
+};
+
+}  // namespace lbdem::coupling

@@ -1,0 +1,236 @@
+#include "lbdem/coupling/SolidCoupling.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "lbdem/lbm/D2Q9.hpp"
+
+namespace lbdem::coupling {
+
+using namespace d2q9;
+
+namespace {
+double density(const PopulationField& f, int c) {
+    double r = 0.0;
+    for (int i = 0; i < Q; ++i) r += f.dir(i)[c];
+    return r;
+}
+}  // namespace
+
+SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt)
+    : frame_(frame), ratio_(hydraulicRatio), dx_(dx), dt_(dt), stride_(frame.ny + 2) {
+    const std::size_t cells = static_cast<std::size_t>(frame.nx + 2) * static_cast<std::size_t>(stride_);
+    solid_.assign(cells, -1);
+    wasSolid_.assign(cells, 0);
+    stats_.coveredMass.assign(static_cast<std::size_t>(frame.nx), 0.0);
+    stats_.refilledMass.assign(static_cast<std::size_t>(frame.nx), 0.0);
+}
+
+void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f) {
+    const int nx = frame_.nx, ny = frame_.ny, x0 = frame_.x0;
+    // forget the flags of two steps ago, remember the last map as "was solid"
+    for (const SolidCell& s : previous_) wasSolid_[static_cast<std::size_t>(s.cell)] = 0;
+    for (const SolidCell& s : solidCells_) {
+        solid_[static_cast<std::size_t>(s.cell)] = -1;
+        wasSolid_[static_cast<std::size_t>(s.cell)] = 1;
+    }
+    previous_.swap(solidCells_);
+    solidCells_.clear();
+
+    // the discs in global lattice coordinates (cell centres at integers) and lattice units
+    discs_.resize(static_cast<std::size_t>(p.size()));
+    const double toLattice = dt_ / dx_;
+    for (int k = 0; k < p.size(); ++k) {
+        Disc& d = discs_[static_cast<std::size_t>(k)];
+        d.x = p.x[k] / dx_ - 0.5;
+        d.y = p.y[k] / dx_ - 0.5;
+        d.r = ratio_ * p.r[k] / dx_;
+        d.ux = p.vx[k] * toLattice;
+        d.uy = p.vy[k] * toLattice;
+        d.w = p.w[k] * dt_;
+        d.id = p.id[k];
+    }
+    // mark covered cells (columns [-1, nx], rows [0, ny)); a cell in two circles goes to the lower id
+    for (int k = 0; k < p.size(); ++k) {
+        const Disc& d = discs_[static_cast<std::size_t>(k)];
+        const int gxa = std::max(x0 - 1, static_cast<int>(std::ceil(d.x - d.r)));
+        const int gxb = std::min(x0 + nx, static_cast<int>(std::floor(d.x + d.r)));
+        const int gya = std::max(0, static_cast<int>(std::ceil(d.y - d.r)));
+        const int gyb = std::min(ny - 1, static_cast<int>(std::floor(d.y + d.r)));
+        for (int gx = gxa; gx <= gxb; ++gx)
+            for (int gy = gya; gy <= gyb; ++gy) {
+                const double ex = gx - d.x, ey = gy - d.y;
+                if (ex * ex + ey * ey >= d.r * d.r) continue;
+                const int c = (gx - x0 + 1) * stride_ + gy + 1;
+                int& owner = solid_[static_cast<std::size_t>(c)];
+                if (owner < 0) {
+                    owner = k;
+                    solidCells_.push_back({c, 0.0, 0.0});
+                } else if (d.id < discs_[static_cast<std::size_t>(owner)].id) {
+                    owner = k;
+                }
+            }
+    }
+    // wall velocity at the centre of each solid cell, and the mass of newly covered cells
+    for (SolidCell& s : solidCells_) {
+        const Disc& d = discs_[static_cast<std::size_t>(solid_[static_cast<std::size_t>(s.cell)])];
+        const int lx = s.cell / stride_ - 1, gy = s.cell % stride_ - 1;
+        const double ex = x0 + lx - d.x, ey = gy - d.y;
+        s.ux = d.ux - d.w * ey;
+        s.uy = d.uy + d.w * ex;
+        if (!wasSolid_[static_cast<std::size_t>(s.cell)] && lx >= 0 && lx < nx) {
+            ++stats_.covered;
+            stats_.coveredMass[static_cast<std::size_t>(lx)] += density(f, s.cell);
+        }
+    }
+    stats_.solidCells = static_cast<long>(solidCells_.size());
+    // cells uncovered since the last map: refilled before the interior update, or after the halo
+    // when their neighbours include ghost cells
+    earlyRefill_.clear();
+    lateRefill_.clear();
+    for (int s = 0; s < 2; ++s) {
+        edgeRefill_[s].clear();
+        ghostRefill_[s].clear();
+    }
+    for (const SolidCell& s : previous_) {
+        if (solid_[static_cast<std::size_t>(s.cell)] >= 0) continue;
+        const int lx = s.cell / stride_ - 1, gy = s.cell % stride_ - 1;
+        if (lx == -1) ghostRefill_[0].push_back(gy);
+        else if (lx == nx) ghostRefill_[1].push_back(gy);
+        else if (lx == 0 || lx == nx - 1) lateRefill_.push_back(s);
+        else earlyRefill_.push_back(s);
+        if (lx == 0) edgeRefill_[0].push_back(gy);
+        if (lx == nx - 1) edgeRefill_[1].push_back(gy);
+    }
+    for (int s = 0; s < 2; ++s) {
+        std::sort(edgeRefill_[s].begin(), edgeRefill_[s].end());
+        std::sort(ghostRefill_[s].begin(), ghostRefill_[s].end());
+    }
+    // links from this strip's fluid cells into the circles, disc by disc, columns then rows then
+    // directions: the order of the force sums
+    links_.clear();
+    earlyLinks_.clear();
+    lateLinks_.clear();
+    for (int k = 0; k < p.size(); ++k) {
+        const Disc& d = discs_[static_cast<std::size_t>(k)];
+        const int gxa = std::max(x0, static_cast<int>(std::floor(d.x - d.r)) - 1);
+        const int gxb = std::min(x0 + nx - 1, static_cast<int>(std::ceil(d.x + d.r)) + 1);
+        const int gya = std::max(0, static_cast<int>(std::floor(d.y - d.r)) - 1);
+        const int gyb = std::min(ny - 1, static_cast<int>(std::ceil(d.y + d.r)) + 1);
+        for (int gx = gxa; gx <= gxb; ++gx)
+            for (int gy = gya; gy <= gyb; ++gy) {
+                const int lx = gx - x0;
+                const int c = (lx + 1) * stride_ + gy + 1;
+                if (solid_[static_cast<std::size_t>(c)] >= 0) continue;
+                for (int i = 1; i < Q; ++i) {
+                    const int sy = gy + cy[i];
+                    if (sy < 0 || sy >= ny) continue;
+                    const int cs = c + cx[i] * stride_ + cy[i];
+                    if (solid_[static_cast<std::size_t>(cs)] != k) continue;
+                    // first crossing of the ray x_f + t c_i with the circle, t in (0, 1]
+                    const double px = gx - d.x, py = gy - d.y;
+                    const double a = cx[i] * cx[i] + cy[i] * cy[i];
+                    const double b = 2.0 * (cx[i] * px + cy[i] * py);
+                    const double cc = px * px + py * py - d.r * d.r;
+                    const double disc = std::max(0.0, b * b - 4.0 * a * cc);
+                    const double q = std::clamp((-b - std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0);
+                    Link l;
+                    l.cell = c;
+                    l.solidCell = cs;
+                    l.column = gx;
+                    l.i = static_cast<std::uint8_t>(i);
+                    l.q = q;
+                    l.rx = px + q * cx[i];
+                    l.ry = py + q * cy[i];
+                    l.uwx = d.ux - d.w * l.ry;
+                    l.uwy = d.uy + d.w * l.rx;
+                    l.particle = k;
+                    const int sx2 = lx - cx[i], sy2 = gy - cy[i];
+                    const int c2 = c - cx[i] * stride_ - cy[i];
+                    l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < ny && solid_[static_cast<std::size_t>(c2)] < 0)
+                                   ? c2
+                                   : -1;
+                    const bool early = lx >= kEdgeWidth && lx < nx - kEdgeWidth;
+                    (early ? earlyLinks_ : lateLinks_).push_back(static_cast<int>(links_.size()));
+                    links_.push_back(l);
+                }
+            }
+    }
+    linkForce_.assign(3 * links_.size(), 0.0);
+    stats_.links = static_cast<long>(links_.size());
+}
+
+void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cells) {
+    for (const SolidCell& s : cells) {
+        double rho = 0.0;
+        int n = 0;
+        const int lx = s.cell / stride_ - 1, gy = s.cell % stride_ - 1;
+        for (int i = 1; i < Q; ++i) {
+            const int nbx = lx + cx[i], nby = gy + cy[i];
+            if (nbx < -1 || nbx > frame_.nx || nby < 0 || nby >= frame_.ny) continue;
+            const int nb = s.cell + cx[i] * stride_ + cy[i];
+            if (solid_[static_cast<std::size_t>(nb)] >= 0 || wasSolid_[static_cast<std::size_t>(nb)]) continue;
+            rho += density(f, nb);
+            ++n;
+        }
+        rho = n > 0 ? rho / n : 1.0;
+        for (int i = 0; i < Q; ++i) f.dir(i)[s.cell] = equilibrium(i, rho, s.ux, s.uy);
+        ++stats_.refilled;
+        stats_.refilledMass[static_cast<std::size_t>(lx)] += rho;
+    }
+}
+
+void SolidCoupling::fillLinks(PopulationField& f, const std::vector<int>& which) {
+    for (int li : which) {
+        const Link& l = links_[static_cast<std::size_t>(li)];
+        const int i = l.i, o = opp[i];
+        const double fi = f.dir(i)[l.cell];
+        const double cu = -6.0 * w[i] * (cx[i] * l.uwx + cy[i] * l.uwy);  // 2 w rho0 (c_o . u_w) / c_s^2
+        double v;
+        if (l.q >= 0.5) v = (fi + (2.0 * l.q - 1.0) * f.dir(o)[l.cell] + cu) / (2.0 * l.q);
+        else if (l.second >= 0) v = 2.0 * l.q * fi + (1.0 - 2.0 * l.q) * f.dir(i)[l.second] + cu;
+        else v = fi + cu;  // no second fluid node (thin gap, touching discs): half-way bounce-back
+        f.dir(o)[l.solidCell] = v;
+        // Wen et al. (2014): F = (c_i - u_w) f_i^out - (c_o - u_w) f_o^in, with c_o = -c_i
+        const double fx = (cx[i] - l.uwx) * fi + (cx[i] + l.uwx) * v;
+        const double fy = (cy[i] - l.uwy) * fi + (cy[i] + l.uwy) * v;
+        double* out = linkForce_.data() + 3 * li;
+        out[0] = fx;
+        out[1] = fy;
+        out[2] = l.rx * fy - l.ry * fx;
+    }
+}
+
+void SolidCoupling::applyEarly(PopulationField& f) {
+    refill(f, earlyRefill_);
+    fillLinks(f, earlyLinks_);
+}
+
+void SolidCoupling::applyLateRefills(PopulationField& f) { refill(f, lateRefill_); }
+
+void SolidCoupling::applyLateLinks(PopulationField& f) {
+    fillLinks(f, lateLinks_);
+    collectForces();
+}
+
+void SolidCoupling::collectForces() {
+    forces_.clear();
+    for (std::size_t li = 0; li < links_.size(); ++li) {
+        const Link& l = links_[li];
+        const double* v = linkForce_.data() + 3 * li;
+        const std::int64_t id = discs_[static_cast<std::size_t>(l.particle)].id;
+        if (forces_.empty() || forces_.back().particle != id || forces_.back().column != l.column)
+            forces_.push_back({id, l.column, 0.0, 0.0, 0.0});
+        ColumnForce& c = forces_.back();
+        c.fx += v[0];
+        c.fy += v[1];
+        c.t += v[2];
+    }
+}
+
+void SolidCoupling::settleSolid(PopulationField& f) const {
+    for (const SolidCell& s : solidCells_)
+        for (int i = 0; i < Q; ++i) f.dir(i)[s.cell] = equilibrium(i, 1.0, s.ux, s.uy);
+}
+
+}  // namespace lbdem::coupling
