@@ -19,6 +19,9 @@ WHAT = {
     "poiseuille_pressure": "plane Poiseuille, pressure ends (non-equilibrium extrapolation), L = 2H; steady state",
     "couette": "impulsively started Couette (moving-wall bounce-back), series solution at t = 0.1 H^2/nu",
     "taylor_green": "Taylor-Green vortex, fully periodic, at half amplitude t = ln2/(2 nu k^2)",
+    "disc_channel": "fluid-particle coupling: fixed disc in a channel (Schaefer & Turek 1996, 2D-1, Re = 20), "
+                    "Bouzidi bounce-back and Wen et al. momentum exchange; error = relative error of the drag "
+                    "coefficient against C_D = 5.5795 after 40 s; resolution = D/dx; tau = 0.6",
 }
 
 
@@ -40,9 +43,9 @@ def main():
         ax[0].loglog(t, e, "o-", label=case)
         ax[1].loglog(n, e, "o-", label=case)
     ax[0].set_xlabel("wall seconds (ranks as in the table)")
-    ax[0].set_ylabel("relative L2 error of velocity")
+    ax[0].set_ylabel("relative error (L2 of velocity; C_D for disc_channel)")
     ax[0].set_title("error against run time")
-    ax[1].set_xlabel("cells across H")
+    ax[1].set_xlabel("cells across H (across D for disc_channel)")
     ax[1].set_title("error against resolution")
     ref = [16, 64]
     ax[1].loglog(ref, [1e-2 * (16 / x) ** 2 for x in ref], "k--", label="slope -2")

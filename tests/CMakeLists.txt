@@ -31,3 +31,10 @@ add_test(NAME validation.poiseuille_scene
 add_test(NAME mpi.particles
          COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/particles.py
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/particles)
+add_test(NAME validation.disc_channel
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/disc_channel.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/disc_channel
+                 --scene ${PROJECT_SOURCE_DIR}/cases/disc_channel.toml --csv ${PROJECT_BINARY_DIR}/validation/disc_channel.csv)
+add_test(NAME mpi.coupling
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/coupling.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/coupling)

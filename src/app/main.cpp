@@ -122,7 +122,7 @@ int runMain(int argc, char** argv, int rank) {
                                  ")"));
         if (sim.hasParticles()) {
             const auto d = sim.particleDiagnostics();
-            log::result(log::cat("lbdem: done, ", st.steps, " DEM steps in ", st.wallSeconds,
+            log::result(log::cat("lbdem: done, ", st.demSteps, " DEM steps in ", st.wallSeconds,
                                  " s: ", st.wallSeconds > 0 ? st.particleSteps / st.wallSeconds : 0.0,
                                  " particle-steps/s, ", st.neighbourBuilds, " neighbour builds",
                                  st.stoppedEarly ? ", settled" : "", "; bonds intact ", d.intactBonds, " of ",

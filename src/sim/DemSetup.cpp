@@ -251,6 +251,8 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     d.stopKineticEnergy = run.number("stop_kinetic_energy", -1.0);
     d.stopAfter = run.number("stop_after", 0.0, Range::nonNegative());
     d.bedOutput = scene["output"].text("bed", "");
+    for (long id : scene["output"].integerList("track", {}, Range::closed(0, static_cast<double>(d.particles.size()) - 1)))
+        d.track.push_back(static_cast<std::int64_t>(id));
     return d;
 }
 

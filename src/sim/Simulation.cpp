@@ -123,9 +123,16 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         if (rank_ == 0) {
             std::vector<std::string> cols{"time", "step"};
             if (setup_.fluid) cols.insert(cols.end(), {"mass", "mass_drift", "max_speed", "max_mach"});
+            if (coupled) cols.insert(cols.end(), {"covered_mass", "refilled_mass", "mass_balance_drift"});
             if (dem_.enabled)
                 cols.insert(cols.end(), {"kinetic_energy", "intact_bonds", "broken_bonds", "eroded_count",
                                          "eroded_mass_fraction", "max_overlap", "neighbour_builds"});
+            for (std::int64_t id : dem_.track) {
+                const std::string p = "p" + std::to_string(id) + "_";
+                for (const char* q : {"x", "y", "vx", "vy", "omega", "fx", "fy", "torque"}) cols.push_back(p + q);
+                if (setup_.fluid)
+                    for (const char* q : {"fluid_fx", "fluid_fy", "fluid_torque"}) cols.push_back(p + q);
+            }
             series_ = io::SeriesWriter(options_.outDir / "series.csv", cols);
         }
     }
@@ -163,6 +170,7 @@ void Simulation::initialise(const InitialState& state) {
     if (coupling_) {  // the particles' cells are solid from the start (mass bookkeeping, output)
         coupling_->remap(particles_->store(), fluid_->current());
         coupling_->settleSolid(fluid_->current());
+        coupling_->clearMassBookkeeping();  // the initial cover is not a change of the fluid
     }
     massInitial_ = totalMass();
 }
@@ -326,6 +334,13 @@ void Simulation::writeSeriesRow() {
         checkHealth(umaxLb);
         const double umax = setup_.units().velocityToSI(umaxLb);
         row.insert(row.end(), {mass, (mass - massInitial_) / massInitial_, umax, umaxLb * std::sqrt(3.0)});
+        if (coupling_) {
+            // mass that covered cells took away and refilled cells brought (cumulative, kg/m)
+            const UnitConverter u = setup_.units();
+            const double covered = u.cellMass(columnOrderedSum(comm_, layout_, coupling_->stats().coveredMass));
+            const double refilled = u.cellMass(columnOrderedSum(comm_, layout_, coupling_->stats().refilledMass));
+            row.insert(row.end(), {covered, refilled, (mass + covered - refilled - massInitial_) / massInitial_});
+        }
     }
     if (particles_) {
         checkParticles();
@@ -334,6 +349,8 @@ void Simulation::writeSeriesRow() {
         row.insert(row.end(), {d.kinetic, static_cast<double>(d.intactBonds),
                                static_cast<double>(d.brokenBonds), static_cast<double>(d.eroded),
                                d.erodedMassFraction, d.maxOverlap, static_cast<double>(neighbourBuilds_)});
+        const auto tracked = trackedState();
+        row.insert(row.end(), tracked.begin(), tracked.end());
     }
     series_.row(row);
 }
@@ -442,7 +459,8 @@ RunStats Simulation::run() {
     stats.mlups = fluid_ && stats.wallSeconds > 0
                       ? static_cast<double>(setup_.nx) * setup_.ny * step_ / stats.wallSeconds / 1e6
                       : 0;
-    stats.particleSteps = static_cast<double>(totalParticles_) * step_;
+    stats.demSteps = step_ * substeps_;
+    stats.particleSteps = static_cast<double>(totalParticles_) * static_cast<double>(stats.demSteps);
     stats.neighbourBuilds = neighbourBuilds_;
     if (particles_) checkBonds();
     if (particles_ && !dem_.bedOutput.empty() && snapshots_) writeBed();

@@ -110,6 +110,24 @@ Simulation::ParticleDiagnostics Simulation::particleDiagnostics() {
     return d;
 }
 
+std::vector<double> Simulation::trackedState() {
+    const int per = fluid_ ? 11 : 8;
+    std::vector<double> local(dem_.track.size() * static_cast<std::size_t>(per), 0.0), all(local.size(), 0.0);
+    if (local.empty()) return local;
+    const dem::ParticleStore& s = particles_->store();
+    for (int i = 0; i < s.owned(); ++i)
+        for (std::size_t k = 0; k < dem_.track.size(); ++k) {
+            if (s.id[i] != dem_.track[k]) continue;
+            double* v = local.data() + k * static_cast<std::size_t>(per);
+            const double q[11] = {s.x[i], s.y[i], s.vx[i], s.vy[i], s.w[i], s.fx[i], s.fy[i], s.t[i],
+                                  s.hx[i], s.hy[i], s.ht[i]};
+            std::copy(q, q + per, v);
+        }
+    // one rank holds each value, the others add zeros: exact
+    MPI_Allreduce(local.data(), all.data(), static_cast<int>(all.size()), MPI_DOUBLE, MPI_SUM, comm_);
+    return all;
+}
+
 void Simulation::checkBonds() {
     if (!dem_.laws.bonds()) return;
     const dem::ParticleSystem& p = *particles_;

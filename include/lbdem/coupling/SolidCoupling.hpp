@@ -15,6 +15,7 @@
 // (y, direction) order: summed in column order by the owner they give the same bits at any rank count.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -60,6 +61,11 @@ public:
     /// Per cell (PopulationField indexing): >= 0 solid (local particle index at remap), -1 fluid.
     const std::vector<int>& solid() const { return solid_; }
     const CouplingStats& stats() const { return stats_; }
+    void clearMassBookkeeping() {
+        std::fill(stats_.coveredMass.begin(), stats_.coveredMass.end(), 0.0);
+        std::fill(stats_.refilledMass.begin(), stats_.refilledMass.end(), 0.0);
+        stats_.covered = stats_.refilled = 0;
+    }
     static constexpr int kEdgeWidth = 2;  // the kernel's edge columns on each side
 
 private:

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,7 @@ struct DemSetup {
     double stopKineticEnergy = -1; // J/m: end the run early below this (settling), < 0: never
     double stopAfter = 0;          // s: not before this time
     std::string bedOutput;         // file name in the output folder for the prepared bed ("" none)
+    std::vector<std::int64_t> track; // output.track: particles whose state goes to series.csv
 
     std::string summary() const;
 };

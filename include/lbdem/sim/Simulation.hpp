@@ -45,6 +45,7 @@ struct RunStats {
     double mlups = 0; // million lattice updates per second over the whole run, output included
     double massInitial = 0, massFinal = 0; // kg per metre of thickness
     double particleSteps = 0;              // particles x DEM steps
+    long demSteps = 0;        // lattice steps x sub-steps (or the steps of a particle-only run)
     long neighbourBuilds = 0;
     bool stoppedEarly = false; // the settling criterion ended the run
     StageTimers timers;        // this rank
@@ -110,6 +111,8 @@ private:
     void checkParticles();
     std::vector<io::TableSlab> particleTables();
     void writeBed();
+    /// The series.csv values of output.track (every rank gets them; the owner fills them in).
+    std::vector<double> trackedState();
 
     MPI_Comm comm_;
     int rank_ = 0, ranks_ = 1;
