@@ -12,3 +12,8 @@ set_target_properties(lbdem-bench-lbm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJ
 add_executable(lbdem-bench-dem BenchDem.cpp)
 target_link_libraries(lbdem-bench-dem PRIVATE lbdem_sim)
 set_target_properties(lbdem-bench-dem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# lbdem-bench-coupled: the JET geometry coupled with a bonded bed, against the fluid alone.
+add_executable(lbdem-bench-coupled BenchCoupled.cpp)
+target_link_libraries(lbdem-bench-coupled PRIVATE lbdem_sim)
+set_target_properties(lbdem-bench-coupled PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

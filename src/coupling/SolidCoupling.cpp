@@ -50,18 +50,38 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
         d.w = p.w[k] * dt_;
         d.id = p.id[k];
     }
-    // mark covered cells (columns [-1, nx], rows [0, ny)); a cell in two circles goes to the lower id
+    // mark covered cells (columns [-1, nx], rows [0, ny)); a cell in two circles goes to the lower id.
+    // Per column the covered rows are an interval (the chord), found from sqrt and then settled by
+    // the exact test |x - X|^2 < R^2 at its ends; the intervals are kept for the link search.
+    spans_.resize(static_cast<std::size_t>(p.size()));
     for (int k = 0; k < p.size(); ++k) {
         const Disc& d = discs_[static_cast<std::size_t>(k)];
-        const int gxa = std::max(x0 - 1, static_cast<int>(std::ceil(d.x - d.r)));
-        const int gxb = std::min(x0 + nx, static_cast<int>(std::floor(d.x + d.r)));
-        const int gya = std::max(0, static_cast<int>(std::ceil(d.y - d.r)));
-        const int gyb = std::min(ny - 1, static_cast<int>(std::floor(d.y + d.r)));
-        for (int gx = gxa; gx <= gxb; ++gx)
-            for (int gy = gya; gy <= gyb; ++gy) {
-                const double ex = gx - d.x, ey = gy - d.y;
-                if (ex * ex + ey * ey >= d.r * d.r) continue;
-                const int c = (gx - x0 + 1) * stride_ + gy + 1;
+        Span& sp = spans_[static_cast<std::size_t>(k)];
+        sp.x0 = static_cast<int>(std::floor(d.x - d.r)) - 1;
+        const int x1 = static_cast<int>(std::ceil(d.x + d.r)) + 1;
+        sp.lo.assign(static_cast<std::size_t>(x1 - sp.x0 + 1), 1);
+        sp.hi.assign(sp.lo.size(), 0);  // empty: lo > hi
+        auto inside = [&](int gx, int gy) {
+            const double ex = gx - d.x, ey = gy - d.y;
+            return ex * ex + ey * ey < d.r * d.r;
+        };
+        for (int gx = sp.x0; gx <= x1; ++gx) {
+            const double ex = gx - d.x, h2 = d.r * d.r - ex * ex;
+            if (h2 <= 0.0) continue;
+            const double h = std::sqrt(h2);
+            int ya = static_cast<int>(std::ceil(d.y - h)), yb = static_cast<int>(std::floor(d.y + h));
+            while (ya <= yb && !inside(gx, ya)) ++ya;
+            while (inside(gx, ya - 1)) --ya;
+            while (yb >= ya && !inside(gx, yb)) --yb;
+            while (inside(gx, yb + 1)) ++yb;
+            ya = std::max(ya, 0);
+            yb = std::min(yb, ny - 1);
+            sp.lo[static_cast<std::size_t>(gx - sp.x0)] = ya;
+            sp.hi[static_cast<std::size_t>(gx - sp.x0)] = yb;
+            if (gx < x0 - 1 || gx > x0 + nx) continue;
+            const int base = (gx - x0 + 1) * stride_ + 1;
+            for (int gy = ya; gy <= yb; ++gy) {
+                const int c = base + gy;
                 int& owner = solid_[static_cast<std::size_t>(c)];
                 if (owner < 0) {
                     owner = k;
@@ -70,6 +90,7 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
                     owner = k;
                 }
             }
+        }
     }
     // wall velocity at the centre of each solid cell, and the mass of newly covered cells
     for (SolidCell& s : solidCells_) {
@@ -78,11 +99,15 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
         const double ex = x0 + lx - d.x, ey = gy - d.y;
         s.ux = d.ux - d.w * ey;
         s.uy = d.uy + d.w * ex;
-        if (!wasSolid_[static_cast<std::size_t>(s.cell)] && lx >= 0 && lx < nx) {
-            ++stats_.covered;
-            stats_.coveredMass[static_cast<std::size_t>(lx)] += density(f, s.cell);
-        }
+        if (!wasSolid_[static_cast<std::size_t>(s.cell)] && lx >= 0 && lx < nx) newlyCovered_.push_back(s.cell);
     }
+    // mass of the newly covered cells, added in cell order (columns, then rows): rank-count invariant
+    std::sort(newlyCovered_.begin(), newlyCovered_.end());
+    for (int c : newlyCovered_) {
+        ++stats_.covered;
+        stats_.coveredMass[static_cast<std::size_t>(c / stride_ - 1)] += density(f, c);
+    }
+    newlyCovered_.clear();
     stats_.solidCells = static_cast<long>(solidCells_.size());
     // cells uncovered since the last map: refilled before the interior update, or after the halo
     // when their neighbours include ghost cells
@@ -102,6 +127,9 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
         if (lx == 0) edgeRefill_[0].push_back(gy);
         if (lx == nx - 1) edgeRefill_[1].push_back(gy);
     }
+    auto byCell = [](const SolidCell& u, const SolidCell& v) { return u.cell < v.cell; };
+    std::sort(earlyRefill_.begin(), earlyRefill_.end(), byCell);  // cell order: the mass sums
+    std::sort(lateRefill_.begin(), lateRefill_.end(), byCell);
     for (int s = 0; s < 2; ++s) {
         std::sort(edgeRefill_[s].begin(), edgeRefill_[s].end());
         std::sort(ghostRefill_[s].begin(), ghostRefill_[s].end());
@@ -113,13 +141,29 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
     lateLinks_.clear();
     for (int k = 0; k < p.size(); ++k) {
         const Disc& d = discs_[static_cast<std::size_t>(k)];
-        const int gxa = std::max(x0, static_cast<int>(std::floor(d.x - d.r)) - 1);
-        const int gxb = std::min(x0 + nx - 1, static_cast<int>(std::ceil(d.x + d.r)) + 1);
-        const int gya = std::max(0, static_cast<int>(std::floor(d.y - d.r)) - 1);
-        const int gyb = std::min(ny - 1, static_cast<int>(std::ceil(d.y + d.r)) + 1);
-        for (int gx = gxa; gx <= gxb; ++gx)
-            for (int gy = gya; gy <= gyb; ++gy) {
-                const int lx = gx - x0;
+        const Span& sp = spans_[static_cast<std::size_t>(k)];
+        const int ncol = static_cast<int>(sp.lo.size());
+        auto lo = [&](int j) { return j >= 0 && j < ncol ? sp.lo[static_cast<std::size_t>(j)] : 1; };
+        auto hi = [&](int j) { return j >= 0 && j < ncol ? sp.hi[static_cast<std::size_t>(j)] : 0; };
+        for (int j = 0; j < ncol; ++j) {
+            const int gx = sp.x0 + j;
+            if (gx < x0 || gx >= x0 + nx) continue;  // links start from this strip's cells
+            // fluid cells next to the circle: within one row of the chords of this and the
+            // neighbouring columns, outside this column's chord
+            int ylo = ny, yhi = -1;
+            for (int jj = j - 1; jj <= j + 1; ++jj)
+                if (lo(jj) <= hi(jj)) {
+                    ylo = std::min(ylo, lo(jj) - 1);
+                    yhi = std::max(yhi, hi(jj) + 1);
+                }
+            ylo = std::max(ylo, 0);
+            yhi = std::min(yhi, ny - 1);
+            const int lx = gx - x0;
+            for (int gy = ylo; gy <= yhi; ++gy) {
+                if (gy >= lo(j) && gy <= hi(j)) {
+                    gy = hi(j);
+                    continue;
+                }
                 const int c = (lx + 1) * stride_ + gy + 1;
                 if (solid_[static_cast<std::size_t>(c)] >= 0) continue;
                 for (int i = 1; i < Q; ++i) {
@@ -155,8 +199,9 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
                     links_.push_back(l);
                 }
             }
+        }
     }
-    linkForce_.assign(3 * links_.size(), 0.0);
+    linkForce_.resize(3 * links_.size());  // every entry is written by the fills
     stats_.links = static_cast<long>(links_.size());
 }
 
@@ -225,6 +270,17 @@ void SolidCoupling::collectForces() {
         c.fx += v[0];
         c.fy += v[1];
         c.t += v[2];
+    }
+}
+
+void SolidCoupling::paintSolid(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const {
+    for (const SolidCell& s : solidCells_) {
+        const int lx = s.cell / stride_ - 1, gy = s.cell % stride_ - 1;
+        if (lx < 0 || lx >= frame_.nx) continue;
+        const std::size_t k = static_cast<std::size_t>(gy) * frame_.nx + lx;
+        rho[k] = 1.0;
+        ux[k] = s.ux;
+        uy[k] = s.uy;
     }
 }
 

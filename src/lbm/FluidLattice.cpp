@@ -73,6 +73,7 @@ double FluidLattice::maxSpeed() const {
         const int c0 = f.index(x, 0);
         for (int y = 0; y < frame_.ny; ++y) {
             const int c = c0 + y;
+            if (mask_ && (*mask_)[static_cast<std::size_t>(c)] >= 0) continue;  // inside a particle
             double r, jx, jy;
             f.moments(c, r, jx, jy);
             const double ux = jx / r - 0.5 * params_.gx, uy = jy / r - 0.5 * params_.gy;

@@ -209,7 +209,8 @@ void Simulation::advance() {
 //  2. start the halo (all nine populations); domain boundaries; refills and link fills that need no
 //     halo data; collide-stream the interior columns;
 //  3. finish the halo; late refills (edge columns) and their exchange; late link fills; the edge
-//     columns; swap; solid cells back to equilibrium;
+//     columns; swap (cells inside particles hold passive "internal fluid": never read by the fluid,
+//     left out of the diagnostics, shown with the particle's velocity in the output);
 //  4. reduce the per-column partial forces to the particles' owners (column order);
 //  5. n_sub DEM sub-steps with that load held (each with its ghost update and reactions), then
 //     the ghosts' full-step velocities for the next map.
@@ -238,7 +239,6 @@ void Simulation::advanceCoupled() {
     timers_.add(Stage::HaloWait, t4 - t3);
     f.updateEdges();
     f.swap();
-    c.settleSolid(f.current());
     double t5 = wallSeconds();
     timers_.add(Stage::Edges, t5 - t4);
     const UnitConverter u = setup_.units();
@@ -261,6 +261,7 @@ double Simulation::totalMass() {
 void Simulation::localFields() {
     if (!fluid_) return;
     fluid_->macroscopic(rho_, ux_, uy_);
+    if (coupling_) coupling_->paintSolid(rho_, ux_, uy_);
     const UnitConverter u = setup_.units();
     p_.resize(rho_.size());
     for (std::size_t k = 0; k < rho_.size(); ++k) {

@@ -44,7 +44,7 @@ def main():
         cd = 2 * d["p0_fluid_fx"][-1] / (1.0 * 0.2 ** 2 * 0.1)
         cl = 2 * d["p0_fluid_fy"][-1] / (1.0 * 0.2 ** 2 * 0.1)
         cells = 2.2 / (0.1 / n) * 0.41 / (0.1 / n)
-        rows.append((n, abs(cd / CD_REF - 1), wall, cd, cl, cells * len(d) / wall / 1e6))
+        rows.append((n, abs(cd / CD_REF - 1), wall, cd, cl, cells * d["step"][-1] / wall / 1e6))
         print(f"      D/dx = {n}: C_D = {cd:.4f} ({100 * (cd / CD_REF - 1):+.3f} %), C_L = {cl:.5f}, {wall:.1f} s")
     if len(rows) == 3:
         x = np.log([r[0] for r in rows])

@@ -56,6 +56,9 @@ public:
     /// finite and makes the output show the particles' velocity there).
     void settleSolid(PopulationField& f) const;
 
+    /// Row-major [ny][nx] fields of this strip: density 1 and the wall velocity in solid cells.
+    void paintSolid(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const;
+
     /// Partial forces of the step, grouped by particle (in local order), columns increasing.
     const std::vector<ColumnForce>& forces() const { return forces_; }
     /// Per cell (PopulationField indexing): >= 0 solid (local particle index at remap), -1 fluid.
@@ -88,6 +91,10 @@ private:
         double x, y, r, ux, uy, w;  // global lattice coordinates and lattice units
         std::int64_t id;
     };
+    struct Span {  // covered rows [lo, hi] per column x0 + j of one disc (lo > hi: none)
+        int x0 = 0;
+        std::vector<int> lo, hi;
+    };
     void fillLinks(PopulationField& f, const std::vector<int>& which);
     void refill(PopulationField& f, const std::vector<SolidCell>& cells);
     void collectForces();
@@ -98,8 +105,9 @@ private:
     std::vector<int> solid_;
     std::vector<std::uint8_t> wasSolid_;
     std::vector<Disc> discs_;
+    std::vector<Span> spans_;
     std::vector<SolidCell> solidCells_, previous_, earlyRefill_, lateRefill_;
-    std::vector<int> edgeRefill_[2], ghostRefill_[2];
+    std::vector<int> edgeRefill_[2], ghostRefill_[2], newlyCovered_;
     std::vector<Link> links_;
     std::vector<double> linkForce_;            // 3 per link: fx, fy, torque
     std::vector<int> earlyLinks_, lateLinks_;  // indices into links_

@@ -1,0 +1,119 @@
+// lbdem-bench-coupled: the JET geometry of SPEC section 5 (dx = 2.3e-4 m, 1144 x 652 cells, a 5 mm
+// jet at 1.5 m/s) over a prepared bed (~2400 grains, bonded with C = 2 N), fully coupled, against
+// the same lattice without particles. Prints lattice steps/s, MLUPS, the time split per stage and
+// the cost of coupling plus DEM relative to the fluid update. Never passes or fails.
+//
+// usage: mpirun -np N lbdem-bench-coupled --bed BED.h5 [--steps 200] [--repeat 3] [--dx 2.3e-4]
+// output (rank 0): '#' lines and 'RESULT key=value ...' lines (case=fluid and case=coupled).
+#include <mpi.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "lbdem/core/Log.hpp"
+#include "lbdem/sim/Simulation.hpp"
+
+namespace {
+std::string sceneText(const std::string& bed, double dx, bool particles) {
+    std::ostringstream s;
+    s << "[domain]\nlength = " << 1144 * 2.3e-4 << "\nheight = 0.15\ndx = " << dx << "\n"
+      << "[fluid]\ndensity = 847.0\nviscosity = 5.0e-5\nlattice_speed = 10.0\ncollision = \"mrt\"\n"
+      << "[boundary]\nleft = \"wall\"\nright = \"wall\"\nbottom = \"wall\"\n"
+      << "[[boundary.top]]\nkind = \"outlet\"\npressure = 0.0\n"
+      << "[[boundary.top]]\nkind = \"velocity\"\nfrom = 0.129\nto = 0.134\nvelocity = [0.0, -1.5]\n";
+    if (particles)
+        s << "[particles]\ndensity = 2230.0\nsource = \"bed\"\nfile = \"" << bed << "\"\n"
+          << "walls = [\"left\", \"right\", \"bottom\"]\n"
+          << "[contact]\nkn = 1.1e5\nrestitution = 0.3\nfriction = 0.3\n[bonds]\nstrength = 2.0\n"
+          << "[coupling]\nhydraulic_radius = 0.8\nsubsteps = 2\n";
+    s << "[run]\nsteps = 1\n[output]\nenabled = false\n";
+    return s.str();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+    MPI_Init(&argc, &argv);
+    int rank = 0, ranks = 1;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+    lbdem::log::setRank(rank);
+    lbdem::log::setQuiet(true);
+    std::string bed;
+    long steps = 200;
+    int repeat = 3;
+    double dx = 2.3e-4;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto next = [&]() -> std::string {
+            if (i + 1 >= argc) MPI_Abort(MPI_COMM_WORLD, 2);
+            return argv[++i];
+        };
+        if (a == "--bed") bed = next();
+        else if (a == "--steps") steps = std::atol(next().c_str());
+        else if (a == "--repeat") repeat = std::max(1, std::atoi(next().c_str()));
+        else if (a == "--dx") dx = std::atof(next().c_str());
+        else {
+            if (rank == 0) std::fprintf(stderr, "lbdem-bench-coupled: unknown option %s\n", a.c_str());
+            MPI_Abort(MPI_COMM_WORLD, 2);
+        }
+    }
+    if (bed.empty()) {
+        if (rank == 0) std::fprintf(stderr, "lbdem-bench-coupled: --bed BED.h5 is required\n");
+        MPI_Finalize();
+        return 2;
+    }
+    int code = 0;
+    try {
+        double fluidSeconds = 0.0;
+        for (const bool particles : {false, true}) {
+            const lbdem::Scene scene = lbdem::Scene::fromString(sceneText(bed, dx, particles), "bench-coupled");
+            lbdem::Simulation sim(MPI_COMM_WORLD, scene, lbdem::RunOptions{});
+            sim.initialise();
+            for (int k = 0; k < 20; ++k) sim.advance();  // warm-up
+            std::vector<std::pair<double, std::pair<lbdem::StageTimers, lbdem::StageTimers>>> blocks;
+            for (int rep = 0; rep < repeat; ++rep) {
+                MPI_Barrier(MPI_COMM_WORLD);
+                const lbdem::StageTimers b0 = sim.timers();
+                const double start = MPI_Wtime();
+                for (long k = 0; k < steps; ++k) sim.advance();
+                MPI_Barrier(MPI_COMM_WORLD);
+                double sec = MPI_Wtime() - start;
+                MPI_Bcast(&sec, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+                blocks.push_back({sec, {b0, sim.timers()}});
+            }
+            std::sort(blocks.begin(), blocks.end(), [](const auto& u, const auto& v) { return u.first < v.first; });
+            const auto& med = blocks[blocks.size() / 2];
+            const double seconds = med.first;
+            if (!particles) fluidSeconds = seconds;
+            auto split = [&](lbdem::Stage s) { return med.second.second.get(s) - med.second.first.get(s); };
+            const double cells = static_cast<double>(sim.setup().nx) * sim.setup().ny;
+            if (rank == 0) {
+                const double collide = split(lbdem::Stage::Interior) + split(lbdem::Stage::Edges);
+                const double links = split(lbdem::Stage::Boundaries) + split(lbdem::Stage::HaloWait);
+                const double coupling = split(lbdem::Stage::Coupling);
+                const double dem = split(lbdem::Stage::DemPairs) + split(lbdem::Stage::DemComm) +
+                                   split(lbdem::Stage::DemIntegrate);
+                std::printf("# case %s: %d x %d cells, %zu grains, %ld steps per block, median of %d\n",
+                            particles ? "coupled" : "fluid", sim.setup().nx, sim.setup().ny,
+                            particles ? sim.demSetup().particles.size() : std::size_t{0}, steps, repeat);
+                std::printf("RESULT case=%s ranks=%d cells=%.0f grains=%zu steps=%ld seconds=%.4f steps_per_s=%.2f "
+                            "mlups=%.2f collide_stream=%.4f boundaries_links_halo=%.4f coupling_map_reduce=%.4f "
+                            "dem=%.4f relative_cost=%.3f\n",
+                            particles ? "coupled" : "fluid", ranks, cells,
+                            particles ? sim.demSetup().particles.size() : std::size_t{0}, steps, seconds,
+                            steps / seconds, cells * steps / seconds / 1e6, collide, links, coupling, dem,
+                            particles ? seconds / fluidSeconds - 1.0 : 0.0);
+                std::fflush(stdout);
+            }
+        }
+    } catch (const std::exception& e) {
+        if (rank == 0) std::fprintf(stderr, "lbdem-bench-coupled: %s\n", e.what());
+        code = 1;
+    }
+    MPI_Finalize();
+    return code;
+}
