@@ -37,7 +37,9 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
     previous_.swap(solidCells_);
     solidCells_.clear();
 
-    // the discs in global lattice coordinates (cell centres at integers) and lattice units
+    // the discs in global lattice coordinates (cell centres at integers) and lattice units; the
+    // last map's discs give the wall velocity of the cells they uncover
+    previousDiscs_.swap(discs_);
     discs_.resize(static_cast<std::size_t>(p.size()));
     const double toLattice = dt_ / dx_;
     for (int k = 0; k < p.size(); ++k) {
@@ -85,27 +87,23 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
                 int& owner = solid_[static_cast<std::size_t>(c)];
                 if (owner < 0) {
                     owner = k;
-                    solidCells_.push_back({c, 0.0, 0.0});
+                    solidCells_.push_back({c, gx - x0, gy, k});
                 } else if (d.id < discs_[static_cast<std::size_t>(owner)].id) {
                     owner = k;
                 }
             }
         }
     }
-    // wall velocity at the centre of each solid cell, and the mass of newly covered cells
-    for (SolidCell& s : solidCells_) {
-        const Disc& d = discs_[static_cast<std::size_t>(solid_[static_cast<std::size_t>(s.cell)])];
-        const int lx = s.cell / stride_ - 1, gy = s.cell % stride_ - 1;
-        const double ex = x0 + lx - d.x, ey = gy - d.y;
-        s.ux = d.ux - d.w * ey;
-        s.uy = d.uy + d.w * ex;
-        if (!wasSolid_[static_cast<std::size_t>(s.cell)] && lx >= 0 && lx < nx) newlyCovered_.push_back(s.cell);
+    // owners (a lower id may have taken a cell over) and the newly covered cells
+    for (SolidCell& sc : solidCells_) {
+        sc.owner = solid_[static_cast<std::size_t>(sc.cell)];
+        if (!wasSolid_[static_cast<std::size_t>(sc.cell)] && sc.lx >= 0 && sc.lx < nx) newlyCovered_.push_back(sc.cell);
     }
     // mass of the newly covered cells, added in cell order (columns, then rows): rank-count invariant
     std::sort(newlyCovered_.begin(), newlyCovered_.end());
     for (int c : newlyCovered_) {
         ++stats_.covered;
-        stats_.coveredMass[static_cast<std::size_t>(c / stride_ - 1)] += density(f, c);
+        stats_.coveredMass[static_cast<std::size_t>(c / stride_ - 1)] += density(f, c);  // few cells
     }
     newlyCovered_.clear();
     stats_.solidCells = static_cast<long>(solidCells_.size());
@@ -119,7 +117,7 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
     }
     for (const SolidCell& s : previous_) {
         if (solid_[static_cast<std::size_t>(s.cell)] >= 0) continue;
-        const int lx = s.cell / stride_ - 1, gy = s.cell % stride_ - 1;
+        const int lx = s.lx, gy = s.y;
         if (lx == -1) ghostRefill_[0].push_back(gy);
         else if (lx == nx) ghostRefill_[1].push_back(gy);
         else if (lx == 0 || lx == nx - 1) lateRefill_.push_back(s);
@@ -209,7 +207,9 @@ void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cel
     for (const SolidCell& s : cells) {
         double rho = 0.0;
         int n = 0;
-        const int lx = s.cell / stride_ - 1, gy = s.cell % stride_ - 1;
+        const int lx = s.lx, gy = s.y;
+        const Disc& d = previousDiscs_[static_cast<std::size_t>(s.owner)];  // it covered the cell
+        const double ux = d.ux - d.w * (gy - d.y), uy = d.uy + d.w * (frame_.x0 + lx - d.x);
         for (int i = 1; i < Q; ++i) {
             const int nbx = lx + cx[i], nby = gy + cy[i];
             if (nbx < -1 || nbx > frame_.nx || nby < 0 || nby >= frame_.ny) continue;
@@ -219,7 +219,7 @@ void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cel
             ++n;
         }
         rho = n > 0 ? rho / n : 1.0;
-        for (int i = 0; i < Q; ++i) f.dir(i)[s.cell] = equilibrium(i, rho, s.ux, s.uy);
+        for (int i = 0; i < Q; ++i) f.dir(i)[s.cell] = equilibrium(i, rho, ux, uy);
         ++stats_.refilled;
         stats_.refilledMass[static_cast<std::size_t>(lx)] += rho;
     }
@@ -275,18 +275,21 @@ void SolidCoupling::collectForces() {
 
 void SolidCoupling::paintSolid(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const {
     for (const SolidCell& s : solidCells_) {
-        const int lx = s.cell / stride_ - 1, gy = s.cell % stride_ - 1;
-        if (lx < 0 || lx >= frame_.nx) continue;
-        const std::size_t k = static_cast<std::size_t>(gy) * frame_.nx + lx;
+        if (s.lx < 0 || s.lx >= frame_.nx) continue;
+        const Disc& d = discs_[static_cast<std::size_t>(s.owner)];
+        const std::size_t k = static_cast<std::size_t>(s.y) * frame_.nx + s.lx;
         rho[k] = 1.0;
-        ux[k] = s.ux;
-        uy[k] = s.uy;
+        ux[k] = d.ux - d.w * (s.y - d.y);
+        uy[k] = d.uy + d.w * (frame_.x0 + s.lx - d.x);
     }
 }
 
 void SolidCoupling::settleSolid(PopulationField& f) const {
-    for (const SolidCell& s : solidCells_)
-        for (int i = 0; i < Q; ++i) f.dir(i)[s.cell] = equilibrium(i, 1.0, s.ux, s.uy);
+    for (const SolidCell& s : solidCells_) {
+        const Disc& d = discs_[static_cast<std::size_t>(s.owner)];
+        const double ux = d.ux - d.w * (s.y - d.y), uy = d.uy + d.w * (frame_.x0 + s.lx - d.x);
+        for (int i = 0; i < Q; ++i) f.dir(i)[s.cell] = equilibrium(i, 1.0, ux, uy);
+    }
 }
 
 }  // namespace lbdem::coupling

@@ -85,7 +85,8 @@ private:
     };
     struct SolidCell {
         int cell;
-        double ux, uy;   // wall velocity at the cell centre (lattice units)
+        int lx, y;       // local column, row
+        int owner;       // disc index in the map that made it solid
     };
     struct Disc {
         double x, y, r, ux, uy, w;  // global lattice coordinates and lattice units
@@ -104,7 +105,7 @@ private:
     int stride_;
     std::vector<int> solid_;
     std::vector<std::uint8_t> wasSolid_;
-    std::vector<Disc> discs_;
+    std::vector<Disc> discs_, previousDiscs_;
     std::vector<Span> spans_;
     std::vector<SolidCell> solidCells_, previous_, earlyRefill_, lateRefill_;
     std::vector<int> edgeRefill_[2], ghostRefill_[2], newlyCovered_;
