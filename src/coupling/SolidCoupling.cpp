@@ -134,9 +134,10 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
     }
     // links from this strip's fluid cells into the circles, disc by disc, columns then rows then
     // directions: the order of the force sums
-    links_.clear();
     earlyLinks_.clear();
     lateLinks_.clear();
+    forces_.clear();
+    partialDisc_.clear();
     for (int k = 0; k < p.size(); ++k) {
         const Disc& d = discs_[static_cast<std::size_t>(k)];
         const Span& sp = spans_[static_cast<std::size_t>(k)];
@@ -176,31 +177,29 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
                     const double cc = px * px + py * py - d.r * d.r;
                     const double disc = std::max(0.0, b * b - 4.0 * a * cc);
                     const double q = std::clamp((-b - std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0);
+                    if (forces_.empty() || partialDisc_.back() != k || forces_.back().column != gx) {
+                        forces_.push_back({d.id, gx, 0.0, 0.0, 0.0});
+                        partialDisc_.push_back(k);
+                    }
                     Link l;
                     l.cell = c;
-                    l.solidCell = cs;
-                    l.column = gx;
+                    l.partial = static_cast<int>(forces_.size()) - 1;
+                    l.gx = gx;
+                    l.gy = gy;
                     l.i = static_cast<std::uint8_t>(i);
                     l.q = q;
-                    l.rx = px + q * cx[i];
-                    l.ry = py + q * cy[i];
-                    l.uwx = d.ux - d.w * l.ry;
-                    l.uwy = d.uy + d.w * l.rx;
-                    l.particle = k;
                     const int sx2 = lx - cx[i], sy2 = gy - cy[i];
                     const int c2 = c - cx[i] * stride_ - cy[i];
                     l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < ny && solid_[static_cast<std::size_t>(c2)] < 0)
                                    ? c2
                                    : -1;
                     const bool early = lx >= kEdgeWidth && lx < nx - kEdgeWidth;
-                    (early ? earlyLinks_ : lateLinks_).push_back(static_cast<int>(links_.size()));
-                    links_.push_back(l);
+                    (early ? earlyLinks_ : lateLinks_).push_back(l);
                 }
             }
         }
     }
-    linkForce_.resize(3 * links_.size());  // every entry is written by the fills
-    stats_.links = static_cast<long>(links_.size());
+    stats_.links = static_cast<long>(earlyLinks_.size() + lateLinks_.size());
 }
 
 void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cells) {
@@ -225,24 +224,28 @@ void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cel
     }
 }
 
-void SolidCoupling::fillLinks(PopulationField& f, const std::vector<int>& which) {
-    for (int li : which) {
-        const Link& l = links_[static_cast<std::size_t>(li)];
+void SolidCoupling::fillLinks(PopulationField& f, const std::vector<Link>& links) {
+    const int stride = stride_;
+    for (const Link& l : links) {
         const int i = l.i, o = opp[i];
+        const Disc& d = discs_[static_cast<std::size_t>(partialDisc_[static_cast<std::size_t>(l.partial)])];
+        // wall point relative to the centre, and the wall velocity there
+        const double rx = l.gx - d.x + l.q * cx[i], ry = l.gy - d.y + l.q * cy[i];
+        const double uwx = d.ux - d.w * ry, uwy = d.uy + d.w * rx;
         const double fi = f.dir(i)[l.cell];
-        const double cu = -6.0 * w[i] * (cx[i] * l.uwx + cy[i] * l.uwy);  // 2 w rho0 (c_o . u_w) / c_s^2
+        const double cu = -6.0 * w[i] * (cx[i] * uwx + cy[i] * uwy);  // 2 w rho0 (c_o . u_w) / c_s^2
         double v;
         if (l.q >= 0.5) v = (fi + (2.0 * l.q - 1.0) * f.dir(o)[l.cell] + cu) / (2.0 * l.q);
         else if (l.second >= 0) v = 2.0 * l.q * fi + (1.0 - 2.0 * l.q) * f.dir(i)[l.second] + cu;
         else v = fi + cu;  // no second fluid node (thin gap, touching discs): half-way bounce-back
-        f.dir(o)[l.solidCell] = v;
+        f.dir(o)[l.cell + cx[i] * stride + cy[i]] = v;
         // Wen et al. (2014): F = (c_i - u_w) f_i^out - (c_o - u_w) f_o^in, with c_o = -c_i
-        const double fx = (cx[i] - l.uwx) * fi + (cx[i] + l.uwx) * v;
-        const double fy = (cy[i] - l.uwy) * fi + (cy[i] + l.uwy) * v;
-        double* out = linkForce_.data() + 3 * li;
-        out[0] = fx;
-        out[1] = fy;
-        out[2] = l.rx * fy - l.ry * fx;
+        const double fx = (cx[i] - uwx) * fi + (cx[i] + uwx) * v;
+        const double fy = (cy[i] - uwy) * fi + (cy[i] + uwy) * v;
+        ColumnForce& out = forces_[static_cast<std::size_t>(l.partial)];
+        out.fx += fx;
+        out.fy += fy;
+        out.t += rx * fy - ry * fx;
     }
 }
 
@@ -253,25 +256,7 @@ void SolidCoupling::applyEarly(PopulationField& f) {
 
 void SolidCoupling::applyLateRefills(PopulationField& f) { refill(f, lateRefill_); }
 
-void SolidCoupling::applyLateLinks(PopulationField& f) {
-    fillLinks(f, lateLinks_);
-    collectForces();
-}
-
-void SolidCoupling::collectForces() {
-    forces_.clear();
-    for (std::size_t li = 0; li < links_.size(); ++li) {
-        const Link& l = links_[li];
-        const double* v = linkForce_.data() + 3 * li;
-        const std::int64_t id = discs_[static_cast<std::size_t>(l.particle)].id;
-        if (forces_.empty() || forces_.back().particle != id || forces_.back().column != l.column)
-            forces_.push_back({id, l.column, 0.0, 0.0, 0.0});
-        ColumnForce& c = forces_.back();
-        c.fx += v[0];
-        c.fy += v[1];
-        c.t += v[2];
-    }
-}
+void SolidCoupling::applyLateLinks(PopulationField& f) { fillLinks(f, lateLinks_); }
 
 void SolidCoupling::paintSolid(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const {
     for (const SolidCell& s : solidCells_) {

@@ -72,16 +72,13 @@ public:
     static constexpr int kEdgeWidth = 2;  // the kernel's edge columns on each side
 
 private:
-    struct Link {
+    struct Link {        // 32 bytes: the wall point and its velocity are recomputed in the fill
         int cell;        // fluid cell x_f
         int second;      // x_f - c_i, or -1 if not a fluid cell (fallback: half-way bounce-back)
-        int solidCell;   // x_f + c_i
-        int column;      // global column of x_f
+        int partial;     // index into forces_: this link's (particle, column)
+        int gx, gy;      // global column and row of x_f
         std::uint8_t i;  // direction from x_f into the solid
         double q;        // wall distance along the link, (0, 1]
-        double uwx, uwy; // wall velocity at the boundary point (lattice units)
-        double rx, ry;   // boundary point minus particle centre (lattice units)
-        int particle;    // local index
     };
     struct SolidCell {
         int cell;
@@ -96,9 +93,8 @@ private:
         int x0 = 0;
         std::vector<int> lo, hi;
     };
-    void fillLinks(PopulationField& f, const std::vector<int>& which);
+    void fillLinks(PopulationField& f, const std::vector<Link>& links);
     void refill(PopulationField& f, const std::vector<SolidCell>& cells);
-    void collectForces();
 
     StripFrame frame_;
     double ratio_, dx_, dt_;
@@ -109,9 +105,8 @@ private:
     std::vector<Span> spans_;
     std::vector<SolidCell> solidCells_, previous_, earlyRefill_, lateRefill_;
     std::vector<int> edgeRefill_[2], ghostRefill_[2], newlyCovered_;
-    std::vector<Link> links_;
-    std::vector<double> linkForce_;            // 3 per link: fx, fy, torque
-    std::vector<int> earlyLinks_, lateLinks_;  // indices into links_
+    std::vector<Link> earlyLinks_, lateLinks_;  // generation order: particle, column, row, direction
+    std::vector<int> partialDisc_;              // disc of each entry of forces_
     std::vector<ColumnForce> forces_;
     CouplingStats stats_;
 };
