@@ -200,6 +200,16 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
         }
     }
     stats_.links = static_cast<long>(earlyLinks_.size() + lateLinks_.size());
+    // stable counting sort of the early links by column: a (particle, column) keeps its order
+    columnStart_.assign(static_cast<std::size_t>(nx) + 1, 0);
+    for (const Link& l : earlyLinks_) ++columnStart_[static_cast<std::size_t>(l.gx - x0) + 1];
+    for (int x = 0; x < nx; ++x) columnStart_[static_cast<std::size_t>(x) + 1] += columnStart_[static_cast<std::size_t>(x)];
+    earlyByColumn_.resize(earlyLinks_.size());
+    {
+        std::vector<int>& fill = fillScratch_;
+        fill.assign(columnStart_.begin(), columnStart_.end() - 1);
+        for (const Link& l : earlyLinks_) earlyByColumn_[static_cast<std::size_t>(fill[static_cast<std::size_t>(l.gx - x0)]++)] = l;
+    }
 }
 
 void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cells) {
@@ -224,9 +234,11 @@ void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cel
     }
 }
 
-void SolidCoupling::fillLinks(PopulationField& f, const std::vector<Link>& links) {
+void SolidCoupling::fillLinks(PopulationField& f, std::vector<Link>::const_iterator begin,
+                              std::vector<Link>::const_iterator end) {
     const int stride = stride_;
-    for (const Link& l : links) {
+    for (auto it = begin; it != end; ++it) {
+        const Link& l = *it;
         const int i = l.i, o = opp[i];
         const Disc& d = discs_[static_cast<std::size_t>(partialDisc_[static_cast<std::size_t>(l.partial)])];
         // wall point relative to the centre, and the wall velocity there
@@ -251,12 +263,22 @@ void SolidCoupling::fillLinks(PopulationField& f, const std::vector<Link>& links
 
 void SolidCoupling::applyEarly(PopulationField& f) {
     refill(f, earlyRefill_);
-    fillLinks(f, earlyLinks_);
+    fillLinks(f, earlyLinks_.begin(), earlyLinks_.end());
+}
+
+void SolidCoupling::applyEarlyRefills(PopulationField& f) { refill(f, earlyRefill_); }
+
+void SolidCoupling::fillEarlyColumns(PopulationField& f, int x0, int x1) {
+    x0 = std::max(x0, 0);
+    x1 = std::min(x1, frame_.nx);
+    if (x0 >= x1) return;
+    fillLinks(f, earlyByColumn_.begin() + columnStart_[static_cast<std::size_t>(x0)],
+              earlyByColumn_.begin() + columnStart_[static_cast<std::size_t>(x1)]);
 }
 
 void SolidCoupling::applyLateRefills(PopulationField& f) { refill(f, lateRefill_); }
 
-void SolidCoupling::applyLateLinks(PopulationField& f) { fillLinks(f, lateLinks_); }
+void SolidCoupling::applyLateLinks(PopulationField& f) { fillLinks(f, lateLinks_.begin(), lateLinks_.end()); }
 
 void SolidCoupling::paintSolid(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const {
     for (const SolidCell& s : solidCells_) {

@@ -223,10 +223,20 @@ void Simulation::advanceCoupled() {
     timers_.add(Stage::Coupling, t1 - t0);
     halo_->start(f.current());
     f.fillLocalGhosts(step_);
-    c.applyEarly(f.current());
+    c.applyEarlyRefills(f.current());
     double t2 = wallSeconds();
     timers_.add(Stage::Boundaries, t2 - t1);
-    f.updateInterior();
+    // the interior in blocks of columns, each just after the link fills that start in it (their
+    // reads and writes leave the block's populations in cache for the kernel)
+    {
+        const int w = f.edgeWidth(), nx = f.frame().nx;
+        constexpr int kBlock = 8;
+        for (int a = w; a < nx - w; a += kBlock) {
+            const int b = std::min(a + kBlock, nx - w);
+            c.fillEarlyColumns(f.current(), a, b);
+            f.updateColumns(a, b);
+        }
+    }
     double t3 = wallSeconds();
     timers_.add(Stage::Interior, t3 - t2);
     halo_->finish(f.current());

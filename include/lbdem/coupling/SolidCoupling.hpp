@@ -43,6 +43,11 @@ public:
     void remap(const dem::ParticleStore& p, const PopulationField& f);
     /// Refills and link fills that need no halo data (before the interior update).
     void applyEarly(PopulationField& f);
+    /// The same in two parts, so the link fills of a block of columns can run just before the
+    /// kernel updates that block (its populations are then in cache): first the refills, then the
+    /// fills of links starting in local columns [x0, x1) of the interior.
+    void applyEarlyRefills(PopulationField& f);
+    void fillEarlyColumns(PopulationField& f, int x0, int x1);
     /// After the halo: refills of cells in the edge columns (their neighbours include ghost cells).
     void applyLateRefills(PopulationField& f);
     /// Rows of this strip's column 0 (side 0) or nx-1 (side 1) refilled late: the neighbour's ghost
@@ -93,7 +98,7 @@ private:
         int x0 = 0;
         std::vector<int> lo, hi;
     };
-    void fillLinks(PopulationField& f, const std::vector<Link>& links);
+    void fillLinks(PopulationField& f, std::vector<Link>::const_iterator begin, std::vector<Link>::const_iterator end);
     void refill(PopulationField& f, const std::vector<SolidCell>& cells);
 
     StripFrame frame_;
@@ -106,7 +111,10 @@ private:
     std::vector<SolidCell> solidCells_, previous_, earlyRefill_, lateRefill_;
     std::vector<int> edgeRefill_[2], ghostRefill_[2], newlyCovered_;
     std::vector<Link> earlyLinks_, lateLinks_;  // generation order: particle, column, row, direction
+    std::vector<Link> earlyByColumn_;           // earlyLinks_ stably sorted by column
+    std::vector<int> columnStart_;              // earlyByColumn_ offsets per local column (nx + 1)
     std::vector<int> partialDisc_;              // disc of each entry of forces_
+    std::vector<int> fillScratch_;
     std::vector<ColumnForce> forces_;
     CouplingStats stats_;
 };
