@@ -22,6 +22,12 @@ WHAT = {
     "disc_channel": "fluid-particle coupling: fixed disc in a channel (Schaefer & Turek 1996, 2D-1, Re = 20), "
                     "Bouzidi bounce-back and Wen et al. momentum exchange; error = relative error of the drag "
                     "coefficient against C_D = 5.5795 after 40 s; resolution = D/dx; tau = 0.6",
+    "translating_disc": "coupling: a disc driven at 0.1 m/s along a closed channel 4 D wide (Re = 10); error = "
+                        "relative difference of the mean drag (t = 0.6-1 s) from the Richardson value of the two "
+                        "finest resolutions; resolution = D/dx",
+    "settling_disc": "coupling: a free disc settling in a closed channel (cases/settling_disc.toml); error = "
+                     "relative difference of the velocity at 2.5 s from the Richardson value; resolution = D/dx "
+                     "(slow convergence: the extrapolation is uncertain)",
 }
 
 

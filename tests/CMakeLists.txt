@@ -38,3 +38,7 @@ add_test(NAME validation.disc_channel
 add_test(NAME mpi.coupling
          COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/coupling.py
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/coupling)
+add_test(NAME validation.moving_disc
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/moving_disc.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/moving_disc
+                 --settling ${PROJECT_SOURCE_DIR}/cases/settling_disc.toml --csv-dir ${PROJECT_BINARY_DIR}/validation)

@@ -1,0 +1,143 @@
+#!/usr/bin/python3
+"""Moving-boundary checks of the coupling, each at three resolutions, with error against run time.
+
+translating_disc: a disc driven at U = 0.1 m/s along the axis of a closed channel 4 D wide
+(Re = U D / nu = 10), D/dx = 8, 16, 32, tau = 0.6. The mean drag over t = 0.6-1.0 s converges:
+Richardson extrapolation from the two finest gives the reference; the error of each resolution is
+reported against it with the observed order. The force history's single-step departures from its
+0.05 s running mean (cells covered and uncovered by the moving disc) are reported and bounded.
+
+settling_disc: cases/settling_disc.toml (a free disc settling in a closed channel) at D/dx = 8, 12,
+16: the velocity at t = 2.5 s, Richardson reference, observed order; differences must shrink.
+"""
+import argparse
+import csv
+import math
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mpi"))
+from common import check, run  # noqa: E402
+
+TRANSLATING = """
+[domain]
+length = 0.2
+height = 0.04
+dx = 1.25e-3
+[fluid]
+density = 1000.0
+viscosity = 1.0e-4
+tau = 0.6
+[boundary]
+left = "wall"
+right = "wall"
+bottom = "wall"
+top = "wall"
+[particles]
+density = 2000.0
+gravity = [0.0, 0.0]
+source = "grains"
+walls = []
+[[particles.grain]]
+x = 0.03
+y = 0.02
+r = 0.005
+kind = "driven"
+velocity = [0.1, 0.0]
+[coupling]
+hydraulic_radius = 1.0
+[run]
+end_time = 1.0
+[output]
+series_interval = 0.002
+track = [0]
+"""
+
+
+def richardson(ns, values):
+    """Reference from the two finest and the observed order from all three."""
+    (n1, n2, n3), (f1, f2, f3) = ns, values
+    r = n2 / n1
+    p = math.log(abs((f1 - f2) / (f2 - f3))) / math.log(r) if f2 != f3 and f1 != f2 else float("nan")
+    ref = f3 + (f3 - f2) / ((n3 / n2) ** p - 1) if math.isfinite(p) else f3
+    return ref, p
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--lbdem", required=True)
+    ap.add_argument("--mpirun", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--settling", required=True)
+    ap.add_argument("--csv-dir", required=True)
+    a = ap.parse_args()
+    os.makedirs(a.work, exist_ok=True)
+    os.makedirs(a.csv_dir, exist_ok=True)
+    failures = []
+
+    def lbdem(args):
+        t0 = time.time()
+        code, so, se = run(a.mpirun, a.lbdem, 2, args + ["--overwrite", "--quiet"])
+        if code != 0:
+            print(so[-1500:], se[-1500:])
+        return code, time.time() - t0
+
+    # translating disc
+    scene = os.path.join(a.work, "translating.toml")
+    open(scene, "w").write(TRANSLATING)
+    ns, drags, walls, spikes = [8, 16, 32], [], [], []
+    for n in ns:
+        out = os.path.join(a.work, f"t{n}")
+        code, wall = lbdem([scene, "--out", out, "--set", f"domain.dx={0.01 / n!r}"])
+        check(code == 0, f"translating disc D/dx = {n} runs", failures)
+        d = np.genfromtxt(os.path.join(out, "series.csv"), delimiter=",", names=True)
+        t, f = d["time"], d["p0_fluid_fx"]
+        m = (t >= 0.6) & (t <= 1.0)
+        k = max(1, int(round(0.05 / (t[1] - t[0]))))
+        smooth = np.convolve(f, np.ones(k) / k, mode="same")
+        drags.append(float(np.mean(f[m])))
+        spikes.append(float(np.max(np.abs(f[m] - smooth[m])) / abs(np.mean(f[m]))))
+        walls.append(wall)
+    ref, p = richardson(ns, drags)
+    rows = [("translating_disc", n, abs(fd / ref - 1), w, p) for n, fd, w in zip(ns, drags, walls)]
+    for n, fd, s, w in zip(ns, drags, spikes, walls):
+        print(f"      D/dx = {n}: mean drag {fd:.5f} N/m ({100 * (fd / ref - 1):+.2f} % of the Richardson value "
+              f"{ref:.5f}), largest single-step departure {100 * s:.0f} % of the mean, {w:.1f} s")
+    check(abs(drags[2] - drags[1]) < abs(drags[1] - drags[0]), "translating disc: the drag converges", failures)
+    check(p > 1.0, f"translating disc: observed order {p:.2f} (> 1)", failures)
+    check(max(spikes) < 0.6, f"translating disc: single-step force departures below 60 % of the mean drag "
+          f"(largest {100 * max(spikes):.0f} %; cells covered and refilled by the moving disc)", failures)
+
+    # settling disc
+    ns2, vels, walls2 = [8, 12, 16], [], []
+    for n in ns2:
+        out = os.path.join(a.work, f"s{n}")
+        code, wall = lbdem([a.settling, "--out", out, "--set", f"domain.dx={2.5e-3 / n!r}",
+                            "--set", "run.end_time=2.5", "--set", "output.snapshot_interval=0"])
+        check(code == 0, f"settling disc D/dx = {n} runs", failures)
+        d = np.genfromtxt(os.path.join(out, "series.csv"), delimiter=",", names=True)
+        vels.append(float(d["p0_vy"][-1]))
+        walls2.append(wall)
+    ref2, p2 = richardson(ns2, vels)
+    for n, v, w in zip(ns2, vels, walls2):
+        print(f"      D/dx = {n}: settling velocity {v * 1000:.3f} mm/s at 2.5 s ({100 * (v / ref2 - 1):+.2f} % of "
+              f"the Richardson value {ref2 * 1000:.3f} mm/s), {w:.1f} s")
+    rows += [("settling_disc", n, abs(v / ref2 - 1), w, p2) for n, v, w in zip(ns2, vels, walls2)]
+    check(abs(vels[2] - vels[1]) < abs(vels[1] - vels[0]), "settling disc: the velocity converges", failures)
+
+    for case in ("translating_disc", "settling_disc"):
+        with open(os.path.join(a.csv_dir, case + ".csv"), "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["case", "resolution", "l2_error", "wall_seconds", "mlups", "ranks", "bound", "order"])
+            for r in rows:
+                if r[0] == case:
+                    w.writerow([case, r[1], r[2], r[3], 0.0, 2, 0.0, r[4]])
+    print(f"{len(failures)} failure(s)")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
