@@ -258,6 +258,7 @@ void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<dem::P
         s.ht[i] += t;
     };
     for (const auto& p : partials) {
+        if (p.particle < 0) continue;  // a fixed ring of the lattice, not a particle
         const int i = local(p.particle);
         if (i < 0) throw std::runtime_error("hydrodynamic load for particle " + std::to_string(p.particle) +
                                             ", unknown on rank " + std::to_string(rank_));
@@ -276,6 +277,7 @@ void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<dem::P
     };
     addBuffer(bufFL_);
     for (const auto& p : partials) {
+        if (p.particle < 0) continue;
         const int i = local(p.particle);
         if (i < owned) add(i, p.fx, p.fy, p.t);
     }

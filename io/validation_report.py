@@ -22,6 +22,11 @@ WHAT = {
     "disc_channel": "fluid-particle coupling: fixed disc in a channel (Schaefer & Turek 1996, 2D-1, Re = 20), "
                     "Bouzidi bounce-back and Wen et al. momentum exchange; error = relative error of the drag "
                     "coefficient against C_D = 5.5795 after 40 s; resolution = D/dx; tau = 0.6",
+    "couette_disc": "coupling: circular Couette flow, a disc (R1 = 1 cm) turning at 1 rad/s inside a fixed ring "
+                    "(R2 = 2 cm), both with Bouzidi bounce-back; error = L2 of u_theta against A r + B/r; "
+                    "resolution = R1/dx; tau = 0.8",
+    "couette_disc_torque": "the same: relative error of the torque on the disc against "
+                           "-4 pi rho nu Omega R1^2 R2^2 / (R2^2 - R1^2)",
     "translating_disc": "coupling: a disc driven at 0.1 m/s along a closed channel 4 D wide (Re = 10); error = "
                         "relative difference of the mean drag (t = 0.6-1 s) from the Richardson value of the two "
                         "finest resolutions; resolution = D/dx",

@@ -52,6 +52,13 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
         d.w = p.w[k] * dt_;
         d.id = p.id[k];
     }
+    // fixed rings (solid outside a circle) as pseudo discs after the particles, ids -1, -2, ...
+    const int nDiscs = p.size();
+    for (std::size_t g = 0; g < rings_.size(); ++g) {
+        Disc d{rings_[g][0] / dx_ - 0.5, rings_[g][1] / dx_ - 0.5, rings_[g][2] / dx_, 0.0, 0.0, 0.0,
+               -1 - static_cast<std::int64_t>(g)};
+        discs_.push_back(d);
+    }
     // mark covered cells (columns [-1, nx], rows [0, ny)); a cell in two circles goes to the lower id.
     // Per column the covered rows are an interval (the chord), found from sqrt and then settled by
     // the exact test |x - X|^2 < R^2 at its ends; the intervals are kept for the link search.
@@ -93,6 +100,20 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
                 }
             }
         }
+    }
+    // rings: every cell of the strip outside the circle is wall (they never move: no refill)
+    for (std::size_t g = 0; g < rings_.size(); ++g) {
+        const int k = nDiscs + static_cast<int>(g);
+        const Disc& d = discs_[static_cast<std::size_t>(k)];
+        for (int gx = x0 - 1; gx <= x0 + nx; ++gx)
+            for (int gy = 0; gy < ny; ++gy) {
+                const double ex = gx - d.x, ey = gy - d.y;
+                if (ex * ex + ey * ey < d.r * d.r) continue;
+                const int c = (gx - x0 + 1) * stride_ + gy + 1;
+                if (solid_[static_cast<std::size_t>(c)] >= 0) continue;
+                solid_[static_cast<std::size_t>(c)] = k;
+                solidCells_.push_back({c, gx - x0, gy, k});
+            }
     }
     // owners (a lower id may have taken a cell over) and the newly covered cells
     for (SolidCell& sc : solidCells_) {
@@ -177,6 +198,49 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
                     const double cc = px * px + py * py - d.r * d.r;
                     const double disc = std::max(0.0, b * b - 4.0 * a * cc);
                     const double q = std::clamp((-b - std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0);
+                    if (forces_.empty() || partialDisc_.back() != k || forces_.back().column != gx) {
+                        forces_.push_back({d.id, gx, 0.0, 0.0, 0.0});
+                        partialDisc_.push_back(k);
+                    }
+                    Link l;
+                    l.cell = c;
+                    l.partial = static_cast<int>(forces_.size()) - 1;
+                    l.gx = gx;
+                    l.gy = gy;
+                    l.i = static_cast<std::uint8_t>(i);
+                    l.q = q;
+                    const int sx2 = lx - cx[i], sy2 = gy - cy[i];
+                    const int c2 = c - cx[i] * stride_ - cy[i];
+                    l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < ny && solid_[static_cast<std::size_t>(c2)] < 0)
+                                   ? c2
+                                   : -1;
+                    const bool early = lx >= kEdgeWidth && lx < nx - kEdgeWidth;
+                    (early ? earlyLinks_ : lateLinks_).push_back(l);
+                }
+            }
+        }
+    }
+    // links from fluid cells inside a ring to its wall: the ray leaves the circle (larger root)
+    for (std::size_t g = 0; g < rings_.size(); ++g) {
+        const int k = nDiscs + static_cast<int>(g);
+        const Disc& d = discs_[static_cast<std::size_t>(k)];
+        for (int gx = x0; gx < x0 + nx; ++gx) {
+            const int lx = gx - x0;
+            for (int gy = 0; gy < ny; ++gy) {
+                const double px = gx - d.x, py = gy - d.y;
+                const double r2 = px * px + py * py;
+                if (r2 >= d.r * d.r || r2 < (d.r - 2.0) * (d.r - 2.0)) continue;
+                const int c = (lx + 1) * stride_ + gy + 1;
+                if (solid_[static_cast<std::size_t>(c)] >= 0) continue;
+                for (int i = 1; i < Q; ++i) {
+                    const int sy = gy + cy[i];
+                    if (sy < 0 || sy >= ny) continue;
+                    const int cs = c + cx[i] * stride_ + cy[i];
+                    if (solid_[static_cast<std::size_t>(cs)] != k) continue;
+                    const double a = cx[i] * cx[i] + cy[i] * cy[i];
+                    const double b = 2.0 * (cx[i] * px + cy[i] * py);
+                    const double cc = r2 - d.r * d.r;
+                    const double q = std::clamp((-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * cc))) / (2.0 * a), 1e-6, 1.0);
                     if (forces_.empty() || partialDisc_.back() != k || forces_.back().column != gx) {
                         forces_.push_back({d.id, gx, 0.0, 0.0, 0.0});
                         partialDisc_.push_back(k);

@@ -47,6 +47,8 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         // sub-cycling (Feng et al. 2007): n_sub DEM steps per lattice step, the hydrodynamic load held
         const SceneTable c = scene["coupling"];
         hydraulicRatio_ = c.number("hydraulic_radius", 0.8, Range{0.0, 1.0, true, false});
+        for (const SceneTable& r : c.tableArray("ring"))
+            rings_.push_back({r.number("x"), r.number("y"), r.number("r", Range::positive())});
         const long minimum = static_cast<long>(std::ceil(setup_.dt / dem_.dtLimit * (1.0 - 1e-12)));
         if (c.has("substeps")) {
             substeps_ = c.integer("substeps", Range::closed(1, 100000));
@@ -80,6 +82,7 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         fluid_ = std::make_unique<FluidLattice>(frame, setup_.collision, setup_.boundaries);
         if (coupled) {
             coupling_ = std::make_unique<coupling::SolidCoupling>(frame, hydraulicRatio_, setup_.dx, setup_.dt);
+            for (const auto& r : rings_) coupling_->addRing(r[0], r[1], r[2]);
             fluid_->setEdgeWidth(coupling::SolidCoupling::kEdgeWidth);
             fluid_->setSolidMask(&coupling_->solid());
         }

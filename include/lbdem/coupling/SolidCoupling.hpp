@@ -16,6 +16,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -36,6 +37,11 @@ class SolidCoupling {
 public:
     /// `hydraulicRatio` R_h, `dx` (m) and `dt` (s, the lattice step) to put particles in lattice units.
     SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt);
+
+    /// A fixed ring: the cells outside the circle of centre (x, y) and radius r (m) are wall, with
+    /// the same interpolated bounce-back (circular Couette validation). Its force partials carry
+    /// negative ids and go to no particle.
+    void addRing(double x, double y, double r) { rings_.push_back({x, y, r}); }
 
     /// Marks the cells covered by the particles (owned and ghosts) at their current positions,
     /// schedules refills for cells that stopped being solid and builds the link list. Reads `f`
@@ -108,6 +114,7 @@ private:
     std::vector<std::uint8_t> wasSolid_;
     std::vector<Disc> discs_, previousDiscs_;
     std::vector<Span> spans_;
+    std::vector<std::array<double, 3>> rings_;
     std::vector<SolidCell> solidCells_, previous_, earlyRefill_, lateRefill_;
     std::vector<int> edgeRefill_[2], ghostRefill_[2], newlyCovered_;
     std::vector<Link> earlyLinks_, lateLinks_;  // generation order: particle, column, row, direction
