@@ -27,6 +27,9 @@ WHAT = {
                     "resolution = R1/dx; tau = 0.8",
     "couette_disc_torque": "the same: relative error of the torque on the disc against "
                            "-4 pi rho nu Omega R1^2 R2^2 / (R2^2 - R1^2)",
+    "galilean_disc": "coupling: Galilean invariance in a periodic box, a fixed disc in fluid at 0.02 m/s against a "
+                     "disc driven at -0.02 m/s through fluid at rest (Re = 20); error = relative difference of "
+                     "the mean drag over t = 0.5-2 s; resolution = D/dx; tau = 0.56",
     "translating_disc": "coupling: a disc driven at 0.1 m/s along a closed channel 4 D wide (Re = 10); error = "
                         "relative difference of the mean drag (t = 0.6-1 s) from the Richardson value of the two "
                         "finest resolutions; resolution = D/dx",

@@ -46,3 +46,7 @@ add_test(NAME validation.couette_disc
          COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/couette_disc.py
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/couette_disc
                  --csv ${PROJECT_BINARY_DIR}/validation/couette_disc.csv)
+add_test(NAME validation.galilean
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/galilean.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/galilean
+                 --csv ${PROJECT_BINARY_DIR}/validation/galilean_disc.csv)

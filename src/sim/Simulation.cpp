@@ -63,9 +63,9 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         }
         dem_.dt = setup_.dt / static_cast<double>(substeps_);
         dem_.laws.dt = dem_.dt;
-        if (setup_.boundaries.periodicX())
-            throw SceneError(scene.name() + ": particles with a periodic x boundary are not supported (strips "
-                                            "exchange particles with their neighbours only)");
+        // periodic x: the lattice wraps, the particles do not; checkParticles() stops a run whose
+        // particles come within the ghost range of x = 0 or x = L
+        periodicParticles_ = setup_.boundaries.periodicX();
     }
     if (!setup_.fluid) setup_.dt = dem_.dt;
     readRunSetup(scene, setup_);

@@ -154,10 +154,11 @@ void Simulation::checkBonds() {
 void Simulation::checkParticles() {
     const dem::ParticleStore& s = particles_->store();
     int bad = -1;
+    const double margin = periodicParticles_ ? -dem_.ghostRange : 0.0;  // periodic x: stay clear of the wrap
     for (int i = 0; i < s.owned() && bad < 0; ++i)
         if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.vx[i]) ||
-            !std::isfinite(s.vy[i]) || !std::isfinite(s.w[i]) || s.x[i] < -s.r[i] ||
-            s.x[i] > setup_.length + s.r[i] || s.y[i] < -s.r[i] || s.y[i] > setup_.height + s.r[i])
+            !std::isfinite(s.vy[i]) || !std::isfinite(s.w[i]) || s.x[i] < -s.r[i] - margin ||
+            s.x[i] > setup_.length + s.r[i] + margin || s.y[i] < -s.r[i] || s.y[i] > setup_.height + s.r[i])
             bad = i;
     const int where = firstRankWhere(comm_, bad >= 0);
     if (where < 0) return;
@@ -167,7 +168,10 @@ void Simulation::checkParticles() {
           << s.id[bad] << " on rank " << rank_ << " at (" << s.x[bad] << ", " << s.y[bad]
           << ") m with velocity (" << s.vx[bad] << ", " << s.vy[bad]
           << ") m/s is non-finite or outside the domain [0, " << setup_.length << "] x [0, " << setup_.height
-          << "] m; the last snapshot written before this step is intact";
+          << "] m"
+          << (periodicParticles_ ? " (with periodic x, particles must stay a ghost range away from x = 0 and x = L)"
+                                 : "")
+          << "; the last snapshot written before this step is intact";
     throw UnstableRun(broadcastText(comm_, where, m.str()));
 }
 

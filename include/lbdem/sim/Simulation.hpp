@@ -130,6 +130,7 @@ private:
     std::unique_ptr<coupling::SolidCoupling> coupling_;
     double hydraulicRatio_ = 0.8;
     long substeps_ = 1;
+    bool periodicParticles_ = false;
     std::vector<std::array<double, 3>> rings_;  // coupling.ring: x, y, r (m)
     long totalParticles_ = 0, totalBonds_ = 0, neighbourBuilds_ = 0;
     double particleMass_ = 0, lastKinetic_ = 0;
