@@ -152,6 +152,9 @@ std::string Simulation::summary() const {
                       " m, strips of dx = ", setup_.dx, " m\n  run            ", setup_.steps, " steps, ",
                       setup_.endTime, " s\n");
     if (particles_) s += dem_.summary();
+    if (coupling_)
+        s += log::cat("  coupling       hydraulic radius ", hydraulicRatio_, " r, ", substeps_,
+                      " DEM sub-steps per lattice step (DEM dt = ", dem_.dt, " s), ", rings_.size(), " fixed ring(s)\n");
     return s + "  strips         " + layout_.describe() + "\n";
 }
 
