@@ -26,6 +26,26 @@ SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, dou
     stats_.refilledMass.assign(static_cast<std::size_t>(frame.nx), 0.0);
 }
 
+void SolidCoupling::addLink(int disc, int cell, int gx, int gy, int i, double q) {
+    if (forces_.empty() || partialDisc_.back() != disc || forces_.back().column != gx) {
+        forces_.push_back({discs_[static_cast<std::size_t>(disc)].id, gx, 0.0, 0.0, 0.0});
+        partialDisc_.push_back(disc);
+    }
+    const int nx = frame_.nx, ny = frame_.ny, lx = gx - frame_.x0;
+    Link l;
+    l.cell = cell;
+    l.partial = static_cast<int>(forces_.size()) - 1;
+    l.gx = gx;
+    l.gy = gy;
+    l.i = static_cast<std::uint8_t>(i);
+    l.q = q;
+    const int sx2 = lx - cx[i], sy2 = gy - cy[i];
+    const int c2 = cell - cx[i] * stride_ - cy[i];
+    l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < ny && solid_[static_cast<std::size_t>(c2)] < 0) ? c2 : -1;
+    const bool early = lx >= kEdgeWidth && lx < nx - kEdgeWidth;
+    (early ? earlyLinks_ : lateLinks_).push_back(l);
+}
+
 void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f) {
     const int nx = frame_.nx, ny = frame_.ny, x0 = frame_.x0;
     // forget the flags of two steps ago, remember the last map as "was solid"
@@ -198,24 +218,7 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
                     const double cc = px * px + py * py - d.r * d.r;
                     const double disc = std::max(0.0, b * b - 4.0 * a * cc);
                     const double q = std::clamp((-b - std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0);
-                    if (forces_.empty() || partialDisc_.back() != k || forces_.back().column != gx) {
-                        forces_.push_back({d.id, gx, 0.0, 0.0, 0.0});
-                        partialDisc_.push_back(k);
-                    }
-                    Link l;
-                    l.cell = c;
-                    l.partial = static_cast<int>(forces_.size()) - 1;
-                    l.gx = gx;
-                    l.gy = gy;
-                    l.i = static_cast<std::uint8_t>(i);
-                    l.q = q;
-                    const int sx2 = lx - cx[i], sy2 = gy - cy[i];
-                    const int c2 = c - cx[i] * stride_ - cy[i];
-                    l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < ny && solid_[static_cast<std::size_t>(c2)] < 0)
-                                   ? c2
-                                   : -1;
-                    const bool early = lx >= kEdgeWidth && lx < nx - kEdgeWidth;
-                    (early ? earlyLinks_ : lateLinks_).push_back(l);
+                    addLink(k, c, gx, gy, i, q);
                 }
             }
         }
@@ -241,24 +244,7 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
                     const double b = 2.0 * (cx[i] * px + cy[i] * py);
                     const double cc = r2 - d.r * d.r;
                     const double q = std::clamp((-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * cc))) / (2.0 * a), 1e-6, 1.0);
-                    if (forces_.empty() || partialDisc_.back() != k || forces_.back().column != gx) {
-                        forces_.push_back({d.id, gx, 0.0, 0.0, 0.0});
-                        partialDisc_.push_back(k);
-                    }
-                    Link l;
-                    l.cell = c;
-                    l.partial = static_cast<int>(forces_.size()) - 1;
-                    l.gx = gx;
-                    l.gy = gy;
-                    l.i = static_cast<std::uint8_t>(i);
-                    l.q = q;
-                    const int sx2 = lx - cx[i], sy2 = gy - cy[i];
-                    const int c2 = c - cx[i] * stride_ - cy[i];
-                    l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < ny && solid_[static_cast<std::size_t>(c2)] < 0)
-                                   ? c2
-                                   : -1;
-                    const bool early = lx >= kEdgeWidth && lx < nx - kEdgeWidth;
-                    (early ? earlyLinks_ : lateLinks_).push_back(l);
+                    addLink(k, c, gx, gy, i, q);
                 }
             }
         }

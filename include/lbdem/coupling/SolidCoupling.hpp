@@ -106,6 +106,8 @@ private:
     };
     void fillLinks(PopulationField& f, std::vector<Link>::const_iterator begin, std::vector<Link>::const_iterator end);
     void refill(PopulationField& f, const std::vector<SolidCell>& cells);
+    /// Appends the link from fluid cell `cell` (global gx, gy) along direction i into disc `disc`.
+    void addLink(int disc, int cell, int gx, int gy, int i, double q);
 
     StripFrame frame_;
     double ratio_, dx_, dt_;
