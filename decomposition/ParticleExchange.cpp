@@ -238,7 +238,8 @@ void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<dem::P
     ParticleStore& s = sys.store();
     const int owned = s.owned();
     // gid -> local index of every local particle (owned first)
-    std::vector<std::pair<std::int64_t, int>> index(static_cast<std::size_t>(s.size()));
+    std::vector<std::pair<std::int64_t, int>>& index = idIndex_;  // kept: no allocation per step
+    index.resize(static_cast<std::size_t>(s.size()));
     for (int i = 0; i < s.size(); ++i) index[static_cast<std::size_t>(i)] = {s.id[i], i};
     std::sort(index.begin(), index.end());
     auto local = [&](std::int64_t gid) {

@@ -66,6 +66,7 @@ private:
     int ghostsFromLeft_ = 0, ghostsFromRight_ = 0;
     int reactionsFromLeft_ = 0, reactionsFromRight_ = 0;
     std::vector<double> bufTL_, bufTR_, bufFL_, bufFR_;
+    std::vector<std::pair<std::int64_t, int>> idIndex_;
     double sent_ = 0;
 };
 
