@@ -311,11 +311,6 @@ void SolidCoupling::fillLinks(PopulationField& f, std::vector<Link>::const_itera
     }
 }
 
-void SolidCoupling::applyEarly(PopulationField& f) {
-    refill(f, earlyRefill_);
-    fillLinks(f, earlyLinks_.begin(), earlyLinks_.end());
-}
-
 void SolidCoupling::applyEarlyRefills(PopulationField& f) { refill(f, earlyRefill_); }
 
 void SolidCoupling::fillEarlyColumns(PopulationField& f, int x0, int x1) {

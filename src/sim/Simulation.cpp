@@ -409,6 +409,12 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
             .addNumber("dem_dt_limit", dem_.dtLimit);
         d.addNumber("skin", dem_.skin).addNumber("ghost_range", dem_.ghostRange);
         d.addNumber("reduced_gravity_y", dem_.reducedGravity[1]);
+        if (coupling_) {
+            const auto& c = coupling_->stats();  // this rank's, at the end of the run
+            d.addNumber("coupling_substeps", static_cast<double>(substeps_)).addNumber("hydraulic_radius", hydraulicRatio_);
+            d.addNumber("rank0_links", static_cast<double>(c.links)).addNumber("rank0_solid_cells", static_cast<double>(c.solidCells));
+            d.addNumber("rank0_cells_refilled", static_cast<double>(c.refilled)).addNumber("rank0_cells_covered", static_cast<double>(c.covered));
+        }
     }
     j.add("derived", d.str(2));
     if (stats) {

@@ -47,11 +47,10 @@ public:
     /// schedules refills for cells that stopped being solid and builds the link list. Reads `f`
     /// (post-collision populations) for the mass bookkeeping of newly covered cells.
     void remap(const dem::ParticleStore& p, const PopulationField& f);
-    /// Refills and link fills that need no halo data (before the interior update).
-    void applyEarly(PopulationField& f);
-    /// The same in two parts, so the link fills of a block of columns can run just before the
-    /// kernel updates that block (its populations are then in cache): first the refills, then the
-    /// fills of links starting in local columns [x0, x1) of the interior.
+    /// Before the interior update, the work that needs no halo data, in two parts so that the link
+    /// fills of a block of columns run just before the kernel updates that block (its populations
+    /// are then in cache): first the refills, then the fills of links starting in local columns
+    /// [x0, x1) of the interior.
     void applyEarlyRefills(PopulationField& f);
     void fillEarlyColumns(PopulationField& f, int x0, int x1);
     /// After the halo: refills of cells in the edge columns (their neighbours include ghost cells).
