@@ -26,3 +26,24 @@ def check(cond, msg, failures):
     print(("ok    " if cond else "FAIL  ") + msg)
     if not cond:
         failures.append(msg)
+
+
+def datasets(path, groups=("fields", "particles", "bonds")):
+    """Every dataset of the given groups of an lbdem HDF5 file, as {"group/name": array}."""
+    out = {}
+    with h5py.File(path, "r") as f:
+        for g in groups:
+            if g in f:
+                for k in f[g].keys():
+                    out[g + "/" + k] = np.array(f[g][k])
+    return out
+
+
+def write_validation_csv(path, case, rows, bound, order, ranks=2):
+    """One table of docs/validation.md: rows of (resolution, error, wall seconds, MLUPS)."""
+    import csv
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["case", "resolution", "l2_error", "wall_seconds", "mlups", "ranks", "bound", "order"])
+        for n, e, t, m in rows:
+            w.writerow([case, n, e, t, m, ranks, bound, order])

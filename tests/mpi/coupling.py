@@ -11,11 +11,10 @@ import os
 import shutil
 import sys
 
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import check, run, snapshots  # noqa: E402
+from common import check, datasets, run, snapshots  # noqa: E402
 
 SCENE = """
 [domain]
@@ -109,12 +108,7 @@ series_interval = 0.05
 
 
 def tables(path):
-    out = {}
-    with h5py.File(path, "r") as f:
-        for g in ("fields", "particles"):
-            for k in f[g].keys():
-                out[g + "/" + k] = np.array(f[g][k])
-    return out
+    return datasets(path, ("fields", "particles"))
 
 
 def main():

@@ -15,7 +15,6 @@
    exist with the stated sizes; tables are sorted by id.
 """
 import argparse
-import glob
 import os
 import shutil
 import sys
@@ -25,7 +24,7 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import check, run, snapshots  # noqa: E402
+from common import check, datasets, run, snapshots  # noqa: E402
 
 SETTLE = """
 [domain]
@@ -119,13 +118,7 @@ snapshot_interval = 0.005
 
 
 def tables(path):
-    out = {}
-    with h5py.File(path, "r") as f:
-        for g in ("particles", "bonds"):
-            if g in f:
-                for k in f[g].keys():
-                    out[g + "/" + k] = np.array(f[g][k])
-    return out
+    return datasets(path, ("particles", "bonds"))
 
 
 def main():

@@ -7,7 +7,6 @@ torque on the disc per metre T = -4 pi rho nu Omega R1^2 R2^2 / (R2^2 - R1^2). R
 error and the L2 error of u_theta (cells between R1 + dx and R2 - dx) with their orders and
 wall times; asserts the finest torque error < 1 %, the finest profile error < 1 % and orders >= 1.5."""
 import argparse
-import csv
 import glob
 import math
 import os
@@ -18,7 +17,7 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mpi"))
-from common import check, run  # noqa: E402
+from common import check, run, write_validation_csv  # noqa: E402
 
 R1, R2, OMEGA, NU, RHO = 0.01, 0.02, 1.0, 1.0e-4, 1000.0
 
@@ -116,13 +115,10 @@ def main():
         check(rows[-1][1] < 0.01, f"torque error at R1/dx = 32: {100 * rows[-1][1]:.3f} % (< 1 %)", failures)
         check(rows[-1][2] < 0.01, f"u_theta error at R1/dx = 32: {100 * rows[-1][2]:.3f} % (< 1 %)", failures)
         check(o_t >= 1.5 and o_p >= 1.5, f"observed orders: torque {o_t:.2f}, profile {o_p:.2f} (>= 1.5)", failures)
-        with open(a.csv, "w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(["case", "resolution", "l2_error", "wall_seconds", "mlups", "ranks", "bound", "order"])
+        write_validation_csv(a.csv, "couette_disc", [(r[0], r[2], r[3], r[4]) for r in rows], 0.01, o_p)
+        with open(a.csv, "a") as f:  # the torque table in the same file
             for r in rows:
-                w.writerow(["couette_disc", r[0], r[2], r[3], r[4], 2, 0.01, o_p])
-            for r in rows:
-                w.writerow(["couette_disc_torque", r[0], r[1], r[3], r[4], 2, 0.01, o_t])
+                f.write(f"couette_disc_torque,{r[0]},{r[1]},{r[3]},{r[4]},2,0.01,{o_t}\n")
     print(f"{len(failures)} failure(s)")
     return 1 if failures else 0
 

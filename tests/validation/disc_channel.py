@@ -5,8 +5,6 @@ coefficient C_D = 5.5795 and lift C_L = 0.010618. Runs D/dx = 10, 20, 30 at -np 
 diffusive scaling), writes the table `resolution, error, wall seconds` for docs/validation.md and
 asserts the finest C_D error below 0.5 % and an observed order >= 1.5."""
 import argparse
-import csv
-import math
 import os
 import sys
 import time
@@ -14,7 +12,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mpi"))
-from common import check, run  # noqa: E402
+from common import check, run, write_validation_csv  # noqa: E402
 
 CD_REF, CL_REF = 5.5795, 0.010618
 
@@ -53,11 +51,7 @@ def main():
         check(rows[-1][1] < 5e-3, f"C_D error at D/dx = 30: {100 * rows[-1][1]:.3f} % (bound 0.5 %)", failures)
         check(order >= 1.5, f"observed order of the C_D error {order:.2f} (>= 1.5)", failures)
         check(abs(rows[-1][4] / CL_REF - 1) < 0.1, f"C_L at D/dx = 30 within 10 % of {CL_REF}", failures)
-        with open(a.csv, "w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(["case", "resolution", "l2_error", "wall_seconds", "mlups", "ranks", "bound", "order"])
-            for r in rows:
-                w.writerow(["disc_channel", r[0], r[1], r[2], r[5], 2, 5e-3, order])
+        write_validation_csv(a.csv, "disc_channel", [(r[0], r[1], r[2], r[5]) for r in rows], 5e-3, order)
     print(f"{len(failures)} failure(s)")
     return 1 if failures else 0
 

@@ -5,7 +5,6 @@
 2 s. Reports the relative difference of the mean drag over t = 0.5-2 s and the RMS difference of
 the histories (relative to the mean), with wall times; asserts the finest below 2 %."""
 import argparse
-import csv
 import os
 import sys
 import time
@@ -13,7 +12,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mpi"))
-from common import check, run  # noqa: E402
+from common import check, run, write_validation_csv  # noqa: E402
 
 
 def scene(dx, moving):
@@ -90,11 +89,7 @@ def main():
     check(rows[-1][1] < 0.02, f"Galilean invariance: mean drag differs by {100 * rows[-1][1]:.2f} % at D/dx = 30 (< 2 %)",
           failures)
     order = -np.polyfit(np.log([r[0] for r in rows]), np.log([max(r[1], 1e-12) for r in rows]), 1)[0]
-    with open(a.csv, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["case", "resolution", "l2_error", "wall_seconds", "mlups", "ranks", "bound", "order"])
-        for r in rows:
-            w.writerow(["galilean_disc", r[0], r[1], r[3], 0.0, 2, 0.02, order])
+    write_validation_csv(a.csv, "galilean_disc", [(r[0], r[1], r[3], 0.0) for r in rows], 0.02, order)
     print(f"{len(failures)} failure(s)")
     return 1 if failures else 0
 

@@ -11,7 +11,6 @@ settling_disc: cases/settling_disc.toml (a free disc settling in a closed channe
 16: the velocity at t = 2.5 s, Richardson reference, observed order; differences must shrink.
 """
 import argparse
-import csv
 import math
 import os
 import sys
@@ -20,7 +19,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mpi"))
-from common import check, run  # noqa: E402
+from common import check, run, write_validation_csv  # noqa: E402
 
 TRANSLATING = """
 [domain]
@@ -129,12 +128,9 @@ def main():
     check(abs(vels[2] - vels[1]) < abs(vels[1] - vels[0]), "settling disc: the velocity converges", failures)
 
     for case in ("translating_disc", "settling_disc"):
-        with open(os.path.join(a.csv_dir, case + ".csv"), "w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(["case", "resolution", "l2_error", "wall_seconds", "mlups", "ranks", "bound", "order"])
-            for r in rows:
-                if r[0] == case:
-                    w.writerow([case, r[1], r[2], r[3], 0.0, 2, 0.0, r[4]])
+        sel = [r for r in rows if r[0] == case]
+        write_validation_csv(os.path.join(a.csv_dir, case + ".csv"), case, [(r[1], r[2], r[3], 0.0) for r in sel],
+                             0.0, sel[0][4])
     print(f"{len(failures)} failure(s)")
     return 1 if failures else 0
 
