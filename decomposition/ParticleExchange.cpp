@@ -55,7 +55,6 @@ void ParticleExchange::swap(std::vector<double>& toLeft, std::vector<double>& to
         MPI_Isend(toRight.data(), static_cast<int>(toRight.size()), MPI_DOUBLE, right_, 21, comm_, &q[k++]);
     }
     MPI_Waitall(k, q, MPI_STATUSES_IGNORE);
-    sent_ += static_cast<double>(toLeft.size() + toRight.size());
 }
 
 void ParticleExchange::migrate(ParticleSystem& sys) {

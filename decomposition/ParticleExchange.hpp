@@ -48,8 +48,6 @@ public:
     std::vector<std::pair<std::int64_t, std::int64_t>>
     allKeys(const std::vector<std::pair<std::int64_t, std::int64_t>>& local) const;
 
-    /// Traffic counters (doubles sent), for the benchmark.
-    double doublesSent() const { return sent_; }
 
 private:
     /// Sends `toLeft`/`toRight` and receives from the neighbours; `knownSizes` skips the size
@@ -67,7 +65,6 @@ private:
     int reactionsFromLeft_ = 0, reactionsFromRight_ = 0;
     std::vector<double> bufTL_, bufTR_, bufFL_, bufFR_;
     std::vector<std::pair<std::int64_t, int>> idIndex_;
-    double sent_ = 0;
 };
 
 } // namespace lbdem

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "lbdem/core/Log.hpp"
+#include "TimedBlocks.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 namespace {
@@ -74,22 +75,10 @@ int main(int argc, char** argv) {
             lbdem::Simulation sim(MPI_COMM_WORLD, scene, lbdem::RunOptions{});
             sim.initialise();
             for (int k = 0; k < 20; ++k) sim.advance();  // warm-up
-            std::vector<std::pair<double, std::pair<lbdem::StageTimers, lbdem::StageTimers>>> blocks;
-            for (int rep = 0; rep < repeat; ++rep) {
-                MPI_Barrier(MPI_COMM_WORLD);
-                const lbdem::StageTimers b0 = sim.timers();
-                const double start = MPI_Wtime();
-                for (long k = 0; k < steps; ++k) sim.advance();
-                MPI_Barrier(MPI_COMM_WORLD);
-                double sec = MPI_Wtime() - start;
-                MPI_Bcast(&sec, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
-                blocks.push_back({sec, {b0, sim.timers()}});
-            }
-            std::sort(blocks.begin(), blocks.end(), [](const auto& u, const auto& v) { return u.first < v.first; });
-            const auto& med = blocks[blocks.size() / 2];
-            const double seconds = med.first;
+            const lbdem::bench::TimedBlocks blocks = lbdem::bench::timeBlocks(sim, steps, repeat);
+            const double seconds = blocks.median.seconds;
             if (!particles) fluidSeconds = seconds;
-            auto split = [&](lbdem::Stage s) { return med.second.second.get(s) - med.second.first.get(s); };
+            auto split = [&](lbdem::Stage s) { return blocks.median.split(s); };
             const double cells = static_cast<double>(sim.setup().nx) * sim.setup().ny;
             if (rank == 0) {
                 const double collide = split(lbdem::Stage::Interior) + split(lbdem::Stage::Edges);

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "lbdem/core/Log.hpp"
+#include "TimedBlocks.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 namespace {
@@ -89,28 +90,11 @@ int main(int argc, char** argv) {
             sim.initialise();
             for (int k = 0; k < 100; ++k) sim.advance(); // warm-up
             const auto before = sim.particleDiagnostics();
-            // `repeat` timed blocks of `steps` steps; the block with the median time is reported
-            // (this shared VM's speed wanders by tens of percent between seconds)
-            std::vector<std::pair<double, std::pair<lbdem::StageTimers, lbdem::StageTimers>>> blocks;
-            for (int rep = 0; rep < repeat; ++rep) {
-                MPI_Barrier(MPI_COMM_WORLD);
-                const lbdem::StageTimers b0 = sim.timers();
-                const double start = MPI_Wtime();
-                for (long k = 0; k < steps; ++k) sim.advance();
-                MPI_Barrier(MPI_COMM_WORLD);
-                double sec = MPI_Wtime() - start;
-                MPI_Bcast(&sec, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
-                blocks.push_back({sec, {b0, sim.timers()}});
-            }
-            std::sort(blocks.begin(), blocks.end(),
-                      [](const auto& u, const auto& v) { return u.first < v.first; });
-            const auto& med = blocks[blocks.size() / 2];
-            const double seconds = med.first;
-            const lbdem::StageTimers& t0 = med.second.first;
-            const lbdem::StageTimers& t1 = med.second.second;
+            const lbdem::bench::TimedBlocks blocks = lbdem::bench::timeBlocks(sim, steps, repeat);
+            const double seconds = blocks.median.seconds;
             const auto d = sim.particleDiagnostics();
             const double n = static_cast<double>(sim.demSetup().particles.size());
-            auto split = [&](lbdem::Stage s) { return t1.get(s) - t0.get(s); };
+            auto split = [&](lbdem::Stage s) { return blocks.median.split(s); };
             if (rank == 0) {
                 std::printf(
                     "# case %s: %.0f grains, %ld bonds (%ld intact at the end, %ld before), dt = %.4g s, "
@@ -118,7 +102,7 @@ int main(int argc, char** argv) {
                     c.c_str(), n, sim.totalBonds(), d.intactBonds, before.intactBonds, sim.demSetup().dt,
                     d.kinetic);
                 std::printf("# blocks of %ld steps: fastest %.4f s, median %.4f s, slowest %.4f s\n", steps,
-                            blocks.front().first, seconds, blocks.back().first);
+                            blocks.fastest.seconds, seconds, blocks.slowest.seconds);
                 std::printf(
                     "RESULT case=%s ranks=%d particles=%.0f bonds=%ld steps=%ld seconds=%.4f psps=%.4g "
                     "psps_per_rank=%.4g builds=%ld pairs=%.4f comm=%.4f sums=%.4f\n",

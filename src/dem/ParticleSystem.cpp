@@ -550,12 +550,6 @@ double ParticleSystem::maxRelativeOverlap() const {
     return m;
 }
 
-long ParticleSystem::contactsTouching() const {
-    long n = 0;
-    for (std::size_t p = 0; p < pairs_.size(); ++p) n += contrib_[6 * p] != 0.0 || contrib_[6 * p + 1] != 0.0;
-    return n;
-}
-
 void ParticleSystem::stepSerial(double dt, double time) {
     kickDrift(dt);
     if (maxDisplacementSq() > 0.25 * skin_ * skin_) {

@@ -111,8 +111,6 @@ public:
     double maxRelativeOverlap() const;
     /// Serial step for a single rank without ghosts (tests): kick-drift, rebuild when needed, forces, kick.
     void stepSerial(double dt, double time);
-    /// Counts interactions of owned particles (for the benchmark).
-    long contactsTouching() const;
 
 private:
     template <class Tangential, bool Bonds> void pairKernel(double time);
