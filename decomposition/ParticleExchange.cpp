@@ -236,15 +236,6 @@ void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<dem::P
                                    double forceScale, double torqueScale) {
     ParticleStore& s = sys.store();
     const int owned = s.owned();
-    // gid -> local index of every local particle (owned first)
-    std::vector<std::pair<std::int64_t, int>>& index = idIndex_;  // kept: no allocation per step
-    index.resize(static_cast<std::size_t>(s.size()));
-    for (int i = 0; i < s.size(); ++i) index[static_cast<std::size_t>(i)] = {s.id[i], i};
-    std::sort(index.begin(), index.end());
-    auto local = [&](std::int64_t gid) {
-        auto it = std::lower_bound(index.begin(), index.end(), std::make_pair(gid, -1));
-        return it != index.end() && it->first == gid ? it->second : -1;
-    };
     for (int i = 0; i < owned; ++i) s.hx[i] = s.hy[i] = s.ht[i] = 0.0;
     bufTL_.clear();
     bufTR_.clear();
@@ -257,28 +248,40 @@ void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<dem::P
         s.hy[i] += fy;
         s.ht[i] += t;
     };
+    auto checked = [&](const dem::PartialLoad& p) {
+        if (p.local < 0 || p.local >= s.size() || s.id[p.local] != p.particle)
+            throw std::runtime_error("hydrodynamic load for particle " + std::to_string(p.particle) +
+                                     ", unknown on rank " + std::to_string(rank_));
+        return p.local;
+    };
     for (const auto& p : partials) {
         if (p.particle < 0) continue;  // a fixed ring of the lattice, not a particle
-        const int i = local(p.particle);
-        if (i < 0) throw std::runtime_error("hydrodynamic load for particle " + std::to_string(p.particle) +
-                                            ", unknown on rank " + std::to_string(rank_));
+        const int i = checked(p);
         if (i >= owned) pack(s.rank[i] == left_ ? bufTL_ : bufTR_, p);
     }
     swap(bufTL_, bufTR_, bufFL_, bufFR_, false);
+    // the owned particles by id, for the loads that arrive (only when some do)
+    std::vector<std::pair<std::int64_t, int>>& index = idIndex_;  // kept: no allocation per step
+    if (!bufFL_.empty() || !bufFR_.empty()) {
+        index.resize(static_cast<std::size_t>(owned));
+        for (int i = 0; i < owned; ++i) index[static_cast<std::size_t>(i)] = {s.id[i], i};
+        std::sort(index.begin(), index.end());
+    }
     // column order: the left neighbour's columns, ours, the right neighbour's
     auto addBuffer = [&](const std::vector<double>& b) {
         for (std::size_t k = 0; k + 4 < b.size(); k += 5) {
-            const int i = local(static_cast<std::int64_t>(b[k]));
-            if (i < 0 || i >= owned)
+            const auto gid = static_cast<std::int64_t>(b[k]);
+            auto it = std::lower_bound(index.begin(), index.end(), std::make_pair(gid, -1));
+            if (it == index.end() || it->first != gid)
                 throw std::runtime_error("rank " + std::to_string(rank_) + " received the load of particle " +
-                                         std::to_string(static_cast<std::int64_t>(b[k])) + ", which it does not own");
-            add(i, b[k + 2], b[k + 3], b[k + 4]);
+                                         std::to_string(gid) + ", which it does not own");
+            add(it->second, b[k + 2], b[k + 3], b[k + 4]);
         }
     };
     addBuffer(bufFL_);
     for (const auto& p : partials) {
         if (p.particle < 0) continue;
-        const int i = local(p.particle);
+        const int i = p.local;
         if (i < owned) add(i, p.fx, p.fy, p.t);
     }
     addBuffer(bufFR_);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "lbdem/lbm/D2Q9.hpp"
 
@@ -17,24 +18,29 @@ double density(const PopulationField& f, int c) {
 }
 }  // namespace
 
-SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt)
-    : frame_(frame), ratio_(hydraulicRatio), dx_(dx), dt_(dt), stride_(frame.ny + 2) {
+SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt, double remapTolerance)
+    : frame_(frame), ratio_(hydraulicRatio), dx_(dx), dt_(dt), tolerance_(remapTolerance), stride_(frame.ny + 2) {
     const std::size_t cells = static_cast<std::size_t>(frame.nx + 2) * static_cast<std::size_t>(stride_);
+    const std::size_t columns = static_cast<std::size_t>(frame.nx) + 2;
     solid_.assign(cells, -1);
     wasSolid_.assign(cells, 0);
+    dirty_.assign(columns, 0);
+    solidCount_.assign(columns, 0);
+    links_.resize(static_cast<std::size_t>(frame.nx));
+    partials_.resize(static_cast<std::size_t>(frame.nx));
+    partialOffset_.assign(static_cast<std::size_t>(frame.nx) + 1, 0);
+    oldColumn_.assign(static_cast<std::size_t>(frame.ny), -1);
     stats_.coveredMass.assign(static_cast<std::size_t>(frame.nx), 0.0);
     stats_.refilledMass.assign(static_cast<std::size_t>(frame.nx), 0.0);
 }
 
 void SolidCoupling::addLink(int disc, int cell, int gx, int gy, int i, double q) {
-    if (forces_.empty() || partialDisc_.back() != disc || forces_.back().column != gx) {
-        forces_.push_back({discs_[static_cast<std::size_t>(disc)].id, gx, 0.0, 0.0, 0.0});
-        partialDisc_.push_back(disc);
-    }
+    std::vector<int>& parts = partials_[static_cast<std::size_t>(gx - frame_.x0)];
+    if (parts.empty() || parts.back() != disc) parts.push_back(disc);
     const int nx = frame_.nx, ny = frame_.ny, lx = gx - frame_.x0;
     Link l;
     l.cell = cell;
-    l.partial = static_cast<int>(forces_.size()) - 1;
+    l.partial = static_cast<int>(parts.size()) - 1;
     l.gx = gx;
     l.gy = gy;
     l.i = static_cast<std::uint8_t>(i);
@@ -42,27 +48,193 @@ void SolidCoupling::addLink(int disc, int cell, int gx, int gy, int i, double q)
     const int sx2 = lx - cx[i], sy2 = gy - cy[i];
     const int c2 = cell - cx[i] * stride_ - cy[i];
     l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < ny && solid_[static_cast<std::size_t>(c2)] < 0) ? c2 : -1;
-    const bool early = lx >= kEdgeWidth && lx < nx - kEdgeWidth;
-    (early ? earlyLinks_ : lateLinks_).push_back(l);
+    links_[static_cast<std::size_t>(lx)].push_back(l);
 }
 
-void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f) {
-    const int nx = frame_.nx, ny = frame_.ny, x0 = frame_.x0;
-    // forget the flags of two steps ago, remember the last map as "was solid"
-    for (const SolidCell& s : previous_) wasSolid_[static_cast<std::size_t>(s.cell)] = 0;
-    for (const SolidCell& s : solidCells_) {
-        solid_[static_cast<std::size_t>(s.cell)] = -1;
-        wasSolid_[static_cast<std::size_t>(s.cell)] = 1;
+// Per column the rows a circle covers are an interval (the chord), found from sqrt and then
+// settled by the exact test |x - X|^2 < R^2 at its ends; clipped to [0, ny).
+void SolidCoupling::computeSpan(int k) {
+    const Disc& d = discs_[static_cast<std::size_t>(k)];
+    Span& sp = spans_[static_cast<std::size_t>(k)];
+    sp.x0 = static_cast<int>(std::floor(d.x - d.r)) - 1;
+    const int x1 = static_cast<int>(std::ceil(d.x + d.r)) + 1;
+    sp.lo.assign(static_cast<std::size_t>(x1 - sp.x0 + 1), 1);
+    sp.hi.assign(sp.lo.size(), 0);  // empty: lo > hi
+    auto inside = [&](int gx, int gy) {
+        const double ex = gx - d.x, ey = gy - d.y;
+        return ex * ex + ey * ey < d.r * d.r;
+    };
+    for (int gx = sp.x0; gx <= x1; ++gx) {
+        const double ex = gx - d.x, h2 = d.r * d.r - ex * ex;
+        if (h2 <= 0.0) continue;
+        const double h = std::sqrt(h2);
+        int ya = static_cast<int>(std::ceil(d.y - h)), yb = static_cast<int>(std::floor(d.y + h));
+        while (ya <= yb && !inside(gx, ya)) ++ya;
+        while (inside(gx, ya - 1)) --ya;
+        while (yb >= ya && !inside(gx, yb)) --yb;
+        while (inside(gx, yb + 1)) ++yb;
+        sp.lo[static_cast<std::size_t>(gx - sp.x0)] = std::max(ya, 0);
+        sp.hi[static_cast<std::size_t>(gx - sp.x0)] = std::min(yb, frame_.ny - 1);
     }
-    previous_.swap(solidCells_);
-    solidCells_.clear();
+}
 
-    // the discs in global lattice coordinates (cell centres at integers) and lattice units; the
-    // last map's discs give the wall velocity of the cells they uncover
+void SolidCoupling::dirtyRange(int gxa, int gxb) {
+    const int a = std::max(gxa - frame_.x0, -1), b = std::min(gxb - frame_.x0, frame_.nx);
+    for (int lx = a; lx <= b; ++lx) {
+        std::uint8_t& flag = dirty_[static_cast<std::size_t>(lx + 1)];
+        if (!flag) dirtyNow_.push_back(lx + 1);
+        flag = 1;
+    }
+}
+
+void SolidCoupling::markColumn(int lx, const PopulationField& f) {
+    const int nx = frame_.nx, ny = frame_.ny, gx = frame_.x0 + lx;
+    const int base = (lx + 1) * stride_ + 1;
+    int* col = solid_.data() + base;
+    for (int gy = 0; gy < ny; ++gy) {
+        oldColumn_[static_cast<std::size_t>(gy)] = col[gy];
+        col[gy] = -1;
+    }
+    // particles: a cell in two circles goes to the lower id
+    const std::size_t column = static_cast<std::size_t>(lx + 1);
+    for (int e = columnDiscStart_[column]; e < columnDiscStart_[column + 1]; ++e) {
+        const int k = columnDiscs_[static_cast<std::size_t>(e)];
+        const Span& sp = spans_[static_cast<std::size_t>(k)];
+        const std::size_t j = static_cast<std::size_t>(gx - sp.x0);
+        const std::int64_t id = discs_[static_cast<std::size_t>(k)].id;
+        for (int gy = sp.lo[j]; gy <= sp.hi[j]; ++gy) {
+            int& owner = col[gy];
+            if (owner < 0 || id < discs_[static_cast<std::size_t>(owner)].id) owner = k;
+        }
+    }
+    // rings: every cell outside the circle not taken by a particle is wall
+    const int nDiscs = static_cast<int>(spans_.size());
+    for (std::size_t g = 0; g < rings_.size(); ++g) {
+        const int k = nDiscs + static_cast<int>(g);
+        const Disc& d = discs_[static_cast<std::size_t>(k)];
+        for (int gy = 0; gy < ny; ++gy) {
+            const double ex = gx - d.x, ey = gy - d.y;
+            if (ex * ex + ey * ey < d.r * d.r || col[gy] >= 0) continue;
+            col[gy] = k;
+        }
+    }
+    // compare with the last map, rows increasing (cell order: the mass sums)
+    int count = 0;
+    for (int gy = 0; gy < ny; ++gy) {
+        const int before = oldColumn_[static_cast<std::size_t>(gy)], now = col[gy];
+        count += now >= 0;
+        if (before < 0 && now >= 0 && lx >= 0 && lx < nx) {
+            ++stats_.covered;
+            stats_.coveredMass[static_cast<std::size_t>(lx)] += density(f, base + gy);
+        } else if (before >= 0 && now < 0) {
+            const SolidCell s{base + gy, lx, gy, before};
+            if (lx == -1) ghostRefill_[0].push_back(gy);
+            else if (lx == nx) ghostRefill_[1].push_back(gy);
+            else if (lx == 0 || lx == nx - 1) lateRefill_.push_back(s);
+            else earlyRefill_.push_back(s);
+            if (lx == 0) edgeRefill_[0].push_back(gy);
+            if (lx == nx - 1) edgeRefill_[1].push_back(gy);
+        }
+    }
+    stats_.solidCells += count - solidCount_[column];
+    solidCount_[column] = count;
+}
+
+// Links from the column's fluid cells into the circles, disc by disc, then rows, then directions:
+// the order of each (particle, column) force sum.
+void SolidCoupling::linkColumn(int lx) {
+    const int ny = frame_.ny, gx = frame_.x0 + lx;
+    const std::size_t column = static_cast<std::size_t>(lx + 1);
+    stats_.links -= static_cast<long>(links_[static_cast<std::size_t>(lx)].size());
+    links_[static_cast<std::size_t>(lx)].clear();
+    partials_[static_cast<std::size_t>(lx)].clear();
+    for (int e = columnDiscStart_[column]; e < columnDiscStart_[column + 1]; ++e) {
+        const int k = columnDiscs_[static_cast<std::size_t>(e)];
+        const Disc& d = discs_[static_cast<std::size_t>(k)];
+        const Span& sp = spans_[static_cast<std::size_t>(k)];
+        const int ncol = static_cast<int>(sp.lo.size()), j = gx - sp.x0;
+        auto lo = [&](int jj) { return jj >= 0 && jj < ncol ? sp.lo[static_cast<std::size_t>(jj)] : 1; };
+        auto hi = [&](int jj) { return jj >= 0 && jj < ncol ? sp.hi[static_cast<std::size_t>(jj)] : 0; };
+        // fluid cells next to the circle: within one row of the chords of this and the
+        // neighbouring columns, outside this column's chord
+        int ylo = ny, yhi = -1;
+        for (int jj = j - 1; jj <= j + 1; ++jj)
+            if (lo(jj) <= hi(jj)) {
+                ylo = std::min(ylo, lo(jj) - 1);
+                yhi = std::max(yhi, hi(jj) + 1);
+            }
+        ylo = std::max(ylo, 0);
+        yhi = std::min(yhi, ny - 1);
+        for (int gy = ylo; gy <= yhi; ++gy) {
+            if (gy >= lo(j) && gy <= hi(j)) {
+                gy = hi(j);
+                continue;
+            }
+            const int c = (lx + 1) * stride_ + gy + 1;
+            if (solid_[static_cast<std::size_t>(c)] >= 0) continue;
+            for (int i = 1; i < Q; ++i) {
+                const int sy = gy + cy[i];
+                if (sy < 0 || sy >= ny) continue;
+                const int cs = c + cx[i] * stride_ + cy[i];
+                if (solid_[static_cast<std::size_t>(cs)] != k) continue;
+                // first crossing of the ray x_f + t c_i with the circle, t in (0, 1]
+                const double px = gx - d.x, py = gy - d.y;
+                const double a = cx[i] * cx[i] + cy[i] * cy[i];
+                const double b = 2.0 * (cx[i] * px + cy[i] * py);
+                const double cc = px * px + py * py - d.r * d.r;
+                const double disc = std::max(0.0, b * b - 4.0 * a * cc);
+                const double q = std::clamp((-b - std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0);
+                addLink(k, c, gx, gy, i, q);
+            }
+        }
+    }
+    // links from fluid cells inside a ring to its wall: the ray leaves the circle (larger root)
+    const int nDiscs = static_cast<int>(spans_.size());
+    for (std::size_t g = 0; g < rings_.size(); ++g) {
+        const int k = nDiscs + static_cast<int>(g);
+        const Disc& d = discs_[static_cast<std::size_t>(k)];
+        for (int gy = 0; gy < ny; ++gy) {
+            const double px = gx - d.x, py = gy - d.y;
+            const double r2 = px * px + py * py;
+            if (r2 >= d.r * d.r || r2 < (d.r - 2.0) * (d.r - 2.0)) continue;
+            const int c = (lx + 1) * stride_ + gy + 1;
+            if (solid_[static_cast<std::size_t>(c)] >= 0) continue;
+            for (int i = 1; i < Q; ++i) {
+                const int sy = gy + cy[i];
+                if (sy < 0 || sy >= ny) continue;
+                const int cs = c + cx[i] * stride_ + cy[i];
+                if (solid_[static_cast<std::size_t>(cs)] != k) continue;
+                const double a = cx[i] * cx[i] + cy[i] * cy[i];
+                const double b = 2.0 * (cx[i] * px + cy[i] * py);
+                const double cc = r2 - d.r * d.r;
+                const double q = std::clamp((-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * cc))) / (2.0 * a), 1e-6, 1.0);
+                addLink(k, c, gx, gy, i, q);
+            }
+        }
+    }
+    stats_.links += static_cast<long>(links_[static_cast<std::size_t>(lx)].size());
+}
+
+void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f, long layout) {
+    const int nx = frame_.nx;
+    const int n = p.size();
+    ++stats_.remaps;
+    // a full map after every change of the store's layout (a neighbour build: the same steps at
+    // any rank count); in between, the particles keep their local indices
+    const bool full = layout != mappedLayout_ || stats_.remaps == 1;
+    if (!full) {
+        bool same = static_cast<int>(mappedIds_.size()) == n;
+        for (int k = 0; k < n && same; ++k) same = mappedIds_[static_cast<std::size_t>(k)] == p.id[k];
+        if (!same) throw std::logic_error("SolidCoupling::remap: the particle store changed without a new layout");
+    }
+    mappedLayout_ = layout;
+    // the discs in global lattice coordinates (cell centres at integers) and lattice units; a
+    // circle stays where it was last mapped until its centre has moved more than the tolerance.
+    // The last map's discs give the wall velocity of the cells they uncover.
     previousDiscs_.swap(discs_);
-    discs_.resize(static_cast<std::size_t>(p.size()));
-    const double toLattice = dt_ / dx_;
-    for (int k = 0; k < p.size(); ++k) {
+    discs_.resize(static_cast<std::size_t>(n));
+    const double toLattice = dt_ / dx_, tol2 = tolerance_ * tolerance_;
+    for (int k = 0; k < n; ++k) {
         Disc& d = discs_[static_cast<std::size_t>(k)];
         d.x = p.x[k] / dx_ - 0.5;
         d.y = p.y[k] / dx_ - 0.5;
@@ -71,195 +243,96 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f)
         d.uy = p.vy[k] * toLattice;
         d.w = p.w[k] * dt_;
         d.id = p.id[k];
-    }
-    // fixed rings (solid outside a circle) as pseudo discs after the particles, ids -1, -2, ...
-    const int nDiscs = p.size();
-    for (std::size_t g = 0; g < rings_.size(); ++g) {
-        Disc d{rings_[g][0] / dx_ - 0.5, rings_[g][1] / dx_ - 0.5, rings_[g][2] / dx_, 0.0, 0.0, 0.0,
-               -1 - static_cast<std::int64_t>(g)};
-        discs_.push_back(d);
-    }
-    // mark covered cells (columns [-1, nx], rows [0, ny)); a cell in two circles goes to the lower id.
-    // Per column the covered rows are an interval (the chord), found from sqrt and then settled by
-    // the exact test |x - X|^2 < R^2 at its ends; the intervals are kept for the link search.
-    spans_.resize(static_cast<std::size_t>(p.size()));
-    for (int k = 0; k < p.size(); ++k) {
-        const Disc& d = discs_[static_cast<std::size_t>(k)];
-        Span& sp = spans_[static_cast<std::size_t>(k)];
-        sp.x0 = static_cast<int>(std::floor(d.x - d.r)) - 1;
-        const int x1 = static_cast<int>(std::ceil(d.x + d.r)) + 1;
-        sp.lo.assign(static_cast<std::size_t>(x1 - sp.x0 + 1), 1);
-        sp.hi.assign(sp.lo.size(), 0);  // empty: lo > hi
-        auto inside = [&](int gx, int gy) {
-            const double ex = gx - d.x, ey = gy - d.y;
-            return ex * ex + ey * ey < d.r * d.r;
-        };
-        for (int gx = sp.x0; gx <= x1; ++gx) {
-            const double ex = gx - d.x, h2 = d.r * d.r - ex * ex;
-            if (h2 <= 0.0) continue;
-            const double h = std::sqrt(h2);
-            int ya = static_cast<int>(std::ceil(d.y - h)), yb = static_cast<int>(std::floor(d.y + h));
-            while (ya <= yb && !inside(gx, ya)) ++ya;
-            while (inside(gx, ya - 1)) --ya;
-            while (yb >= ya && !inside(gx, yb)) --yb;
-            while (inside(gx, yb + 1)) ++yb;
-            ya = std::max(ya, 0);
-            yb = std::min(yb, ny - 1);
-            sp.lo[static_cast<std::size_t>(gx - sp.x0)] = ya;
-            sp.hi[static_cast<std::size_t>(gx - sp.x0)] = yb;
-            if (gx < x0 - 1 || gx > x0 + nx) continue;
-            const int base = (gx - x0 + 1) * stride_ + 1;
-            for (int gy = ya; gy <= yb; ++gy) {
-                const int c = base + gy;
-                int& owner = solid_[static_cast<std::size_t>(c)];
-                if (owner < 0) {
-                    owner = k;
-                    solidCells_.push_back({c, gx - x0, gy, k});
-                } else if (d.id < discs_[static_cast<std::size_t>(owner)].id) {
-                    owner = k;
-                }
-            }
+        if (full) continue;
+        const Disc& o = previousDiscs_[static_cast<std::size_t>(k)];
+        const double ex = d.x - o.x, ey = d.y - o.y;
+        if (ex * ex + ey * ey <= tol2 && d.r == o.r) {
+            d.x = o.x;
+            d.y = o.y;
         }
     }
-    // rings: every cell of the strip outside the circle is wall (they never move: no refill)
-    for (std::size_t g = 0; g < rings_.size(); ++g) {
-        const int k = nDiscs + static_cast<int>(g);
-        const Disc& d = discs_[static_cast<std::size_t>(k)];
-        for (int gx = x0 - 1; gx <= x0 + nx; ++gx)
-            for (int gy = 0; gy < ny; ++gy) {
-                const double ex = gx - d.x, ey = gy - d.y;
-                if (ex * ex + ey * ey < d.r * d.r) continue;
-                const int c = (gx - x0 + 1) * stride_ + gy + 1;
-                if (solid_[static_cast<std::size_t>(c)] >= 0) continue;
-                solid_[static_cast<std::size_t>(c)] = k;
-                solidCells_.push_back({c, gx - x0, gy, k});
-            }
+    // fixed rings (solid outside a circle) as pseudo discs after the particles, ids -1, -2, ...
+    for (std::size_t g = 0; g < rings_.size(); ++g)
+        discs_.push_back({rings_[g][0] / dx_ - 0.5, rings_[g][1] / dx_ - 0.5, rings_[g][2] / dx_, 0.0, 0.0, 0.0,
+                          -1 - static_cast<std::int64_t>(g)});
+
+    // which columns to map again: all after a new layout, else those around the discs that moved
+    // (old and new place, one more column for the links)
+    for (int lx : dirtyBefore_) dirty_[static_cast<std::size_t>(lx)] = 0;
+    dirtyNow_.clear();
+    if (full) {
+        ++stats_.fullRemaps;
+        mappedIds_.assign(p.id.begin(), p.id.begin() + n);
+        spans_.resize(static_cast<std::size_t>(n));
+        for (int k = 0; k < n; ++k) computeSpan(k);
+        dirtyRange(frame_.x0 - 1, frame_.x0 + nx);
+    } else {
+        for (int k = 0; k < n; ++k) {
+            const Disc& d = discs_[static_cast<std::size_t>(k)];
+            const Disc& o = previousDiscs_[static_cast<std::size_t>(k)];
+            if (d.x == o.x && d.y == o.y && d.r == o.r) continue;
+            ++stats_.discsMoved;
+            Span& sp = spans_[static_cast<std::size_t>(k)];
+            dirtyRange(sp.x0 - 1, sp.x0 + static_cast<int>(sp.lo.size()));
+            computeSpan(k);
+            dirtyRange(sp.x0 - 1, sp.x0 + static_cast<int>(sp.lo.size()));
+        }
+        std::sort(dirtyNow_.begin(), dirtyNow_.end());
     }
-    // owners (a lower id may have taken a cell over) and the newly covered cells
-    for (SolidCell& sc : solidCells_) {
-        sc.owner = solid_[static_cast<std::size_t>(sc.cell)];
-        if (!wasSolid_[static_cast<std::size_t>(sc.cell)] && sc.lx >= 0 && sc.lx < nx) newlyCovered_.push_back(sc.cell);
-    }
-    // mass of the newly covered cells, added in cell order (columns, then rows): rank-count invariant
-    std::sort(newlyCovered_.begin(), newlyCovered_.end());
-    for (int c : newlyCovered_) {
-        ++stats_.covered;
-        stats_.coveredMass[static_cast<std::size_t>(c / stride_ - 1)] += density(f, c);  // few cells
-    }
-    newlyCovered_.clear();
-    stats_.solidCells = static_cast<long>(solidCells_.size());
-    // cells uncovered since the last map: refilled before the interior update, or after the halo
-    // when their neighbours include ghost cells
+    stats_.columnsRemapped += static_cast<long>(dirtyNow_.size());
+
+    // "was solid" = solid in the last map, kept exact in every column changed now or last time
+    // (elsewhere the map has not changed since)
+    for (const std::vector<int>* list : {&dirtyBefore_, &dirtyNow_})
+        for (int column : *list) {
+            const std::size_t base = static_cast<std::size_t>(column) * static_cast<std::size_t>(stride_) + 1;
+            for (int gy = 0; gy < frame_.ny; ++gy) wasSolid_[base + static_cast<std::size_t>(gy)] = solid_[base + static_cast<std::size_t>(gy)] >= 0;
+        }
     earlyRefill_.clear();
     lateRefill_.clear();
     for (int s = 0; s < 2; ++s) {
         edgeRefill_[s].clear();
         ghostRefill_[s].clear();
     }
-    for (const SolidCell& s : previous_) {
-        if (solid_[static_cast<std::size_t>(s.cell)] >= 0) continue;
-        const int lx = s.lx, gy = s.y;
-        if (lx == -1) ghostRefill_[0].push_back(gy);
-        else if (lx == nx) ghostRefill_[1].push_back(gy);
-        else if (lx == 0 || lx == nx - 1) lateRefill_.push_back(s);
-        else earlyRefill_.push_back(s);
-        if (lx == 0) edgeRefill_[0].push_back(gy);
-        if (lx == nx - 1) edgeRefill_[1].push_back(gy);
+    if (!dirtyNow_.empty()) {
+        // the discs whose span meets each column [-1, nx] (CSR, disc order)
+        columnDiscStart_.assign(static_cast<std::size_t>(nx) + 3, 0);
+        auto clip = [&](const Span& sp, int& a, int& b) {
+            a = std::max(sp.x0 - frame_.x0, -1) + 1;
+            b = std::min(sp.x0 + static_cast<int>(sp.lo.size()) - 1 - frame_.x0, nx) + 1;
+        };
+        for (int k = 0; k < n; ++k) {
+            int a, b;
+            clip(spans_[static_cast<std::size_t>(k)], a, b);
+            for (int c = a; c <= b; ++c) ++columnDiscStart_[static_cast<std::size_t>(c) + 1];
+        }
+        for (std::size_t c = 1; c < columnDiscStart_.size(); ++c) columnDiscStart_[c] += columnDiscStart_[c - 1];
+        columnDiscs_.resize(static_cast<std::size_t>(columnDiscStart_.back()));
+        std::vector<int>& fill = scratch_;
+        fill.assign(columnDiscStart_.begin(), columnDiscStart_.end() - 1);
+        for (int k = 0; k < n; ++k) {
+            int a, b;
+            clip(spans_[static_cast<std::size_t>(k)], a, b);
+            for (int c = a; c <= b; ++c) columnDiscs_[static_cast<std::size_t>(fill[static_cast<std::size_t>(c)]++)] = k;
+        }
+        for (int column : dirtyNow_) markColumn(column - 1, f);
+        for (int column : dirtyNow_)
+            if (column >= 1 && column <= nx) linkColumn(column - 1);
+        // refills in cell order (columns increasing: dirtyNow_ is sorted; rows increasing)
     }
-    auto byCell = [](const SolidCell& u, const SolidCell& v) { return u.cell < v.cell; };
-    std::sort(earlyRefill_.begin(), earlyRefill_.end(), byCell);  // cell order: the mass sums
-    std::sort(lateRefill_.begin(), lateRefill_.end(), byCell);
-    for (int s = 0; s < 2; ++s) {
-        std::sort(edgeRefill_[s].begin(), edgeRefill_[s].end());
-        std::sort(ghostRefill_[s].begin(), ghostRefill_[s].end());
-    }
-    // links from this strip's fluid cells into the circles, disc by disc, columns then rows then
-    // directions: the order of the force sums
-    earlyLinks_.clear();
-    lateLinks_.clear();
+    dirtyBefore_.swap(dirtyNow_);
+    // the step's partial forces, column by column; their discs
     forces_.clear();
     partialDisc_.clear();
-    for (int k = 0; k < p.size(); ++k) {
-        const Disc& d = discs_[static_cast<std::size_t>(k)];
-        const Span& sp = spans_[static_cast<std::size_t>(k)];
-        const int ncol = static_cast<int>(sp.lo.size());
-        auto lo = [&](int j) { return j >= 0 && j < ncol ? sp.lo[static_cast<std::size_t>(j)] : 1; };
-        auto hi = [&](int j) { return j >= 0 && j < ncol ? sp.hi[static_cast<std::size_t>(j)] : 0; };
-        for (int j = 0; j < ncol; ++j) {
-            const int gx = sp.x0 + j;
-            if (gx < x0 || gx >= x0 + nx) continue;  // links start from this strip's cells
-            // fluid cells next to the circle: within one row of the chords of this and the
-            // neighbouring columns, outside this column's chord
-            int ylo = ny, yhi = -1;
-            for (int jj = j - 1; jj <= j + 1; ++jj)
-                if (lo(jj) <= hi(jj)) {
-                    ylo = std::min(ylo, lo(jj) - 1);
-                    yhi = std::max(yhi, hi(jj) + 1);
-                }
-            ylo = std::max(ylo, 0);
-            yhi = std::min(yhi, ny - 1);
-            const int lx = gx - x0;
-            for (int gy = ylo; gy <= yhi; ++gy) {
-                if (gy >= lo(j) && gy <= hi(j)) {
-                    gy = hi(j);
-                    continue;
-                }
-                const int c = (lx + 1) * stride_ + gy + 1;
-                if (solid_[static_cast<std::size_t>(c)] >= 0) continue;
-                for (int i = 1; i < Q; ++i) {
-                    const int sy = gy + cy[i];
-                    if (sy < 0 || sy >= ny) continue;
-                    const int cs = c + cx[i] * stride_ + cy[i];
-                    if (solid_[static_cast<std::size_t>(cs)] != k) continue;
-                    // first crossing of the ray x_f + t c_i with the circle, t in (0, 1]
-                    const double px = gx - d.x, py = gy - d.y;
-                    const double a = cx[i] * cx[i] + cy[i] * cy[i];
-                    const double b = 2.0 * (cx[i] * px + cy[i] * py);
-                    const double cc = px * px + py * py - d.r * d.r;
-                    const double disc = std::max(0.0, b * b - 4.0 * a * cc);
-                    const double q = std::clamp((-b - std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0);
-                    addLink(k, c, gx, gy, i, q);
-                }
-            }
+    for (int lx = 0; lx < nx; ++lx) {
+        partialOffset_[static_cast<std::size_t>(lx)] = static_cast<int>(forces_.size());
+        for (int k : partials_[static_cast<std::size_t>(lx)]) {
+            const std::int64_t id = discs_[static_cast<std::size_t>(k)].id;
+            forces_.push_back({id, frame_.x0 + lx, id < 0 ? -1 : k, 0.0, 0.0, 0.0});
+            partialDisc_.push_back(k);
         }
     }
-    // links from fluid cells inside a ring to its wall: the ray leaves the circle (larger root)
-    for (std::size_t g = 0; g < rings_.size(); ++g) {
-        const int k = nDiscs + static_cast<int>(g);
-        const Disc& d = discs_[static_cast<std::size_t>(k)];
-        for (int gx = x0; gx < x0 + nx; ++gx) {
-            const int lx = gx - x0;
-            for (int gy = 0; gy < ny; ++gy) {
-                const double px = gx - d.x, py = gy - d.y;
-                const double r2 = px * px + py * py;
-                if (r2 >= d.r * d.r || r2 < (d.r - 2.0) * (d.r - 2.0)) continue;
-                const int c = (lx + 1) * stride_ + gy + 1;
-                if (solid_[static_cast<std::size_t>(c)] >= 0) continue;
-                for (int i = 1; i < Q; ++i) {
-                    const int sy = gy + cy[i];
-                    if (sy < 0 || sy >= ny) continue;
-                    const int cs = c + cx[i] * stride_ + cy[i];
-                    if (solid_[static_cast<std::size_t>(cs)] != k) continue;
-                    const double a = cx[i] * cx[i] + cy[i] * cy[i];
-                    const double b = 2.0 * (cx[i] * px + cy[i] * py);
-                    const double cc = r2 - d.r * d.r;
-                    const double q = std::clamp((-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * cc))) / (2.0 * a), 1e-6, 1.0);
-                    addLink(k, c, gx, gy, i, q);
-                }
-            }
-        }
-    }
-    stats_.links = static_cast<long>(earlyLinks_.size() + lateLinks_.size());
-    // stable counting sort of the early links by column: a (particle, column) keeps its order
-    columnStart_.assign(static_cast<std::size_t>(nx) + 1, 0);
-    for (const Link& l : earlyLinks_) ++columnStart_[static_cast<std::size_t>(l.gx - x0) + 1];
-    for (int x = 0; x < nx; ++x) columnStart_[static_cast<std::size_t>(x) + 1] += columnStart_[static_cast<std::size_t>(x)];
-    earlyByColumn_.resize(earlyLinks_.size());
-    {
-        std::vector<int>& fill = fillScratch_;
-        fill.assign(columnStart_.begin(), columnStart_.end() - 1);
-        for (const Link& l : earlyLinks_) earlyByColumn_[static_cast<std::size_t>(fill[static_cast<std::size_t>(l.gx - x0)]++)] = l;
-    }
+    partialOffset_[static_cast<std::size_t>(nx)] = static_cast<int>(forces_.size());
 }
 
 void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cells) {
@@ -284,13 +357,23 @@ void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cel
     }
 }
 
-void SolidCoupling::fillLinks(PopulationField& f, std::vector<Link>::const_iterator begin,
-                              std::vector<Link>::const_iterator end) {
+void SolidCoupling::fillColumn(PopulationField& f, int lx) {
     const int stride = stride_;
-    for (auto it = begin; it != end; ++it) {
-        const Link& l = *it;
+    const int offset = partialOffset_[static_cast<std::size_t>(lx)];
+    const std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
+    const std::size_t n = links.size();
+    constexpr std::size_t kAhead = 12;  // the populations a link reads are rarely in cache: prefetch
+    for (std::size_t k = 0; k < n; ++k) {
+        if (k + kAhead < n) {
+            const Link& a = links[k + kAhead];
+            __builtin_prefetch(f.dir(a.i) + a.cell);
+            __builtin_prefetch(f.dir(opp[a.i]) + a.cell);
+            if (a.second >= 0) __builtin_prefetch(f.dir(a.i) + a.second);
+        }
+        const Link& l = links[k];
         const int i = l.i, o = opp[i];
-        const Disc& d = discs_[static_cast<std::size_t>(partialDisc_[static_cast<std::size_t>(l.partial)])];
+        const int partial = offset + l.partial;
+        const Disc& d = discs_[static_cast<std::size_t>(partialDisc_[static_cast<std::size_t>(partial)])];
         // wall point relative to the centre, and the wall velocity there
         const double rx = l.gx - d.x + l.q * cx[i], ry = l.gy - d.y + l.q * cy[i];
         const double uwx = d.ux - d.w * ry, uwy = d.uy + d.w * rx;
@@ -304,7 +387,7 @@ void SolidCoupling::fillLinks(PopulationField& f, std::vector<Link>::const_itera
         // Wen et al. (2014): F = (c_i - u_w) f_i^out - (c_o - u_w) f_o^in, with c_o = -c_i
         const double fx = (cx[i] - uwx) * fi + (cx[i] + uwx) * v;
         const double fy = (cy[i] - uwy) * fi + (cy[i] + uwy) * v;
-        ColumnForce& out = forces_[static_cast<std::size_t>(l.partial)];
+        ColumnForce& out = forces_[static_cast<std::size_t>(partial)];
         out.fx += fx;
         out.fy += fy;
         out.t += rx * fy - ry * fx;
@@ -314,34 +397,44 @@ void SolidCoupling::fillLinks(PopulationField& f, std::vector<Link>::const_itera
 void SolidCoupling::applyEarlyRefills(PopulationField& f) { refill(f, earlyRefill_); }
 
 void SolidCoupling::fillEarlyColumns(PopulationField& f, int x0, int x1) {
-    x0 = std::max(x0, 0);
-    x1 = std::min(x1, frame_.nx);
-    if (x0 >= x1) return;
-    fillLinks(f, earlyByColumn_.begin() + columnStart_[static_cast<std::size_t>(x0)],
-              earlyByColumn_.begin() + columnStart_[static_cast<std::size_t>(x1)]);
+    x0 = std::max(x0, kEdgeWidth);
+    x1 = std::min(x1, frame_.nx - kEdgeWidth);
+    for (int lx = x0; lx < x1; ++lx) fillColumn(f, lx);
 }
 
 void SolidCoupling::applyLateRefills(PopulationField& f) { refill(f, lateRefill_); }
 
-void SolidCoupling::applyLateLinks(PopulationField& f) { fillLinks(f, lateLinks_.begin(), lateLinks_.end()); }
-
-void SolidCoupling::paintSolid(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const {
-    for (const SolidCell& s : solidCells_) {
-        if (s.lx < 0 || s.lx >= frame_.nx) continue;
-        const Disc& d = discs_[static_cast<std::size_t>(s.owner)];
-        const std::size_t k = static_cast<std::size_t>(s.y) * frame_.nx + s.lx;
-        rho[k] = 1.0;
-        ux[k] = d.ux - d.w * (s.y - d.y);
-        uy[k] = d.uy + d.w * (frame_.x0 + s.lx - d.x);
+void SolidCoupling::applyLateLinks(PopulationField& f) {
+    const int nx = frame_.nx;
+    for (int lx = 0; lx < nx; ++lx) {
+        if (lx == kEdgeWidth && nx - kEdgeWidth > kEdgeWidth) lx = nx - kEdgeWidth;  // skip the early columns
+        fillColumn(f, lx);
     }
 }
 
+void SolidCoupling::paintSolid(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const {
+    for (int lx = 0; lx < frame_.nx; ++lx)
+        for (int gy = 0; gy < frame_.ny; ++gy) {
+            const int owner = solid_[static_cast<std::size_t>((lx + 1) * stride_ + gy + 1)];
+            if (owner < 0) continue;
+            const Disc& d = discs_[static_cast<std::size_t>(owner)];
+            const std::size_t k = static_cast<std::size_t>(gy) * static_cast<std::size_t>(frame_.nx) + static_cast<std::size_t>(lx);
+            rho[k] = 1.0;
+            ux[k] = d.ux - d.w * (gy - d.y);
+            uy[k] = d.uy + d.w * (frame_.x0 + lx - d.x);
+        }
+}
+
 void SolidCoupling::settleSolid(PopulationField& f) const {
-    for (const SolidCell& s : solidCells_) {
-        const Disc& d = discs_[static_cast<std::size_t>(s.owner)];
-        const double ux = d.ux - d.w * (s.y - d.y), uy = d.uy + d.w * (frame_.x0 + s.lx - d.x);
-        for (int i = 0; i < Q; ++i) f.dir(i)[s.cell] = equilibrium(i, 1.0, ux, uy);
-    }
+    for (int lx = -1; lx <= frame_.nx; ++lx)
+        for (int gy = 0; gy < frame_.ny; ++gy) {
+            const int c = (lx + 1) * stride_ + gy + 1;
+            const int owner = solid_[static_cast<std::size_t>(c)];
+            if (owner < 0) continue;
+            const Disc& d = discs_[static_cast<std::size_t>(owner)];
+            const double ux = d.ux - d.w * (gy - d.y), uy = d.uy + d.w * (frame_.x0 + lx - d.x);
+            for (int i = 0; i < Q; ++i) f.dir(i)[c] = equilibrium(i, 1.0, ux, uy);
+        }
 }
 
 }  // namespace lbdem::coupling

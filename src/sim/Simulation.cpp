@@ -47,6 +47,7 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         // sub-cycling (Feng et al. 2007): n_sub DEM steps per lattice step, the hydrodynamic load held
         const SceneTable c = scene["coupling"];
         hydraulicRatio_ = c.number("hydraulic_radius", 0.8, Range{0.0, 1.0, true, false});
+        remapTolerance_ = c.number("remap_tolerance", 1e-2, Range::closed(0.0, 0.1));
         for (const SceneTable& r : c.tableArray("ring"))
             rings_.push_back({r.number("x"), r.number("y"), r.number("r", Range::positive())});
         const long minimum = static_cast<long>(std::ceil(setup_.dt / dem_.dtLimit * (1.0 - 1e-12)));
@@ -81,7 +82,7 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         frame.rightIsDomainEdge = halo_->rightIsDomainEdge();
         fluid_ = std::make_unique<FluidLattice>(frame, setup_.collision, setup_.boundaries);
         if (coupled) {
-            coupling_ = std::make_unique<coupling::SolidCoupling>(frame, hydraulicRatio_, setup_.dx, setup_.dt);
+            coupling_ = std::make_unique<coupling::SolidCoupling>(frame, hydraulicRatio_, setup_.dx, setup_.dt, remapTolerance_);
             for (const auto& r : rings_) coupling_->addRing(r[0], r[1], r[2]);
             fluid_->setEdgeWidth(coupling::SolidCoupling::kEdgeWidth);
             fluid_->setSolidMask(&coupling_->solid());
@@ -174,7 +175,7 @@ void Simulation::initialise(const InitialState& state) {
     });
     step_ = 0;
     if (coupling_) {  // the particles' cells are solid from the start (mass bookkeeping, output)
-        coupling_->remap(particles_->store(), fluid_->current());
+        coupling_->remap(particles_->store(), fluid_->current(), neighbourBuilds_);
         coupling_->settleSolid(fluid_->current());
         coupling_->clearMassBookkeeping();  // the initial cover is not a change of the fluid
     }
@@ -224,7 +225,7 @@ void Simulation::advanceCoupled() {
     FluidLattice& f = *fluid_;
     coupling::SolidCoupling& c = *coupling_;
     double t0 = wallSeconds();
-    c.remap(particles_->store(), f.current());
+    c.remap(particles_->store(), f.current(), neighbourBuilds_);
     double t1 = wallSeconds();
     timers_.add(Stage::Coupling, t1 - t0);
     halo_->start(f.current());
@@ -236,7 +237,7 @@ void Simulation::advanceCoupled() {
     // reads and writes leave the block's populations in cache for the kernel)
     {
         const int w = f.edgeWidth(), nx = f.frame().nx;
-        constexpr int kBlock = 8;
+        constexpr int kBlock = 2;
         for (int a = w; a < nx - w; a += kBlock) {
             const int b = std::min(a + kBlock, nx - w);
             c.fillEarlyColumns(f.current(), a, b);
@@ -411,7 +412,9 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
         d.addNumber("reduced_gravity_y", dem_.reducedGravity[1]);
         if (coupling_) {
             const auto& c = coupling_->stats();  // this rank's, at the end of the run
-            d.addNumber("coupling_substeps", static_cast<double>(substeps_)).addNumber("hydraulic_radius", hydraulicRatio_);
+            d.addNumber("coupling_substeps", static_cast<double>(substeps_)).addNumber("hydraulic_radius", hydraulicRatio_).addNumber("remap_tolerance", remapTolerance_);
+            d.addNumber("rank0_remaps", static_cast<double>(c.remaps)).addNumber("rank0_full_remaps", static_cast<double>(c.fullRemaps));
+            d.addNumber("rank0_columns_remapped", static_cast<double>(c.columnsRemapped)).addNumber("rank0_discs_moved", static_cast<double>(c.discsMoved));
             d.addNumber("rank0_links", static_cast<double>(c.links)).addNumber("rank0_solid_cells", static_cast<double>(c.solidCells));
             d.addNumber("rank0_cells_refilled", static_cast<double>(c.refilled)).addNumber("rank0_cells_covered", static_cast<double>(c.covered));
         }

@@ -6,6 +6,12 @@
 // with the equilibrium at the local wall velocity and the mean density of their old fluid
 // neighbours. Serial, lattice units; the caller converts forces to SI and reduces them to owners.
 //
+// Incremental. A particle's circle stays where it was last mapped until its centre has moved more
+// than `remap_tolerance` cells (0: every move), then it is mapped at its exact position. Only the
+// columns around the circles that moved are marked again and their links rebuilt: a bed at rest
+// costs the link fills alone. After a neighbour build (migration, new ghosts: the same steps at
+// every rank count, so every rank makes the same choices) the whole strip is mapped afresh.
+//
 // Invariants. The map covers the strip's columns and its ghost columns ([-1, nx]); links start from
 // fluid cells of this strip only. Writes go to the solid end of a link, the slot the fluid cell
 // pulls next step, so the stream-collide kernel needs no branch. Work touching the edge columns
@@ -30,23 +36,27 @@ using ColumnForce = dem::PartialLoad;
 
 struct CouplingStats {
     long links = 0, solidCells = 0, refilled = 0, covered = 0;
+    long remaps = 0, fullRemaps = 0, columnsRemapped = 0, discsMoved = 0;  // cumulative
     std::vector<double> refilledMass, coveredMass;  // per local column, lattice units, cumulative
 };
 
 class SolidCoupling {
 public:
     /// `hydraulicRatio` R_h, `dx` (m) and `dt` (s, the lattice step) to put particles in lattice units.
-    SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt);
+    SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt, double remapTolerance = 0.0);
 
     /// A fixed ring: the cells outside the circle of centre (x, y) and radius r (m) are wall, with
     /// the same interpolated bounce-back (circular Couette validation). Its force partials carry
     /// negative ids and go to no particle.
     void addRing(double x, double y, double r) { rings_.push_back({x, y, r}); }
 
-    /// Marks the cells covered by the particles (owned and ghosts) at their current positions,
-    /// schedules refills for cells that stopped being solid and builds the link list. Reads `f`
-    /// (post-collision populations) for the mass bookkeeping of newly covered cells.
-    void remap(const dem::ParticleStore& p, const PopulationField& f);
+    /// Marks the cells covered by the particles (owned and ghosts) at their current positions
+    /// (rounded to the tolerance), schedules refills for cells that stopped being solid and builds
+    /// the links, in the columns around the particles that moved. Reads `f` (post-collision
+    /// populations) for the mass bookkeeping of newly covered cells.
+    /// `layout` counts the changes of the store's layout (neighbour builds): a new value maps the
+    /// whole strip afresh, at the exact positions.
+    void remap(const dem::ParticleStore& p, const PopulationField& f, long layout);
     /// Before the interior update, the work that needs no halo data, in two parts so that the link
     /// fills of a block of columns run just before the kernel updates that block (its populations
     /// are then in cache): first the refills, then the fills of links starting in local columns
@@ -69,7 +79,7 @@ public:
     /// Row-major [ny][nx] fields of this strip: density 1 and the wall velocity in solid cells.
     void paintSolid(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const;
 
-    /// Partial forces of the step, grouped by particle (in local order), columns increasing.
+    /// Partial forces of the step, column by column (so each particle's come in column order).
     const std::vector<ColumnForce>& forces() const { return forces_; }
     /// Per cell (PopulationField indexing): >= 0 solid (local particle index at remap), -1 fluid.
     const std::vector<int>& solid() const { return solid_; }
@@ -85,7 +95,7 @@ private:
     struct Link {        // 32 bytes: the wall point and its velocity are recomputed in the fill
         int cell;        // fluid cell x_f
         int second;      // x_f - c_i, or -1 if not a fluid cell (fallback: half-way bounce-back)
-        int partial;     // index into forces_: this link's (particle, column)
+        int partial;     // this link's (particle, column): index into its column's partials
         int gx, gy;      // global column and row of x_f
         std::uint8_t i;  // direction from x_f into the solid
         double q;        // wall distance along the link, (0, 1]
@@ -96,34 +106,46 @@ private:
         int owner;       // disc index in the map that made it solid
     };
     struct Disc {
-        double x, y, r, ux, uy, w;  // global lattice coordinates and lattice units
+        double x, y, r, ux, uy, w;  // global lattice coordinates (x, y rounded) and lattice units
         std::int64_t id;
     };
     struct Span {  // covered rows [lo, hi] per column x0 + j of one disc (lo > hi: none)
         int x0 = 0;
         std::vector<int> lo, hi;
     };
-    void fillLinks(PopulationField& f, std::vector<Link>::const_iterator begin, std::vector<Link>::const_iterator end);
+    void fillColumn(PopulationField& f, int lx);
     void refill(PopulationField& f, const std::vector<SolidCell>& cells);
-    /// Appends the link from fluid cell `cell` (global gx, gy) along direction i into disc `disc`.
+    void computeSpan(int k);
+    /// Marks the column lx in [-1, nx] afresh, books its covered cells and schedules its refills.
+    void markColumn(int lx, const PopulationField& f);
+    /// Rebuilds the links that start in local column lx in [0, nx).
+    void linkColumn(int lx);
     void addLink(int disc, int cell, int gx, int gy, int i, double q);
+    void dirtyRange(int gxa, int gxb);  // global columns [gxa, gxb], clipped to [-1, nx]
 
     StripFrame frame_;
-    double ratio_, dx_, dt_;
+    double ratio_, dx_, dt_, tolerance_;
     int stride_;
     std::vector<int> solid_;
     std::vector<std::uint8_t> wasSolid_;
     std::vector<Disc> discs_, previousDiscs_;
+    std::vector<std::int64_t> mappedIds_;  // the store's ids at the last map (layout check)
+    long mappedLayout_ = -1;
     std::vector<Span> spans_;
     std::vector<std::array<double, 3>> rings_;
-    std::vector<SolidCell> solidCells_, previous_, earlyRefill_, lateRefill_;
-    std::vector<int> edgeRefill_[2], ghostRefill_[2], newlyCovered_;
-    std::vector<Link> earlyLinks_, lateLinks_;  // generation order: particle, column, row, direction
-    std::vector<Link> earlyByColumn_;           // earlyLinks_ stably sorted by column
-    std::vector<int> columnStart_;              // earlyByColumn_ offsets per local column (nx + 1)
-    std::vector<int> partialDisc_;              // disc of each entry of forces_
-    std::vector<int> fillScratch_;
-    std::vector<ColumnForce> forces_;
+    std::vector<SolidCell> earlyRefill_, lateRefill_;
+    std::vector<int> edgeRefill_[2], ghostRefill_[2];
+    std::vector<std::uint8_t> dirty_;            // per column [-1, nx] (index lx + 1)
+    std::vector<int> dirtyNow_, dirtyBefore_;    // dirty columns (lx + 1) of this and the last map
+    std::vector<int> columnDiscStart_, columnDiscs_;  // CSR: discs whose span meets column lx + 1
+    std::vector<int> solidCount_;                // solid cells per column [-1, nx]
+    std::vector<std::vector<Link>> links_;       // per local column, order: disc, row, direction
+    std::vector<std::vector<int>> partials_;     // per local column: the disc of each partial
+    std::vector<int> partialOffset_;             // per local column: its first entry in forces_
+    std::vector<int> partialDisc_;               // disc of each entry of forces_
+    std::vector<int> oldColumn_;                 // scratch: a column's owners before re-marking
+    std::vector<int> scratch_;
+    std::vector<ColumnForce> forces_;            // column-major: per column, its partials
     CouplingStats stats_;
 };
 

@@ -129,6 +129,7 @@ private:
     std::unique_ptr<ParticleExchange> exchange_;
     std::unique_ptr<coupling::SolidCoupling> coupling_;
     double hydraulicRatio_ = 0.8;
+    double remapTolerance_ = 1e-2;  // coupling.remap_tolerance, lattice cells
     long substeps_ = 1;
     bool periodicParticles_ = false;
     std::vector<std::array<double, 3>> rings_;  // coupling.ring: x, y, r (m)
