@@ -7,8 +7,9 @@ Richardson extrapolation from the two finest gives the reference; the error of e
 reported against it with the observed order. The force history's single-step departures from its
 0.05 s running mean (cells covered and uncovered by the moving disc) are reported and bounded.
 
-settling_disc: cases/settling_disc.toml (a free disc settling in a closed channel) at D/dx = 8, 12,
-16: the velocity at t = 2.5 s, Richardson reference, observed order; differences must shrink.
+settling_disc: cases/settling_disc.toml (a free disc settling in a closed channel) at D/dx = 8, 16,
+32: the terminal velocity (mean over 2.0-2.6 s), Richardson reference, observed order > 1,
+differences shrinking, drift over the window below 5 %/s.
 """
 import argparse
 import math
@@ -110,22 +111,28 @@ def main():
     check(max(spikes) < 0.6, f"translating disc: single-step force departures below 60 % of the mean drag "
           f"(largest {100 * max(spikes):.0f} %; cells covered and refilled by the moving disc)", failures)
 
-    # settling disc
-    ns2, vels, walls2 = [8, 12, 16], [], []
+    # settling disc: the terminal velocity is the mean over 2.0-2.6 s (the disc is then 8-10 D above
+    # the bottom); its drift over that window shows how steady it is
+    ns2, vels, drifts, walls2 = [8, 16, 32], [], [], []
     for n in ns2:
         out = os.path.join(a.work, f"s{n}")
         code, wall = lbdem([a.settling, "--out", out, "--set", f"domain.dx={2.5e-3 / n!r}",
-                            "--set", "run.end_time=2.5", "--set", "output.snapshot_interval=0"])
+                            "--set", "run.end_time=2.6", "--set", "output.snapshot_interval=0"])
         check(code == 0, f"settling disc D/dx = {n} runs", failures)
         d = np.genfromtxt(os.path.join(out, "series.csv"), delimiter=",", names=True)
-        vels.append(float(d["p0_vy"][-1]))
+        t, v = d["time"], d["p0_vy"]
+        m = (t >= 2.0) & (t <= 2.6)
+        vels.append(float(np.mean(v[m])))
+        drifts.append(float(np.polyfit(t[m], v[m], 1)[0] / np.mean(v[m])))
         walls2.append(wall)
     ref2, p2 = richardson(ns2, vels)
-    for n, v, w in zip(ns2, vels, walls2):
-        print(f"      D/dx = {n}: settling velocity {v * 1000:.3f} mm/s at 2.5 s ({100 * (v / ref2 - 1):+.2f} % of "
-              f"the Richardson value {ref2 * 1000:.3f} mm/s), {w:.1f} s")
+    for n, v, dr, w in zip(ns2, vels, drifts, walls2):
+        print(f"      D/dx = {n}: terminal velocity {v * 1000:.3f} mm/s ({100 * (v / ref2 - 1):+.2f} % of the "
+              f"Richardson value {ref2 * 1000:.3f} mm/s), drift {100 * dr:.1f} %/s, {w:.1f} s")
     rows += [("settling_disc", n, abs(v / ref2 - 1), w, p2) for n, v, w in zip(ns2, vels, walls2)]
     check(abs(vels[2] - vels[1]) < abs(vels[1] - vels[0]), "settling disc: the velocity converges", failures)
+    check(p2 > 1.0, f"settling disc: observed order {p2:.2f} (> 1)", failures)
+    check(max(abs(dr) for dr in drifts) < 0.05, "settling disc: steady, drift below 5 %/s over 2.0-2.6 s", failures)
 
     for case in ("translating_disc", "settling_disc"):
         sel = [r for r in rows if r[0] == case]
