@@ -82,20 +82,21 @@ int main(int argc, char** argv) {
             const double cells = static_cast<double>(sim.setup().nx) * sim.setup().ny;
             if (rank == 0) {
                 const double collide = split(lbdem::Stage::Interior) + split(lbdem::Stage::Edges);
-                const double links = split(lbdem::Stage::Boundaries) + split(lbdem::Stage::HaloWait);
-                const double coupling = split(lbdem::Stage::Coupling);
-                const double dem = split(lbdem::Stage::DemPairs) + split(lbdem::Stage::DemComm) +
-                                   split(lbdem::Stage::DemIntegrate);
+                const double boundaries = split(lbdem::Stage::Boundaries);
+                const double links = split(lbdem::Stage::Links), map = split(lbdem::Stage::SolidMap);
+                const double reduce = split(lbdem::Stage::ForceReduce);
+                const double dem = split(lbdem::Stage::DemPairs) + split(lbdem::Stage::DemIntegrate);
+                const double comm = split(lbdem::Stage::HaloWait) + split(lbdem::Stage::DemComm);
                 std::printf("# case %s: %d x %d cells, %zu grains, %ld steps per block, median of %d\n",
                             particles ? "coupled" : "fluid", sim.setup().nx, sim.setup().ny,
                             particles ? sim.demSetup().particles.size() : std::size_t{0}, steps, repeat);
                 std::printf("RESULT case=%s ranks=%d cells=%.0f grains=%zu steps=%ld seconds=%.4f steps_per_s=%.2f "
-                            "mlups=%.2f collide_stream=%.4f boundaries_links_halo=%.4f coupling_map_reduce=%.4f "
-                            "dem=%.4f relative_cost=%.3f\n",
+                            "mlups=%.2f collide_stream=%.4f boundaries=%.4f solid_links=%.4f solid_map=%.4f "
+                            "force_reduce=%.4f dem=%.4f communication=%.4f relative_cost=%.3f\n",
                             particles ? "coupled" : "fluid", ranks, cells,
                             particles ? sim.demSetup().particles.size() : std::size_t{0}, steps, seconds,
-                            steps / seconds, cells * steps / seconds / 1e6, collide, links, coupling, dem,
-                            particles ? seconds / fluidSeconds - 1.0 : 0.0);
+                            steps / seconds, cells * steps / seconds / 1e6, collide, boundaries, links, map, reduce,
+                            dem, comm, particles ? seconds / fluidSeconds - 1.0 : 0.0);
                 std::fflush(stdout);
             }
         }

@@ -227,40 +227,49 @@ void Simulation::advanceCoupled() {
     double t0 = wallSeconds();
     c.remap(particles_->store(), f.current(), neighbourBuilds_);
     double t1 = wallSeconds();
-    timers_.add(Stage::Coupling, t1 - t0);
+    timers_.add(Stage::SolidMap, t1 - t0);
     halo_->start(f.current());
     f.fillLocalGhosts(step_);
-    c.applyEarlyRefills(f.current());
     double t2 = wallSeconds();
     timers_.add(Stage::Boundaries, t2 - t1);
+    c.applyEarlyRefills(f.current());
+    double t3 = wallSeconds();
+    timers_.add(Stage::Links, t3 - t2);
     // the interior in blocks of columns, each just after the link fills that start in it (their
     // reads and writes leave the block's populations in cache for the kernel)
     {
         const int w = f.edgeWidth(), nx = f.frame().nx;
         constexpr int kBlock = 2;
+        double links = 0.0, ta = t3;
         for (int a = w; a < nx - w; a += kBlock) {
             const int b = std::min(a + kBlock, nx - w);
             c.fillEarlyColumns(f.current(), a, b);
+            const double tb = wallSeconds();
+            links += tb - ta;
             f.updateColumns(a, b);
+            ta = wallSeconds();
         }
+        timers_.add(Stage::Links, links);
+        timers_.add(Stage::Interior, ta - t3 - links);
+        t3 = ta;
     }
-    double t3 = wallSeconds();
-    timers_.add(Stage::Interior, t3 - t2);
     halo_->finish(f.current());
     f.fillAfterHalo();
+    double t4 = wallSeconds();
+    timers_.add(Stage::HaloWait, t4 - t3);
     c.applyLateRefills(f.current());
     halo_->exchangeCells(f.current(), c.refilledEdgeRows(0), c.refilledEdgeRows(1), c.refilledGhostRows(0),
                          c.refilledGhostRows(1));
     c.applyLateLinks(f.current());
-    double t4 = wallSeconds();
-    timers_.add(Stage::HaloWait, t4 - t3);
+    double t5 = wallSeconds();
+    timers_.add(Stage::Links, t5 - t4);
     f.updateEdges();
     f.swap();
-    double t5 = wallSeconds();
-    timers_.add(Stage::Edges, t5 - t4);
+    double t6 = wallSeconds();
+    timers_.add(Stage::Edges, t6 - t5);
     const UnitConverter u = setup_.units();
     exchange_->reduceHydro(*particles_, c.forces(), u.forceToSI(1.0), u.forceToSI(1.0) * setup_.dx);
-    timers_.add(Stage::Coupling, wallSeconds() - t5);
+    timers_.add(Stage::ForceReduce, wallSeconds() - t6);
     const double t = time();
     for (long k = 0; k < substeps_; ++k) advanceParticles(t + static_cast<double>(k) * dem_.dt);
     // ghosts carry half-step velocities after a DEM step; the lattice needs the full-step ones

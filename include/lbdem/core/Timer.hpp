@@ -13,8 +13,9 @@ inline double wallSeconds() {
 }
 
 /// Stages of a step, in the order of the step; the time split reports them in this order.
-/// Fluid: boundaries, interior, halo_wait, edges (with particles the link fills count with
-/// boundaries and halo_wait). Coupling: the particle map and the force reduction. Particles: dem_pairs (pair kernel), dem_comm
+/// Fluid: boundaries, interior, halo_wait, edges. Coupling: solid_map (cells and links of the
+/// particles that moved), links (refills and interpolated bounce-back fills with their momentum
+/// exchange), force_reduce (partials to the owners). Particles: dem_pairs (pair kernel), dem_comm
 /// (ghost forward, reactions, neighbour builds with migration, the rebuild vote), dem_integrate
 /// (kicks, drift, per-particle sums, walls).
 enum class Stage : int {
@@ -22,7 +23,9 @@ enum class Stage : int {
     Interior,
     HaloWait,
     Edges,
-    Coupling,
+    SolidMap,
+    Links,
+    ForceReduce,
     DemPairs,
     DemComm,
     DemIntegrate,
@@ -32,8 +35,8 @@ enum class Stage : int {
 };
 
 inline constexpr std::array<std::string_view, static_cast<int>(Stage::Count)> kStageNames = {
-    "boundaries", "interior", "halo_wait",     "edges",       "coupling",
-    "dem_pairs",  "dem_comm", "dem_integrate", "diagnostics", "output"};
+    "boundaries", "interior",  "halo_wait",     "edges",       "solid_map", "links", "force_reduce",
+    "dem_pairs",  "dem_comm",  "dem_integrate", "diagnostics", "output"};
 
 class StageTimers {
 public:
