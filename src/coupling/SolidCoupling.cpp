@@ -25,6 +25,10 @@ SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, dou
     solid_.assign(cells, -1);
     wasSolid_.assign(cells, 0);
     dirty_.assign(columns, 0);
+    dirtyLo_.assign(columns, 0);
+    dirtyHi_.assign(columns, -1);
+    previousLo_ = dirtyLo_;
+    previousHi_ = dirtyHi_;
     solidCount_.assign(columns, 0);
     links_.resize(static_cast<std::size_t>(frame.nx));
     partials_.resize(static_cast<std::size_t>(frame.nx));
@@ -78,31 +82,51 @@ void SolidCoupling::computeSpan(int k) {
     }
 }
 
-void SolidCoupling::dirtyRange(int gxa, int gxb) {
+void SolidCoupling::dirtyRange(int gxa, int gxb, int ya, int yb) {
     const int a = std::max(gxa - frame_.x0, -1), b = std::min(gxb - frame_.x0, frame_.nx);
+    ya = std::max(ya, 0);
+    yb = std::min(yb, frame_.ny - 1);
+    if (ya > yb) return;
     for (int lx = a; lx <= b; ++lx) {
-        std::uint8_t& flag = dirty_[static_cast<std::size_t>(lx + 1)];
-        if (!flag) dirtyNow_.push_back(lx + 1);
-        flag = 1;
+        const std::size_t c = static_cast<std::size_t>(lx + 1);
+        if (!dirty_[c]) {
+            dirtyNow_.push_back(lx + 1);
+            dirty_[c] = 1;
+            dirtyLo_[c] = ya;
+            dirtyHi_[c] = yb;
+        } else {
+            dirtyLo_[c] = std::min(dirtyLo_[c], ya);
+            dirtyHi_[c] = std::max(dirtyHi_[c], yb);
+        }
     }
 }
 
+void SolidCoupling::dirtyDisc(int k) {
+    const Disc& d = discs_[static_cast<std::size_t>(k)];
+    const Span& sp = spans_[static_cast<std::size_t>(k)];
+    // two cells around the circle: links from, into, and with second nodes in changed cells
+    dirtyRange(sp.x0 - 1, sp.x0 + static_cast<int>(sp.lo.size()), static_cast<int>(std::floor(d.y - d.r)) - 2,
+               static_cast<int>(std::ceil(d.y + d.r)) + 2);
+}
+
 void SolidCoupling::markColumn(int lx, const PopulationField& f) {
-    const int nx = frame_.nx, ny = frame_.ny, gx = frame_.x0 + lx;
+    const int nx = frame_.nx, gx = frame_.x0 + lx;
+    const std::size_t column = static_cast<std::size_t>(lx + 1);
+    const int y0 = dirtyLo_[column], y1 = dirtyHi_[column];
     const int base = (lx + 1) * stride_ + 1;
     int* col = solid_.data() + base;
-    for (int gy = 0; gy < ny; ++gy) {
+    for (int gy = y0; gy <= y1; ++gy) {
         oldColumn_[static_cast<std::size_t>(gy)] = col[gy];
         col[gy] = -1;
     }
     // particles: a cell in two circles goes to the lower id
-    const std::size_t column = static_cast<std::size_t>(lx + 1);
     for (int e = columnDiscStart_[column]; e < columnDiscStart_[column + 1]; ++e) {
         const int k = columnDiscs_[static_cast<std::size_t>(e)];
         const Span& sp = spans_[static_cast<std::size_t>(k)];
         const std::size_t j = static_cast<std::size_t>(gx - sp.x0);
         const std::int64_t id = discs_[static_cast<std::size_t>(k)].id;
-        for (int gy = sp.lo[j]; gy <= sp.hi[j]; ++gy) {
+        const int lo = std::max(sp.lo[j], y0), hi = std::min(sp.hi[j], y1);
+        for (int gy = lo; gy <= hi; ++gy) {
             int& owner = col[gy];
             if (owner < 0 || id < discs_[static_cast<std::size_t>(owner)].id) owner = k;
         }
@@ -112,17 +136,17 @@ void SolidCoupling::markColumn(int lx, const PopulationField& f) {
     for (std::size_t g = 0; g < rings_.size(); ++g) {
         const int k = nDiscs + static_cast<int>(g);
         const Disc& d = discs_[static_cast<std::size_t>(k)];
-        for (int gy = 0; gy < ny; ++gy) {
+        for (int gy = y0; gy <= y1; ++gy) {
             const double ex = gx - d.x, ey = gy - d.y;
             if (ex * ex + ey * ey < d.r * d.r || col[gy] >= 0) continue;
             col[gy] = k;
         }
     }
     // compare with the last map, rows increasing (cell order: the mass sums)
-    int count = 0;
-    for (int gy = 0; gy < ny; ++gy) {
+    int change = 0;
+    for (int gy = y0; gy <= y1; ++gy) {
         const int before = oldColumn_[static_cast<std::size_t>(gy)], now = col[gy];
-        count += now >= 0;
+        change += (now >= 0) - (before >= 0);
         if (before < 0 && now >= 0 && lx >= 0 && lx < nx) {
             ++stats_.covered;
             stats_.coveredMass[static_cast<std::size_t>(lx)] += density(f, base + gy);
@@ -136,8 +160,7 @@ void SolidCoupling::markColumn(int lx, const PopulationField& f) {
             if (lx == nx - 1) edgeRefill_[1].push_back(gy);
         }
     }
-    stats_.solidCells += count - solidCount_[column];
-    solidCount_[column] = count;
+    stats_.solidCells += change;
 }
 
 // Links from the column's fluid cells into the circles, disc by disc, then rows, then directions:
@@ -145,9 +168,16 @@ void SolidCoupling::markColumn(int lx, const PopulationField& f) {
 void SolidCoupling::linkColumn(int lx) {
     const int ny = frame_.ny, gx = frame_.x0 + lx;
     const std::size_t column = static_cast<std::size_t>(lx + 1);
-    stats_.links -= static_cast<long>(links_[static_cast<std::size_t>(lx)].size());
-    links_[static_cast<std::size_t>(lx)].clear();
-    partials_[static_cast<std::size_t>(lx)].clear();
+    const int y0 = dirtyLo_[column], y1 = dirtyHi_[column];
+    std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
+    std::vector<int>& parts = partials_[static_cast<std::size_t>(lx)];
+    stats_.links -= static_cast<long>(links.size());
+    // the column's last links, by disc: a disc whose links lie away from the changed rows keeps them
+    oldLinks_.swap(links);
+    oldPartials_.swap(parts);
+    links.clear();
+    parts.clear();
+    std::size_t op = 0, ol = 0;  // cursors into the old partials and links
     for (int e = columnDiscStart_[column]; e < columnDiscStart_[column + 1]; ++e) {
         const int k = columnDiscs_[static_cast<std::size_t>(e)];
         const Disc& d = discs_[static_cast<std::size_t>(k)];
@@ -165,6 +195,27 @@ void SolidCoupling::linkColumn(int lx) {
             }
         ylo = std::max(ylo, 0);
         yhi = std::min(yhi, ny - 1);
+        while (op < oldPartials_.size() && oldPartials_[op] < k) {  // discs without links now
+            while (ol < oldLinks_.size() && oldLinks_[ol].partial == static_cast<int>(op)) ++ol;
+            ++op;
+        }
+        const bool had = op < oldPartials_.size() && oldPartials_[op] == k;
+        if (ylo <= yhi && (yhi + 1 < y0 || ylo - 1 > y1)) {  // the links depend on rows [ylo - 1, yhi + 1]
+            if (had) {
+                parts.push_back(k);
+                for (; ol < oldLinks_.size() && oldLinks_[ol].partial == static_cast<int>(op); ++ol) {
+                    Link l = oldLinks_[ol];
+                    l.partial = static_cast<int>(parts.size()) - 1;
+                    links.push_back(l);
+                }
+                ++op;
+            }
+            continue;
+        }
+        if (had) {
+            while (ol < oldLinks_.size() && oldLinks_[ol].partial == static_cast<int>(op)) ++ol;
+            ++op;
+        }
         for (int gy = ylo; gy <= yhi; ++gy) {
             if (gy >= lo(j) && gy <= hi(j)) {
                 gy = hi(j);
@@ -212,7 +263,7 @@ void SolidCoupling::linkColumn(int lx) {
             }
         }
     }
-    stats_.links += static_cast<long>(links_[static_cast<std::size_t>(lx)].size());
+    stats_.links += static_cast<long>(links.size());
 }
 
 void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f, long layout) {
@@ -265,17 +316,18 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
         mappedIds_.assign(p.id.begin(), p.id.begin() + n);
         spans_.resize(static_cast<std::size_t>(n));
         for (int k = 0; k < n; ++k) computeSpan(k);
-        dirtyRange(frame_.x0 - 1, frame_.x0 + nx);
+        dirtyRange(frame_.x0 - 1, frame_.x0 + nx, 0, frame_.ny - 1);
     } else {
         for (int k = 0; k < n; ++k) {
             const Disc& d = discs_[static_cast<std::size_t>(k)];
             const Disc& o = previousDiscs_[static_cast<std::size_t>(k)];
             if (d.x == o.x && d.y == o.y && d.r == o.r) continue;
             ++stats_.discsMoved;
-            Span& sp = spans_[static_cast<std::size_t>(k)];
-            dirtyRange(sp.x0 - 1, sp.x0 + static_cast<int>(sp.lo.size()));
+            std::swap(discs_[static_cast<std::size_t>(k)], previousDiscs_[static_cast<std::size_t>(k)]);
+            dirtyDisc(k);  // its old place
+            std::swap(discs_[static_cast<std::size_t>(k)], previousDiscs_[static_cast<std::size_t>(k)]);
             computeSpan(k);
-            dirtyRange(sp.x0 - 1, sp.x0 + static_cast<int>(sp.lo.size()));
+            dirtyDisc(k);  // and the new one
         }
         std::sort(dirtyNow_.begin(), dirtyNow_.end());
     }
@@ -283,11 +335,13 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
 
     // "was solid" = solid in the last map, kept exact in every column changed now or last time
     // (elsewhere the map has not changed since)
-    for (const std::vector<int>* list : {&dirtyBefore_, &dirtyNow_})
-        for (int column : *list) {
-            const std::size_t base = static_cast<std::size_t>(column) * static_cast<std::size_t>(stride_) + 1;
-            for (int gy = 0; gy < frame_.ny; ++gy) wasSolid_[base + static_cast<std::size_t>(gy)] = solid_[base + static_cast<std::size_t>(gy)] >= 0;
-        }
+    auto remember = [&](int column, int y0, int y1) {
+        const std::size_t base = static_cast<std::size_t>(column) * static_cast<std::size_t>(stride_) + 1;
+        for (int gy = y0; gy <= y1; ++gy)
+            wasSolid_[base + static_cast<std::size_t>(gy)] = solid_[base + static_cast<std::size_t>(gy)] >= 0;
+    };
+    for (int column : dirtyBefore_) remember(column, previousLo_[static_cast<std::size_t>(column)], previousHi_[static_cast<std::size_t>(column)]);
+    for (int column : dirtyNow_) remember(column, dirtyLo_[static_cast<std::size_t>(column)], dirtyHi_[static_cast<std::size_t>(column)]);
     earlyRefill_.clear();
     lateRefill_.clear();
     for (int s = 0; s < 2; ++s) {
@@ -319,6 +373,10 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
         for (int column : dirtyNow_)
             if (column >= 1 && column <= nx) linkColumn(column - 1);
         // refills in cell order (columns increasing: dirtyNow_ is sorted; rows increasing)
+    }
+    for (int column : dirtyNow_) {
+        previousLo_[static_cast<std::size_t>(column)] = dirtyLo_[static_cast<std::size_t>(column)];
+        previousHi_[static_cast<std::size_t>(column)] = dirtyHi_[static_cast<std::size_t>(column)];
     }
     dirtyBefore_.swap(dirtyNow_);
     // the step's partial forces, column by column; their discs

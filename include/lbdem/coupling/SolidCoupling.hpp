@@ -8,8 +8,8 @@
 //
 // Incremental. A particle's circle stays where it was last mapped until its centre has moved more
 // than `remap_tolerance` cells (0: every move), then it is mapped at its exact position. Only the
-// columns around the circles that moved are marked again and their links rebuilt: a bed at rest
-// costs the link fills alone. After a neighbour build (migration, new ghosts: the same steps at
+// rows around the circles that moved (their box plus two cells, in their columns) are marked again,
+// and only the links of circles near those rows rebuilt: a bed at rest costs the link fills alone. After a neighbour build (migration, new ghosts: the same steps at
 // every rank count, so every rank makes the same choices) the whole strip is mapped afresh.
 //
 // Invariants. The map covers the strip's columns and its ghost columns ([-1, nx]); links start from
@@ -121,7 +121,9 @@ private:
     /// Rebuilds the links that start in local column lx in [0, nx).
     void linkColumn(int lx);
     void addLink(int disc, int cell, int gx, int gy, int i, double q);
-    void dirtyRange(int gxa, int gxb);  // global columns [gxa, gxb], clipped to [-1, nx]
+    /// Global columns [gxa, gxb] (clipped to [-1, nx]) and rows [ya, yb] (clipped) to map again.
+    void dirtyRange(int gxa, int gxb, int ya, int yb);
+    void dirtyDisc(int k);  // around disc k's circle, as discs_[k] and spans_[k] place it
 
     StripFrame frame_;
     double ratio_, dx_, dt_, tolerance_;
@@ -137,6 +139,10 @@ private:
     std::vector<int> edgeRefill_[2], ghostRefill_[2];
     std::vector<std::uint8_t> dirty_;            // per column [-1, nx] (index lx + 1)
     std::vector<int> dirtyNow_, dirtyBefore_;    // dirty columns (lx + 1) of this and the last map
+    std::vector<int> dirtyLo_, dirtyHi_;         // per column: the rows to map again now
+    std::vector<int> previousLo_, previousHi_;   // and those of the last map
+    std::vector<Link> oldLinks_;                 // scratch: a column's last links
+    std::vector<int> oldPartials_;
     std::vector<int> columnDiscStart_, columnDiscs_;  // CSR: discs whose span meets column lx + 1
     std::vector<int> solidCount_;                // solid cells per column [-1, nx]
     std::vector<std::vector<Link>> links_;       // per local column, order: disc, row, direction
