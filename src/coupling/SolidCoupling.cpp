@@ -49,6 +49,12 @@ void SolidCoupling::addLink(int disc, int cell, int gx, int gy, int i, double q)
     l.gy = gy;
     l.i = static_cast<std::uint8_t>(i);
     l.q = q;
+    auto blocked = [&](int dx, int dy) {  // a particle's cell or the bottom/top domain edge
+        const int yy = gy + dy;
+        if (yy < 0 || yy >= ny) return true;
+        return solid_[static_cast<std::size_t>(cell + dx * stride_ + dy)] >= 0;
+    };
+    l.pinched = static_cast<std::uint8_t>((blocked(0, 1) && blocked(0, -1)) || (blocked(1, 0) && blocked(-1, 0)));
     const int sx2 = lx - cx[i], sy2 = gy - cy[i];
     const int c2 = cell - cx[i] * stride_ - cy[i];
     l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < ny && solid_[static_cast<std::size_t>(c2)] < 0) ? c2 : -1;
@@ -436,7 +442,8 @@ void SolidCoupling::fillColumn(PopulationField& f, int lx) {
         const double rx = l.gx - d.x + l.q * cx[i], ry = l.gy - d.y + l.q * cy[i];
         const double uwx = d.ux - d.w * ry, uwy = d.uy + d.w * rx;
         const double fi = f.dir(i)[l.cell];
-        const double cu = -6.0 * w[i] * (cx[i] * uwx + cy[i] * uwy);  // 2 w rho0 (c_o . u_w) / c_s^2
+        // 2 w rho0 (c_o . u_w) / c_s^2; none from a pinched cell (see the header)
+        const double cu = l.pinched ? 0.0 : -6.0 * w[i] * (cx[i] * uwx + cy[i] * uwy);
         double v;
         if (l.q >= 0.5) v = (fi + (2.0 * l.q - 1.0) * f.dir(o)[l.cell] + cu) / (2.0 * l.q);
         else if (l.second >= 0) v = 2.0 * l.q * fi + (1.0 - 2.0 * l.q) * f.dir(i)[l.second] + cu;

@@ -12,6 +12,12 @@
 // and only the links of circles near those rows rebuilt: a bed at rest costs the link fills alone. After a neighbour build (migration, new ghosts: the same steps at
 // every rank count, so every rank makes the same choices) the whole strip is mapped afresh.
 //
+// Pinched cells. A fluid cell with no fluid neighbour on both sides along x or along y (a one-cell
+// gap between a grain and the floor or another grain) gets its links without the moving-wall
+// term: with it, the gap's few cells and the grain's contact spring form an explicitly coupled
+// loop that grows without bound (seen under grains resting on the floor at tau = 0.54). The
+// momentum exchange of those links still acts on the grain.
+//
 // Invariants. The map covers the strip's columns and its ghost columns ([-1, nx]); links start from
 // fluid cells of this strip only. Writes go to the solid end of a link, the slot the fluid cell
 // pulls next step, so the stream-collide kernel needs no branch. Work touching the edge columns
@@ -98,6 +104,7 @@ private:
         int partial;     // this link's (particle, column): index into its column's partials
         int gx, gy;      // global column and row of x_f
         std::uint8_t i;  // direction from x_f into the solid
+        std::uint8_t pinched;  // x_f has no fluid neighbour on both sides along x or along y
         double q;        // wall distance along the link, (0, 1]
     };
     struct SolidCell {
