@@ -92,7 +92,8 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     d.walls.xmin = 0;
     d.walls.xmax = length;
     d.walls.ymin = 0;
-    d.walls.ymax = height;
+    // the top wall may sit below the domain's top, to keep grains clear of an outlet or inlet there
+    d.walls.ymax = pt.number("top_wall", height, Range{0.0, height, true, false});
 
     // --- where the grains come from ---
     d.source = pt.choice("source", {"grains", "csv", "bed", "generate"});
