@@ -193,6 +193,10 @@ std::vector<io::TableSlab> Simulation::particleTables() {
     take(s.fx, pFx_);
     take(s.fy, pFy_);
     take(s.t, pT_);
+    if (coupling_) {
+        take(s.hx, pHx_);
+        take(s.hy, pHy_);
+    }
     pEroded_.resize(static_cast<std::size_t>(n));
     pRank_.assign(static_cast<std::size_t>(n), rank_);
     pKind_.resize(static_cast<std::size_t>(n));
@@ -214,6 +218,10 @@ std::vector<io::TableSlab> Simulation::particleTables() {
                   {"eroded", nullptr, &pEroded_, "", 1},
                   {"rank", nullptr, &pRank_, "", 1},
                   {"kind", nullptr, &pKind_, "0 free, 1 fixed, 2 driven", 1}};
+    if (coupling_) {  // the held hydrodynamic load of the last lattice step
+        pt.columns.push_back({"hfx", &pHx_, nullptr, "N/m", 1});
+        pt.columns.push_back({"hfy", &pHy_, nullptr, "N/m", 1});
+    }
     out.push_back(std::move(pt));
     if (totalBonds_ > 0) {
         bRows_.clear();

@@ -139,6 +139,7 @@ private:
     // output scratch for the particle and bond tables
     std::vector<std::int64_t> pId_, pRank_, pEroded_, pKind_, bRows_, bI_, bJ_, bIntact_, bNodes_;
     std::vector<double> pX_, pY_, pR_, pVx_, pVy_, pW_, pFx_, pFy_, pT_, bFn_, bFs_;
+    std::vector<double> pHx_, pHy_;  // hydrodynamic force in snapshots (coupled runs)
     std::unique_ptr<io::SnapshotWriter> snapshots_;
     io::SeriesWriter series_;
     StageTimers timers_;
