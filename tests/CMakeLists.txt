@@ -38,8 +38,9 @@ add_test(NAME validation.disc_channel
 add_test(NAME mpi.coupling
          COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/coupling.py
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/coupling)
-# mpi/jet_erosion.py (bonds at B >> 1 stop the erosion seen at C = 0) is not registered yet: it fails
-# today, see issue 5 (bonding a loaded bed drops the friction forces and the grains ring past K_thr).
+add_test(NAME mpi.jet_erosion
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/jet_erosion.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/jet_erosion)
 add_test(NAME validation.moving_disc
          COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/moving_disc.py
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/moving_disc

@@ -449,9 +449,12 @@ void SolidCoupling::fillColumn(PopulationField& f, int lx) {
         else if (l.second >= 0) v = 2.0 * l.q * fi + (1.0 - 2.0 * l.q) * f.dir(i)[l.second] + cu;
         else v = fi + cu;  // no second fluid node (thin gap, touching discs): half-way bounce-back
         f.dir(o)[l.cell + cx[i] * stride + cy[i]] = v;
-        // Wen et al. (2014): F = (c_i - u_w) f_i^out - (c_o - u_w) f_o^in, with c_o = -c_i
-        const double fx = (cx[i] - uwx) * fi + (cx[i] + uwx) * v;
-        const double fy = (cy[i] - uwy) * fi + (cy[i] + uwy) * v;
+        // Wen et al. (2014): F = (c_i - u_w) f_i^out - (c_o - u_w) f_o^in, with c_o = -c_i, less the
+        // 2 w_i rho0 c_i of fluid at rest at the reference density: the ambient pressure rho0 c_s^2
+        // cancels on a closed surface but not on a grain whose surface is cut by a neighbour or a wall
+        // (no links there), where it would press touching grains together
+        const double fx = (cx[i] - uwx) * fi + (cx[i] + uwx) * v - 2.0 * w[i] * cx[i];
+        const double fy = (cy[i] - uwy) * fi + (cy[i] + uwy) * v - 2.0 * w[i] * cy[i];
         ColumnForce& out = forces_[static_cast<std::size_t>(partial)];
         out.fx += fx;
         out.fy += fy;
