@@ -373,6 +373,8 @@ void Simulation::writeSeriesRow() {
         checkParticles();
         const ParticleDiagnostics d = particleDiagnostics();
         lastKinetic_ = d.kinetic;
+        lastEroded_ = d.erodedMassFraction;
+        lastIntactBonds_ = d.intactBonds;
         row.insert(row.end(), {d.kinetic, static_cast<double>(d.intactBonds),
                                static_cast<double>(d.brokenBonds), static_cast<double>(d.eroded),
                                d.erodedMassFraction, d.maxOverlap, static_cast<double>(neighbourBuilds_)});
@@ -477,9 +479,11 @@ RunStats Simulation::run() {
             if (now - lastReport > 5.0 && rank_ == 0) {
                 lastReport = now;
                 const double rate = step_ / (now - start);
-                log::info(log::cat("step ", step_, "/", total, "  t = ", time(), " s  ", std::setprecision(3),
-                                   rate, " steps/s  ETA ", (total - step_) / rate, " s",
-                                   particles_ ? log::cat("  kinetic energy ", lastKinetic_, " J/m")
+                // the particle figures are those of the last series row (collective there)
+                log::info(log::cat("step ", step_, "/", total, "  t = ", time(), " s  wall ", std::setprecision(3),
+                                   now - start, " s  ", rate, " steps/s  ETA ", (total - step_) / rate, " s",
+                                   particles_ ? log::cat("  eroded ", lastEroded_, "  intact bonds ", lastIntactBonds_,
+                                                         "  kinetic energy ", lastKinetic_, " J/m")
                                               : std::string()));
             }
             if (last) break;

@@ -134,7 +134,8 @@ private:
     bool periodicParticles_ = false;
     std::vector<std::array<double, 3>> rings_;  // coupling.ring: x, y, r (m)
     long totalParticles_ = 0, totalBonds_ = 0, neighbourBuilds_ = 0;
-    double particleMass_ = 0, lastKinetic_ = 0;
+    double particleMass_ = 0, lastKinetic_ = 0, lastEroded_ = 0;
+    long lastIntactBonds_ = 0;
     std::uint64_t bondChecksum_ = 0;
     // output scratch for the particle and bond tables
     std::vector<std::int64_t> pId_, pRank_, pEroded_, pKind_, bRows_, bI_, bJ_, bIntact_, bNodes_;
