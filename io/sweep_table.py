@@ -1,0 +1,64 @@
+#!/usr/bin/python3
+"""A markdown table of the runs of a sweep (after io/plot.py has run on them), for docs/results.md.
+
+Usage: python3 io/sweep_table.py RUN_DIR [RUN_DIR...] [--times 0.5,1.6,3]
+
+Columns: the run, the eroded mass fraction at the given times (series.csv), the wall-jet maxima of
+|u_x| along A-A' in r/H (summary.json), the detached clusters (the most at any snapshot, and the
+largest size; clusters.csv), the intact bonds at the end, and the run's wall time (run.json).
+"""
+import csv
+import json
+import os
+import sys
+
+import numpy as np
+
+
+def at(t, v, time):
+    if time > t[-1] + 1e-9:
+        return float("nan")
+    return float(np.interp(time, t, v))
+
+
+def main(argv):
+    times = [0.5, 1.6, 3.0]
+    runs = []
+    k = 0
+    while k < len(argv):
+        if argv[k] == "--times":
+            times = [float(x) for x in argv[k + 1].split(",")]
+            k += 2
+        else:
+            runs.append(argv[k])
+            k += 1
+    head = ["run"] + [f"eroded at {t:g} s" for t in times] + ["wall jets r/H", "clusters (most, largest)",
+                                                              "intact bonds end", "wall s"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for run in runs:
+        d = np.genfromtxt(os.path.join(run, "series.csv"), delimiter=",", names=True)
+        cells = [os.path.basename(os.path.normpath(run))]
+        cells += [f"{at(d['time'], d['eroded_mass_fraction'], t):.3f}" for t in times]
+        try:
+            s = json.load(open(os.path.join(run, "summary.json")))
+            m = s["velocity_maxima_r_over_H"]
+            cells.append(f"{m[0]:+.2f} / {m[1]:+.2f}")
+        except OSError:
+            cells.append("-")
+        try:
+            rows = list(csv.DictReader(open(os.path.join(run, "clusters.csv"))))
+            most = max(int(r["clusters"]) for r in rows)
+            largest = max(int(r["largest_cluster"]) for r in rows)
+            cells.append(f"{most}, {largest}")
+        except (OSError, ValueError):
+            cells.append("-")
+        cells.append(f"{int(d['intact_bonds'][-1])} of {int(d['intact_bonds'][0] + d['broken_bonds'][0])}")
+        j = json.load(open(os.path.join(run, "run.json")))
+        cells.append(f"{float(j.get('wall_seconds', float('nan'))):.0f}")
+        print("| " + " | ".join(cells) + " |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
