@@ -117,6 +117,9 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
             if (fresh) {
                 pressure_.emplace_back();
                 pressure_.back().rho = seg.rho;
+                pressure_.back().block = seg.blockBackflow;
+                pressure_.back().nx = side == Side::Left ? -1.0 : side == Side::Right ? 1.0 : 0.0;
+                pressure_.back().ny = side == Side::Bottom ? -1.0 : side == Side::Top ? 1.0 : 0.0;
             }
             // The node straight inward from the ghost (its normal neighbour), clamped at domain
             // corners, or the link's target where that node faces another segment. On a strip
@@ -209,14 +212,15 @@ void BoundaryLinks::fillLocal(PopulationField& f, long step) const {
             f.dir(d)[vs.links.ghost[k]] = f.dir(opp[d])[vs.links.target[k]] + scale * vs.delta[k];
         }
     }
-    for (const auto& ps : pressure_) fillPressure(f, ps.links, ps.rho);
+    for (const auto& ps : pressure_) fillPressure(f, ps.links, ps);
     for (std::size_t k = 0; k < copyLocal_.size(); ++k) {
         const int d = copyLocal_.dir[k];
         f.dir(d)[copyLocal_.ghost[k]] = f.dir(d)[copyLocal_.target[k]];
     }
 }
 
-void BoundaryLinks::fillPressure(PopulationField& f, const Links& links, double rhoW) const {
+void BoundaryLinks::fillPressure(PopulationField& f, const Links& links, const PressureSegment& seg) const {
+    const double rhoW = seg.rho;
     for (std::size_t k = 0; k < links.size(); ++k) {
         const int b = links.target[k];
         double rho, jx, jy;
@@ -225,6 +229,15 @@ void BoundaryLinks::fillPressure(PopulationField& f, const Links& links, double 
         const double ux = jx / rho - 0.5 * gx_, uy = jy / rho - 0.5 * gy_;
         const int d = links.dir[k];
         const double cu = cx[d] * ux + cy[d] * uy;
+        const double un = ux * seg.nx + uy * seg.ny;
+        if (seg.block && un < 0.0) {
+            // backflow blocked: the ghost's equilibrium has b's velocity without its inflow part,
+            // at the density extrapolated through the face; b's non-equilibrium part is kept
+            const double vx = ux - un * seg.nx, vy = uy - un * seg.ny;
+            f.dir(d)[links.ghost[k]] =
+                f.dir(d)[b] - equilibrium(d, rho, ux, uy) + equilibrium(d, 2.0 * rhoW - rho, vx, vy);
+            continue;
+        }
         // ghost = equilibrium at the density extrapolated through the face, rho_g = 2 rho_w - rho_b,
         // plus the non-equilibrium part of the inward node b
         f.dir(d)[links.ghost[k]] =
@@ -234,7 +247,7 @@ void BoundaryLinks::fillPressure(PopulationField& f, const Links& links, double 
 }
 
 void BoundaryLinks::fillAfterHalo(PopulationField& f) const {
-    for (const auto& ps : pressure_) fillPressure(f, ps.afterHalo, ps.rho);
+    for (const auto& ps : pressure_) fillPressure(f, ps.afterHalo, ps);
     for (std::size_t k = 0; k < copyAfterHalo_.size(); ++k) {
         const int d = copyAfterHalo_.dir[k];
         f.dir(d)[copyAfterHalo_.ghost[k]] = f.dir(d)[copyAfterHalo_.target[k]];

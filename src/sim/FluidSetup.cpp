@@ -78,6 +78,7 @@ std::vector<BoundarySegment> readSide(const SceneTable& bc, const char* side, in
         if (seg.kind == BoundaryKind::Pressure) {
             const double p = t.number("pressure", 0.0, Range::any());
             seg.rho = u.pressureToLatticeDensity(p);
+            seg.blockBackflow = t.choice("backflow", "free", {"free", "blocked"}) == "blocked";
             if (seg.rho < 0.5 || seg.rho > 1.5)
                 t.fail("pressure",
                        "gives a lattice density of " + std::to_string(seg.rho) +

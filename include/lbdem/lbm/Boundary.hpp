@@ -32,6 +32,7 @@ struct BoundarySegment {
     int profileBegin = 0, profileEnd = 0; // cells the parabola spans (the segment as written)
     double rho = 1.0;                     // pressure: lattice density
     double rampSteps = 0.0;               // velocity: smooth start over this many steps
+    bool blockBackflow = false;           // pressure: no inflow through it (backflow = "blocked")
 };
 
 /// The four sides of the global lattice.
@@ -86,8 +87,10 @@ private:
         Links links;     // target holds the inward node whose state is extrapolated
         Links afterHalo; // the same, where that node is a ghost-column cell
         double rho = 1.0;
+        double nx = 0.0, ny = 0.0;  // outward normal of the side
+        bool block = false;         // backflow blocked: the inflow part of the velocity is dropped
     };
-    void fillPressure(PopulationField& f, const Links& links, double rhoW) const;
+    void fillPressure(PopulationField& f, const Links& links, const PressureSegment& seg) const;
     Links wall_;
     std::vector<VelocitySegment> velocity_;
     std::vector<PressureSegment> pressure_;
