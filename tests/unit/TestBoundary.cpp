@@ -84,3 +84,34 @@ TEST(Boundary, PeriodicYKeepsMassWhileWallsDecayTheFlow) {
     EXPECT_GT(momentumY(), 0.0);
     EXPECT_TRUE(f.allFinite());
 }
+
+// An outlet with backflow = "blocked": where the fluid leaves, the same bits as a free outlet;
+// where it would enter, the ghosts bring no inflow momentum, so the inflow at the face drops.
+TEST(Boundary, BlockedBackflowStopsInflowOnlyAtTheOutlet) {
+    const int nx = 16, ny = 12;
+    auto topRowUy = [&](bool block, double uy0) {
+        BoundarySpec b = box(nx, ny, BoundaryKind::Wall, BoundaryKind::Wall);
+        b.sides[3][0].kind = BoundaryKind::Pressure;
+        b.sides[3][0].rho = 1.0;
+        b.sides[3][0].blockBackflow = block;
+        StripFrame fr{0, nx, ny, true, true};
+        CollisionParams p;
+        p.sNu = 1.0 / 0.6;
+        FluidLattice f(fr, p, b);
+        f.initialise([&](int, int, double& rho, double& ux, double& uy) {
+            rho = 1.0;
+            ux = 0.0;
+            uy = uy0;
+        });
+        for (long n = 0; n < 3; ++n) step(f, n);
+        std::vector<double> rho, ux, uy;
+        f.macroscopic(rho, ux, uy);
+        return std::vector<double>(uy.begin() + static_cast<long>(ny - 1) * nx, uy.end());
+    };
+    EXPECT_EQ(topRowUy(true, 0.04), topRowUy(false, 0.04));  // outflow: unchanged
+    const auto free = topRowUy(false, -0.04), blocked = topRowUy(true, -0.04);
+    for (int x = 2; x < nx - 2; ++x) {
+        EXPECT_LT(free[static_cast<std::size_t>(x)], -0.03);  // a free outlet lets it in
+        EXPECT_GT(blocked[static_cast<std::size_t>(x)], 0.7 * free[static_cast<std::size_t>(x)]);
+    }
+}
