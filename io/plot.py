@@ -8,7 +8,8 @@ Usage:
 Per run (from snapshot_*.h5, series.csv and run.json):
   fig3a_profiles.png   ux, uy, |u| and p along the control section A-A' (one row above the initial
                        bed surface) against (x - x_jet)/H, averaged over the snapshots of the window
-                       [ramp, ramp + 0.1 s]: the jet at full speed, the bed still nearly flat
+                       from the end of the jet's ramp until 1 % of the bed is eroded (at least 0.1 s):
+                       the jet at full speed over a still flat bed
   fig3b_surface_force.png  hydraulic force |F| on the surface grains (the top grain of every D-wide
                        column of the initial bed) against (x - x_jet)/H, same window
   fig4_bed.png         bed images at four times: grains intact (brown) or eroded (red), intact bonds
@@ -144,8 +145,12 @@ def run_figures(run):
             times.append(float(h["fields"].attrs["time"]))
     times = np.array(times)
     t_end = times[-1]
-    # the window: 0.1 s once the jet is at full speed, before the scour reaches A-A' far
-    window = (min(ramp, t_end), min(ramp + 0.1, t_end))
+    # the window: from the jet at full speed until 1 % of the bed is eroded (the bed still flat),
+    # at least 0.1 s
+    d = np.genfromtxt(os.path.join(run, "series.csv"), delimiter=",", names=True)
+    late = d["time"][(d["time"] >= ramp) & (d["eroded_mass_fraction"] > 0.01)]
+    until = float(late[0]) if len(late) else t_end
+    window = (min(ramp, t_end), min(max(until, ramp + 0.1), t_end))
     sel = [s for s, t in zip(snaps, times) if window[0] <= t <= window[1]]
 
     # Fig. 3a: profiles along A-A', time-averaged
