@@ -2,7 +2,8 @@
 # The jet erosion test in one command: prepares the bed if it is missing (deposit, settle, trim),
 # runs the jet scene on it and makes the figures (io/plot.py) in the run folder.
 #
-# usage: cluster/jet.sh [small|full] [-np N] [--bed-only] [lbdem options, e.g. --set bonds.strength=1 --out DIR]
+# usage: cluster/jet.sh [small|full] [-np N] [--bed-seed S] [--bed-only] [lbdem options, e.g. --set bonds.strength=1 --out DIR]
+#   --bed-seed S: another realisation of the bed (particles.generate.seed = S), kept in runs/<bed scene>_seedS/
 #   small (default): cases/jet_bed_small.toml -> cases/jet_erosion_small.toml (a few minutes at -np 2)
 #   full:            cases/jet_bed.toml -> cases/jet_erosion.toml (Table 1 of the seed; hours)
 # environment: BUILD_DIR (default <repo>/build)
@@ -13,13 +14,15 @@ build=${BUILD_DIR:-$repo/build}
 size=small
 np=2
 bed_only=0
+bed_seed=
 args=()
 while [[ $# -gt 0 ]]; do
   case $1 in
     small|full) size=$1 ;;
     -np) np=$2; shift ;;
     --bed-only) bed_only=1 ;;
-    -h|--help) sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --bed-seed) bed_seed=$2; shift ;;
+    -h|--help) sed -n '2,10p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) args+=("$1") ;;
   esac
   shift
@@ -27,11 +30,18 @@ done
 if [[ $size == small ]]; then bed_scene=jet_bed_small; scene=jet_erosion_small; else bed_scene=jet_bed; scene=jet_erosion; fi
 cd "$repo"
 [[ -x $build/lbdem ]] || { echo "jet.sh: $build/lbdem not found; run cluster/setup.sh first" >&2; exit 1; }
-bed=runs/$bed_scene/bed.h5
+bed_dir=runs/$bed_scene
+bed_args=()
+if [[ -n $bed_seed ]]; then
+  bed_dir=runs/${bed_scene}_seed$bed_seed
+  bed_args=(--set "particles.generate.seed=$bed_seed" --out "$bed_dir")
+fi
+bed=$bed_dir/bed.h5
 if [[ ! -f $bed ]]; then
   echo "=== preparing the bed: cases/$bed_scene.toml -> $bed"
-  "$script_dir/mpirun.sh" -np "$np" "$build/lbdem" "cases/$bed_scene.toml" --overwrite --quiet
+  "$script_dir/mpirun.sh" -np "$np" "$build/lbdem" "cases/$bed_scene.toml" --overwrite --quiet "${bed_args[@]+"${bed_args[@]}"}"
 fi
+[[ -n $bed_seed ]] && args=(--set "particles.file=$bed" "${args[@]+"${args[@]}"}")
 [[ $bed_only == 1 ]] && exit 0
 out=runs/$scene
 for ((k = 0; k < ${#args[@]}; ++k)); do [[ ${args[k]} == --out ]] && out=${args[k+1]}; done

@@ -4,21 +4,24 @@
 #   cluster/sweep.sh velocity              u_j in {0.4, 0.5, 0.6, 0.7, 0.8} m/s at C = 0 (onset)
 # Options: small|full (default small), -np N (default 2), --slurm (submit a SLURM job array, one
 # task per value, instead of running here), --index K (run value K only: what each array task does),
-# any further option goes to lbdem (e.g. --set run.end_time=1).
-# Runs go to runs/sweep_<name>_<size>/<key>=<value>/; then io/plot.py makes the sweep figures in
-# runs/sweep_<name>_<size>/.
+# --seeds N (repeat every value on N realisations of the bed: seeds 1..N, seed 1 being the standard
+# bed), any further option goes to lbdem (e.g. --set run.end_time=1).
+# Runs go to runs/sweep_<name>_<size>/<key>=<value>/ (with --seeds N:
+# runs/sweep_<name>_<size>_seedsN/<key>=<value>/seedS/); then
+# io/plot.py makes the sweep figures in runs/sweep_<name>_<size>/.
 set -euo pipefail
 script_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$script_dir/.." && pwd)
 name=${1:?usage: cluster/sweep.sh bonds|velocity [small|full] [-np N] [--slurm] [--index K] [lbdem options]}
 shift
-size=small; np=2; slurm=0; index=-1; args=()
+size=small; np=2; slurm=0; index=-1; seeds=0; args=()
 while [[ $# -gt 0 ]]; do
   case $1 in
     small|full) size=$1 ;;
     -np) np=$2; shift ;;
     --slurm) slurm=1 ;;
     --index) index=$2; shift ;;
+    --seeds) seeds=$2; shift ;;
     *) args+=("$1") ;;
   esac
   shift
@@ -29,6 +32,7 @@ case $name in
   *) echo "sweep.sh: unknown sweep '$name' (bonds or velocity)" >&2; exit 2 ;;
 esac
 top=runs/sweep_${name}_$size
+[[ $seeds -gt 0 ]] && top=${top}_seeds$seeds
 cd "$repo"
 if [[ $slurm == 1 ]]; then
   "$script_dir/jet.sh" "$size" -np "$np" --bed-only
@@ -45,10 +49,27 @@ for k in "${!values[@]}"; do
   else
     set_args=(--set "$key=$v")
   fi
+  if [[ $seeds -gt 0 ]]; then
+    for ((sd = 1; sd <= seeds; ++sd)); do
+      out=$top/$key=$v/seed$sd
+      bed_opt=()
+      [[ $sd -gt 1 ]] && bed_opt=(--bed-seed "$((2024 + sd))")
+      echo "=== $name sweep: $key = $v, bed $sd -> $out"
+      "$script_dir/jet.sh" "$size" -np "$np" "${bed_opt[@]+"${bed_opt[@]}"}" "${extra[@]+"${extra[@]}"}" \
+        "${set_args[@]}" --out "$out" --quiet "${args[@]+"${args[@]}"}"
+    done
+    continue
+  fi
   out=$top/$key=$v
   echo "=== $name sweep: $key = $v -> $out"
   "$script_dir/jet.sh" "$size" -np "$np" "${extra[@]+"${extra[@]}"}" "${set_args[@]}" --out "$out" --quiet \
     "${args[@]+"${args[@]}"}"
 done
-[[ $index -lt 0 ]] && /usr/bin/python3 "$repo/io/plot.py" --sweep "$top" "$top"/*=*/
+if [[ $index -lt 0 ]]; then
+  if [[ $seeds -gt 0 ]]; then
+    /usr/bin/python3 "$repo/io/plot.py" --sweep "$top" "$top"/*=*/seed*/
+  else
+    /usr/bin/python3 "$repo/io/plot.py" --sweep "$top" "$top"/*=*/
+  fi
+fi
 exit 0

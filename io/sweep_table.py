@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 """A markdown table of the runs of a sweep (after io/plot.py has run on them), for docs/results.md.
 
-Usage: python3 io/sweep_table.py RUN_DIR [RUN_DIR...] [--times 0.5,1.6,3]
+Usage: python3 io/sweep_table.py RUN_DIR [RUN_DIR...] [--times 0.5,1.6,3] [--mean]
+
+--mean: the runs are realisations (.../<key>=<value>/seedS/): one row per value with the mean, the
+lowest and the highest eroded fraction over its realisations.
 
 Columns: the run, the eroded mass fraction at the given times (series.csv), the wall-jet maxima of
 |u_x| along A-A' in r/H (summary.json), the detached clusters (the most at any snapshot, and the
@@ -21,17 +24,42 @@ def at(t, v, time):
     return float(np.interp(time, t, v))
 
 
+def mean_table(runs, times):
+    groups = {}
+    for run in runs:
+        groups.setdefault(os.path.dirname(os.path.normpath(run)), []).append(run)
+    head = ["value", "realisations"] + [f"eroded at {t:g} s: mean (min-max)" for t in times]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for g, members in groups.items():
+        vals = []
+        for run in members:
+            d = np.genfromtxt(os.path.join(run, "series.csv"), delimiter=",", names=True)
+            vals.append([at(d["time"], d["eroded_mass_fraction"], t) for t in times])
+        v = np.array(vals)
+        cells = [os.path.basename(g), str(len(members))]
+        cells += [f"{np.mean(v[:, i]):.3f} ({np.min(v[:, i]):.3f}-{np.max(v[:, i]):.3f})" for i in range(len(times))]
+        print("| " + " | ".join(cells) + " |")
+    return 0
+
+
 def main(argv):
     times = [0.5, 1.6, 3.0]
     runs = []
+    mean = False
     k = 0
     while k < len(argv):
-        if argv[k] == "--times":
+        if argv[k] == "--mean":
+            mean = True
+            k += 1
+        elif argv[k] == "--times":
             times = [float(x) for x in argv[k + 1].split(",")]
             k += 2
         else:
             runs.append(argv[k])
             k += 1
+    if mean:
+        return mean_table(runs, times)
     head = ["run"] + [f"eroded at {t:g} s" for t in times] + ["wall jets r/H", "clusters (most, largest)",
                                                               "intact bonds end", "wall s"]
     print("| " + " | ".join(head) + " |")
