@@ -5,7 +5,7 @@
 # Options: small|full (default small), -np N (default 2), --slurm (submit a SLURM job array, one
 # task per value, instead of running here), --index K (run value K only: what each array task does),
 # --seeds N (repeat every value on N realisations of the bed: seeds 1..N, seed 1 being the standard
-# bed), any further option goes to lbdem (e.g. --set run.end_time=1).
+# bed; --seed-from S skips the first S-1), any further option goes to lbdem (e.g. --set run.end_time=1).
 # Runs go to runs/sweep_<name>_<size>/<key>=<value>/ (with --seeds N:
 # runs/sweep_<name>_<size>_seedsN/<key>=<value>/seedS/); then
 # io/plot.py makes the sweep figures in runs/sweep_<name>_<size>/.
@@ -14,7 +14,7 @@ script_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$script_dir/.." && pwd)
 name=${1:?usage: cluster/sweep.sh bonds|velocity [small|full] [-np N] [--slurm] [--index K] [lbdem options]}
 shift
-size=small; np=2; slurm=0; index=-1; seeds=0; args=()
+size=small; np=2; slurm=0; index=-1; seeds=0; seed_from=1; args=()
 while [[ $# -gt 0 ]]; do
   case $1 in
     small|full) size=$1 ;;
@@ -22,6 +22,7 @@ while [[ $# -gt 0 ]]; do
     --slurm) slurm=1 ;;
     --index) index=$2; shift ;;
     --seeds) seeds=$2; shift ;;
+    --seed-from) seed_from=$2; shift ;;
     *) args+=("$1") ;;
   esac
   shift
@@ -50,7 +51,7 @@ for k in "${!values[@]}"; do
     set_args=(--set "$key=$v")
   fi
   if [[ $seeds -gt 0 ]]; then
-    for ((sd = 1; sd <= seeds; ++sd)); do
+    for ((sd = seed_from; sd <= seeds; ++sd)); do
       out=$top/$key=$v/seed$sd
       bed_opt=()
       [[ $sd -gt 1 ]] && bed_opt=(--bed-seed "$((2024 + sd))")
