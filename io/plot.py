@@ -17,7 +17,8 @@ Per run (from snapshot_*.h5, series.csv and run.json):
   clusters.csv         per snapshot: eroded grains, detached clusters (connected components of intact
                        bonds among eroded grains, size >= 2), single grains, largest cluster size
   scour.csv            per snapshot and D-wide column: surface height of the intact bed
-Sweep: fig5b_eroded_fraction.png, eroded mass fraction against time for every run.
+fig5b_eroded_fraction.png, eroded mass fraction against time for every run given: into OUT_DIR with
+--sweep, otherwise into the first run's folder.
 """
 import csv
 import glob
@@ -131,7 +132,7 @@ def run_figures(run):
     if not snaps:
         print(f"plot.py: no snapshots in {run}", file=sys.stderr)
         return
-    j, length, height, x_jet, ramp = scene_values(run)
+    _, length, height, x_jet, ramp = scene_values(run)
     with h5py.File(snaps[0]) as h0:
         p0 = read_particles(h0)
         dx = float(h0["fields"].attrs["dx"])

@@ -107,9 +107,7 @@ void SolidCoupling::dirtyRange(int gxa, int gxb, int ya, int yb) {
     }
 }
 
-void SolidCoupling::dirtyDisc(int k) {
-    const Disc& d = discs_[static_cast<std::size_t>(k)];
-    const Span& sp = spans_[static_cast<std::size_t>(k)];
+void SolidCoupling::dirtyDisc(const Disc& d, const Span& sp) {
     // two cells around the circle: links from, into, and with second nodes in changed cells
     dirtyRange(sp.x0 - 1, sp.x0 + static_cast<int>(sp.lo.size()), static_cast<int>(std::floor(d.y - d.r)) - 2,
                static_cast<int>(std::ceil(d.y + d.r)) + 2);
@@ -329,11 +327,9 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
             const Disc& o = previousDiscs_[static_cast<std::size_t>(k)];
             if (d.x == o.x && d.y == o.y && d.r == o.r) continue;
             ++stats_.discsMoved;
-            std::swap(discs_[static_cast<std::size_t>(k)], previousDiscs_[static_cast<std::size_t>(k)]);
-            dirtyDisc(k);  // its old place
-            std::swap(discs_[static_cast<std::size_t>(k)], previousDiscs_[static_cast<std::size_t>(k)]);
+            dirtyDisc(o, spans_[static_cast<std::size_t>(k)]);  // its old place (the span is still the old one)
             computeSpan(k);
-            dirtyDisc(k);  // and the new one
+            dirtyDisc(d, spans_[static_cast<std::size_t>(k)]);  // and the new one
         }
         std::sort(dirtyNow_.begin(), dirtyNow_.end());
     }

@@ -1,6 +1,6 @@
 """Jet erosion on a reduced bed: bonds with B >> 1 stop the erosion that the jet causes at C = 0.
 
-A 6 cm x 1.5 cm bed of ~150 grains (D = 2.4-3.6 mm) is deposited and saved once; the 5 mm jet at
+A 6 cm x 1.5 cm bed of ~100 grains (D = 2.4-3.6 mm) is deposited and saved once; the 5 mm jet at
 1.5 m/s then runs 0.45 s on it (0.15 s ramp) at C = 0 and at C = 50 N (Bond number B ~ 520 for the
 mean grain). Checks: C = 0 erodes more than 5 % of the bed mass and breaks nothing (no bonds);
 C = 50 N erodes less than a tenth of that and keeps more than 99 % of its bonds intact.

@@ -130,7 +130,7 @@ private:
     void addLink(int disc, int cell, int gx, int gy, int i, double q);
     /// Global columns [gxa, gxb] (clipped to [-1, nx]) and rows [ya, yb] (clipped) to map again.
     void dirtyRange(int gxa, int gxb, int ya, int yb);
-    void dirtyDisc(int k);  // around disc k's circle, as discs_[k] and spans_[k] place it
+    void dirtyDisc(const Disc& d, const Span& sp);  // around a circle, placed by d and its span sp
 
     StripFrame frame_;
     double ratio_, dx_, dt_, tolerance_;
