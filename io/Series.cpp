@@ -1,9 +1,11 @@
 #include "io/Series.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
+#include <unistd.h>
 
 #include "io/Snapshot.hpp"
 
@@ -17,6 +19,40 @@ SeriesWriter::SeriesWriter(const fs::path& file, const std::vector<std::string>&
     if (!out_) throw OutputError("cannot create " + file.string() + ".part");
     for (std::size_t i = 0; i < columns.size(); ++i) out_ << (i ? "," : "") << columns[i];
     out_ << '\n' << std::flush;
+    out_ << std::setprecision(17);
+}
+
+SeriesWriter::SeriesWriter(const fs::path& file, const std::vector<std::string>& columns, const fs::path& previous,
+                           long lastStep)
+    : file_(file), columns_(columns.size()) {
+    std::string header;
+    for (std::size_t i = 0; i < columns.size(); ++i) header += (i ? "," : "") + columns[i];
+    std::vector<std::string> kept;
+    const fs::path part = previous.string() + ".part";
+    const fs::path source = fs::exists(part) ? part : previous;
+    if (fs::exists(source)) {
+        std::ifstream in(source);
+        std::string line;
+        if (!std::getline(in, line) || line != header)
+            throw std::invalid_argument(source.string() + " has other columns than this run's series (" + header +
+                                        "): not the series of this scene");
+        while (std::getline(in, line)) {
+            const std::size_t a = line.find(','), b = line.find(',', a + 1);
+            if (a == std::string::npos) break;  // a torn last line
+            try {
+                if (std::stod(line.substr(a + 1, b - a - 1)) > static_cast<double>(lastStep)) break;
+            } catch (const std::exception&) {
+                break;
+            }
+            kept.push_back(line);
+        }
+    }
+    out_.open(file.string() + ".part", std::ios::trunc);
+    if (!out_) throw OutputError("cannot create " + file.string() + ".part");
+    out_ << header << '\n';
+    for (const auto& l : kept) out_ << l << '\n';
+    out_ << std::flush;
+    if (!out_) throw OutputError("cannot write " + file.string() + ".part (disk full?)");
     out_ << std::setprecision(17);
 }
 
@@ -92,7 +128,18 @@ std::string JsonObject::str(int indent) const {
 
 std::string outputDirProblem(const fs::path& dir, bool overwrite) {
     std::error_code ec;
-    if (!fs::exists(dir, ec)) return {}; // created with its parents
+    if (!fs::exists(dir, ec)) {
+        // created with its parents: the nearest existing ancestor must be a folder we may write in
+        fs::path up = fs::absolute(dir, ec).parent_path();
+        while (up.has_relative_path() && !fs::exists(up, ec)) up = up.parent_path();
+        if (!fs::is_directory(up, ec))
+            return "cannot create the output folder " + dir.string() + ": " + up.string() +
+                   " is a file, not a folder; choose another with --out";
+        if (::access(up.c_str(), W_OK | X_OK) != 0)
+            return "cannot create the output folder " + dir.string() + ": " + up.string() +
+                   " is not writable; choose another with --out";
+        return {};
+    }
     if (!fs::is_directory(dir, ec)) return dir.string() + " exists and is not a folder";
     const bool empty = fs::is_empty(dir, ec);
     if (!overwrite && !empty)

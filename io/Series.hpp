@@ -14,6 +14,11 @@ class SeriesWriter {
 public:
     SeriesWriter() = default; // inactive (other ranks, or no output)
     SeriesWriter(const std::filesystem::path& file, const std::vector<std::string>& columns);
+    /// Continues a series after a restart: the rows of `previous` (or of `previous`.part, the
+    /// file of a run that did not end, if that exists) up to step `lastStep` are copied first.
+    /// Throws std::invalid_argument if `previous` has other columns.
+    SeriesWriter(const std::filesystem::path& file, const std::vector<std::string>& columns,
+                 const std::filesystem::path& previous, long lastStep);
     ~SeriesWriter();
     SeriesWriter(SeriesWriter&&) noexcept = default;
     SeriesWriter& operator=(SeriesWriter&&) noexcept = default;

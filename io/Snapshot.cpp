@@ -1,7 +1,10 @@
 #include "io/Snapshot.hpp"
 
+#include "io/Hdf5Util.hpp"
+
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
@@ -25,88 +28,7 @@ void writeFileAtomically(const fs::path& path, const std::string& text) {
     if (ec) throw OutputError("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
 }
 
-namespace {
-// HDF5 handles closed on scope exit; a negative id is an error already reported by check().
-struct Handle {
-    hid_t id;
-    herr_t (*close)(hid_t);
-    ~Handle() {
-        if (id >= 0) close(id);
-    }
-};
-
-hid_t check(hid_t id, const std::string& what, const fs::path& file) {
-    if (id < 0) throw OutputError("HDF5 error while " + what + " in " + file.string());
-    return id;
-}
-
-void attribute(hid_t obj, const char* name, hid_t type, const void* value, const fs::path& file) {
-    Handle space{check(H5Screate(H5S_SCALAR), "making an attribute space", file), H5Sclose};
-    Handle attr{
-        check(H5Acreate2(obj, name, type, space.id, H5P_DEFAULT, H5P_DEFAULT), "creating an attribute", file),
-        H5Aclose};
-    if (H5Awrite(attr.id, type, value) < 0)
-        throw OutputError(std::string("HDF5 error writing attribute ") + name);
-}
-
-void stringAttribute(hid_t obj, const char* name, const std::string& value, const fs::path& file) {
-    Handle type{H5Tcopy(H5T_C_S1), H5Tclose};
-    H5Tset_size(type.id, value.size() + 1);
-    attribute(obj, name, type.id, value.c_str(), file);
-}
-
-void writeTable(hid_t file, const TableSlab& t, const fs::path& tmp) {
-    Handle group{check(H5Gcreate2(file, t.group.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                       "creating /" + t.group, tmp),
-                 H5Gclose};
-    const long rows = t.globalRows;
-    attribute(group.id, "count", H5T_NATIVE_LONG, &rows, tmp);
-    Handle dxpl{check(H5Pcreate(H5P_DATASET_XFER), "creating a transfer list", tmp), H5Pclose};
-    H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
-    const std::size_t n = t.rows->size();
-    for (const auto& c : t.columns) {
-        const hsize_t dims[2] = {static_cast<hsize_t>(rows), static_cast<hsize_t>(c.width)};
-        const int rank = c.width == 1 ? 1 : 2;
-        Handle fileSpace{check(H5Screate_simple(rank, dims, nullptr), "making a dataspace", tmp), H5Sclose};
-        const hid_t type = c.f64 ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64;
-        Handle set{check(H5Dcreate2(group.id, c.name.c_str(), c.f64 ? H5T_IEEE_F64LE : H5T_STD_I64LE,
-                                    fileSpace.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                         "creating /" + t.group + "/" + c.name, tmp),
-                   H5Dclose};
-        if (!c.units.empty()) stringAttribute(set.id, "units", c.units, tmp);
-        const hsize_t mdims[1] = {static_cast<hsize_t>(n * static_cast<std::size_t>(c.width))};
-        Handle memSpace{check(H5Screate_simple(1, mdims, nullptr), "making a dataspace", tmp), H5Sclose};
-        if (n == 0) {
-            H5Sselect_none(fileSpace.id);
-            H5Sselect_none(memSpace.id);
-        } else {
-            std::vector<hsize_t> coords;
-            coords.reserve(n * static_cast<std::size_t>(c.width) * static_cast<std::size_t>(rank));
-            for (std::size_t k = 0; k < n; ++k)
-                for (int w = 0; w < c.width; ++w) {
-                    coords.push_back(static_cast<hsize_t>((*t.rows)[k]));
-                    if (rank == 2) coords.push_back(static_cast<hsize_t>(w));
-                }
-            H5Sselect_elements(fileSpace.id, H5S_SELECT_SET, n * static_cast<std::size_t>(c.width),
-                               coords.data());
-        }
-        const void* data =
-            c.f64 ? static_cast<const void*>(c.f64->data()) : static_cast<const void*>(c.i64->data());
-        if (H5Dwrite(set.id, type, memSpace.id, fileSpace.id, dxpl.id, data) < 0)
-            throw OutputError("HDF5 error writing /" + t.group + "/" + c.name + " to " + tmp.string() +
-                              " (disk full?)");
-    }
-}
-/// Creates `tmp` for collective writing by every rank of `comm`, with the time and step attributes.
-hid_t createCollective(MPI_Comm comm, const fs::path& tmp, const SnapshotMeta& m) {
-    Handle fapl{check(H5Pcreate(H5P_FILE_ACCESS), "creating a property list", tmp), H5Pclose};
-    H5Pset_fapl_mpio(fapl.id, comm, MPI_INFO_NULL);
-    const hid_t file = check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp);
-    attribute(file, "time", H5T_NATIVE_DOUBLE, &m.time, tmp);
-    attribute(file, "step", H5T_NATIVE_LONG, &m.step, tmp);
-    return file;
-}
-} // namespace
+using namespace h5;
 
 SnapshotWriter::SnapshotWriter(MPI_Comm comm, fs::path dir) : comm_(comm), dir_(std::move(dir)) {
     MPI_Comm_rank(comm_, &rank_);
@@ -130,6 +52,34 @@ void SnapshotWriter::writeTables(const fs::path& target, const std::vector<Table
     }
     MPI_Bcast(&ok, 1, MPI_INT, 0, comm_);
     if (!ok) throw OutputError("cannot rename " + tmp.string() + " to " + target.string());
+}
+
+void SnapshotWriter::adopt(long lastStep, double dt, const SnapshotMeta& m, const std::vector<FieldSlab>& fields,
+                           const std::vector<TableSlab>& tables) {
+    if (rank_ != 0) return;
+    std::vector<std::pair<long, std::string>> found;
+    std::error_code ec;
+    for (const auto& f : fs::directory_iterator(dir_, ec)) {
+        const std::string name = f.path().filename().string();
+        if (name.rfind("snapshot_", 0) != 0 || f.path().extension() != ".h5") continue;
+        try {
+            const long step = std::stol(name.substr(9, name.size() - 12));
+            if (step <= lastStep) found.emplace_back(step, name);
+        } catch (const std::exception&) {
+        }
+    }
+    std::sort(found.begin(), found.end());
+    for (const auto& [step, name] : found) {
+        Entry e{static_cast<double>(step) * dt, name, {}, m.nx, m.ny, m.dx, -1, -1, {}, {}};
+        for (const auto& f : fields) e.fields.push_back(f.name);
+        for (const auto& t : tables) {
+            auto& cols = t.group == "particles" ? e.particleColumns : e.bondColumns;
+            (t.group == "particles" ? e.particles : e.bonds) = t.globalRows;
+            for (const auto& c : t.columns)
+                if (c.width == 1) cols.push_back(c.name);
+        }
+        written_.push_back(e);
+    }
 }
 
 fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSlab>& fields,

@@ -63,6 +63,10 @@ public:
     void writeTables(const std::filesystem::path& file, const std::vector<TableSlab>& tables,
                      const SnapshotMeta& meta);
     int count() const { return static_cast<int>(written_.size()); }
+    /// After a restart into the same folder: the snapshots already there up to `lastStep` join the
+    /// XDMF series again, described by this scene's `meta` (grid), `fields` and `tables` (rank 0).
+    void adopt(long lastStep, double dt, const SnapshotMeta& meta, const std::vector<FieldSlab>& fields,
+               const std::vector<TableSlab>& tables);
 
 private:
     struct Entry {

@@ -53,3 +53,6 @@ add_test(NAME validation.galilean
          COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/galilean.py
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/galilean
                  --csv ${PROJECT_BINARY_DIR}/validation/galilean_disc.csv)
+add_test(NAME mpi.restart
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/restart.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/restart)

@@ -19,6 +19,7 @@ constexpr const char* kHelp =
 
 usage:
   mpirun -np N lbdem SCENE.toml [--set key.path=value]... [--out DIR] [--overwrite] [--quiet]
+  mpirun -np N lbdem SCENE.toml --restart CHECKPOINT.h5|DIR [--set ...] [--out DIR]
   lbdem --check SCENE.toml [--set key.path=value]...
   lbdem --help
 
@@ -28,6 +29,11 @@ options:
                         a bare word is taken as a string). Repeatable.
   --out DIR             output folder (default: runs/<scene file stem>)
   --overwrite           replace an existing lbdem output folder (one holding run.json)
+  --restart FILE|DIR    continue from a checkpoint (a folder: its newest checkpoint_STEP.h5), on
+                        any rank count, with the same scene (and --set values; run.end_time and
+                        output may change). Output continues in the checkpoint's folder unless
+                        --out names another; on the same rank count the run is bitwise the one
+                        that was interrupted
   --check               validate the scene, print the derived quantities (lattice size, dt, tau,
                         lattice inlet velocity, Mach, memory per rank) and exit without running
   --quiet               no progress lines (results and warnings still print)
@@ -39,9 +45,14 @@ output (in DIR):
   series.csv            time, step, mass (kg/m), mass_drift, max_speed (m/s), max_mach
                         (series.csv.part while running)
   run.json              the scene as resolved, ranks, strips, derived quantities, wall time, MLUPS
+  checkpoint_STEP.h5    everything needed to continue (populations, particles, pair and bond
+                        records, counters): every checkpoint.every_steps steps, every
+                        checkpoint.every_minutes of wall time (default 30), and on SIGTERM, SIGINT
+                        or SIGUSR1 (then the run stops); the newest checkpoint.keep (2) are kept
 
 exit codes: 0 done; 2 bad input or refused output folder (nothing written); 3 the run went
-unstable (the last good snapshot is kept); 4 output failed (disk full, HDF5 error); 1 other.
+unstable (the last good snapshot is kept); 4 output failed (disk full, HDF5 error); 5 stopped by
+SIGTERM/SIGINT/SIGUSR1 after writing a checkpoint (continue with --restart); 1 other.
 
 scene keys: see README.md and the commented scenes in cases/.
 )";
@@ -49,7 +60,7 @@ scene keys: see README.md and the commented scenes in cases/.
 struct Args {
     std::string scene;
     std::vector<std::string> sets;
-    std::string out;
+    std::string out, restart;
     bool overwrite = false, check = false, quiet = false, help = false;
 };
 
@@ -73,6 +84,10 @@ Args parse(int argc, char** argv) {
             a.out = value("--out");
         else if (s.rfind("--out=", 0) == 0)
             a.out = s.substr(6);
+        else if (s == "--restart")
+            a.restart = value("--restart");
+        else if (s.rfind("--restart=", 0) == 0)
+            a.restart = s.substr(10);
         else if (s == "--set")
             a.sets.push_back(value("--set"));
         else if (s.rfind("--set=", 0) == 0)
@@ -100,9 +115,22 @@ int runMain(int argc, char** argv, int rank) {
         log::setQuiet(args.quiet);
         const Scene scene = Scene::fromFile(args.scene, args.sets);
         RunOptions opt;
+        if (!args.restart.empty()) {
+            namespace fs = std::filesystem;
+            opt.restart = args.restart;
+            if (fs::is_directory(opt.restart)) {  // a run folder: its newest checkpoint
+                const auto all = io::listCheckpoints(opt.restart);
+                if (all.empty()) throw SceneError("--restart " + args.restart + ": the folder holds no checkpoint_STEP.h5");
+                opt.restart = all.back();
+            } else if (!fs::exists(opt.restart)) {
+                throw SceneError("--restart " + args.restart + ": no such checkpoint file or folder");
+            }
+        }
         if (!args.check)
-            opt.outDir = args.out.empty() ? std::filesystem::path("runs") / scene.stem()
-                                          : std::filesystem::path(args.out);
+            opt.outDir = !args.out.empty()       ? std::filesystem::path(args.out)
+                         : !opt.restart.empty() ? (opt.restart.parent_path().empty() ? std::filesystem::path(".")
+                                                                                      : opt.restart.parent_path())
+                                                : std::filesystem::path("runs") / scene.stem();
         opt.overwrite = args.overwrite;
         for (int i = 0; i < argc; ++i) opt.commandLine.emplace_back(argv[i]);
         if (args.check) {
@@ -113,7 +141,10 @@ int runMain(int argc, char** argv, int rank) {
         Simulation sim(MPI_COMM_WORLD, scene, opt);
         log::info(log::cat("lbdem: ", scene.name(), " on ", sim.layout().ranks(), " rank(s)\n", sim.summary(),
                            "  output         ", opt.outDir.string()));
-        sim.initialise();
+        if (opt.restart.empty())
+            sim.initialise();
+        else
+            sim.restore(opt.restart);
         const RunStats st = sim.run();
         if (sim.hasFluid())
             log::result(log::cat("lbdem: done, ", st.steps, " steps in ", st.wallSeconds, " s: ", st.mlups,
@@ -134,7 +165,7 @@ int runMain(int argc, char** argv, int rank) {
             split += log::cat(" ", kStageNames[static_cast<std::size_t>(s)], " ",
                               st.timers.get(static_cast<Stage>(s)), " s;");
         log::result(split);
-        return 0;
+        return st.stoppedBySignal ? 5 : 0;
     } catch (const SceneError& e) {
         if (rank == 0) log::error(e.what());
         return 2;

@@ -270,6 +270,20 @@ void SolidCoupling::linkColumn(int lx) {
     stats_.links += static_cast<long>(links.size());
 }
 
+void SolidCoupling::restore(const dem::ParticleStore& p, const PopulationField& f, long layout,
+                            const std::vector<MappedDisc>& discs, const std::vector<double>& coveredMass,
+                            const std::vector<double>& refilledMass) {
+    if (static_cast<int>(discs.size()) != p.size() || stats_.remaps != 0 ||
+        coveredMass.size() != stats_.coveredMass.size() || refilledMass.size() != stats_.refilledMass.size())
+        throw std::logic_error("SolidCoupling::restore: sizes differ or the map was already made");
+    restoring_ = &discs;
+    remap(p, f, layout);
+    restoring_ = nullptr;
+    stats_.covered = stats_.refilled = 0;
+    stats_.coveredMass = coveredMass;
+    stats_.refilledMass = refilledMass;
+}
+
 void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f, long layout) {
     const int nx = frame_.nx;
     const int n = p.size();
@@ -298,6 +312,14 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
         d.uy = p.vy[k] * toLattice;
         d.w = p.w[k] * dt_;
         d.id = p.id[k];
+        if (restoring_) {
+            const MappedDisc& m = (*restoring_)[static_cast<std::size_t>(k)];
+            d.x = m.x;
+            d.y = m.y;
+            d.ux = m.ux;
+            d.uy = m.uy;
+            d.w = m.w;
+        }
         if (full) continue;
         const Disc& o = previousDiscs_[static_cast<std::size_t>(k)];
         const double ex = d.x - o.x, ey = d.y - o.y;

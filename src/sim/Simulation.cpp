@@ -1,6 +1,7 @@
 #include "lbdem/sim/Simulation.hpp"
 
 #include <cmath>
+#include <csignal>
 #include <iomanip>
 #include <sstream>
 
@@ -9,6 +10,8 @@
 #include "lbdem/coupling/SolidCoupling.hpp"
 
 namespace lbdem {
+
+namespace fs = std::filesystem;
 
 namespace {
 int commRank(MPI_Comm c) {
@@ -70,6 +73,7 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     }
     if (!setup_.fluid) setup_.dt = dem_.dt;
     readRunSetup(scene, setup_);
+    readCheckpointSetup(scene);
     scene.checkAllKeysUsed();
     resolvedScene_ = scene.resolvedJson(2);
     if (setup_.fluid) {
@@ -110,10 +114,28 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
                            " is above fluid.mach_warn = ", setup_.machWarn,
                            ": expect compressibility errors of order Ma^2 = ", setup_.mach * setup_.mach));
 
+    // a restart: the checkpoint must be readable before anything is written
+    long restartStep = -1;
+    if (!options_.restart.empty()) {
+        try {
+            const io::CheckpointReader r(options_.restart);
+            checkRestart(r);
+            restartStep = static_cast<long>(r.integer("step"));
+        } catch (const SceneError&) {
+            throw;
+        } catch (const std::runtime_error& e) {
+            throw SceneError(std::string("--restart: ") + e.what());
+        }
+    }
     if (!options_.outDir.empty() && setup_.output.enabled) {
+        // a restart continues in the checkpoint's folder (no --overwrite needed), or starts a new one
+        std::error_code ec;
+        const bool continuing = restartStep >= 0 && fs::exists(options_.outDir) &&
+                                fs::equivalent(options_.restart.parent_path().empty() ? fs::path(".") : options_.restart.parent_path(),
+                                               options_.outDir, ec);
         int ok = 1;
         std::string problem;
-        if (rank_ == 0) {
+        if (rank_ == 0 && !continuing) {
             try {
                 io::prepareOutputDir(options_.outDir, options_.overwrite);
             } catch (const std::exception& e) {
@@ -137,8 +159,19 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
                 if (setup_.fluid)
                     for (const char* q : {"fluid_fx", "fluid_fy", "fluid_torque"}) cols.push_back(p + q);
             }
-            series_ = io::SeriesWriter(options_.outDir / "series.csv", cols);
+            if (restartStep < 0) {
+                series_ = io::SeriesWriter(options_.outDir / "series.csv", cols);
+            } else {
+                // the rows up to the checkpoint's step, from the checkpoint's folder
+                try {
+                    series_ = io::SeriesWriter(options_.outDir / "series.csv", cols,
+                                               options_.restart.parent_path() / "series.csv", restartStep);
+                } catch (const std::invalid_argument& e) {
+                    throw SceneError(std::string("--restart: ") + e.what());
+                }
+            }
         }
+        continuing_ = continuing;
     }
 }
 
@@ -389,6 +422,7 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     io::JsonObject j;
     j.addString("program", "lbdem");
     j.addString("status", status);
+    if (restarted_) j.addString("restarted_from", restartedFrom_.string()).addNumber("restarted_at_step", static_cast<double>(restartStep_));
     j.addString("scene_file", sceneName_);
     std::string cmd = "[";
     for (std::size_t i = 0; i < options_.commandLine.size(); ++i)
@@ -433,6 +467,8 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     j.add("derived", d.str(2));
     if (stats) {
         j.addNumber("steps_done", static_cast<double>(stats->steps));
+        j.addNumber("last_step", static_cast<double>(step_));
+        if (!stats->lastCheckpoint.empty()) j.addString("last_checkpoint", stats->lastCheckpoint.string());
         j.addNumber("wall_seconds", stats->wallSeconds);
         j.addNumber("mlups", stats->mlups);
         if (particles_) {
@@ -452,6 +488,22 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     io::writeFileAtomically(options_.outDir / "run.json", j.str() + "\n");
 }
 
+namespace {
+// SIGTERM, SIGINT, SIGUSR1: finish the step, write a checkpoint, stop. A second signal of the same
+// kind takes its default action (ends the process at once).
+volatile std::sig_atomic_t gStopSignal = 0;
+extern "C" void onStopSignal(int sig) {
+    if (gStopSignal != 0) {
+        std::signal(sig, SIG_DFL);
+        std::raise(sig);
+    }
+    gStopSignal = sig;
+}
+const char* signalName(int sig) {
+    return sig == SIGTERM ? "SIGTERM" : sig == SIGINT ? "SIGINT" : sig == SIGUSR1 ? "SIGUSR1" : "a signal";
+}
+} // namespace
+
 RunStats Simulation::run() {
     writeRunJson("running", nullptr);
     const long total = setup_.steps;
@@ -459,10 +511,21 @@ RunStats Simulation::run() {
     const long snapEvery = setup_.output.snapshotEvery;
     RunStats stats;
     stats.massInitial = massInitial_;
-    writeSnapshot();
-    writeSeriesRow();
+    if (!restarted_) {
+        writeSnapshot();
+        writeSeriesRow();
+    }
+    // checkpoints need an output folder; the signals and the wall clock are polled together
+    // every kPoll steps (one small reduction), so every rank stops at the same step
+    const bool checkpoints = static_cast<bool>(snapshots_);
+    constexpr long kPoll = 10;
+    if (checkpoints) {
+        gStopSignal = 0;
+        for (int sig : {SIGTERM, SIGINT, SIGUSR1}) std::signal(sig, onStopSignal);
+    }
+    const long firstStep = step_;
     const double start = wallSeconds();
-    double lastReport = start;
+    double lastReport = start, lastCheckpoint = start;
     try {
         while (step_ < total) {
             advance();
@@ -476,12 +539,34 @@ RunStats Simulation::run() {
             if (step_ % seriesEvery == 0 || last) writeSeriesRow();
             if ((snapEvery > 0 && step_ % snapEvery == 0) || last) writeSnapshot();
             const double now = wallSeconds();
+            if (checkpoints) {
+                bool due = (checkpointSteps_ > 0 && step_ % checkpointSteps_ == 0) || (last && checkpointAtEnd_);
+                int signal = 0;
+                if (step_ % kPoll == 0 || last) {
+                    int flags[2] = {static_cast<int>(gStopSignal),
+                                    rank_ == 0 && checkpointMinutes_ > 0 && now - lastCheckpoint >= 60.0 * checkpointMinutes_};
+                    MPI_Allreduce(MPI_IN_PLACE, flags, 2, MPI_INT, MPI_MAX, comm_);
+                    signal = last ? 0 : flags[0];
+                    due = due || (flags[1] != 0 && !last) || signal != 0;
+                }
+                if (due) {
+                    stats.lastCheckpoint = writeCheckpoint();
+                    lastCheckpoint = wallSeconds();
+                }
+                if (signal != 0) {
+                    stats.stoppedBySignal = signal;
+                    log::result(log::cat("lbdem: ", signalName(signal), " received: stopped at step ", step_,
+                                         " (t = ", time(), " s) after writing ", stats.lastCheckpoint.string(),
+                                         "; continue with --restart ", stats.lastCheckpoint.string()));
+                    break;
+                }
+            }
             if (now - lastReport > 5.0 && rank_ == 0) {
                 lastReport = now;
-                const double rate = step_ / (now - start);
+                const double rate = static_cast<double>(step_ - firstStep) / (now - start);
                 // the particle figures are those of the last series row (collective there)
                 log::info(log::cat("step ", step_, "/", total, "  t = ", time(), " s  wall ", std::setprecision(3),
-                                   now - start, " s  ", rate, " steps/s  ETA ", (total - step_) / rate, " s",
+                                   now - start, " s  ", rate, " steps/s  ETA ", static_cast<double>(total - step_) / rate, " s",
                                    particles_ ? log::cat("  eroded ", lastEroded_, "  intact bonds ", lastIntactBonds_,
                                                          "  kinetic energy ", lastKinetic_, " J/m")
                                               : std::string()));
@@ -493,20 +578,22 @@ RunStats Simulation::run() {
         writeRunJson("unstable", nullptr);
         throw;
     }
+    if (checkpoints)
+        for (int sig : {SIGTERM, SIGINT, SIGUSR1}) std::signal(sig, SIG_DFL);
     stats.wallSeconds = wallSeconds() - start;
-    stats.steps = step_;
+    stats.steps = step_ - firstStep;
     stats.mlups = fluid_ && stats.wallSeconds > 0
-                      ? static_cast<double>(setup_.nx) * setup_.ny * step_ / stats.wallSeconds / 1e6
+                      ? static_cast<double>(setup_.nx) * setup_.ny * static_cast<double>(stats.steps) / stats.wallSeconds / 1e6
                       : 0;
-    stats.demSteps = step_ * substeps_;
+    stats.demSteps = stats.steps * substeps_;
     stats.particleSteps = static_cast<double>(totalParticles_) * static_cast<double>(stats.demSteps);
     stats.neighbourBuilds = neighbourBuilds_;
     if (particles_) checkBonds();
-    if (particles_ && !dem_.bedOutput.empty() && snapshots_) writeBed();
+    if (particles_ && !dem_.bedOutput.empty() && snapshots_ && !stats.stoppedBySignal) writeBed();
     stats.massFinal = totalMass();
     stats.timers = timers_;
     series_.close();
-    writeRunJson("completed", &stats);
+    writeRunJson(stats.stoppedBySignal ? "interrupted" : "completed", &stats);
     return stats;
 }
 

@@ -97,6 +97,24 @@ public:
     }
     static constexpr int kEdgeWidth = 2;  // the kernel's edge columns on each side
 
+    // --- checkpoints ---
+    /// A particle's circle as the last map placed it: centre (global lattice coordinates) and
+    /// velocity (lattice units). The same on every rank that sees the particle.
+    struct MappedDisc {
+        double x, y, ux, uy, w;
+    };
+    /// The `layout` value of the last remap (a neighbour build since then maps afresh next time).
+    long mappedLayout() const { return mappedLayout_; }
+    MappedDisc mapped(int k) const {
+        const Disc& d = discs_[static_cast<std::size_t>(k)];
+        return {d.x, d.y, d.ux, d.uy, d.w};
+    }
+    /// After a restart: the map of the last remap, rebuilt afresh from the circles of the
+    /// checkpoint (`discs`, per store index) and the cumulative mass bookkeeping per local column.
+    /// The next remap then makes the choices the uninterrupted run made.
+    void restore(const dem::ParticleStore& p, const PopulationField& f, long layout, const std::vector<MappedDisc>& discs,
+                 const std::vector<double>& coveredMass, const std::vector<double>& refilledMass);
+
 private:
     struct Link {        // 32 bytes: the wall point and its velocity are recomputed in the fill
         int cell;        // fluid cell x_f
@@ -160,6 +178,7 @@ private:
     std::vector<int> scratch_;
     std::vector<ColumnForce> forces_;            // column-major: per column, its partials
     CouplingStats stats_;
+    const std::vector<MappedDisc>* restoring_ = nullptr;  // set during restore()
 };
 
 }  // namespace lbdem::coupling

@@ -59,6 +59,8 @@ public:
     std::vector<Pair>& pairs() { return pairs_; }
     const std::vector<Pair>& pairs() const { return pairs_; }
     const std::vector<BrokenBond>& brokenBonds() const { return broken_; }
+    /// Installs the broken-bond records of a checkpoint (each on exactly one rank).
+    void restoreBrokenBonds(std::vector<BrokenBond> b) { broken_ = std::move(b); }
     const LawParams& laws() const { return laws_; }
     const WallSpec& walls() const { return walls_; }
     int rank() const { return rank_; }

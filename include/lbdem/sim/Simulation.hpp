@@ -14,6 +14,7 @@
 #include "decomposition/LatticeHalo.hpp"
 #include "decomposition/ParticleExchange.hpp"
 #include "decomposition/StripLayout.hpp"
+#include "io/Checkpoint.hpp"
 #include "io/Series.hpp"
 #include "io/Snapshot.hpp"
 #include "lbdem/core/Scene.hpp"
@@ -31,6 +32,7 @@ namespace lbdem {
 struct RunOptions {
     std::filesystem::path outDir; // empty: no files at all (tests)
     bool overwrite = false;
+    std::filesystem::path restart; // a checkpoint file to continue from (empty: start afresh)
     std::vector<std::string> commandLine;
 };
 
@@ -49,6 +51,8 @@ struct RunStats {
     long demSteps = 0;        // lattice steps x sub-steps (or the steps of a particle-only run)
     long neighbourBuilds = 0;
     bool stoppedEarly = false; // the settling criterion ended the run
+    int stoppedBySignal = 0;   // SIGTERM, SIGINT or SIGUSR1 stopped the run after a checkpoint
+    std::filesystem::path lastCheckpoint;
     StageTimers timers;        // this rank
 };
 
@@ -73,6 +77,12 @@ public:
     /// or the given function of global cell (x, y) in SI units (density kg/m^3, velocity m/s).
     using InitialState = std::function<void(double x, double y, double& rho, double& ux, double& uy)>;
     void initialise(const InitialState& state = {});
+    /// Instead of initialise(): the state of a checkpoint (RunOptions::restart or `file`), written
+    /// by this scene on any rank count. Throws SceneError naming the file and what does not match.
+    void restore(const std::filesystem::path& file);
+    /// Writes DIR/checkpoint_STEP.h5 (collective; through .tmp and a rename) and keeps the newest
+    /// checkpoint.keep of them. Returns the file.
+    std::filesystem::path writeCheckpoint();
 
     /// Advances one step: the fluid (halo start, boundaries, interior, halo finish, edges), then
     /// the particles (kick-drift, neighbour build or ghost update, pair forces, reactions, sums, kick).
@@ -112,6 +122,10 @@ private:
     void checkParticles();
     std::vector<io::TableSlab> particleTables();
     void writeBed();
+    void restoreParticles(const io::CheckpointReader& r);
+    void readCheckpointSetup(const Scene& scene);
+    /// Throws SceneError naming the checkpoint and the quantity if it was not written by this scene.
+    void checkRestart(const io::CheckpointReader& r) const;
     /// The series.csv values of output.track (every rank gets them; the owner fills them in).
     std::vector<double> trackedState();
 
@@ -146,6 +160,15 @@ private:
     StageTimers timers_;
     long step_ = 0;
     double massInitial_ = 0;
+    // checkpoints: every k steps, every T wall-minutes, on SIGTERM/SIGINT/SIGUSR1
+    long checkpointSteps_ = 0;
+    double checkpointMinutes_ = 0.0;
+    int checkpointKeep_ = 2;
+    bool checkpointAtEnd_ = false;
+    bool restarted_ = false;
+    bool continuing_ = false;  // restarted into the checkpoint's own folder
+    std::filesystem::path restartedFrom_;
+    long restartStep_ = -1;
     std::vector<double> rho_, ux_, uy_, p_, columnScratch_;
 };
 

@@ -1,0 +1,79 @@
+// Checkpoint files: everything a run needs to continue (populations, particles with their
+// history, pair and bond records, counters), written collectively with parallel HDF5 and read
+// back on any rank count. The layout is global and rank-count free: lattice arrays are [ny][nx]
+// datasets under /lattice, per-particle tables are sorted by global id under /particles, records
+// (pairs, broken bonds) are tables in rank order, and scalars are attributes of /state.
+// A file is written as NAME.tmp and renamed by rank 0 once every rank has closed it, so a
+// checkpoint on disk is always complete; CheckpointReader refuses anything else with the file name.
+#pragma once
+
+#include <mpi.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "io/Snapshot.hpp"
+
+namespace lbdem::io {
+
+class CheckpointWriter {
+public:
+    /// Opens `file`.tmp collectively (every rank of `comm`).
+    CheckpointWriter(MPI_Comm comm, std::filesystem::path file);
+    ~CheckpointWriter();
+    CheckpointWriter(const CheckpointWriter&) = delete;
+    CheckpointWriter& operator=(const CheckpointWriter&) = delete;
+
+    void attribute(const std::string& name, double value);
+    void attribute(const std::string& name, std::int64_t value);
+    void attribute(const std::string& name, const std::string& value);
+    /// /lattice/NAME [ny][nx]: this rank's columns [x0, x0 + nxLocal), row-major [ny][nxLocal].
+    void lattice(const std::string& name, const std::vector<double>& local, int ny, int nx, int x0, int nxLocal);
+    /// A table; rows of `slab.rows` give each local row's global position.
+    void table(const TableSlab& slab);
+    /// Closes the file on every rank, then rank 0 renames it into place. Collective.
+    void commit();
+
+private:
+    MPI_Comm comm_;
+    int rank_ = 0;
+    std::filesystem::path file_, tmp_;
+    std::int64_t fileId_ = -1, stateId_ = -1, latticeId_ = -1;
+};
+
+/// Reads a checkpoint on one rank (serial HDF5: every rank reads what it needs).
+class CheckpointReader {
+public:
+    /// Throws std::runtime_error naming the file if it is missing, not HDF5, or not a complete
+    /// lbdem checkpoint.
+    explicit CheckpointReader(std::filesystem::path file);
+    ~CheckpointReader();
+    CheckpointReader(const CheckpointReader&) = delete;
+    CheckpointReader& operator=(const CheckpointReader&) = delete;
+
+    const std::filesystem::path& file() const { return file_; }
+    bool hasAttribute(const std::string& name) const;
+    double number(const std::string& name) const;
+    std::int64_t integer(const std::string& name) const;
+    std::string text(const std::string& name) const;
+    bool has(const std::string& path) const; // e.g. "particles/x" or "lattice"
+    /// Columns [x0, x0 + nxLocal) of /lattice/NAME, row-major [ny][nxLocal].
+    std::vector<double> lattice(const std::string& name, int ny, int nx, int x0, int nxLocal) const;
+    /// A whole 1D (or [rows][width]) column, flattened.
+    std::vector<double> f64(const std::string& path) const;
+    std::vector<std::int64_t> i64(const std::string& path) const;
+
+private:
+    std::filesystem::path file_;
+    std::int64_t fileId_ = -1;
+};
+
+/// The checkpoint files of an output folder, oldest first (checkpoint_STEP.h5; no .tmp files).
+std::vector<std::filesystem::path> listCheckpoints(const std::filesystem::path& dir);
+/// The step number in a checkpoint or snapshot file name (-1 if it has none).
+long stepOfFile(const std::filesystem::path& file);
+
+} // namespace lbdem::io

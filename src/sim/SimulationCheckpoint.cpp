@@ -1,0 +1,414 @@
+// Checkpoint and restart of a Simulation.
+//
+// What a checkpoint holds (io/Checkpoint.hpp for the layout): the post-collision populations of
+// every interior cell; per particle, everything the integrator carries between steps (position,
+// velocities, the forces of the last evaluation for the first half kick, the held hydrodynamic
+// load, the position at the last neighbour build, wall-contact history, erosion flag) and the
+// circle the solid map last placed for it; every pair record (contact and bond history); the
+// broken bonds; the counters (step, neighbour builds, initial mass, bond checksum) and the
+// cumulative mass bookkeeping of the map.
+//
+// Why a restart is bitwise identical. The run's results do not depend on where a particle is
+// stored or which rank owns it (mpi.rank_invariance and mpi.coupling check that). They depend on
+// the global state above and on the neighbour-build schedule, which is global too (the largest
+// displacement since the last build, kept in x0). So the restart redistributes the particles by
+// their position at the last build (x0): migration, ghosts and the pair list are then those the
+// last build made, and the records carry their history into it. The solid map is rebuilt afresh
+// from the circles as last placed (the incremental map equals a fresh one: TestSolidCoupling), so
+// the next remap makes the same choices. This holds at any rank count.
+#include <algorithm>
+#include <deque>
+#include <csignal>
+#include <cstring>
+#include <iomanip>
+#include <sstream>
+
+#include "decomposition/Reduction.hpp"
+#include "lbdem/core/Log.hpp"
+#include "lbdem/coupling/SolidCoupling.hpp"
+#include "lbdem/sim/Simulation.hpp"
+
+namespace lbdem {
+
+namespace fs = std::filesystem;
+using dem::Pair;
+
+void Simulation::readCheckpointSetup(const Scene& scene) {
+    const SceneTable c = scene["checkpoint"];
+    checkpointSteps_ = c.integer("every_steps", 0, Range::closed(0, 1e12));
+    checkpointMinutes_ = c.number("every_minutes", 30.0, Range::nonNegative());
+    checkpointKeep_ = static_cast<int>(c.integer("keep", 2, Range::closed(1, 1000)));
+    checkpointAtEnd_ = c.boolean("at_end", false);
+}
+
+namespace {
+std::string stepName(const char* prefix, long step) {
+    std::ostringstream s;
+    s << prefix << std::setw(8) << std::setfill('0') << step << ".h5";
+    return s.str();
+}
+constexpr const char* kPopulation[9] = {"f0", "f1", "f2", "f3", "f4", "f5", "f6", "f7", "f8"};
+std::int64_t asInt(std::uint64_t v) {
+    std::int64_t r;
+    std::memcpy(&r, &v, sizeof r);
+    return r;
+}
+} // namespace
+
+fs::path Simulation::writeCheckpoint() {
+    ScopedStage timer(timers_, Stage::Output);
+    const fs::path file = options_.outDir / stepName("checkpoint_", step_);
+    {
+        io::CheckpointWriter w(comm_, file);
+        w.attribute("step", static_cast<std::int64_t>(step_));
+        w.attribute("time", time());
+        w.attribute("ranks", static_cast<std::int64_t>(ranks_));
+        w.attribute("scene", resolvedScene_);
+        w.attribute("has_fluid", static_cast<std::int64_t>(fluid_ ? 1 : 0));
+        w.attribute("has_particles", static_cast<std::int64_t>(particles_ ? 1 : 0));
+        w.attribute("nx", static_cast<std::int64_t>(setup_.nx));
+        w.attribute("ny", static_cast<std::int64_t>(setup_.ny));
+        w.attribute("dx", setup_.dx);
+        w.attribute("dt", setup_.dt);
+        w.attribute("substeps", static_cast<std::int64_t>(substeps_));
+        w.attribute("mass_initial", massInitial_);
+        w.attribute("particles", static_cast<std::int64_t>(totalParticles_));
+        w.attribute("bonds", static_cast<std::int64_t>(totalBonds_));
+        w.attribute("bond_strength", particles_ ? dem_.laws.bondStrength : 0.0);
+        w.attribute("bond_checksum", asInt(bondChecksum_));
+        w.attribute("neighbour_builds", static_cast<std::int64_t>(neighbourBuilds_));
+        w.attribute("particle_mass", particleMass_);
+        const int x0 = layout_.begin(rank_), nxl = layout_.width(rank_), ny = setup_.ny;
+        if (fluid_) {
+            const PopulationField& f = fluid_->current();
+            std::vector<double> plane(static_cast<std::size_t>(ny) * static_cast<std::size_t>(nxl));
+            for (int i = 0; i < d2q9::Q; ++i) {
+                const double* d = f.dir(i);
+                for (int y = 0; y < ny; ++y)
+                    for (int x = 0; x < nxl; ++x)
+                        plane[static_cast<std::size_t>(y) * nxl + x] = d[f.index(x, y)];
+                w.lattice(kPopulation[i], plane, ny, setup_.nx, x0, nxl);
+            }
+            if (coupling_) {
+                w.attribute("map_layout", static_cast<std::int64_t>(coupling_->mappedLayout()));
+                w.lattice("covered_mass", coupling_->stats().coveredMass, 1, setup_.nx, x0, nxl);
+                w.lattice("refilled_mass", coupling_->stats().refilledMass, 1, setup_.nx, x0, nxl);
+            }
+        }
+        if (particles_) {
+            const dem::ParticleStore& s = particles_->store();
+            const int n = s.owned();
+            const auto nn = static_cast<std::size_t>(n);
+            std::vector<std::int64_t> ids(s.id.begin(), s.id.begin() + n), motion(nn), eroded(nn);
+            for (int i = 0; i < n; ++i) {
+                motion[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(s.motion[i]);
+                eroded[static_cast<std::size_t>(i)] = s.eroded[i];
+            }
+            std::deque<std::vector<double>> cols;  // stable addresses for the table columns
+            std::vector<io::TableColumn> tc{{"id", nullptr, &ids, "", 1},
+                                            {"kind", nullptr, &motion, "", 1},
+                                            {"eroded", nullptr, &eroded, "", 1}};
+            const std::vector<std::pair<const char*, const std::vector<double>*>> arrays{
+                {"x", &s.x},   {"y", &s.y},   {"vx", &s.vx},   {"vy", &s.vy},   {"omega", &s.w},
+                {"r", &s.r},   {"fx", &s.fx}, {"fy", &s.fy},   {"torque", &s.t}, {"hx", &s.hx},
+                {"hy", &s.hy}, {"ht", &s.ht}, {"dvx", &s.dvx}, {"dvy", &s.dvy}, {"dw", &s.dw},
+                {"x0", &s.x0}, {"y0", &s.y0}};
+            for (const auto& [name, a] : arrays) {
+                cols.emplace_back(a->begin(), a->begin() + n);
+                tc.push_back({name, &cols.back(), nullptr, "", 1});
+            }
+            cols.emplace_back();
+            cols.emplace_back();
+            auto& wxi = cols[cols.size() - 2];
+            auto& wth = cols.back();
+            for (int i = 0; i < n; ++i)
+                for (int k = 0; k < dem::kWalls; ++k) {
+                    wxi.push_back(s.wallHistory[static_cast<std::size_t>(i * dem::kWalls + k)].xi);
+                    wth.push_back(s.wallHistory[static_cast<std::size_t>(i * dem::kWalls + k)].theta);
+                }
+            tc.push_back({"wall_xi", &wxi, nullptr, "", dem::kWalls});
+            tc.push_back({"wall_theta", &wth, nullptr, "", dem::kWalls});
+            if (coupling_) {
+                for (int q = 0; q < 5; ++q) cols.emplace_back(nn);
+                const std::size_t b = cols.size() - 5;
+                for (int i = 0; i < n; ++i) {
+                    const auto m = coupling_->mapped(i);
+                    const double v[5] = {m.x, m.y, m.ux, m.uy, m.w};
+                    for (int q = 0; q < 5; ++q) cols[b + static_cast<std::size_t>(q)][static_cast<std::size_t>(i)] = v[q];
+                }
+                const char* names[5] = {"map_x", "map_y", "map_ux", "map_uy", "map_omega"};
+                for (int q = 0; q < 5; ++q) tc.push_back({names[q], &cols[b + static_cast<std::size_t>(q)], nullptr, "lattice units", 1});
+            }
+            w.table({"particles", totalParticles_, &ids, tc});
+
+            // records, in rank order
+            auto offset = [&](long count, long& total) {
+                long first = 0;
+                MPI_Exscan(&count, &first, 1, MPI_LONG, MPI_SUM, comm_);
+                if (rank_ == 0) first = 0;
+                total = count;
+                MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_LONG, MPI_SUM, comm_);
+                return first;
+            };
+            const auto& pairs = particles_->pairs();
+            long total = 0;
+            const long first = offset(static_cast<long>(pairs.size()), total);
+            std::vector<std::int64_t> rows, lo, hi, bondId, bonded;
+            std::vector<double> xi, theta, d0, tension, shear;
+            for (std::size_t k = 0; k < pairs.size(); ++k) {
+                const Pair& q = pairs[k];
+                rows.push_back(first + static_cast<long>(k));
+                lo.push_back(q.lo);
+                hi.push_back(q.hi);
+                bondId.push_back(q.bondId);
+                bonded.push_back(q.bonded);
+                xi.push_back(q.h.xi);
+                theta.push_back(q.h.theta);
+                d0.push_back(q.d0);
+                tension.push_back(q.tension);
+                shear.push_back(q.shear);
+            }
+            w.table({"pairs", total, &rows,
+                     {{"lo", nullptr, &lo, "", 1},
+                      {"hi", nullptr, &hi, "", 1},
+                      {"bond_id", nullptr, &bondId, "", 1},
+                      {"bonded", nullptr, &bonded, "", 1},
+                      {"xi", &xi, nullptr, "m", 1},
+                      {"theta", &theta, nullptr, "rad", 1},
+                      {"d0", &d0, nullptr, "m", 1},
+                      {"tension", &tension, nullptr, "N/m", 1},
+                      {"shear", &shear, nullptr, "N/m", 1}}});
+            // broken bonds in bond-id order (where a bond broke does not matter): row = broken bonds
+            // with a smaller id, counted over all ranks
+            const auto& broken = particles_->brokenBonds();
+            std::vector<int> isBroken(static_cast<std::size_t>(totalBonds_) + 1, 0);
+            for (const auto& b : broken) isBroken[static_cast<std::size_t>(b.bondId) + 1] = 1;
+            MPI_Allreduce(MPI_IN_PLACE, isBroken.data(), static_cast<int>(isBroken.size()), MPI_INT, MPI_SUM, comm_);
+            for (std::size_t k = 1; k < isBroken.size(); ++k) isBroken[k] += isBroken[k - 1];
+            total = isBroken.back();
+            std::vector<std::int64_t> bRows, bId, bLo, bHi;
+            std::vector<double> bT, bS, bTime;
+            for (std::size_t k = 0; k < broken.size(); ++k) {
+                bRows.push_back(isBroken[static_cast<std::size_t>(broken[k].bondId)]);
+                bId.push_back(broken[k].bondId);
+                bLo.push_back(broken[k].lo);
+                bHi.push_back(broken[k].hi);
+                bT.push_back(broken[k].tension);
+                bS.push_back(broken[k].shear);
+                bTime.push_back(broken[k].time);
+            }
+            w.table({"broken_bonds", total, &bRows,
+                     {{"bond_id", nullptr, &bId, "", 1},
+                      {"lo", nullptr, &bLo, "", 1},
+                      {"hi", nullptr, &bHi, "", 1},
+                      {"tension", &bT, nullptr, "N/m", 1},
+                      {"shear", &bS, nullptr, "N/m", 1},
+                      {"time", &bTime, nullptr, "s", 1}}});
+        }
+        w.commit();
+    }
+    // keep the newest checkpoint.keep files
+    if (rank_ == 0) {
+        const auto all = io::listCheckpoints(options_.outDir);
+        for (std::size_t k = 0; k + static_cast<std::size_t>(checkpointKeep_) < all.size(); ++k) {
+            std::error_code ec;
+            fs::remove(all[k], ec);
+        }
+    }
+    log::info(log::cat("checkpoint: step ", step_, " (t = ", time(), " s) -> ", file.string()));
+    return file;
+}
+
+void Simulation::checkRestart(const io::CheckpointReader& r) const {
+    const fs::path& file = r.file();
+    auto same = [&](const char* what, double have, double want) {
+        if (have != want)
+            throw SceneError(log::cat("--restart: ", file.string(), " was written for ", what, " = ", have,
+                                      ", this scene gives ", want,
+                                      ": restart with the scene (and --set values) the checkpoint was written with"));
+    };
+    same("a fluid (has_fluid)", static_cast<double>(r.integer("has_fluid")), fluid_ ? 1.0 : 0.0);
+    same("particles (has_particles)", static_cast<double>(r.integer("has_particles")), particles_ ? 1.0 : 0.0);
+    same("the lattice width nx", static_cast<double>(r.integer("nx")), setup_.nx);
+    same("the lattice height ny", static_cast<double>(r.integer("ny")), setup_.ny);
+    same("dx", r.number("dx"), setup_.dx);
+    same("dt", r.number("dt"), setup_.dt);
+    same("coupling.substeps", static_cast<double>(r.integer("substeps")), static_cast<double>(substeps_));
+    if (particles_) {
+        same("the particle count", static_cast<double>(r.integer("particles")),
+             static_cast<double>(dem_.particles.size()));
+        same("bonds.strength", r.number("bond_strength"), dem_.laws.bondStrength);
+    }
+}
+
+void Simulation::restore(const fs::path& file) {
+    std::unique_ptr<io::CheckpointReader> reader;
+    try {
+        reader = std::make_unique<io::CheckpointReader>(file);
+    } catch (const std::runtime_error& e) {
+        throw SceneError(std::string("--restart: ") + e.what());
+    }
+    const io::CheckpointReader& r = *reader;
+    try {
+        checkRestart(r);
+        if (r.text("scene") != resolvedScene_)
+            log::warn("--restart: the scene differs from the one " + file.string() +
+                      " was written with (e.g. run.end_time or output); the lattice, the particles and the bond "
+                      "strength are the same");
+        step_ = static_cast<long>(r.integer("step"));
+        massInitial_ = r.number("mass_initial");
+        neighbourBuilds_ = static_cast<long>(r.integer("neighbour_builds"));
+        if (particles_) restoreParticles(r);
+        if (fluid_) {
+            const int x0 = layout_.begin(rank_), nxl = layout_.width(rank_), ny = setup_.ny;
+            PopulationField& f = fluid_->current();
+            for (int i = 0; i < d2q9::Q; ++i) {
+                const auto plane = r.lattice(kPopulation[i], ny, setup_.nx, x0, nxl);
+                double* d = f.dir(i);
+                for (int y = 0; y < ny; ++y)
+                    for (int x = 0; x < nxl; ++x) d[f.index(x, y)] = plane[static_cast<std::size_t>(y) * nxl + x];
+            }
+            if (coupling_) {
+                const dem::ParticleStore& s = particles_->store();
+                std::vector<coupling::SolidCoupling::MappedDisc> discs(static_cast<std::size_t>(s.size()));
+                const auto ids = r.i64("particles/id");
+                std::vector<std::vector<double>> m;
+                for (const char* name : {"particles/map_x", "particles/map_y", "particles/map_ux", "particles/map_uy",
+                                         "particles/map_omega"})
+                    m.push_back(r.f64(name));
+                std::vector<std::size_t> row(ids.size());
+                for (std::size_t k = 0; k < ids.size(); ++k) row[static_cast<std::size_t>(ids[k])] = k;
+                for (int i = 0; i < s.size(); ++i) {
+                    const std::size_t k = row[static_cast<std::size_t>(s.id[i])];
+                    discs[static_cast<std::size_t>(i)] = {m[0][k], m[1][k], m[2][k], m[3][k], m[4][k]};
+                }
+                coupling_->restore(s, f, static_cast<long>(r.integer("map_layout")), discs, r.lattice("covered_mass", 1, setup_.nx, x0, nxl),
+                                   r.lattice("refilled_mass", 1, setup_.nx, x0, nxl));
+            }
+        }
+    } catch (const std::runtime_error& e) {
+        if (dynamic_cast<const SceneError*>(&e)) throw;
+        throw SceneError(std::string("--restart: ") + e.what());
+    }
+    restarted_ = true;
+    restartedFrom_ = file;
+    restartStep_ = step_;
+    if (snapshots_ && continuing_) {
+        // the snapshots already in the folder up to this step stay in the XDMF series
+        io::SnapshotMeta m;
+        m.nx = setup_.nx;
+        m.ny = setup_.ny;
+        m.dx = setup_.dx;
+        std::vector<io::FieldSlab> fields;
+        for (const auto& name : setup_.output.fields) fields.push_back({name, nullptr, ""});
+        snapshots_->adopt(step_, setup_.dt, m, fields, particleTables());
+    }
+    log::info(log::cat("restart: step ", step_, " (t = ", time(), " s) from ", file.string(), ", written on ",
+                       r.integer("ranks"), " rank(s)"));
+}
+
+void Simulation::restoreParticles(const io::CheckpointReader& r) {
+    dem::ParticleSystem& p = *particles_;
+    dem::ParticleStore& s = p.store();
+    totalParticles_ = static_cast<long>(dem_.particles.size());
+    particleMass_ = r.number("particle_mass");
+    totalBonds_ = static_cast<long>(r.integer("bonds"));
+    const std::int64_t sum = r.integer("bond_checksum");
+    std::memcpy(&bondChecksum_, &sum, sizeof sum);
+
+    const auto ids = r.i64("particles/id");
+    const auto kind = r.i64("particles/kind");
+    const auto eroded = r.i64("particles/eroded");
+    const char* names[] = {"x", "y", "vx", "vy", "omega", "r", "fx", "fy", "torque", "hx", "hy", "ht",
+                           "dvx", "dvy", "dw", "x0", "y0"};
+    std::vector<std::vector<double>> c;
+    for (const char* n : names) c.push_back(r.f64(std::string("particles/") + n));
+    const auto wxi = r.f64("particles/wall_xi"), wth = r.f64("particles/wall_theta");
+    const std::size_t n = ids.size();
+    for (const auto& col : c)
+        if (col.size() != n) throw std::runtime_error(r.file().string() + ": /particles columns differ in length");
+    if (static_cast<long>(n) != totalParticles_ || wxi.size() != n * dem::kWalls || wth.size() != n * dem::kWalls)
+        throw std::runtime_error(r.file().string() + ": /particles does not hold " + std::to_string(totalParticles_) +
+                                 " particles");
+    // owners as of the last neighbour build; the build's positions first (ghosts and pair list as it made them)
+    std::vector<int> owner(n, -1);
+    for (std::size_t k = 0; k < n; ++k) {
+        if (ids[k] < 0 || ids[k] >= static_cast<std::int64_t>(n))
+            throw std::runtime_error(r.file().string() + ": /particles/id holds " + std::to_string(ids[k]));
+        owner[static_cast<std::size_t>(ids[k])] = exchange_->ownerOf(c[15][k]);
+    }
+    std::vector<std::size_t> mine;
+    for (std::size_t k = 0; k < n; ++k)
+        if (owner[static_cast<std::size_t>(ids[k])] == rank_) mine.push_back(k);
+    for (std::size_t k : mine) {
+        dem::ParticleSpec spec;
+        spec.id = ids[k];
+        spec.x = c[15][k];
+        spec.y = c[16][k];
+        spec.r = c[5][k];
+        spec.motion = static_cast<dem::Motion>(kind[k]);
+        s.addOwned(spec);
+        const int i = s.owned() - 1;
+        s.eroded[i] = static_cast<std::uint8_t>(eroded[k]);
+        s.vx[i] = c[2][k];
+        s.vy[i] = c[3][k];
+        s.w[i] = c[4][k];
+        s.fx[i] = c[6][k];
+        s.fy[i] = c[7][k];
+        s.t[i] = c[8][k];
+        s.hx[i] = c[9][k];
+        s.hy[i] = c[10][k];
+        s.ht[i] = c[11][k];
+        s.dvx[i] = c[12][k];
+        s.dvy[i] = c[13][k];
+        s.dw[i] = c[14][k];
+        for (int w = 0; w < dem::kWalls; ++w)
+            s.wallHistory[static_cast<std::size_t>(i * dem::kWalls + w)] = {wxi[k * dem::kWalls + w], wth[k * dem::kWalls + w]};
+    }
+    // the pair records of the pairs this rank owns: min(owner of lo, owner of hi)
+    {
+        const auto lo = r.i64("pairs/lo"), hi = r.i64("pairs/hi"), bondId = r.i64("pairs/bond_id"),
+                   bonded = r.i64("pairs/bonded");
+        const auto xi = r.f64("pairs/xi"), theta = r.f64("pairs/theta"), d0 = r.f64("pairs/d0"),
+                   tension = r.f64("pairs/tension"), shear = r.f64("pairs/shear");
+        auto& pairs = p.pairs();
+        pairs.clear();
+        for (std::size_t k = 0; k < lo.size(); ++k) {
+            if (lo[k] < 0 || hi[k] < 0 || lo[k] >= static_cast<std::int64_t>(n) || hi[k] >= static_cast<std::int64_t>(n))
+                throw std::runtime_error(r.file().string() + ": /pairs holds a particle id out of range");
+            if (std::min(owner[static_cast<std::size_t>(lo[k])], owner[static_cast<std::size_t>(hi[k])]) != rank_) continue;
+            Pair q;
+            q.lo = lo[k];
+            q.hi = hi[k];
+            q.h = {xi[k], theta[k]};
+            q.d0 = d0[k];
+            q.bondId = static_cast<std::int32_t>(bondId[k]);
+            q.bonded = static_cast<std::uint8_t>(bonded[k]);
+            q.tension = tension[k];
+            q.shear = shear[k];
+            pairs.push_back(q);
+        }
+        const auto bId = r.i64("broken_bonds/bond_id"), bLo = r.i64("broken_bonds/lo"), bHi = r.i64("broken_bonds/hi");
+        const auto bT = r.f64("broken_bonds/tension"), bS = r.f64("broken_bonds/shear"), bTime = r.f64("broken_bonds/time");
+        std::vector<dem::BrokenBond> broken;
+        for (std::size_t k = 0; k < bId.size(); ++k) {
+            if (bLo[k] < 0 || bLo[k] >= static_cast<std::int64_t>(n)) continue;
+            if (owner[static_cast<std::size_t>(bLo[k])] != rank_) continue;
+            broken.push_back({static_cast<std::int32_t>(bId[k]), bLo[k], bHi[k], bT[k], bS[k], bTime[k]});
+        }
+        p.restoreBrokenBonds(std::move(broken));
+    }
+    exchange_->borders(p);
+    p.buildPairs();
+    exchange_->announceReactions(p);
+    // the positions now, and the ghosts' copies of them
+    for (std::size_t u = 0; u < mine.size(); ++u) {
+        const std::size_t k = mine[u];
+        s.x[static_cast<int>(u)] = c[0][k];
+        s.y[static_cast<int>(u)] = c[1][k];
+    }
+    exchange_->forward(p);
+    checkBonds();
+}
+
+} // namespace lbdem
