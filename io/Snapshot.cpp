@@ -1,5 +1,6 @@
 #include "io/Snapshot.hpp"
 
+#include "io/Checkpoint.hpp"
 #include "io/Hdf5Util.hpp"
 
 #include <hdf5.h>
@@ -61,12 +62,9 @@ void SnapshotWriter::adopt(long lastStep, double dt, const SnapshotMeta& m, cons
     std::error_code ec;
     for (const auto& f : fs::directory_iterator(dir_, ec)) {
         const std::string name = f.path().filename().string();
-        if (name.rfind("snapshot_", 0) != 0 || f.path().extension() != ".h5") continue;
-        try {
-            const long step = std::stol(name.substr(9, name.size() - 12));
-            if (step <= lastStep) found.emplace_back(step, name);
-        } catch (const std::exception&) {
-        }
+        if (name.rfind("snapshot_", 0) != 0) continue;
+        const long step = stepOfFile(f.path());  // snapshot_STEP.h5 only (not .tmp, not _unstable)
+        if (step >= 0 && step <= lastStep) found.emplace_back(step, name);
     }
     std::sort(found.begin(), found.end());
     for (const auto& [step, name] : found) {
@@ -83,9 +81,9 @@ void SnapshotWriter::adopt(long lastStep, double dt, const SnapshotMeta& m, cons
 }
 
 fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSlab>& fields,
-                               const std::vector<TableSlab>& tables) {
+                               const std::vector<TableSlab>& tables, const std::string& tag) {
     std::ostringstream name;
-    name << "snapshot_" << std::setw(8) << std::setfill('0') << m.step;
+    name << "snapshot_" << std::setw(8) << std::setfill('0') << m.step << tag;
     const fs::path h5 = dir_ / (name.str() + ".h5");
     const fs::path tmp = dir_ / (name.str() + ".h5.tmp");
     {
@@ -141,7 +139,7 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
         for (const auto& c : t.columns)
             if (c.width == 1) cols.push_back(c.name);
     }
-    written_.push_back(e);
+    if (tag.empty()) written_.push_back(e);
     int ok = 1;
     std::string err;
     if (rank_ == 0) {
@@ -156,21 +154,23 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
             if (e.particles >= 0) one += xdmfParticles(e, "    ");
             if (e.bonds >= 0) one += xdmfBonds(e, "    ");
             writeFileAtomically(dir_ / (name.str() + ".xmf"), one + "  </Domain>\n</Xdmf>\n");
-            // one temporal collection per kind of grid (ParaView opens each as a time series)
-            auto collection = [&](const char* file, auto grid, auto has) {
-                if (!has(e)) return;
-                std::string series =
-                    head + "    <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-                for (const auto& w : written_)
-                    if (has(w)) series += (this->*grid)(w, "      ");
-                series += "    </Grid>\n  </Domain>\n</Xdmf>\n";
-                writeFileAtomically(dir_ / file, series);
-            };
-            collection("series.xmf", &SnapshotWriter::xdmfGrid,
-                       [](const Entry& x) { return !x.fields.empty(); });
-            collection("particles.xmf", &SnapshotWriter::xdmfParticles,
-                       [](const Entry& x) { return x.particles >= 0; });
-            collection("bonds.xmf", &SnapshotWriter::xdmfBonds, [](const Entry& x) { return x.bonds >= 0; });
+            if (tag.empty()) {  // a tagged file stays out of the time series
+                // one temporal collection per kind of grid (ParaView opens each as a time series)
+                auto collection = [&](const char* file, auto grid, auto has) {
+                    if (!has(e)) return;
+                    std::string series =
+                        head + "    <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+                    for (const auto& w : written_)
+                        if (has(w)) series += (this->*grid)(w, "      ");
+                    series += "    </Grid>\n  </Domain>\n</Xdmf>\n";
+                    writeFileAtomically(dir_ / file, series);
+                };
+                collection("series.xmf", &SnapshotWriter::xdmfGrid,
+                           [](const Entry& x) { return !x.fields.empty(); });
+                collection("particles.xmf", &SnapshotWriter::xdmfParticles,
+                           [](const Entry& x) { return x.particles >= 0; });
+                collection("bonds.xmf", &SnapshotWriter::xdmfBonds, [](const Entry& x) { return x.bonds >= 0; });
+            }
         } catch (const std::exception& ex) {
             ok = 0;
             err = ex.what();

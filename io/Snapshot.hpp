@@ -57,8 +57,10 @@ public:
     SnapshotWriter(MPI_Comm comm, std::filesystem::path dir);
     /// Writes DIR/snapshot_STEP.h5 and .xmf and refreshes DIR/series.xmf (fluid),
     /// particles.xmf and bonds.xmf (tables). Collective.
+    /// A non-empty `tag` (e.g. "_unstable") names the file snapshot_STEP<tag>.h5 and leaves it out
+    /// of the XDMF series.
     std::filesystem::path write(const SnapshotMeta& meta, const std::vector<FieldSlab>& fields,
-                                const std::vector<TableSlab>& tables = {});
+                                const std::vector<TableSlab>& tables = {}, const std::string& tag = "");
     /// Writes a single file of tables only (a prepared bed), collectively, through NAME.tmp.
     void writeTables(const std::filesystem::path& file, const std::vector<TableSlab>& tables,
                      const SnapshotMeta& meta);

@@ -548,12 +548,19 @@ double ParticleSystem::elasticEnergy() const {
     return e;
 }
 
-double ParticleSystem::maxRelativeOverlap() const {
+double ParticleSystem::maxRelativeOverlap(int* which) const {
     const ParticleStore& s = store_;
     double m = 0.0;
-    for (const Pair& q : pairs_) {
+    if (which) *which = -1;
+    for (std::size_t k = 0; k < pairs_.size(); ++k) {
+        const Pair& q = pairs_[k];
         const double d = std::hypot(s.x[q.b] - s.x[q.a], s.y[q.b] - s.y[q.a]);
-        m = std::max(m, (s.r[q.a] + s.r[q.b] - d) / std::min(s.r[q.a], s.r[q.b]));
+        const double o = (s.r[q.a] + s.r[q.b] - d) / std::min(s.r[q.a], s.r[q.b]);
+        if (o > m || !std::isfinite(o)) {
+            m = o;
+            if (which) *which = static_cast<int>(k);
+            if (!std::isfinite(o)) break;
+        }
     }
     return m;
 }

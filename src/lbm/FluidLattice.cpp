@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace lbdem {
 
@@ -66,8 +67,9 @@ void FluidLattice::columnMass(std::vector<double>& mass) const {
     }
 }
 
-double FluidLattice::maxSpeed() const {
+double FluidLattice::maxSpeed(int& xAt, int& yAt) const {
     double u2max = 0.0;
+    xAt = yAt = 0;
     const PopulationField& f = *src_;
     for (int x = 0; x < frame_.nx; ++x) {
         const int c0 = f.index(x, 0);
@@ -78,8 +80,16 @@ double FluidLattice::maxSpeed() const {
             f.moments(c, r, jx, jy);
             const double ux = jx / r - 0.5 * params_.gx, uy = jy / r - 0.5 * params_.gy;
             const double u2 = ux * ux + uy * uy;
-            u2max = std::isnan(u2) ? u2 : std::max(u2max, u2);
-            if (std::isnan(u2max)) return u2max;
+            if (!std::isfinite(u2) || !std::isfinite(r)) {
+                xAt = x;
+                yAt = y;
+                return std::numeric_limits<double>::quiet_NaN();
+            }
+            if (u2 > u2max) {
+                u2max = u2;
+                xAt = x;
+                yAt = y;
+            }
         }
     }
     return std::sqrt(u2max);

@@ -74,6 +74,7 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     if (!setup_.fluid) setup_.dt = dem_.dt;
     readRunSetup(scene, setup_);
     readCheckpointSetup(scene);
+    readWatchdogSetup(scene);
     scene.checkAllKeysUsed();
     resolvedScene_ = scene.resolvedJson(2);
     if (setup_.fluid) {
@@ -340,8 +341,19 @@ std::vector<double> Simulation::gather(const std::string& field) {
     return gatherRowMajor(comm_, layout_, setup_.ny, *src);
 }
 
-void Simulation::writeSnapshot() {
+void Simulation::writeUnstableSnapshot() {
     if (!snapshots_) return;
+    try {
+        const fs::path f = writeSnapshot("_unstable");
+        if (rank_ == 0)
+            log::warn("the state at the trip is in " + f.string() + " (marked unstable, left out of the XDMF series)");
+    } catch (const std::exception& e) {
+        log::error(std::string("could not write the unstable snapshot: ") + e.what());
+    }
+}
+
+fs::path Simulation::writeSnapshot(const std::string& tag) {
+    if (!snapshots_) return {};
     ScopedStage t(timers_, Stage::Output);
     localFields();
     std::vector<io::FieldSlab> slabs;
@@ -364,7 +376,7 @@ void Simulation::writeSnapshot() {
     m.ny = setup_.ny;
     m.x0 = layout_.begin(rank_);
     m.nxLocal = layout_.width(rank_);
-    snapshots_->write(m, slabs, particleTables());
+    return snapshots_->write(m, slabs, particleTables(), tag);
 }
 
 void Simulation::checkHealth(double ulb) {
@@ -394,12 +406,15 @@ void Simulation::writeSeriesRow() {
         checkHealth(umaxLb);
         const double umax = setup_.units().velocityToSI(umaxLb);
         row.insert(row.end(), {mass, (mass - massInitial_) / massInitial_, umax, umaxLb * std::sqrt(3.0)});
+        if (!coupling_) checkMassDrift((mass - massInitial_) / massInitial_, "the relative mass drift");
         if (coupling_) {
             // mass that covered cells took away and refilled cells brought (cumulative, kg/m)
             const UnitConverter u = setup_.units();
             const double covered = u.cellMass(columnOrderedSum(comm_, layout_, coupling_->stats().coveredMass));
             const double refilled = u.cellMass(columnOrderedSum(comm_, layout_, coupling_->stats().refilledMass));
             row.insert(row.end(), {covered, refilled, (mass + covered - refilled - massInitial_) / massInitial_});
+            checkMassDrift((mass + covered - refilled - massInitial_) / massInitial_,
+                           "the relative mass drift with covered and refilled cells booked (mass_balance_drift)");
         }
     }
     if (particles_) {
@@ -530,6 +545,7 @@ RunStats Simulation::run() {
         while (step_ < total) {
             advance();
             if (particles_ && dem_.checkBondsEvery > 0 && step_ % dem_.checkBondsEvery == 0) checkBonds();
+            if (watchdogSteps_ > 0 && step_ % watchdogSteps_ == 0) checkWatchdog();
             bool last = step_ == total;
             if (!last && particles_ && dem_.stopKineticEnergy >= 0 && step_ % seriesEvery == 0 &&
                 time() >= dem_.stopAfter && particleDiagnostics().kinetic < dem_.stopKineticEnergy) {
@@ -574,6 +590,7 @@ RunStats Simulation::run() {
             if (last) break;
         }
     } catch (const UnstableRun&) {
+        writeUnstableSnapshot();
         series_.close();
         writeRunJson("unstable", nullptr);
         throw;

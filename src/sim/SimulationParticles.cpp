@@ -37,6 +37,8 @@ void Simulation::advanceParticles(double time) {
     double t0 = wallSeconds();
     timers_.add(Stage::DemIntegrate, t0 - tk);
     const double moved = ranks_ > 1 ? globalMax(comm_, p.maxDisplacementSq()) : p.maxDisplacementSq();
+    // a particle gone non-finite or further than the ghost range in one go: stop here, on every rank
+    if (!(moved <= dem_.ghostRange * dem_.ghostRange)) checkParticles();
     if (!(moved <= 0.25 * dem_.skin * dem_.skin))
         neighbourBuild();
     else
@@ -151,15 +153,20 @@ void Simulation::checkBonds() {
                                         all[1] != bondChecksum_ ? ", and the set of bond keys changed" : ""));
 }
 
-void Simulation::checkParticles() {
+int Simulation::findBadParticle() const {
     const dem::ParticleStore& s = particles_->store();
-    int bad = -1;
     const double margin = periodicParticles_ ? -dem_.ghostRange : 0.0;  // periodic x: stay clear of the wrap
-    for (int i = 0; i < s.owned() && bad < 0; ++i)
+    for (int i = 0; i < s.owned(); ++i)
         if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.vx[i]) ||
             !std::isfinite(s.vy[i]) || !std::isfinite(s.w[i]) || s.x[i] < -s.r[i] - margin ||
             s.x[i] > setup_.length + s.r[i] + margin || s.y[i] < -s.r[i] || s.y[i] > setup_.height + s.r[i])
-            bad = i;
+            return i;
+    return -1;
+}
+
+void Simulation::checkParticles() {
+    const dem::ParticleStore& s = particles_->store();
+    const int bad = findBadParticle();
     const int where = firstRankWhere(comm_, bad >= 0);
     if (where < 0) return;
     std::ostringstream m;

@@ -53,7 +53,12 @@ public:
     void macroscopic(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const;
     /// Per-column sum of density (mass bookkeeping) and the largest speed, lattice units.
     void columnMass(std::vector<double>& mass) const;
-    double maxSpeed() const;
+    double maxSpeed() const {
+        int x, y;
+        return maxSpeed(x, y);
+    }
+    /// The same, and the local cell where it is reached (the first non-finite one if any: NaN).
+    double maxSpeed(int& xAt, int& yAt) const;
     /// Is every interior population finite? (cheap watchdog)
     bool allFinite() const;
 

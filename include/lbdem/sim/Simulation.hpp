@@ -111,7 +111,7 @@ public:
 
 private:
     void localFields();
-    void writeSnapshot();
+    std::filesystem::path writeSnapshot(const std::string& tag = "");
     void writeSeriesRow();
     void writeRunJson(const std::string& status, const RunStats* stats);
     void checkHealth(double maxLatticeSpeed);
@@ -124,6 +124,14 @@ private:
     void writeBed();
     void restoreParticles(const io::CheckpointReader& r);
     void readCheckpointSetup(const Scene& scene);
+    void readWatchdogSetup(const Scene& scene);
+    /// The watchdog's reduction (every watchdog.every_steps steps): throws UnstableRun on a trip.
+    void checkWatchdog();
+    void checkMassDrift(double drift, const char* what);
+    /// The first owned particle that is non-finite or outside the domain (-1: none). Local.
+    int findBadParticle() const;
+    /// After UnstableRun: snapshot_STEP_unstable.h5 beside the good ones (best effort).
+    void writeUnstableSnapshot();
     /// Throws SceneError naming the checkpoint and the quantity if it was not written by this scene.
     void checkRestart(const io::CheckpointReader& r) const;
     /// The series.csv values of output.track (every rank gets them; the owner fills them in).
@@ -165,6 +173,10 @@ private:
     double checkpointMinutes_ = 0.0;
     int checkpointKeep_ = 2;
     bool checkpointAtEnd_ = false;
+    // the watchdog
+    long watchdogSteps_ = 50;
+    double maxMach_ = 0.7, maxOverlap_ = 0.5, maxMassDrift_ = 0.05;
+    bool closedDomain_ = true;  // no inlet or outlet: the mass-drift check applies
     bool restarted_ = false;
     bool continuing_ = false;  // restarted into the checkpoint's own folder
     std::filesystem::path restartedFrom_;

@@ -1,0 +1,95 @@
+// The watchdog: every watchdog.every_steps steps one small reduction over the state, so a run
+// that goes wrong stops at once with where and when, instead of writing nonsense for hours.
+//   fluid      non-finite populations, local Mach number above watchdog.max_mach (default 0.7: past
+//              it the D2Q9 equilibrium carries compressibility errors of order Ma^2 ~ 50 %)
+//   particles  non-finite or outside the domain, pair overlap above watchdog.max_overlap x the
+//              smaller radius
+//   mass       at the series rows, in closed domains (inlets and outlets change the mass by right):
+//              relative drift of the fluid mass (with the covered and refilled mass booked in
+//              coupled runs) above watchdog.max_mass_drift
+// On a trip: UnstableRun (exit code 3) naming the rank, the position, the step, the quantity and
+// its value; run() then writes snapshot_STEP_unstable.h5 beside the last good snapshot.
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "decomposition/Reduction.hpp"
+#include "lbdem/core/Log.hpp"
+#include "lbdem/sim/Simulation.hpp"
+
+namespace lbdem {
+
+void Simulation::readWatchdogSetup(const Scene& scene) {
+    const SceneTable w = scene["watchdog"];
+    watchdogSteps_ = w.integer("every_steps", 50, Range::closed(0, 1e12));
+    maxMach_ = w.number("max_mach", 0.7, Range::positive());
+    maxOverlap_ = w.number("max_overlap", 0.5, Range::positive());
+    maxMassDrift_ = w.number("max_mass_drift", 0.05, Range::positive());
+    closedDomain_ = true;
+    for (const auto& side : setup_.boundaries.sides)
+        for (const auto& seg : side)
+            if (seg.kind == BoundaryKind::Velocity || seg.kind == BoundaryKind::Pressure) closedDomain_ = false;
+}
+
+void Simulation::checkWatchdog() {
+    ScopedStage timer(timers_, Stage::Diagnostics);
+    struct {
+        double value;
+        int rank;
+    } local[3] = {{0.0, rank_}, {0.0, rank_}, {0.0, rank_}}, all[3];
+    int fx = 0, fy = 0, pair = -1;
+    double mach = 0.0;
+    if (fluid_) {
+        mach = fluid_->maxSpeed(fx, fy) * std::sqrt(3.0);
+        local[0].value = std::isfinite(mach) ? mach : std::numeric_limits<double>::max();
+    }
+    if (particles_) {
+        local[1].value = findBadParticle() >= 0 ? 1.0 : 0.0;
+        const double o = particles_->maxRelativeOverlap(&pair);
+        local[2].value = std::isfinite(o) ? o : std::numeric_limits<double>::max();
+    }
+    MPI_Allreduce(local, all, 3, MPI_DOUBLE_INT, MPI_MAXLOC, comm_);
+    if (all[1].value > 0.0) checkParticles();  // throws, with the particle
+    const UnitConverter u = setup_.units();
+    std::ostringstream m;
+    int where = -1;
+    if (all[0].value > maxMach_) {
+        where = all[0].rank;
+        if (rank_ == where) {
+            const double x = (layout_.begin(rank_) + fx + 0.5) * setup_.dx, y = (fy + 0.5) * setup_.dx;
+            m << "watchdog: the fluid went unstable at step " << step_ << " (t = " << time() << " s) on rank " << rank_
+              << ": ";
+            if (!std::isfinite(mach))
+                m << "non-finite populations in cell (" << layout_.begin(rank_) + fx << ", " << fy << ")";
+            else
+                m << "local Mach number " << mach << " (speed " << u.velocityToSI(mach / std::sqrt(3.0))
+                  << " m/s) in cell (" << layout_.begin(rank_) + fx << ", " << fy << ")";
+            m << " at (" << x << ", " << y << ") m, above watchdog.max_mach = " << maxMach_;
+        }
+    } else if (all[2].value > maxOverlap_) {
+        where = all[2].rank;
+        if (rank_ == where) {
+            const dem::ParticleStore& s = particles_->store();
+            const dem::Pair& q = particles_->pairs()[static_cast<std::size_t>(pair)];
+            m << "watchdog: the particles went unstable at step " << step_ << " (t = " << time() << " s) on rank "
+              << rank_ << ": particles " << q.lo << " at (" << s.x[q.a] << ", " << s.y[q.a] << ") m and " << q.hi
+              << " at (" << s.x[q.b] << ", " << s.y[q.b] << ") m overlap by " << local[2].value
+              << " of the smaller radius, above watchdog.max_overlap = " << maxOverlap_
+              << " (contact stiffness too low for the load, or a DEM step too long)";
+        }
+    }
+    if (where < 0) return;
+    m << "; the last snapshot written before this step is intact";
+    throw UnstableRun(broadcastText(comm_, where, m.str()));
+}
+
+void Simulation::checkMassDrift(double drift, const char* what) {
+    if (!closedDomain_ || (!(std::abs(drift) > maxMassDrift_) && std::isfinite(drift))) return;
+    std::ostringstream m;
+    m << "watchdog: the fluid mass went wrong at step " << step_ << " (t = " << time() << " s): " << what << " = "
+      << drift << ", above watchdog.max_mass_drift = " << maxMassDrift_
+      << "; the last snapshot written before this step is intact";
+    throw UnstableRun(m.str());
+}
+
+} // namespace lbdem
