@@ -2,6 +2,10 @@
 // 4 output failure (disk, HDF5), 1 anything else.
 #include <mpi.h>
 
+#include <sys/resource.h>
+
+#include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -173,7 +177,12 @@ int runMain(int argc, char** argv, int rank) {
         if (rank == 0) log::error(e.what());
         return 3;
     } catch (const io::OutputError& e) {
+        // HDF5 cannot be shut down cleanly with a file it failed to close (it would crash in
+        // MPI_Finalize), and the other ranks may wait in a collective: end the job here, code 4
         log::error(std::string("output failed: ") + e.what());
+        std::fflush(stdout);
+        std::fflush(stderr);
+        MPI_Abort(MPI_COMM_WORLD, 4);
         return 4;
     }
 }
@@ -182,6 +191,14 @@ int runMain(int argc, char** argv, int rank) {
 
 int main(int argc, char** argv) {
     MPI_Init(&argc, &argv);
+    // fault injection for tests (tests/mpi/watchdog.py): LBDEM_FAULT_FILE_SIZE=BYTES limits every
+    // file this process writes, as a full disk would (writes then fail with EFBIG)
+    if (const char* limit = std::getenv("LBDEM_FAULT_FILE_SIZE")) {
+        const rlim_t bytes = static_cast<rlim_t>(std::strtoull(limit, nullptr, 10));
+        const rlimit r{bytes, bytes};
+        std::signal(SIGXFSZ, SIG_IGN);
+        setrlimit(RLIMIT_FSIZE, &r);
+    }
     int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     lbdem::log::setRank(rank);

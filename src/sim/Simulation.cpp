@@ -400,6 +400,7 @@ void Simulation::checkHealth(double ulb) {
 void Simulation::writeSeriesRow() {
     ScopedStage t(timers_, Stage::Diagnostics);
     std::vector<double> row{time(), static_cast<double>(step_)};
+    if (watchdogSteps_ > 0 && step_ % watchdogSteps_ != 0) checkWatchdog();  // where and what, if it trips
     if (fluid_) {
         const double mass = totalMass();
         const double umaxLb = globalMax(comm_, fluid_->maxSpeed()); // NaN anywhere wins
