@@ -3,6 +3,7 @@
 #include "lbdem/core/Scene.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -76,14 +77,53 @@ static std::string joinKey(const std::string& path, std::string_view key) {
     return path.empty() ? std::string(key) : path + "." + std::string(key);
 }
 
-static std::string show(const toml::value& v) {
-    std::ostringstream s;
-    if (v.is_string())
-        s << '"' << v.as_string().str << '"';
-    else
+// a value as it would be written inline in the file, on one line: floats in their shortest form
+// (0.4, not 0.40000000000000002), arrays and tables inline, cut after about 120 characters
+static void showInto(const toml::value& v, std::string& out) {
+    if (out.size() > 120) return;
+    if (v.is_string()) {
+        out += '"' + v.as_string().str + '"';
+    } else if (v.is_floating()) {
+        char buf[32];
+        const auto r = std::to_chars(buf, buf + sizeof buf, v.as_floating());
+        out.append(buf, r.ptr);
+    } else if (v.is_integer()) {
+        out += std::to_string(v.as_integer());
+    } else if (v.is_boolean()) {
+        out += v.as_boolean() ? "true" : "false";
+    } else if (v.is_array()) {
+        out += '[';
+        bool first = true;
+        for (const auto& e : v.as_array()) {
+            out += first ? "" : ", ";
+            first = false;
+            showInto(e, out);
+            if (out.size() > 120) return;
+        }
+        out += ']';
+    } else if (v.is_table()) {
+        out += '{';
+        bool first = true;
+        for (const auto& [k, e] : v.as_table()) {
+            out += (first ? "" : ", ") + k + " = ";
+            first = false;
+            showInto(e, out);
+            if (out.size() > 120) return;
+        }
+        out += '}';
+    } else {
+        std::ostringstream s;
         s << toml::format(v, 0);
-    std::string out = s.str();
-    while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+        std::string t = s.str();
+        while (!t.empty() && (t.back() == '\n' || t.back() == ' ')) t.pop_back();
+        out += t;
+    }
+}
+
+static std::string show(const toml::value& v) {
+    std::string out;
+    showInto(v, out);
+    if (out.size() > 120) out = out.substr(0, 117) + "...";
     return out;
 }
 
@@ -356,6 +396,16 @@ void applyOverride(SceneData& d, const std::string& spec) {
         std::istringstream in("v = " + valueText + "\n");
         value = toml::parse(in, "--set").as_table().at("v");
     } catch (const std::exception&) {
+        // a value that starts like an array, inline table or string but does not parse is a typo
+        // (an unclosed bracket or quote), not a bare word
+        const std::size_t first = valueText.find_first_not_of(' ');
+        const char c0 = first == std::string::npos ? ' ' : valueText[first];
+        if (c0 == '[' || c0 == '{' || c0 == '"' || c0 == '\'')
+            throw SceneError("--set '" + spec + "': the value '" + valueText +
+                             "' is not valid TOML (an unclosed " +
+                             (c0 == '[' ? "array" : c0 == '{' ? "inline table" : "string") +
+                             "?); write e.g. --set 'fluid.body_force=[0.1, 0.0]' or "
+                             "--set 'fluid.collision=\"bgk\"'");
         value = toml::value(valueText); // not TOML: kept as text; a getter that wants a number refuses it
         bare = true;
     }

@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <numbers>
 #include <sstream>
+#include <utility>
 
 #include "io/Snapshot.hpp"
 #include "lbdem/dem/BedGenerator.hpp"
@@ -16,6 +17,13 @@ namespace {
 const std::vector<std::string> kMotions = {"free", "fixed", "driven"};
 const std::vector<std::string> kTangentialLaws = {"elastic", "viscous"};
 const std::vector<std::string> kWallNames = {"left", "right", "bottom", "top"};
+
+// a number in its shortest form for messages (0.0015, not 0.001500)
+std::string shortNum(double v) {
+    std::ostringstream o;
+    o << std::setprecision(6) << v;
+    return o.str();
+}
 
 dem::Motion motionOf(const std::string& k) {
     return k == "fixed" ? dem::Motion::Fixed : k == "driven" ? dem::Motion::Driven : dem::Motion::Free;
@@ -54,6 +62,9 @@ std::vector<dem::ParticleSpec> readCsv(const SceneTable& t, const std::string& f
         p.x = num(0);
         p.y = num(1);
         p.r = num(2);
+        if (!(p.r > 0.0))
+            t.fail("file", file + " line " + std::to_string(lineNo) + ": r = " + cells[2] +
+                               " is not a radius (allowed (0, inf) m)");
         if (cells.size() > 3) {
             if (std::find(kMotions.begin(), kMotions.end(), cells[3]) == kMotions.end())
                 t.fail("file", file + " line " + std::to_string(lineNo) + ": kind '" + cells[3] +
@@ -67,6 +78,51 @@ std::vector<dem::ParticleSpec> readCsv(const SceneTable& t, const std::string& f
         out.push_back(p);
     }
     return out;
+}
+
+/// Explicit grains are placed as written: two that overlap would start with a contact force of
+/// kn x overlap, so they are refused (a settled bed from a file may press its grains together).
+/// Sweep over the grains sorted by their left edge; names the first pair and counts them all.
+void refuseOverlaps(const SceneTable& pt, const std::vector<dem::ParticleSpec>& ps) {
+    std::vector<std::size_t> order(ps.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        const double la = ps[a].x - ps[a].r, lb = ps[b].x - ps[b].r;
+        return la != lb ? la < lb : a < b;
+    });
+    std::size_t pairs = 0, first = 0, second = 0;
+    for (std::size_t m = 0; m < order.size(); ++m) {
+        const auto& a = ps[order[m]];
+        for (std::size_t n = m + 1; n < order.size(); ++n) {
+            const auto& b = ps[order[n]];
+            if (b.x - b.r > a.x + a.r) break; // sorted by left edge: no later grain reaches a
+            const double reach = a.r + b.r;
+            const double dist = std::hypot(b.x - a.x, b.y - a.y);
+            if (reach - dist <= 1e-12 * reach) continue; // apart or touching
+            const std::size_t i = std::min(order[m], order[n]), j = std::max(order[m], order[n]);
+            if (pairs == 0 || std::make_pair(i, j) < std::make_pair(first, second)) {
+                first = i;
+                second = j;
+            }
+            ++pairs;
+        }
+    }
+    if (pairs == 0) return;
+    const auto& a = ps[first];
+    const auto& b = ps[second];
+    const double dist = std::hypot(b.x - a.x, b.y - a.y);
+    const std::string ia = std::to_string(first), ib = std::to_string(second);
+    auto at = [](const dem::ParticleSpec& p) {
+        std::ostringstream o;
+        o << std::setprecision(6) << '(' << p.x << ", " << p.y << ") m, r = " << p.r << " m";
+        return o.str();
+    };
+    std::string why = "grain " + ib + " at " + at(b) + " overlaps grain " + ia + " (particles.grain." + ia +
+                      ") at " + at(a) + " by " + shortNum(a.r + b.r - dist) + " m: centre distance " +
+                      shortNum(dist) + " m < r" + ia + " + r" + ib + " = " + shortNum(a.r + b.r) +
+                      " m; explicit grains must not overlap (allowed: centre distance >= r" + ia + " + r" + ib + ")";
+    if (pairs > 1) why += "; " + std::to_string(pairs) + " overlapping pairs in all";
+    pt.fail("grain." + ib, why);
 }
 } // namespace
 
@@ -113,6 +169,7 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
         }
         if (d.particles.empty())
             pt.fail("grain", "source = \"grains\" needs at least one [[particles.grain]]");
+        refuseOverlaps(pt, d.particles);
     } else if (d.source == "csv") {
         d.particles = readCsv(pt, pt.text("file", ""));
     } else if (d.source == "bed") {
@@ -150,7 +207,8 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
         q.dmin = g.number("diameter_min", Range::positive());
         q.dmax = g.number("diameter_max", Range::positive());
         if (q.dmax < q.dmin)
-            g.fail("diameter_max", "must not be below diameter_min = " + std::to_string(q.dmin));
+            g.fail("diameter_max", "is below particles.generate.diameter_min = " + shortNum(q.dmin) +
+                                       " m (allowed [diameter_min, inf) = [" + shortNum(q.dmin) + ", inf) m)");
         const auto lo = g.vec2("box_min", {0.0, 0.0}), hi = g.vec2("box_max", {length, height});
         q.box = {lo[0], lo[1], hi[0], hi[1]};
         if (lo[0] < 0 || lo[1] < 0 || hi[0] > length || hi[1] > height || hi[0] - lo[0] < q.dmax ||
@@ -169,15 +227,22 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     // every grain inside the domain; a settled bed presses into the walls by a small overlap
     d.rmin = d.particles.front().r;
     d.rmax = d.rmin;
+    // a bad grain is named by the key it came from: its [[particles.grain]] table, the file, or the source
+    auto where = [&](const dem::ParticleSpec& p) {
+        return d.source == "grains" ? "grain." + std::to_string(p.id)
+                                    : d.source == "generate" ? std::string("source") : std::string("file");
+    };
     for (const auto& p : d.particles) {
         if (!(p.r > 0.0))
-            pt.fail("source", "particle " + std::to_string(p.id) + " has radius " + std::to_string(p.r));
+            pt.fail(where(p), "particle " + std::to_string(p.id) + " has radius " + shortNum(p.r) +
+                                  " m (allowed (0, inf))");
         const double in = 0.9 * p.r; // allowed: wall overlaps up to 10 % of the radius
         if (!(p.x - in >= 0 && p.x + in <= length && p.y - in >= 0 && p.y + in <= height))
-            pt.fail("source", "particle " + std::to_string(p.id) + " at (" + std::to_string(p.x) + ", " +
-                                  std::to_string(p.y) + ") m with r = " + std::to_string(p.r) +
-                                  " m is not inside the domain [0, " + std::to_string(length) + "] x [0, " +
-                                  std::to_string(height) + "] m (wall overlaps up to 10 % of r are allowed)");
+            pt.fail(where(p), "particle " + std::to_string(p.id) + " at (" + shortNum(p.x) + ", " + shortNum(p.y) +
+                                  ") m with r = " + shortNum(p.r) + " m is not inside the domain [0, " +
+                                  shortNum(length) + "] x [0, " + shortNum(height) +
+                                  "] m (particles.source = \"" + d.source +
+                                  "\"; allowed: centre within 0.9 r of the box, wall overlaps up to 10 % of r)");
         d.rmin = std::min(d.rmin, p.r);
         d.rmax = std::max(d.rmax, p.r);
     }
