@@ -150,14 +150,15 @@ int runMain(int argc, char** argv, int rank) {
         else
             sim.restore(opt.restart);
         const RunStats st = sim.run();
+        const char* verb = st.stoppedBySignal ? "lbdem: stopped, " : "lbdem: done, ";
         if (sim.hasFluid())
-            log::result(log::cat("lbdem: done, ", st.steps, " steps in ", st.wallSeconds, " s: ", st.mlups,
+            log::result(log::cat(verb, st.steps, " steps in ", st.wallSeconds, " s: ", st.mlups,
                                  " MLUPS; mass ", st.massInitial, " -> ", st.massFinal,
                                  " kg/m (relative drift ", (st.massFinal - st.massInitial) / st.massInitial,
                                  ")"));
         if (sim.hasParticles()) {
             const auto d = sim.particleDiagnostics();
-            log::result(log::cat("lbdem: done, ", st.demSteps, " DEM steps in ", st.wallSeconds,
+            log::result(log::cat(verb, st.demSteps, " DEM steps in ", st.wallSeconds,
                                  " s: ", st.wallSeconds > 0 ? st.particleSteps / st.wallSeconds : 0.0,
                                  " particle-steps/s, ", st.neighbourBuilds, " neighbour builds",
                                  st.stoppedEarly ? ", settled" : "", "; bonds intact ", d.intactBonds, " of ",
