@@ -17,3 +17,8 @@ set_target_properties(lbdem-bench-dem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJ
 add_executable(lbdem-bench-coupled BenchCoupled.cpp)
 target_link_libraries(lbdem-bench-coupled PRIVATE lbdem_sim)
 set_target_properties(lbdem-bench-coupled PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# lbdem-bench-scaling: strong scaling of a scene continued from a checkpoint (the eroding jet test).
+add_executable(lbdem-bench-scaling BenchScaling.cpp)
+target_link_libraries(lbdem-bench-scaling PRIVATE lbdem_sim)
+set_target_properties(lbdem-bench-scaling PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
