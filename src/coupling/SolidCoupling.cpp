@@ -25,10 +25,8 @@ SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, dou
     solid_.assign(cells, -1);
     wasSolid_.assign(cells, 0);
     dirty_.assign(columns, 0);
-    dirtyLo_.assign(columns, 0);
-    dirtyHi_.assign(columns, -1);
-    previousLo_ = dirtyLo_;
-    previousHi_ = dirtyHi_;
+    dirtyRows_.resize(columns);
+    previousRows_.resize(columns);
     solidCount_.assign(columns, 0);
     links_.resize(static_cast<std::size_t>(frame.nx));
     partials_.resize(static_cast<std::size_t>(frame.nx));
@@ -95,14 +93,27 @@ void SolidCoupling::dirtyRange(int gxa, int gxb, int ya, int yb) {
     if (ya > yb) return;
     for (int lx = a; lx <= b; ++lx) {
         const std::size_t c = static_cast<std::size_t>(lx + 1);
+        std::vector<Rows>& rows = dirtyRows_[c];
         if (!dirty_[c]) {
             dirtyNow_.push_back(lx + 1);
             dirty_[c] = 1;
-            dirtyLo_[c] = ya;
-            dirtyHi_[c] = yb;
+            rows.clear();
+        }
+        // keep the column's row intervals sorted and disjoint (merge what overlaps or touches)
+        Rows add{ya, yb};
+        std::size_t k = 0;
+        while (k < rows.size() && rows[k].hi + 1 < add.lo) ++k;
+        std::size_t e = k;
+        while (e < rows.size() && rows[e].lo <= add.hi + 1) {
+            add.lo = std::min(add.lo, rows[e].lo);
+            add.hi = std::max(add.hi, rows[e].hi);
+            ++e;
+        }
+        if (e > k) {
+            rows[k] = add;
+            rows.erase(rows.begin() + static_cast<std::ptrdiff_t>(k + 1), rows.begin() + static_cast<std::ptrdiff_t>(e));
         } else {
-            dirtyLo_[c] = std::min(dirtyLo_[c], ya);
-            dirtyHi_[c] = std::max(dirtyHi_[c], yb);
+            rows.insert(rows.begin() + static_cast<std::ptrdiff_t>(k), add);
         }
     }
 }
@@ -114,9 +125,13 @@ void SolidCoupling::dirtyDisc(const Disc& d, const Span& sp) {
 }
 
 void SolidCoupling::markColumn(int lx, const PopulationField& f) {
+    const std::size_t column = static_cast<std::size_t>(lx + 1);
+    for (const Rows& r : dirtyRows_[column]) markRows(lx, r.lo, r.hi, f);  // rows increasing
+}
+
+void SolidCoupling::markRows(int lx, int y0, int y1, const PopulationField& f) {
     const int nx = frame_.nx, gx = frame_.x0 + lx;
     const std::size_t column = static_cast<std::size_t>(lx + 1);
-    const int y0 = dirtyLo_[column], y1 = dirtyHi_[column];
     const int base = (lx + 1) * stride_ + 1;
     int* col = solid_.data() + base;
     for (int gy = y0; gy <= y1; ++gy) {
@@ -172,7 +187,12 @@ void SolidCoupling::markColumn(int lx, const PopulationField& f) {
 void SolidCoupling::linkColumn(int lx) {
     const int ny = frame_.ny, gx = frame_.x0 + lx;
     const std::size_t column = static_cast<std::size_t>(lx + 1);
-    const int y0 = dirtyLo_[column], y1 = dirtyHi_[column];
+    const std::vector<Rows>& dirtyRows = dirtyRows_[column];
+    auto touchesDirty = [&](int a, int b) {  // rows [a, b] meet a changed interval
+        for (const Rows& r : dirtyRows)
+            if (r.lo <= b && a <= r.hi) return true;
+        return false;
+    };
     std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
     std::vector<int>& parts = partials_[static_cast<std::size_t>(lx)];
     stats_.links -= static_cast<long>(links.size());
@@ -204,7 +224,7 @@ void SolidCoupling::linkColumn(int lx) {
             ++op;
         }
         const bool had = op < oldPartials_.size() && oldPartials_[op] == k;
-        if (ylo <= yhi && (yhi + 1 < y0 || ylo - 1 > y1)) {  // the links depend on rows [ylo - 1, yhi + 1]
+        if (ylo <= yhi && !touchesDirty(ylo - 1, yhi + 1)) {  // the links depend on rows [ylo - 1, yhi + 1]
             if (had) {
                 parts.push_back(k);
                 for (; ol < oldLinks_.size() && oldLinks_[ol].partial == static_cast<int>(op); ++ol) {
@@ -359,13 +379,14 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
 
     // "was solid" = solid in the last map, kept exact in every column changed now or last time
     // (elsewhere the map has not changed since)
-    auto remember = [&](int column, int y0, int y1) {
+    auto remember = [&](int column, const std::vector<Rows>& rows) {
         const std::size_t base = static_cast<std::size_t>(column) * static_cast<std::size_t>(stride_) + 1;
-        for (int gy = y0; gy <= y1; ++gy)
-            wasSolid_[base + static_cast<std::size_t>(gy)] = solid_[base + static_cast<std::size_t>(gy)] >= 0;
+        for (const Rows& r : rows)
+            for (int gy = r.lo; gy <= r.hi; ++gy)
+                wasSolid_[base + static_cast<std::size_t>(gy)] = solid_[base + static_cast<std::size_t>(gy)] >= 0;
     };
-    for (int column : dirtyBefore_) remember(column, previousLo_[static_cast<std::size_t>(column)], previousHi_[static_cast<std::size_t>(column)]);
-    for (int column : dirtyNow_) remember(column, dirtyLo_[static_cast<std::size_t>(column)], dirtyHi_[static_cast<std::size_t>(column)]);
+    for (int column : dirtyBefore_) remember(column, previousRows_[static_cast<std::size_t>(column)]);
+    for (int column : dirtyNow_) remember(column, dirtyRows_[static_cast<std::size_t>(column)]);
     earlyRefill_.clear();
     lateRefill_.clear();
     for (int s = 0; s < 2; ++s) {
@@ -398,10 +419,7 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
             if (column >= 1 && column <= nx) linkColumn(column - 1);
         // refills in cell order (columns increasing: dirtyNow_ is sorted; rows increasing)
     }
-    for (int column : dirtyNow_) {
-        previousLo_[static_cast<std::size_t>(column)] = dirtyLo_[static_cast<std::size_t>(column)];
-        previousHi_[static_cast<std::size_t>(column)] = dirtyHi_[static_cast<std::size_t>(column)];
-    }
+    for (int column : dirtyNow_) previousRows_[static_cast<std::size_t>(column)] = dirtyRows_[static_cast<std::size_t>(column)];
     dirtyBefore_.swap(dirtyNow_);
     // the step's partial forces, column by column; their discs
     forces_.clear();

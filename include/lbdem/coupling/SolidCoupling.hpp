@@ -8,7 +8,8 @@
 //
 // Incremental. A particle's circle stays where it was last mapped until its centre has moved more
 // than `remap_tolerance` cells (0: every move), then it is mapped at its exact position. Only the
-// rows around the circles that moved (their box plus two cells, in their columns) are marked again,
+// rows around the circles that moved (their box plus two cells, in their columns; a column keeps a
+// list of such intervals) are marked again,
 // and only the links of circles near those rows rebuilt: a bed at rest costs the link fills alone. After a neighbour build (migration, new ghosts: the same steps at
 // every rank count, so every rank makes the same choices) the whole strip is mapped afresh.
 //
@@ -143,6 +144,7 @@ private:
     void computeSpan(int k);
     /// Marks the column lx in [-1, nx] afresh, books its covered cells and schedules its refills.
     void markColumn(int lx, const PopulationField& f);
+    void markRows(int lx, int y0, int y1, const PopulationField& f);  // one interval of it
     /// Rebuilds the links that start in local column lx in [0, nx).
     void linkColumn(int lx);
     void addLink(int disc, int cell, int gx, int gy, int i, double q);
@@ -164,8 +166,11 @@ private:
     std::vector<int> edgeRefill_[2], ghostRefill_[2];
     std::vector<std::uint8_t> dirty_;            // per column [-1, nx] (index lx + 1)
     std::vector<int> dirtyNow_, dirtyBefore_;    // dirty columns (lx + 1) of this and the last map
-    std::vector<int> dirtyLo_, dirtyHi_;         // per column: the rows to map again now
-    std::vector<int> previousLo_, previousHi_;   // and those of the last map
+    struct Rows {
+        int lo, hi;
+    };
+    std::vector<std::vector<Rows>> dirtyRows_;    // per column: the rows to map again now (sorted, disjoint)
+    std::vector<std::vector<Rows>> previousRows_; // and those of the last map
     std::vector<Link> oldLinks_;                 // scratch: a column's last links
     std::vector<int> oldPartials_;
     std::vector<int> columnDiscStart_, columnDiscs_;  // CSR: discs whose span meets column lx + 1
