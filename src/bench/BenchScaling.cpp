@@ -16,6 +16,7 @@
 
 #include "TimedBlocks.hpp"
 #include "lbdem/core/Log.hpp"
+#include "lbdem/coupling/SolidCoupling.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 int main(int argc, char** argv) {
@@ -55,7 +56,37 @@ int main(int argc, char** argv) {
         lbdem::Simulation sim(MPI_COMM_WORLD, scene, opt);
         sim.restore(opt.restart);
         for (int k = 0; k < 10; ++k) sim.advance();  // warm-up
+        const auto* cs = sim.couplingStats();
+        const double moved0 = cs ? static_cast<double>(cs->discsMoved) : 0.0;
         const lbdem::bench::TimedBlocks blocks = lbdem::bench::timeBlocks(sim, steps, repeat);
+        // work done (all ranks, per lattice step): fluid cells, links, circles moved, grains
+        double work[4] = {static_cast<double>(sim.setup().nx) * sim.setup().ny - (cs ? static_cast<double>(cs->solidCells) : 0.0),
+                          cs ? static_cast<double>(cs->links) : 0.0,
+                          cs ? (static_cast<double>(cs->discsMoved) - moved0) / static_cast<double>(steps * repeat) : 0.0,
+                          static_cast<double>(sim.demSetup().particles.size()) / ranks};
+        MPI_Allreduce(MPI_IN_PLACE, work, 4, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+        // point-to-point latency and bandwidth between ranks 0 and 1 (ping-pong, 8 B and 4 MB)
+        double latency = 0.0, bandwidth = 0.0;
+        if (ranks > 1) {
+            std::vector<char> buf(4 << 20);
+            for (const std::size_t bytes : {std::size_t{8}, buf.size()}) {
+                const int reps = bytes == 8 ? 2000 : 20;
+                MPI_Barrier(MPI_COMM_WORLD);
+                const double t0 = MPI_Wtime();
+                for (int k = 0; k < reps && rank < 2; ++k) {
+                    if (rank == 0) {
+                        MPI_Send(buf.data(), static_cast<int>(bytes), MPI_CHAR, 1, 0, MPI_COMM_WORLD);
+                        MPI_Recv(buf.data(), static_cast<int>(bytes), MPI_CHAR, 1, 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+                    } else {
+                        MPI_Recv(buf.data(), static_cast<int>(bytes), MPI_CHAR, 0, 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+                        MPI_Send(buf.data(), static_cast<int>(bytes), MPI_CHAR, 0, 0, MPI_COMM_WORLD);
+                    }
+                }
+                const double oneWay = (MPI_Wtime() - t0) / (2.0 * reps);
+                if (bytes == 8) latency = oneWay;
+                else bandwidth = static_cast<double>(bytes) / (oneWay - latency);
+            }
+        }
         using lbdem::Stage;
         // stage groups: collide-stream, solid links and forces, DEM, halo and ghost traffic, output
         const std::vector<std::pair<const char*, std::vector<Stage>>> groups{
@@ -63,7 +94,11 @@ int main(int argc, char** argv) {
             {"solid_links_forces", {Stage::SolidMap, Stage::Links, Stage::ForceReduce}},
             {"dem", {Stage::DemPairs, Stage::DemIntegrate}},
             {"halo_ghosts", {Stage::HaloWait, Stage::DemComm}},
-            {"output", {Stage::Diagnostics, Stage::Output}}};
+            {"output", {Stage::Diagnostics, Stage::Output}},
+            // the parts the performance model needs apart (cluster/perf_model.py)
+            {"map", {Stage::SolidMap}},
+            {"links", {Stage::Links}},
+            {"reduce", {Stage::ForceReduce}}};
         std::vector<double> local, maxv(groups.size()), sum(groups.size());
         for (const auto& g : groups) {
             double t = 0.0;
@@ -73,7 +108,7 @@ int main(int argc, char** argv) {
         // compute = everything but the exchanges; its spread over the ranks is the waiting
         double compute = 0.0;
         for (std::size_t k = 0; k < groups.size(); ++k)
-            if (std::string(groups[k].first) != "halo_ghosts") compute += local[k];
+            if (k < 5 && std::string(groups[k].first) != "halo_ghosts") compute += local[k];
         double computeMax = 0.0, computeSum = 0.0;
         MPI_Reduce(local.data(), maxv.data(), static_cast<int>(local.size()), MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
         MPI_Reduce(local.data(), sum.data(), static_cast<int>(local.size()), MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
@@ -90,7 +125,10 @@ int main(int argc, char** argv) {
                         steps / seconds, cells * steps / seconds / 1e6);
             for (std::size_t k = 0; k < groups.size(); ++k)
                 std::printf(" %s_max=%.4f %s_mean=%.4f", groups[k].first, maxv[k], groups[k].first, sum[k] / ranks);
-            std::printf(" waiting=%.4f\n", computeMax - computeSum / ranks);
+            std::printf(" waiting=%.4f fluid_cells=%.0f links=%.0f moved_per_step=%.2f grains=%.0f substeps=%ld"
+                        " latency=%.3g bandwidth=%.3g\n",
+                        computeMax - computeSum / ranks, work[0], work[1], work[2], work[3], sim.substeps(), latency,
+                        bandwidth);
             std::fflush(stdout);
         }
     } catch (const std::exception& e) {

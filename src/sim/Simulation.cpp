@@ -178,6 +178,8 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
 
 Simulation::~Simulation() = default;
 
+const coupling::CouplingStats* Simulation::couplingStats() const { return coupling_ ? &coupling_->stats() : nullptr; }
+
 std::string Simulation::summary() const {
     std::string s;
     if (fluid_)

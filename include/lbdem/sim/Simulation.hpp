@@ -25,6 +25,7 @@
 
 namespace lbdem::coupling {
 class SolidCoupling;
+struct CouplingStats;
 }
 
 namespace lbdem {
@@ -100,6 +101,9 @@ public:
     long totalBonds() const { return totalBonds_; }
     long neighbourBuilds() const { return neighbourBuilds_; }
     const StageTimers& timers() const { return timers_; }
+    /// This rank's solid-map counters (links now, discs moved so far, ...); null without coupling.
+    const coupling::CouplingStats* couplingStats() const;
+    long substeps() const { return substeps_; }
     /// Runs to the scene's end with diagnostics and output; returns the statistics.
     RunStats run();
 
