@@ -107,6 +107,31 @@ Args parse(int argc, char** argv) {
     return a;
 }
 
+/// The closing lines of a run (its segments summed: `wall` seconds and `steps` lattice steps).
+void report(lbdem::Simulation& sim, const lbdem::RunStats& st, double wall, long steps) {
+    using namespace lbdem;
+    const char* verb = st.stoppedBySignal ? "lbdem: stopped, " : "lbdem: done, ";
+    if (sim.hasFluid())
+        log::result(log::cat(verb, steps, " steps in ", wall, " s: ",
+                             wall > 0 ? static_cast<double>(sim.setup().nx) * sim.setup().ny * static_cast<double>(steps) / wall / 1e6 : 0.0,
+                             " MLUPS; mass ", st.massInitial, " -> ", st.massFinal,
+                             " kg/m (relative drift ", (st.massFinal - st.massInitial) / st.massInitial, ")"));
+    if (sim.hasParticles()) {
+        const auto d = sim.particleDiagnostics();
+        const double demSteps = static_cast<double>(steps) * static_cast<double>(sim.substeps());
+        log::result(log::cat(verb, demSteps, " DEM steps in ", wall, " s: ",
+                             wall > 0 ? demSteps * static_cast<double>(sim.demSetup().particles.size()) / wall : 0.0,
+                             " particle-steps/s, ", st.neighbourBuilds, " neighbour builds",
+                             st.stoppedEarly ? ", settled" : "", "; bonds intact ", d.intactBonds, " of ",
+                             sim.totalBonds(), " (bookkeeping checked), eroded ", d.eroded,
+                             ", kinetic energy ", d.kinetic, " J/m"));
+    }
+    std::string split = "lbdem: time split (rank 0, since the last start or rebalance):";
+    for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
+        split += log::cat(" ", kStageNames[static_cast<std::size_t>(s)], " ", st.timers.get(static_cast<Stage>(s)), " s;");
+    log::result(split);
+}
+
 int runMain(int argc, char** argv, int rank) {
     using namespace lbdem;
     Args args;
@@ -142,34 +167,35 @@ int runMain(int argc, char** argv, int rank) {
             log::result(scene.name() + ": valid\n" + sim.summary());
             return 0;
         }
-        Simulation sim(MPI_COMM_WORLD, scene, opt);
-        log::info(log::cat("lbdem: ", scene.name(), " on ", sim.layout().ranks(), " rank(s)\n", sim.summary(),
-                           "  output         ", opt.outDir.string()));
-        if (opt.restart.empty())
-            sim.initialise();
-        else
-            sim.restore(opt.restart);
-        const RunStats st = sim.run();
-        const char* verb = st.stoppedBySignal ? "lbdem: stopped, " : "lbdem: done, ";
-        if (sim.hasFluid())
-            log::result(log::cat(verb, st.steps, " steps in ", st.wallSeconds, " s: ", st.mlups,
-                                 " MLUPS; mass ", st.massInitial, " -> ", st.massFinal,
-                                 " kg/m (relative drift ", (st.massFinal - st.massInitial) / st.massInitial,
-                                 ")"));
-        if (sim.hasParticles()) {
-            const auto d = sim.particleDiagnostics();
-            log::result(log::cat(verb, st.demSteps, " DEM steps in ", st.wallSeconds,
-                                 " s: ", st.wallSeconds > 0 ? st.particleSteps / st.wallSeconds : 0.0,
-                                 " particle-steps/s, ", st.neighbourBuilds, " neighbour builds",
-                                 st.stoppedEarly ? ", settled" : "", "; bonds intact ", d.intactBonds, " of ",
-                                 sim.totalBonds(), " (bookkeeping checked), eroded ", d.eroded,
-                                 ", kinetic energy ", d.kinetic, " J/m"));
+        // a rebalance (balance.every_steps) ends a segment at a checkpoint; the next one continues
+        // from it on the new strips
+        RunStats st;
+        double wall = 0.0;
+        long steps = 0;
+        while (true) {
+            Simulation sim(MPI_COMM_WORLD, scene, opt);
+            if (opt.rebalances == 0)
+                log::info(log::cat("lbdem: ", scene.name(), " on ", sim.layout().ranks(), " rank(s)\n", sim.summary(),
+                                   "  output         ", opt.outDir.string()));
+            else
+                log::info("balance: continuing on strips " + sim.layout().describe());
+            if (opt.restart.empty())
+                sim.initialise();
+            else
+                sim.restore(opt.restart);
+            st = sim.run();
+            wall += st.wallSeconds;
+            steps += st.steps;
+            if (!st.rebalance) {
+                report(sim, st, wall, steps);
+                break;
+            }
+            log::info(log::cat("balance: rebalancing: measured imbalance ", st.imbalance, ", expected ",
+                               st.predictedImbalance, " on the new strips"));
+            opt.restart = st.lastCheckpoint;
+            opt.columnWeights = st.columnWeights;
+            ++opt.rebalances;
         }
-        std::string split = "lbdem: time split (rank 0):";
-        for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
-            split += log::cat(" ", kStageNames[static_cast<std::size_t>(s)], " ",
-                              st.timers.get(static_cast<Stage>(s)), " s;");
-        log::result(split);
         return st.stoppedBySignal ? 5 : 0;
     } catch (const SceneError& e) {
         if (rank == 0) log::error(e.what());

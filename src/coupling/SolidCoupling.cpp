@@ -27,7 +27,6 @@ SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, dou
     dirty_.assign(columns, 0);
     dirtyRows_.resize(columns);
     previousRows_.resize(columns);
-    solidCount_.assign(columns, 0);
     links_.resize(static_cast<std::size_t>(frame.nx));
     partials_.resize(static_cast<std::size_t>(frame.nx));
     partialOffset_.assign(static_cast<std::size_t>(frame.nx) + 1, 0);

@@ -1,2 +1,2 @@
-add_library(lbdem_sim FluidSetup.cpp DemSetup.cpp Simulation.cpp SimulationParticles.cpp SimulationCheckpoint.cpp SimulationWatchdog.cpp)
+add_library(lbdem_sim FluidSetup.cpp DemSetup.cpp Simulation.cpp SimulationParticles.cpp SimulationCheckpoint.cpp SimulationWatchdog.cpp SimulationBalance.cpp)
 target_link_libraries(lbdem_sim PUBLIC lbdem_core lbdem_lbm lbdem_dem lbdem_coupling lbdem_decomposition lbdem_io)

@@ -27,10 +27,15 @@ int commSize(MPI_Comm c) {
 FluidSetup domainAndFluid(const Scene& scene) {
     return readFluidSetup(scene, false);
 }
-StripLayout makeLayout(const Scene& scene, const FluidSetup& s, int ranks, bool coupled) {
+StripLayout makeLayout(const Scene& scene, const FluidSetup& s, const DemSetup& dem, int ranks, bool coupled,
+                       const std::vector<double>& weights) {
     try {
-        // coupled: two edge columns on each side (late link fills), so at least four per strip
-        return StripLayout(s.nx, ranks, {}, coupled ? 4 : 2);
+        // coupled: two edge columns on each side (late link fills), so at least four per strip;
+        // strips balanced by weights (a rebalance) stay as wide as the particles' ghost range
+        int minWidth = coupled ? 4 : 2;
+        if (!weights.empty() && dem.enabled)
+            minWidth = std::max(minWidth, static_cast<int>(std::ceil(dem.ghostRange / s.dx)));
+        return StripLayout(s.nx, ranks, weights, minWidth);
     } catch (const std::invalid_argument& e) {
         throw SceneError(scene.name() + ": " + e.what());
     }
@@ -41,7 +46,8 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     : comm_(comm), rank_(commRank(comm)), ranks_(commSize(comm)), sceneName_(scene.name()),
       setup_(domainAndFluid(scene)),
       dem_(readDemSetup(scene, setup_.length, setup_.height, setup_.fluid ? setup_.density : 0.0)),
-      layout_(makeLayout(scene, setup_, ranks_, setup_.fluid && dem_.enabled)), options_(std::move(options)) {
+      layout_(makeLayout(scene, setup_, dem_, ranks_, setup_.fluid && dem_.enabled, options.columnWeights)),
+      options_(std::move(options)) {
     if (!setup_.fluid && !dem_.enabled)
         throw SceneError(scene.name() +
                          ": the scene has neither a [fluid] nor a [particles] section: nothing to run");
@@ -75,6 +81,7 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     readRunSetup(scene, setup_);
     readCheckpointSetup(scene);
     readWatchdogSetup(scene);
+    readBalanceSetup(scene);
     scene.checkAllKeysUsed();
     resolvedScene_ = scene.resolvedJson(2);
     if (setup_.fluid) {
@@ -441,6 +448,7 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     j.addString("program", "lbdem");
     j.addString("status", status);
     if (restarted_) j.addString("restarted_from", restartedFrom_.string()).addNumber("restarted_at_step", static_cast<double>(restartStep_));
+    if (options_.rebalances > 0) j.addNumber("rebalances", options_.rebalances);
     j.addString("scene_file", sceneName_);
     std::string cmd = "[";
     for (std::size_t i = 0; i < options_.commandLine.size(); ++i)
@@ -572,6 +580,12 @@ RunStats Simulation::run() {
                     stats.lastCheckpoint = writeCheckpoint();
                     lastCheckpoint = wallSeconds();
                 }
+                if (signal == 0 && !last && balanceSteps_ > 0 && ranks_ > 1 && step_ % balanceSteps_ == 0 &&
+                    checkBalance(stats)) {
+                    stats.lastCheckpoint = writeCheckpoint();
+                    stats.rebalance = true;
+                    break;
+                }
                 if (signal != 0) {
                     stats.stoppedBySignal = signal;
                     log::result(log::cat("lbdem: ", signalName(signal), " received: stopped at step ", step_,
@@ -609,11 +623,11 @@ RunStats Simulation::run() {
     stats.particleSteps = static_cast<double>(totalParticles_) * static_cast<double>(stats.demSteps);
     stats.neighbourBuilds = neighbourBuilds_;
     if (particles_) checkBonds();
-    if (particles_ && !dem_.bedOutput.empty() && snapshots_ && !stats.stoppedBySignal) writeBed();
+    if (particles_ && !dem_.bedOutput.empty() && snapshots_ && !stats.stoppedBySignal && !stats.rebalance) writeBed();
     stats.massFinal = totalMass();
     stats.timers = timers_;
     series_.close();
-    writeRunJson(stats.stoppedBySignal ? "interrupted" : "completed", &stats);
+    writeRunJson(stats.stoppedBySignal ? "interrupted" : stats.rebalance ? "rebalancing" : "completed", &stats);
     return stats;
 }
 

@@ -104,6 +104,18 @@ public:
     struct MappedDisc {
         double x, y, ux, uy, w;
     };
+    /// Work per local column for the load balance: fluid cells and links.
+    void columnWork(std::vector<double>& fluidCells, std::vector<double>& links) const {
+        fluidCells.assign(static_cast<std::size_t>(frame_.nx), 0.0);
+        links.assign(static_cast<std::size_t>(frame_.nx), 0.0);
+        for (int lx = 0; lx < frame_.nx; ++lx) {
+            const int* col = solid_.data() + static_cast<std::size_t>(lx + 1) * static_cast<std::size_t>(stride_) + 1;
+            int fluid = 0;
+            for (int y = 0; y < frame_.ny; ++y) fluid += col[y] < 0;
+            fluidCells[static_cast<std::size_t>(lx)] = fluid;
+            links[static_cast<std::size_t>(lx)] = static_cast<double>(links_[static_cast<std::size_t>(lx)].size());
+        }
+    }
     /// The `layout` value of the last remap (a neighbour build since then maps afresh next time).
     long mappedLayout() const { return mappedLayout_; }
     MappedDisc mapped(int k) const {
@@ -174,7 +186,6 @@ private:
     std::vector<Link> oldLinks_;                 // scratch: a column's last links
     std::vector<int> oldPartials_;
     std::vector<int> columnDiscStart_, columnDiscs_;  // CSR: discs whose span meets column lx + 1
-    std::vector<int> solidCount_;                // solid cells per column [-1, nx]
     std::vector<std::vector<Link>> links_;       // per local column, order: disc, row, direction
     std::vector<std::vector<int>> partials_;     // per local column: the disc of each partial
     std::vector<int> partialOffset_;             // per local column: its first entry in forces_

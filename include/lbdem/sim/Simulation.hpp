@@ -34,6 +34,8 @@ struct RunOptions {
     std::filesystem::path outDir; // empty: no files at all (tests)
     bool overwrite = false;
     std::filesystem::path restart; // a checkpoint file to continue from (empty: start afresh)
+    std::vector<double> columnWeights; // strip layout balanced by these column costs (empty: uniform)
+    int rebalances = 0;                // how many times this run has been rebalanced so far
     std::vector<std::string> commandLine;
 };
 
@@ -54,6 +56,10 @@ struct RunStats {
     bool stoppedEarly = false; // the settling criterion ended the run
     int stoppedBySignal = 0;   // SIGTERM, SIGINT or SIGUSR1 stopped the run after a checkpoint
     std::filesystem::path lastCheckpoint;
+    // the strips should be rebalanced: continue from lastCheckpoint with these column weights
+    bool rebalance = false;
+    std::vector<double> columnWeights;
+    double imbalance = 0.0, predictedImbalance = 0.0;  // measured now; expected with the new strips
     StageTimers timers;        // this rank
 };
 
@@ -129,6 +135,10 @@ private:
     void restoreParticles(const io::CheckpointReader& r);
     void readCheckpointSetup(const Scene& scene);
     void readWatchdogSetup(const Scene& scene);
+    void readBalanceSetup(const Scene& scene);
+    /// Every balance.every_steps steps (collective): the measured imbalance of the ranks' compute
+    /// time and, if above balance.threshold, the column weights of a better layout (true).
+    bool checkBalance(RunStats& stats);
     /// The watchdog's reduction (every watchdog.every_steps steps): throws UnstableRun on a trip.
     void checkWatchdog();
     void checkMassDrift(double drift, const char* what);
@@ -177,6 +187,10 @@ private:
     double checkpointMinutes_ = 0.0;
     int checkpointKeep_ = 2;
     bool checkpointAtEnd_ = false;
+    // load balance: column costs from the work done, strips moved through a checkpoint
+    long balanceSteps_ = 0;
+    double balanceThreshold_ = 1.1;
+    StageTimers balanceTimers_;  // at the last check
     // the watchdog
     long watchdogSteps_ = 50;
     double maxMach_ = 0.7, maxOverlap_ = 0.5, maxMassDrift_ = 0.05;

@@ -1,0 +1,68 @@
+"""Load-balanced strips (issue 7, item 2): the reduced jet with its nozzle off centre, so the strip
+under the jet has more links, moving circles and grains, run with balance.every_steps = 400 and
+balance.threshold = 1 (rebalance at every check whose strips would change). The strips must move
+(run.json counts the rebalances, each a checkpoint and a continuation on the new strips) and the
+results must be those of the same run on uniform strips: every dataset of the final snapshot and
+series.csv byte for byte (only /particles/rank, the owner, differs), at -np 2 and -np 3.
+"""
+import argparse
+import json
+import os
+import shutil
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+from common import check, run  # noqa: E402
+from jet_erosion import BED, JET  # noqa: E402
+from restart import identical  # noqa: E402
+
+STEPS = 4000
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--lbdem", required=True)
+    ap.add_argument("--mpirun", required=True)
+    ap.add_argument("--work", required=True)
+    a = ap.parse_args()
+    shutil.rmtree(a.work, ignore_errors=True)
+    os.makedirs(a.work)
+    fails = []
+    bed_scene = os.path.join(a.work, "bed.toml")
+    open(bed_scene, "w").write(BED)
+    code, so, se = run(a.mpirun, a.lbdem, 2, [bed_scene, "--out", os.path.join(a.work, "bed"), "--quiet"])
+    if code != 0:
+        print(so[-2000:], se[-2000:])
+        return 1
+    scene = os.path.join(a.work, "jet.toml")
+    # nozzle centred at x = 0.015 m, a quarter of the 0.06 m box
+    open(scene, "w").write(JET.replace("{bed}", os.path.join(a.work, "bed", "bed.h5"))
+                           .replace("from = 0.0275", "from = 0.0125").replace("to = 0.0325", "to = 0.0175")
+                           .replace("end_time = 0.45", f"steps = {STEPS}"))
+    sets = ["--set", "bonds.strength=2.0", "--set", "output.snapshot_interval=0.1", "--quiet"]
+    final = f"snapshot_{STEPS:08d}.h5"
+    for np_ in (2, 3):
+        plain = os.path.join(a.work, f"plain{np_}")
+        code, so, se = run(a.mpirun, a.lbdem, np_, [scene, "--out", plain] + sets)
+        check(code == 0, f"-np {np_}: uniform strips run", fails)
+        bal = os.path.join(a.work, f"balanced{np_}")
+        code, so, se = run(a.mpirun, a.lbdem, np_, [scene, "--out", bal] + sets +
+                           ["--set", "balance.every_steps=400", "--set", "balance.threshold=1.0"])
+        check(code == 0, f"-np {np_}: balanced strips run", fails)
+        if code != 0:
+            print(so[-2000:], se[-2000:])
+            continue
+        info = json.load(open(os.path.join(bal, "run.json")))
+        moved = info.get("rebalances", 0)
+        check(moved >= 1, f"-np {np_}: the strips moved {moved} time(s), now {info['strips']} "
+              f"(uniform: {json.load(open(os.path.join(plain, 'run.json')))['strips']})", fails)
+        eq, worst, names = identical(os.path.join(plain, final), os.path.join(bal, final))
+        check(eq, f"-np {np_}: final snapshot byte for byte that of uniform strips ({names[:5]}, max {worst:g})", fails)
+        check(open(os.path.join(plain, "series.csv")).read() == open(os.path.join(bal, "series.csv")).read(),
+              f"-np {np_}: series.csv identical", fails)
+    print(f"{len(fails)} failure(s)")
+    return 1 if fails else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
