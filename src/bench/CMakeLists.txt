@@ -22,3 +22,8 @@ set_target_properties(lbdem-bench-coupled PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${
 add_executable(lbdem-bench-scaling BenchScaling.cpp)
 target_link_libraries(lbdem-bench-scaling PRIVATE lbdem_sim)
 set_target_properties(lbdem-bench-scaling PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# lbdem-partition: strips against METIS block partitions (imbalance, halo bytes) for 2-4096 parts.
+add_executable(lbdem-partition PartitionCompare.cpp)
+target_link_libraries(lbdem-partition PRIVATE lbdem_decomposition lbdem_io)
+set_target_properties(lbdem-partition PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
