@@ -62,3 +62,10 @@ add_test(NAME mpi.watchdog
 add_test(NAME mpi.balance
          COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/balance.py
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/balance)
+# stability/: stiff and extreme cases (issue 6 item 2), each run, refused or stopped by the watchdog;
+# writes the table of docs/stability.md to build/stability/stability.md (about 80 s at -np 2)
+add_test(NAME stability.suite
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/stability/stability.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/stability
+                 --report ${PROJECT_BINARY_DIR}/stability/stability.md)
+set_tests_properties(stability.suite PROPERTIES TIMEOUT 900)
