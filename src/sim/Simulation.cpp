@@ -108,7 +108,12 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
                         scene.name() + ": strip " + std::to_string(r) + " is " +
                         std::to_string(layout_.width(r) * setup_.dx) +
                         " m wide, narrower than the particle ghost range " + std::to_string(dem_.ghostRange) +
-                        " m (2 r_max + skin): use at most " +
+                        (dem_.ghostRange > 2.0 * dem_.rmax + dem_.skin * (1.0 + 1e-12)
+                             ? " m (2 r_max + the reach of an intact bond: bonds.gap x D_min + bonds.strength / "
+                               "k_nb + skin/2; a weaker bonds.strength or a stiffer bonds.normal_stiffness "
+                               "shortens it)"
+                             : " m (2 r_max + dem.skin)") +
+                        ": use at most " +
                         std::to_string(std::max(1, static_cast<int>(setup_.length / dem_.ghostRange))) +
                         " ranks for this scene");
         particles_ = std::make_unique<dem::ParticleSystem>(dem_.laws, dem_.walls, dem_.density,
@@ -117,6 +122,14 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         exchange_ = std::make_unique<ParticleExchange>(comm_, layout_, setup_.dx, dem_.ghostRange);
     }
 
+    if (coupled && hydraulicRatio_ * dem_.rmin < 0.75 * setup_.dx * (1.0 - 1e-9))
+        throw SceneError(log::cat(scene.name(), ": the smallest grain (r_min = ", dem_.rmin,
+                                  " m) has a hydraulic circle of radius coupling.hydraulic_radius x r_min = ",
+                                  hydraulicRatio_ * dem_.rmin, " m = ", hydraulicRatio_ * dem_.rmin / setup_.dx,
+                                  " domain.dx; the lattice needs at least 0.75 dx (a circle below dx / sqrt(2) covers no "
+                                  "cell centre at some positions and its force is noise): use domain.dx <= ",
+                                  hydraulicRatio_ * dem_.rmin / 0.75, " m or larger grains"));
+    if (dem_.enabled) refuseInitialOverlaps(scene);
     if (setup_.fluid && setup_.mach > setup_.machWarn)
         log::warn(log::cat("boundary Mach number ", setup_.mach,
                            " is above fluid.mach_warn = ", setup_.machWarn,
@@ -538,6 +551,7 @@ RunStats Simulation::run() {
     RunStats stats;
     stats.massInitial = massInitial_;
     if (!restarted_) {
+        if (watchdogSteps_ > 0) checkWatchdog();  // the initial state too
         writeSnapshot();
         writeSeriesRow();
     }

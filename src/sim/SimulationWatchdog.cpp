@@ -9,7 +9,9 @@
 //              coupled runs) above watchdog.max_mass_drift
 // On a trip: UnstableRun (exit code 3) naming the rank, the position, the step, the quantity and
 // its value; run() then writes snapshot_STEP_unstable.h5 beside the last good snapshot.
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <limits>
 #include <sstream>
 
@@ -29,6 +31,46 @@ void Simulation::readWatchdogSetup(const Scene& scene) {
     for (const auto& side : setup_.boundaries.sides)
         for (const auto& seg : side)
             if (seg.kind == BoundaryKind::Velocity || seg.kind == BoundaryKind::Pressure) closedDomain_ = false;
+}
+
+void Simulation::refuseInitialOverlaps(const Scene& scene) const {
+    const auto& g = dem_.particles;
+    if (g.size() < 2) return;
+    // linked cells of the largest diameter: each grain against its own and the next cells
+    const double cell = 2.0 * dem_.rmax;
+    double xlo = g[0].x, ylo = g[0].y;
+    for (const auto& p : g) {
+        xlo = std::min(xlo, p.x);
+        ylo = std::min(ylo, p.y);
+    }
+    std::map<std::pair<long, long>, std::vector<std::size_t>> cells;
+    for (std::size_t k = 0; k < g.size(); ++k)
+        cells[{static_cast<long>((g[k].x - xlo) / cell), static_cast<long>((g[k].y - ylo) / cell)}].push_back(k);
+    double worst = 0.0;
+    std::size_t wi = 0, wj = 0;
+    for (const auto& [key, items] : cells)
+        for (long ax = key.first - 1; ax <= key.first + 1; ++ax)
+            for (long ay = key.second - 1; ay <= key.second + 1; ++ay) {
+                const auto it = cells.find({ax, ay});
+                if (it == cells.end()) continue;
+                for (std::size_t i : items)
+                    for (std::size_t j : it->second) {
+                        if (j <= i) continue;
+                        const double d = std::hypot(g[j].x - g[i].x, g[j].y - g[i].y);
+                        const double o = (g[i].r + g[j].r - d) / std::min(g[i].r, g[j].r);
+                        if (o > worst) {
+                            worst = o;
+                            wi = i;
+                            wj = j;
+                        }
+                    }
+            }
+    if (worst <= maxOverlap_) return;
+    throw SceneError(log::cat(scene.name(), ": particles.source = \"", dem_.source, "\": grains ", g[wi].id, " at (",
+                              g[wi].x, ", ", g[wi].y, ") m and ", g[wj].id, " at (", g[wj].x, ", ", g[wj].y,
+                              ") m overlap by ", worst, " of the smaller radius before the first step, above "
+                              "watchdog.max_overlap = ", maxOverlap_, " (a settled bed overlaps by a few percent; "
+                              "such a spring would throw the grains apart)"));
 }
 
 void Simulation::checkWatchdog() {

@@ -681,7 +681,7 @@ def main():
     r = S.lbdem(S.scene("pair_grains", PAIR.format(source="grains", grains=two)), "pair_grains")
     S.refused("explicit grains overlapping", "[[particles.grain]] 0 and 1 overlap by 0.6 mm (0.4 r)", r,
               ["particles.grain.1", "overlap"], bound="centre distance >= r_i + r_j")
-    for f_ov, extra in ((0.4, []), (0.9, []), (0.9, ["--set", "watchdog.every_steps=1"])):
+    for f_ov, extra in ((0.4, []), (0.9, [])):
         rr = 1.5e-3
         pcsv = S.path(f"pair_{f_ov:g}.csv")
         with open(pcsv, "w") as fh:
@@ -690,9 +690,9 @@ def main():
         r = S.lbdem(sc, f"pair_{f_ov:g}_{len(extra)}", extra)
         e_el = 0.5 * 1.1e5 * (f_ov * rr) ** 2
         name = f"grain file, pair overlapping by {f_ov:g} r" + (", watchdog every step" if extra else "")
-        if extra:
-            S.trips(name, "particles.source = \"csv\", watchdog.every_steps = 1", r,
-                    ["watchdog", "overlap by 0.", "watchdog.max_overlap"], step_max=1, bound="overlap <= 0.5 r")
+        if f_ov > 0.5:
+            S.refused(name, "particles.source = \"csv\", overlap above watchdog.max_overlap = 0.5", r,
+                      ["particles.source", "overlap by 0.9", "watchdog.max_overlap"], bound="overlap <= 0.5 r")
         else:
             ke = float(np.max(r["series"]["kinetic_energy"])) if r["series"] is not None else 0.0
             v = math.sqrt(ke / float(masses({"r": np.array([rr])})[0]))  # two grains, each m v^2 / 2

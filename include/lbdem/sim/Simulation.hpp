@@ -135,6 +135,9 @@ private:
     void restoreParticles(const io::CheckpointReader& r);
     void readCheckpointSetup(const Scene& scene);
     void readWatchdogSetup(const Scene& scene);
+    /// Grains (from any source) overlapping by more than watchdog.max_overlap of the smaller
+    /// radius are refused before the first step (SceneError naming the source and the pair).
+    void refuseInitialOverlaps(const Scene& scene) const;
     void readBalanceSetup(const Scene& scene);
     /// Every balance.every_steps steps (collective): the measured imbalance of the ranks' compute
     /// time and, if above balance.threshold, the column weights of a better layout (true).
