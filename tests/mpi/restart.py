@@ -159,6 +159,15 @@ def main():
         check(worst <= 1e-12, f"-np 1 restart: final snapshot within 1e-12 of the reference "
               f"({'bitwise equal' if eq else f'max difference {worst:g} in {names[:5]}'})", fails)
 
+    # 3b. checkpoints by wall time: every 0.002 min = 0.12 s of a run of about 1.5 s
+    wall = os.path.join(a.work, "wall")
+    code, so, se = run(a.mpirun, a.lbdem, 2, [scene, "--out", wall] + SETS +
+                       ["--set", "checkpoint.every_steps=0", "--set", "checkpoint.every_minutes=0.002",
+                        "--set", "checkpoint.keep=1000", "--set", "checkpoint.at_end=false"])
+    n_wall = len(glob.glob(os.path.join(wall, "checkpoint_*.h5")))
+    check(code == 0 and n_wall >= 2, f"checkpoint.every_minutes = 0.002: {n_wall} checkpoints in a run of about {t_ref:.1f} s "
+          "(at least 2)", fails)
+
     # 4. SIGUSR1 (as a batch system sends before the end of a job): checkpoint, exit 5, continue
     sig = os.path.join(a.work, "signal")
     cmd = [a.mpirun, "-np", "2", a.lbdem, scene, "--out", sig] + SETS
