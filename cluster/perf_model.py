@@ -37,7 +37,7 @@ def parse(path):
 class Costs:
     def __init__(self, r):
         steps = r["steps"]
-        self.t_cell = r["collide_stream_max"] / (r["fluid_cells"] * steps)
+        self.t_cell = r["collide_stream_max"] / (r["cells"] * steps)
         # links (fills and force sums) per link and step; the map (marking and relinking) per moved circle
         self.t_link = (r["links_max"] + r["reduce_max"]) / (r["links"] * steps)
         self.t_map = r["map_max"] / max(1.0, r["moved_per_step"] * steps)

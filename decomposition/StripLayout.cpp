@@ -8,7 +8,8 @@
 
 namespace lbdem {
 
-StripLayout::StripLayout(int nx, int ranks, const std::vector<double>& weights, int minWidth) {
+StripLayout::StripLayout(int nx, int ranks, const std::vector<double>& weights, int minWidth,
+                         const std::vector<double>& shares) {
     if (ranks < 1) throw std::invalid_argument("strip layout: at least one rank is needed");
     if (nx < ranks * minWidth)
         throw std::invalid_argument("strip layout: " + std::to_string(nx) + " columns cannot make " +
@@ -17,6 +18,12 @@ StripLayout::StripLayout(int nx, int ranks, const std::vector<double>& weights, 
                                     std::to_string(nx / minWidth) + " ranks");
     if (!weights.empty() && static_cast<int>(weights.size()) != nx)
         throw std::invalid_argument("strip layout: one weight per column is needed");
+    if (!shares.empty() && static_cast<int>(shares.size()) != ranks)
+        throw std::invalid_argument("strip layout: one share per rank is needed");
+    std::vector<double> cumShare(static_cast<std::size_t>(ranks) + 1, 0.0);
+    for (int r = 0; r < ranks; ++r)
+        cumShare[static_cast<std::size_t>(r) + 1] =
+            cumShare[static_cast<std::size_t>(r)] + (shares.empty() ? 1.0 : shares[static_cast<std::size_t>(r)]);
     std::vector<double> cum(static_cast<std::size_t>(nx) + 1, 0.0);
     for (int x = 0; x < nx; ++x)
         cum[static_cast<std::size_t>(x) + 1] =
@@ -25,7 +32,7 @@ StripLayout::StripLayout(int nx, int ranks, const std::vector<double>& weights, 
     starts_.assign(static_cast<std::size_t>(ranks) + 1, 0);
     starts_.back() = nx;
     for (int r = 1; r < ranks; ++r) {
-        const double target = total * r / ranks;
+        const double target = total * cumShare[static_cast<std::size_t>(r)] / cumShare.back();
         // first column boundary whose cumulative weight reaches the target, then the nearer of it and its
         // left
         int b = static_cast<int>(std::lower_bound(cum.begin(), cum.end(), target) - cum.begin());

@@ -12,7 +12,10 @@ class StripLayout {
 public:
     /// Splits nx columns among `ranks` strips of at least `minWidth` columns each, balancing the
     /// summed weights (empty weights = uniform). Throws std::invalid_argument if it cannot.
-    StripLayout(int nx, int ranks, const std::vector<double>& columnWeights = {}, int minWidth = 2);
+    /// `shares` (one per rank, empty = equal) are the fractions of the total each strip should
+    /// carry: a rank measured twice as fast gets twice the share.
+    StripLayout(int nx, int ranks, const std::vector<double>& columnWeights = {}, int minWidth = 2,
+                const std::vector<double>& shares = {});
 
     int ranks() const { return static_cast<int>(starts_.size()) - 1; }
     int nx() const { return starts_.back(); }

@@ -194,6 +194,7 @@ int runMain(int argc, char** argv, int rank) {
                                st.predictedImbalance, " on the new strips"));
             opt.restart = st.lastCheckpoint;
             opt.columnWeights = st.columnWeights;
+            opt.rankShares = st.rankShares;
             ++opt.rebalances;
         }
         return st.stoppedBySignal ? 5 : 0;

@@ -60,7 +60,8 @@ int main(int argc, char** argv) {
         const double moved0 = cs ? static_cast<double>(cs->discsMoved) : 0.0;
         const lbdem::bench::TimedBlocks blocks = lbdem::bench::timeBlocks(sim, steps, repeat);
         // work done (all ranks, per lattice step): fluid cells, links, circles moved, grains
-        double work[4] = {static_cast<double>(sim.setup().nx) * sim.setup().ny - (cs ? static_cast<double>(cs->solidCells) : 0.0),
+        // (the kernel updates every cell, solid or not: the cells are those of the strip)
+        double work[4] = {static_cast<double>(sim.layout().width(rank)) * sim.setup().ny,
                           cs ? static_cast<double>(cs->links) : 0.0,
                           cs ? (static_cast<double>(cs->discsMoved) - moved0) / static_cast<double>(steps * repeat) : 0.0,
                           static_cast<double>(sim.demSetup().particles.size()) / ranks};
@@ -125,7 +126,7 @@ int main(int argc, char** argv) {
                         steps / seconds, cells * steps / seconds / 1e6);
             for (std::size_t k = 0; k < groups.size(); ++k)
                 std::printf(" %s_max=%.4f %s_mean=%.4f", groups[k].first, maxv[k], groups[k].first, sum[k] / ranks);
-            std::printf(" waiting=%.4f fluid_cells=%.0f links=%.0f moved_per_step=%.2f grains=%.0f substeps=%ld"
+            std::printf(" waiting=%.4f cells=%.0f links=%.0f moved_per_step=%.2f grains=%.0f substeps=%ld"
                         " latency=%.3g bandwidth=%.3g\n",
                         computeMax - computeSum / ranks, work[0], work[1], work[2], work[3], sim.substeps(), latency,
                         bandwidth);

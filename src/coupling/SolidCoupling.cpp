@@ -31,6 +31,7 @@ SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, dou
     partials_.resize(static_cast<std::size_t>(frame.nx));
     partialOffset_.assign(static_cast<std::size_t>(frame.nx) + 1, 0);
     oldColumn_.assign(static_cast<std::size_t>(frame.ny), -1);
+    movedPerColumn_.assign(static_cast<std::size_t>(frame.nx), 0.0);
     stats_.coveredMass.assign(static_cast<std::size_t>(frame.nx), 0.0);
     stats_.refilledMass.assign(static_cast<std::size_t>(frame.nx), 0.0);
 }
@@ -368,6 +369,10 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
             const Disc& o = previousDiscs_[static_cast<std::size_t>(k)];
             if (d.x == o.x && d.y == o.y && d.r == o.r) continue;
             ++stats_.discsMoved;
+            {  // the load balance counts the map's work where the circle is
+                const int lx = static_cast<int>(std::lround(d.x)) - frame_.x0;
+                if (lx >= 0 && lx < nx) movedPerColumn_[static_cast<std::size_t>(lx)] += 1.0;
+            }
             dirtyDisc(o, spans_[static_cast<std::size_t>(k)]);  // its old place (the span is still the old one)
             computeSpan(k);
             dirtyDisc(d, spans_[static_cast<std::size_t>(k)]);  // and the new one

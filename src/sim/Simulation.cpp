@@ -28,14 +28,14 @@ FluidSetup domainAndFluid(const Scene& scene) {
     return readFluidSetup(scene, false);
 }
 StripLayout makeLayout(const Scene& scene, const FluidSetup& s, const DemSetup& dem, int ranks, bool coupled,
-                       const std::vector<double>& weights) {
+                       const std::vector<double>& weights, const std::vector<double>& shares) {
     try {
         // coupled: two edge columns on each side (late link fills), so at least four per strip;
         // strips balanced by weights (a rebalance) stay as wide as the particles' ghost range
         int minWidth = coupled ? 4 : 2;
         if (!weights.empty() && dem.enabled)
             minWidth = std::max(minWidth, static_cast<int>(std::ceil(dem.ghostRange / s.dx)));
-        return StripLayout(s.nx, ranks, weights, minWidth);
+        return StripLayout(s.nx, ranks, weights, minWidth, shares);
     } catch (const std::invalid_argument& e) {
         throw SceneError(scene.name() + ": " + e.what());
     }
@@ -46,7 +46,8 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     : comm_(comm), rank_(commRank(comm)), ranks_(commSize(comm)), sceneName_(scene.name()),
       setup_(domainAndFluid(scene)),
       dem_(readDemSetup(scene, setup_.length, setup_.height, setup_.fluid ? setup_.density : 0.0)),
-      layout_(makeLayout(scene, setup_, dem_, ranks_, setup_.fluid && dem_.enabled, options.columnWeights)),
+      layout_(makeLayout(scene, setup_, dem_, ranks_, setup_.fluid && dem_.enabled, options.columnWeights,
+                         options.rankShares)),
       options_(std::move(options)) {
     if (!setup_.fluid && !dem_.enabled)
         throw SceneError(scene.name() +

@@ -1,14 +1,17 @@
 // Load balance of the strips. Every balance.every_steps steps the ranks compare their compute time
 // since the last check (the stages that are not exchanges, waits or output). If the largest
 // exceeds the mean by more than balance.threshold, the column costs are measured from the work
-// actually done: per column, fluid cells x t_cell + solid links x t_link + grains x t_grain, the
-// unit costs being the ranks' stage times over the work they did. If the strips these weights
-// give are predicted better by 2 %, the run writes a checkpoint and stops with RunStats::rebalance; the
+// actually done: per column, cells x t_cell + solid links x t_link + circles mapped again x t_map +
+// grains x t_grain, the unit costs being the ranks' stage times over the work they did. If the strips these weights
+// give (each rank's share in proportion to its measured speed: work per compute second) are
+// predicted better by 2 %, the run writes a checkpoint and stops with RunStats::rebalance; the
 // caller (src/app/main.cpp) continues it from that checkpoint on the new strips. Lattice columns
 // and grains thus move between ranks through the restart path, which is bitwise exact at any
 // layout: the results are those of the unbalanced run (tests/mpi/balance.py).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "lbdem/core/Log.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
@@ -30,30 +33,37 @@ bool Simulation::checkBalance(RunStats& stats) {
         return t;
     };
     const double fluidT = since({Stage::Interior, Stage::Edges, Stage::Boundaries});
-    const double linkT = since({Stage::SolidMap, Stage::Links, Stage::ForceReduce});
+    const double linkT = since({Stage::Links, Stage::ForceReduce});
+    const double mapT = since({Stage::SolidMap});
     const double demT = since({Stage::DemPairs, Stage::DemIntegrate});
     balanceTimers_ = now;
-    const double compute = fluidT + linkT + demT;
+    const double compute = fluidT + linkT + mapT + demT;
     double mx = compute, sum = compute;
     MPI_Allreduce(MPI_IN_PLACE, &mx, 1, MPI_DOUBLE, MPI_MAX, comm_);
     MPI_Allreduce(MPI_IN_PLACE, &sum, 1, MPI_DOUBLE, MPI_SUM, comm_);
     const double imbalance = sum > 0 ? mx / (sum / ranks_) : 1.0;
     // threshold 1: rebalance at every check whose strips would differ (tests)
     const bool always = balanceThreshold_ <= 1.0;
-    if (!always && imbalance <= balanceThreshold_) return false;
+    if (!always && imbalance <= balanceThreshold_) {
+        log::info(log::cat("balance: step ", step_, ": measured imbalance ", imbalance, " (largest / mean compute time)"));
+        return false;
+    }
 
-    // the work per global column: fluid cells, links, grains (owned, by centre)
+    // the work per global column: cells (all: the kernel updates solid ones too), links, circles
+    // mapped again since the last check, grains (owned, by centre)
     const int nx = setup_.nx, x0 = layout_.begin(rank_), nxl = layout_.width(rank_);
-    std::vector<double> work(3 * static_cast<std::size_t>(nx) + 6, 0.0);
+    std::vector<double> work(4 * static_cast<std::size_t>(nx) + 8, 0.0);
     double* cells = work.data();
     double* links = cells + nx;
-    double* grains = links + nx;
+    double* moved = links + nx;
+    double* grains = moved + nx;
     if (coupling_) {
-        std::vector<double> fc, lk;
-        coupling_->columnWork(fc, lk);
+        std::vector<double> fc, lk, mv;
+        coupling_->columnWork(fc, lk, mv);
         for (int lx = 0; lx < nxl; ++lx) {
-            cells[x0 + lx] = fc[static_cast<std::size_t>(lx)];
+            cells[x0 + lx] = setup_.ny;
             links[x0 + lx] = lk[static_cast<std::size_t>(lx)];
+            moved[x0 + lx] = mv[static_cast<std::size_t>(lx)];
         }
     } else if (fluid_) {
         for (int lx = 0; lx < nxl; ++lx) cells[x0 + lx] = setup_.ny;
@@ -66,25 +76,40 @@ bool Simulation::checkBalance(RunStats& stats) {
     double* totals = grains + nx;  // this rank's times and work, summed over the ranks below
     totals[0] = fluidT;
     totals[1] = linkT;
-    totals[2] = demT;
+    totals[2] = mapT;
+    totals[3] = demT;
     for (int lx = 0; lx < nxl; ++lx) {
-        totals[3] += cells[x0 + lx];
-        totals[4] += links[x0 + lx];
+        totals[4] += cells[x0 + lx];
+        totals[5] += links[x0 + lx];
+        totals[6] += moved[x0 + lx];
     }
     if (particles_)
-        for (int x = 0; x < nx; ++x) totals[5] += grains[x];
+        for (int x = 0; x < nx; ++x) totals[7] += grains[x];
     MPI_Allreduce(MPI_IN_PLACE, work.data(), static_cast<int>(work.size()), MPI_DOUBLE, MPI_SUM, comm_);
-    const double tCell = totals[3] > 0 ? totals[0] / totals[3] : 0.0;
-    const double tLink = totals[4] > 0 ? totals[1] / totals[4] : 0.0;
-    const double tGrain = totals[5] > 0 ? totals[2] / totals[5] : 0.0;
+    // unit costs (per step of the links, cells and grains; per circle mapped for the map): the
+    // interval's length cancels in the weights
+    auto unit = [](double t, double n) { return n > 0 ? t / n : 0.0; };
+    const double tCell = unit(totals[0], totals[4]), tLink = unit(totals[1], totals[5]),
+                 tMap = unit(totals[2], totals[6]), tGrain = unit(totals[3], totals[7]);
     std::vector<double> weights(static_cast<std::size_t>(nx));
-    for (int x = 0; x < nx; ++x) weights[static_cast<std::size_t>(x)] = tCell * cells[x] + tLink * links[x] + tGrain * grains[x];
+    for (int x = 0; x < nx; ++x)
+        weights[static_cast<std::size_t>(x)] = tCell * cells[x] + tLink * links[x] + tMap * moved[x] + tGrain * grains[x];
 
-    auto predicted = [&](const StripLayout& l) {
+    // each rank's speed: its measured compute time over the work it was given; a faster rank
+    // gets a larger share (the ranks of a shared machine need not be equally fast)
+    std::vector<double> speed(static_cast<std::size_t>(ranks_), 0.0);
+    {
+        double mine = 0.0;
+        for (int x = x0; x < x0 + nxl; ++x) mine += weights[static_cast<std::size_t>(x)];
+        speed[static_cast<std::size_t>(rank_)] = compute > 0 && mine > 0 ? mine / compute : 1.0;
+        MPI_Allreduce(MPI_IN_PLACE, speed.data(), ranks_, MPI_DOUBLE, MPI_SUM, comm_);
+    }
+    auto predicted = [&](const StripLayout& l) {  // largest / mean predicted time
         double worst = 0.0, all = 0.0;
         for (int r = 0; r < ranks_; ++r) {
             double c = 0.0;
             for (int x = l.begin(r); x < l.end(r); ++x) c += weights[static_cast<std::size_t>(x)];
+            c /= speed[static_cast<std::size_t>(r)];
             worst = std::max(worst, c);
             all += c;
         }
@@ -92,12 +117,13 @@ bool Simulation::checkBalance(RunStats& stats) {
     };
     int minWidth = 4;
     if (particles_) minWidth = std::max(minWidth, static_cast<int>(std::ceil(dem_.ghostRange / setup_.dx)));
-    StripLayout better(nx, ranks_, weights, std::min(minWidth, nx / ranks_));
+    StripLayout better(nx, ranks_, weights, std::min(minWidth, nx / ranks_), speed);
     const double before = predicted(layout_), after = predicted(better);
     log::info(log::cat("balance: step ", step_, ": measured imbalance ", imbalance, " (largest / mean compute time), "
                        "predicted ", before, " now and ", after, " on strips ", better.describe()));
     if (better.starts() == layout_.starts() || (!always && after > 0.98 * before)) return false;
     stats.columnWeights = std::move(weights);
+    stats.rankShares = speed;
     stats.imbalance = imbalance;
     stats.predictedImbalance = after;
     return true;

@@ -104,10 +104,13 @@ public:
     struct MappedDisc {
         double x, y, ux, uy, w;
     };
-    /// Work per local column for the load balance: fluid cells and links.
-    void columnWork(std::vector<double>& fluidCells, std::vector<double>& links) const {
+    /// Work per local column for the load balance: fluid cells, links now, and circles mapped
+    /// again since the last call (which resets that count).
+    void columnWork(std::vector<double>& fluidCells, std::vector<double>& links, std::vector<double>& moved) {
         fluidCells.assign(static_cast<std::size_t>(frame_.nx), 0.0);
         links.assign(static_cast<std::size_t>(frame_.nx), 0.0);
+        moved = movedPerColumn_;
+        std::fill(movedPerColumn_.begin(), movedPerColumn_.end(), 0.0);
         for (int lx = 0; lx < frame_.nx; ++lx) {
             const int* col = solid_.data() + static_cast<std::size_t>(lx + 1) * static_cast<std::size_t>(stride_) + 1;
             int fluid = 0;
@@ -195,6 +198,7 @@ private:
     std::vector<ColumnForce> forces_;            // column-major: per column, its partials
     CouplingStats stats_;
     const std::vector<MappedDisc>* restoring_ = nullptr;  // set during restore()
+    std::vector<double> movedPerColumn_;  // circles mapped again, by centre column (load balance)
 };
 
 }  // namespace lbdem::coupling

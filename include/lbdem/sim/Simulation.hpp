@@ -35,6 +35,7 @@ struct RunOptions {
     bool overwrite = false;
     std::filesystem::path restart; // a checkpoint file to continue from (empty: start afresh)
     std::vector<double> columnWeights; // strip layout balanced by these column costs (empty: uniform)
+    std::vector<double> rankShares;    // and these shares per rank (measured speeds; empty: equal)
     int rebalances = 0;                // how many times this run has been rebalanced so far
     std::vector<std::string> commandLine;
 };
@@ -58,7 +59,7 @@ struct RunStats {
     std::filesystem::path lastCheckpoint;
     // the strips should be rebalanced: continue from lastCheckpoint with these column weights
     bool rebalance = false;
-    std::vector<double> columnWeights;
+    std::vector<double> columnWeights, rankShares;
     double imbalance = 0.0, predictedImbalance = 0.0;  // measured now; expected with the new strips
     StageTimers timers;        // this rank
 };
