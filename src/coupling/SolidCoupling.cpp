@@ -179,7 +179,7 @@ void SolidCoupling::markRows(int lx, int y0, int y1, const PopulationField& f) {
             if (lx == nx - 1) edgeRefill_[1].push_back(gy);
         }
     }
-    stats_.solidCells += change;
+    if (lx >= 0 && lx < nx) stats_.solidCells += change;  // this strip's cells (not the ghost columns)
 }
 
 // Links from the column's fluid cells into the circles, disc by disc, then rows, then directions:
