@@ -18,6 +18,8 @@
 // the next remap makes the same choices. This holds at any rank count.
 #include <algorithm>
 #include <deque>
+#include <map>
+#include <type_traits>
 #include <csignal>
 #include <cstring>
 #include <iomanip>
@@ -48,6 +50,15 @@ std::string stepName(const char* prefix, long step) {
     return s.str();
 }
 constexpr const char* kPopulation[9] = {"f0", "f1", "f2", "f3", "f4", "f5", "f6", "f7", "f8"};
+// The per-particle arrays a checkpoint carries, by their dataset name under /particles (the
+// writer and the reader use this one list).
+template <class Store> auto stateArrays(Store& s) {
+    using Array = std::conditional_t<std::is_const_v<Store>, const std::vector<double>, std::vector<double>>;
+    return std::vector<std::pair<const char*, Array*>>{{"x", &s.x},   {"y", &s.y},   {"vx", &s.vx},   {"vy", &s.vy},   {"omega", &s.w},
+            {"r", &s.r},   {"fx", &s.fx}, {"fy", &s.fy},   {"torque", &s.t}, {"hx", &s.hx},
+            {"hy", &s.hy}, {"ht", &s.ht}, {"dvx", &s.dvx}, {"dvy", &s.dvy}, {"dw", &s.dw},
+            {"x0", &s.x0}, {"y0", &s.y0}};
+}
 std::int64_t asInt(std::uint64_t v) {
     std::int64_t r;
     std::memcpy(&r, &v, sizeof r);
@@ -108,12 +119,7 @@ fs::path Simulation::writeCheckpoint() {
             std::vector<io::TableColumn> tc{{"id", nullptr, &ids, "", 1},
                                             {"kind", nullptr, &motion, "", 1},
                                             {"eroded", nullptr, &eroded, "", 1}};
-            const std::vector<std::pair<const char*, const std::vector<double>*>> arrays{
-                {"x", &s.x},   {"y", &s.y},   {"vx", &s.vx},   {"vy", &s.vy},   {"omega", &s.w},
-                {"r", &s.r},   {"fx", &s.fx}, {"fy", &s.fy},   {"torque", &s.t}, {"hx", &s.hx},
-                {"hy", &s.hy}, {"ht", &s.ht}, {"dvx", &s.dvx}, {"dvy", &s.dvy}, {"dw", &s.dw},
-                {"x0", &s.x0}, {"y0", &s.y0}};
-            for (const auto& [name, a] : arrays) {
+            for (const auto& [name, a] : stateArrays(s)) {
                 cols.emplace_back(a->begin(), a->begin() + n);
                 tc.push_back({name, &cols.back(), nullptr, "", 1});
             }
@@ -319,23 +325,23 @@ void Simulation::restoreParticles(const io::CheckpointReader& r) {
     const auto ids = r.i64("particles/id");
     const auto kind = r.i64("particles/kind");
     const auto eroded = r.i64("particles/eroded");
-    const char* names[] = {"x", "y", "vx", "vy", "omega", "r", "fx", "fy", "torque", "hx", "hy", "ht",
-                           "dvx", "dvy", "dw", "x0", "y0"};
-    std::vector<std::vector<double>> c;
-    for (const char* n : names) c.push_back(r.f64(std::string("particles/") + n));
+    std::map<std::string, std::vector<double>> col;
+    for (const auto& [name, a] : stateArrays(s)) col[name] = r.f64(std::string("particles/") + name);
     const auto wxi = r.f64("particles/wall_xi"), wth = r.f64("particles/wall_theta");
     const std::size_t n = ids.size();
-    for (const auto& col : c)
-        if (col.size() != n) throw std::runtime_error(r.file().string() + ": /particles columns differ in length");
+    for (const auto& [name, c] : col)
+        if (c.size() != n) throw std::runtime_error(r.file().string() + ": /particles/" + name + " differs in length");
     if (static_cast<long>(n) != totalParticles_ || wxi.size() != n * dem::kWalls || wth.size() != n * dem::kWalls)
         throw std::runtime_error(r.file().string() + ": /particles does not hold " + std::to_string(totalParticles_) +
                                  " particles");
+    const auto& x0 = col.at("x0");
+    const auto& y0 = col.at("y0");
     // owners as of the last neighbour build; the build's positions first (ghosts and pair list as it made them)
     std::vector<int> owner(n, -1);
     for (std::size_t k = 0; k < n; ++k) {
         if (ids[k] < 0 || ids[k] >= static_cast<std::int64_t>(n))
             throw std::runtime_error(r.file().string() + ": /particles/id holds " + std::to_string(ids[k]));
-        owner[static_cast<std::size_t>(ids[k])] = exchange_->ownerOf(c[15][k]);
+        owner[static_cast<std::size_t>(ids[k])] = exchange_->ownerOf(x0[k]);
     }
     std::vector<std::size_t> mine;
     for (std::size_t k = 0; k < n; ++k)
@@ -343,27 +349,18 @@ void Simulation::restoreParticles(const io::CheckpointReader& r) {
     for (std::size_t k : mine) {
         dem::ParticleSpec spec;
         spec.id = ids[k];
-        spec.x = c[15][k];
-        spec.y = c[16][k];
-        spec.r = c[5][k];
+        spec.x = x0[k];
+        spec.y = y0[k];
+        spec.r = col.at("r")[k];
         spec.motion = static_cast<dem::Motion>(kind[k]);
         s.addOwned(spec);
-        const int i = s.owned() - 1;
+        const auto i = static_cast<std::size_t>(s.owned() - 1);
         s.eroded[i] = static_cast<std::uint8_t>(eroded[k]);
-        s.vx[i] = c[2][k];
-        s.vy[i] = c[3][k];
-        s.w[i] = c[4][k];
-        s.fx[i] = c[6][k];
-        s.fy[i] = c[7][k];
-        s.t[i] = c[8][k];
-        s.hx[i] = c[9][k];
-        s.hy[i] = c[10][k];
-        s.ht[i] = c[11][k];
-        s.dvx[i] = c[12][k];
-        s.dvy[i] = c[13][k];
-        s.dw[i] = c[14][k];
+        // every carried array but the position, which waits for the build at x0
+        for (const auto& [name, a] : stateArrays(s))
+            if (std::string(name) != "x" && std::string(name) != "y") (*a)[i] = col.at(name)[k];
         for (int w = 0; w < dem::kWalls; ++w)
-            s.wallHistory[static_cast<std::size_t>(i * dem::kWalls + w)] = {wxi[k * dem::kWalls + w], wth[k * dem::kWalls + w]};
+            s.wallHistory[i * dem::kWalls + static_cast<std::size_t>(w)] = {wxi[k * dem::kWalls + w], wth[k * dem::kWalls + w]};
     }
     // the pair records of the pairs this rank owns: min(owner of lo, owner of hi)
     {
@@ -404,8 +401,8 @@ void Simulation::restoreParticles(const io::CheckpointReader& r) {
     // the positions now, and the ghosts' copies of them
     for (std::size_t u = 0; u < mine.size(); ++u) {
         const std::size_t k = mine[u];
-        s.x[static_cast<int>(u)] = c[0][k];
-        s.y[static_cast<int>(u)] = c[1][k];
+        s.x[u] = col.at("x")[k];
+        s.y[u] = col.at("y")[k];
     }
     exchange_->forward(p);
     checkBonds();
