@@ -262,13 +262,31 @@ def run_figures(run):
 
 
 def sweep_figure(out, runs):
+    """Eroded fraction against time, one line per run; runs that are realisations of one value
+    (folders .../<key>=<value>/seedS/) are drawn as their mean with the band of lowest to highest."""
     fig, ax = plt.subplots(figsize=(6, 4))
+    groups = {}
     for run in runs:
         path = os.path.join(run, "series.csv")
         if not os.path.exists(path):
             continue
-        d = np.genfromtxt(path, delimiter=",", names=True)
-        ax.plot(d["time"], d["eroded_mass_fraction"], label=os.path.basename(os.path.normpath(run)))
+        name = os.path.basename(os.path.normpath(run))
+        key = os.path.basename(os.path.dirname(os.path.normpath(run))) if name.startswith("seed") else name
+        groups.setdefault(key, []).append(np.genfromtxt(path, delimiter=",", names=True))
+    def order(key):  # numeric values in their order (key=value names), others after
+        try:
+            return (0, float(key.split("=")[-1]))
+        except ValueError:
+            return (1, key)
+    for key in sorted(groups, key=order):
+        series = groups[key]
+        if len(series) == 1:
+            ax.plot(series[0]["time"], series[0]["eroded_mass_fraction"], label=key)
+            continue
+        t = series[0]["time"]
+        v = np.array([np.interp(t, d["time"], d["eroded_mass_fraction"], right=np.nan) for d in series])
+        line, = ax.plot(t, np.nanmean(v, axis=0), label=f"{key} (mean of {len(series)})")
+        ax.fill_between(t, np.nanmin(v, axis=0), np.nanmax(v, axis=0), color=line.get_color(), alpha=0.15, lw=0)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("eroded mass fraction")
     ax.legend(fontsize=8)
