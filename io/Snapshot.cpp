@@ -55,6 +55,19 @@ void SnapshotWriter::writeTables(const fs::path& target, const std::vector<Table
     if (!ok) throw OutputError("cannot rename " + tmp.string() + " to " + target.string());
 }
 
+SnapshotWriter::Entry SnapshotWriter::entry(double time, const std::string& h5, const SnapshotMeta& m,
+                                            const std::vector<FieldSlab>& fields, const std::vector<TableSlab>& tables) {
+    Entry e{time, h5, {}, m.nx, m.ny, m.dx, -1, -1, {}, {}};
+    for (const auto& f : fields) e.fields.push_back(f.name);
+    for (const auto& t : tables) {
+        auto& cols = t.group == "particles" ? e.particleColumns : e.bondColumns;
+        (t.group == "particles" ? e.particles : e.bonds) = t.globalRows;
+        for (const auto& c : t.columns)
+            if (c.width == 1) cols.push_back(c.name);
+    }
+    return e;
+}
+
 void SnapshotWriter::adopt(long lastStep, double dt, const SnapshotMeta& m, const std::vector<FieldSlab>& fields,
                            const std::vector<TableSlab>& tables) {
     if (rank_ != 0) return;
@@ -68,15 +81,7 @@ void SnapshotWriter::adopt(long lastStep, double dt, const SnapshotMeta& m, cons
     }
     std::sort(found.begin(), found.end());
     for (const auto& [step, name] : found) {
-        Entry e{static_cast<double>(step) * dt, name, {}, m.nx, m.ny, m.dx, -1, -1, {}, {}};
-        for (const auto& f : fields) e.fields.push_back(f.name);
-        for (const auto& t : tables) {
-            auto& cols = t.group == "particles" ? e.particleColumns : e.bondColumns;
-            (t.group == "particles" ? e.particles : e.bonds) = t.globalRows;
-            for (const auto& c : t.columns)
-                if (c.width == 1) cols.push_back(c.name);
-        }
-        written_.push_back(e);
+        written_.push_back(entry(static_cast<double>(step) * dt, name, m, fields, tables));
     }
 }
 
@@ -131,14 +136,7 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
         }
     }
     MPI_Barrier(comm_);
-    Entry e{m.time, h5.filename().string(), {}, m.nx, m.ny, m.dx, -1, -1, {}, {}};
-    for (const auto& f : fields) e.fields.push_back(f.name);
-    for (const auto& t : tables) {
-        auto& cols = t.group == "particles" ? e.particleColumns : e.bondColumns;
-        (t.group == "particles" ? e.particles : e.bonds) = t.globalRows;
-        for (const auto& c : t.columns)
-            if (c.width == 1) cols.push_back(c.name);
-    }
+    const Entry e = entry(m.time, h5.filename().string(), m, fields, tables);
     if (tag.empty()) written_.push_back(e);
     int ok = 1;
     std::string err;

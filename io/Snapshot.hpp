@@ -80,6 +80,9 @@ private:
         long particles = -1, bonds = -1; // rows of the tables (-1: none)
         std::vector<std::string> particleColumns, bondColumns;
     };
+    /// What the XDMF files need to know of one snapshot.
+    static Entry entry(double time, const std::string& h5, const SnapshotMeta& meta, const std::vector<FieldSlab>& fields,
+                       const std::vector<TableSlab>& tables);
     std::string xdmfGrid(const Entry& e, const std::string& indent) const;
     std::string xdmfParticles(const Entry& e, const std::string& indent) const;
     std::string xdmfBonds(const Entry& e, const std::string& indent) const;
