@@ -30,12 +30,13 @@ cd "$repo"
 work=$build/scaling
 scene=cases/jet_erosion_small.toml
 sets=(--set bonds.strength=1.0)
-ckpt=$work/state/checkpoint_00015000.h5
+state=$work/state_$(md5sum < "$scene" | cut -c1-8)   # a state per version of the scene
+ckpt=$state/checkpoint_00015000.h5
 if [[ ! -f $ckpt ]]; then
   "$script_dir/jet.sh" small -np 2 --bed-only > /dev/null
   echo "=== preparing the state: $scene, C = 1 N, 0.6 s of jet -> $ckpt"
   "$script_dir/mpirun.sh" -np 2 "$build/lbdem" "$scene" "${sets[@]}" --set run.end_time=0.6 \
-    --set output.snapshot_interval=0 --set checkpoint.at_end=true --out "$work/state" --overwrite --quiet > /dev/null
+    --set output.snapshot_interval=0 --set checkpoint.at_end=true --out "$state" --overwrite --quiet > /dev/null
 fi
 results=()
 for np in $ranks; do
