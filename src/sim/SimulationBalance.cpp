@@ -10,8 +10,6 @@
 // layout: the results are those of the unbalanced run (tests/mpi/balance.py).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "lbdem/core/Log.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"

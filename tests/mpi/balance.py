@@ -13,7 +13,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
 from common import check, run  # noqa: E402
-from jet_erosion import BED, JET  # noqa: E402
+from jet_erosion import reduced_jet  # noqa: E402
 from restart import identical  # noqa: E402
 
 STEPS = 4000
@@ -28,17 +28,10 @@ def main():
     shutil.rmtree(a.work, ignore_errors=True)
     os.makedirs(a.work)
     fails = []
-    bed_scene = os.path.join(a.work, "bed.toml")
-    open(bed_scene, "w").write(BED)
-    code, so, se = run(a.mpirun, a.lbdem, 2, [bed_scene, "--out", os.path.join(a.work, "bed"), "--quiet"])
-    if code != 0:
-        print(so[-2000:], se[-2000:])
-        return 1
-    scene = os.path.join(a.work, "jet.toml")
     # nozzle centred at x = 0.015 m, a quarter of the 0.06 m box
-    open(scene, "w").write(JET.replace("{bed}", os.path.join(a.work, "bed", "bed.h5"))
-                           .replace("from = 0.0275", "from = 0.0125").replace("to = 0.0325", "to = 0.0175")
-                           .replace("end_time = 0.45", f"steps = {STEPS}"))
+    scene = reduced_jet(a.mpirun, a.lbdem, a.work, STEPS, nozzle=(0.0125, 0.0175))
+    if scene is None:
+        return 1
     sets = ["--set", "bonds.strength=2.0", "--set", "output.snapshot_interval=0.1", "--quiet"]
     final = f"snapshot_{STEPS:08d}.h5"
     for np_ in (2, 3):

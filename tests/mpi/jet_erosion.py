@@ -93,6 +93,24 @@ series_interval = 0.01
 """
 
 
+def reduced_jet(mpirun, lbdem, work, steps, nozzle=None):
+    """Deposits the reduced bed in WORK/bed and writes WORK/jet.toml on it, run for `steps` lattice
+    steps, with the nozzle spanning `nozzle` = (from, to) in m if given. Returns the scene's path,
+    or None (with the log printed) if the bed failed."""
+    bed_scene = os.path.join(work, "bed.toml")
+    open(bed_scene, "w").write(BED)
+    code, so, se = run(mpirun, lbdem, 2, [bed_scene, "--out", os.path.join(work, "bed"), "--quiet"])
+    if code != 0:
+        print(so[-2000:], se[-2000:])
+        return None
+    text = JET.replace("{bed}", os.path.join(work, "bed", "bed.h5")).replace("end_time = 0.45", f"steps = {steps}")
+    if nozzle:
+        text = text.replace("from = 0.0275", f"from = {nozzle[0]!r}").replace("to = 0.0325", f"to = {nozzle[1]!r}")
+    scene = os.path.join(work, "jet.toml")
+    open(scene, "w").write(text)
+    return scene
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--lbdem", required=True)

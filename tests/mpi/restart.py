@@ -28,7 +28,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 from common import check, run  # noqa: E402
-from jet_erosion import BED, JET  # noqa: E402
+from jet_erosion import reduced_jet  # noqa: E402
 
 STEPS = 6000           # 0.3 s at dt = 5e-5 s
 SETS = ["--set", "bonds.strength=2.0", "--set", "output.snapshot_interval=0.1",
@@ -94,15 +94,9 @@ def main():
     shutil.rmtree(a.work, ignore_errors=True)
     os.makedirs(a.work)
     fails = []
-    bed_scene = os.path.join(a.work, "bed.toml")
-    open(bed_scene, "w").write(BED)
-    code, so, se = run(a.mpirun, a.lbdem, 2, [bed_scene, "--out", os.path.join(a.work, "bed"), "--quiet"])
-    if code != 0:
-        print(so[-2000:], se[-2000:])
+    scene = reduced_jet(a.mpirun, a.lbdem, a.work, STEPS)
+    if scene is None:
         return 1
-    scene = os.path.join(a.work, "jet.toml")
-    open(scene, "w").write(JET.replace("{bed}", os.path.join(a.work, "bed", "bed.h5"))
-                           .replace("end_time = 0.45", f"steps = {STEPS}"))
     final = f"snapshot_{STEPS:08d}.h5"
     final_ckpt = f"checkpoint_{STEPS:08d}.h5"
 
