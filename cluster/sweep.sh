@@ -5,7 +5,8 @@
 # Options: small|full (default small), -np N (default 2), --slurm (submit a SLURM job array, one
 # task per value, instead of running here), --index K (run value K only: what each array task does),
 # --seeds N (repeat every value on N realisations of the bed: seeds 1..N, seed 1 being the standard
-# bed; --seed-from S skips the first S-1), any further option goes to lbdem (e.g. --set run.end_time=1).
+# bed; --seed-from S skips the first S-1), --tag T (a variant of the scene: runs go to
+# runs/sweep_<name>_<size>_T...), any further option goes to lbdem (e.g. --set run.end_time=1).
 # Runs go to runs/sweep_<name>_<size>/<key>=<value>/ (with --seeds N:
 # runs/sweep_<name>_<size>_seedsN/<key>=<value>/seedS/); then
 # io/plot.py makes the sweep figures in runs/sweep_<name>_<size>/.
@@ -14,7 +15,7 @@ script_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$script_dir/.." && pwd)
 name=${1:?usage: cluster/sweep.sh bonds|velocity [small|full] [-np N] [--slurm] [--index K] [lbdem options]}
 shift
-size=small; np=2; slurm=0; index=-1; seeds=0; seed_from=1; args=()
+size=small; np=2; slurm=0; index=-1; seeds=0; seed_from=1; tag=; args=()
 while [[ $# -gt 0 ]]; do
   case $1 in
     small|full) size=$1 ;;
@@ -23,6 +24,7 @@ while [[ $# -gt 0 ]]; do
     --index) index=$2; shift ;;
     --seeds) seeds=$2; shift ;;
     --seed-from) seed_from=$2; shift ;;
+    --tag) tag=$2; shift ;;
     *) args+=("$1") ;;
   esac
   shift
@@ -33,13 +35,14 @@ case $name in
   *) echo "sweep.sh: unknown sweep '$name' (bonds or velocity)" >&2; exit 2 ;;
 esac
 top=runs/sweep_${name}_$size
+[[ -n $tag ]] && top=${top}_$tag
 [[ $seeds -gt 0 ]] && top=${top}_seeds$seeds
 cd "$repo"
 if [[ $slurm == 1 ]]; then
   "$script_dir/jet.sh" "$size" -np "$np" --bed-only
   mkdir -p "$top"
   sbatch --array=0-$((${#values[@]} - 1)) --ntasks="$np" --job-name="lbdem-$name" --output="$top/slurm-%a.out" \
-    --wrap "cd '$repo' && '$script_dir/sweep.sh' $name $size -np $np --index \$SLURM_ARRAY_TASK_ID ${args[*]-}"
+    --wrap "cd '$repo' && '$script_dir/sweep.sh' $name $size -np $np --seeds $seeds --seed-from $seed_from ${tag:+--tag $tag} --index \$SLURM_ARRAY_TASK_ID $(printf '%q ' "${args[@]+"${args[@]}"}")"
   exit 0
 fi
 for k in "${!values[@]}"; do

@@ -269,6 +269,7 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     L.ksb = b.number("shear_stiffness", 0.2, Range::positive()) * L.kn;
     L.bondGap = b.number("gap", 0.05, Range::nonNegative()) * 2.0 * d.rmin;
     L.bondDampingRatio = b.number("damping_ratio", dem::dampingRatio(L.restitution), Range::closed(0.0, 1.0));
+    L.yieldOnPairForce = b.choice("yield_force", "bond", {"bond", "pair"}) == "pair";
 
     // --- time step, skin, ghost range ---
     const SceneTable st = scene["dem"];
@@ -335,7 +336,8 @@ std::string DemSetup::summary() const {
     if (laws.bonds())
         o << "  bonds          C = " << laws.bondStrength << " N, k_nb = " << laws.knb
           << ", k_sb = " << laws.ksb << " N/m, gap " << laws.bondGap << " m, damping ratio "
-          << laws.bondDampingRatio << "\n";
+          << laws.bondDampingRatio << ", yield on the " << (laws.yieldOnPairForce ? "pair" : "bond")
+          << " force\n";
     else
         o << "  bonds          none\n";
     o << "  DEM step       dt = " << dt << " s = " << dt / dtCritical

@@ -125,10 +125,12 @@ TEST(Dem, DiscOnASlopeSticksBelowAtanMuAndSlidesAbove) {
 
 namespace {
 /// A bonded pair: particle 0 fixed, particle 1 driven slowly along `dirDeg` (0 = pulling apart
-/// along the bond axis, 90 = shearing). Returns the bond forces at rupture.
-BrokenBond pullBond(double dirDeg, double C) {
+/// along the bond axis, 90 = shearing), from a centre distance 2 r + gap (gap < 0: bonded while
+/// pressed together). Returns the bond forces at rupture.
+BrokenBond pullBond(double dirDeg, double C, double gap = 1e-5, bool pairYield = false) {
     LawParams p;
     p.bondStrength = C;
+    p.yieldOnPairForce = pairYield;
     p.knb = 0.5 * kKn;
     p.ksb = 0.2 * kKn;
     p.bondGap = 0.05 * 2 * kR;
@@ -137,7 +139,7 @@ BrokenBond pullBond(double dirDeg, double C) {
     const double a = dirDeg * std::numbers::pi / 180.0,
                  v = 2e-4; // m/s: the force grows by < 0.1 % C per step
     s.store().addOwned({0, 0.0, 0.0, kR, Motion::Fixed, 0, 0, 0});
-    s.store().addOwned({1, 2.0 * kR + 1e-5, 0.0, kR, Motion::Driven, v * std::cos(a), v * std::sin(a), 0});
+    s.store().addOwned({1, 2.0 * kR + gap, 0.0, kR, Motion::Driven, v * std::cos(a), v * std::sin(a), 0});
     start(s);
     EXPECT_EQ(s.createBonds(s.bondCandidates()), 1);
     for (int n = 0; n < 1000000 && s.brokenBonds().empty(); ++n) s.stepSerial(dt, n * dt);
@@ -164,6 +166,23 @@ TEST(Dem, BondBreaksOnTheParabolicYieldSurface) {
     EXPECT_NEAR(c.tension, knb * u / std::sqrt(2.0), 0.01 * knb * u / std::sqrt(2.0));
     EXPECT_NEAR(std::abs(c.shear), ksb * u / std::sqrt(2.0), 0.01 * ksb * u / std::sqrt(2.0));
     EXPECT_NEAR(bondYield(c.tension, c.shear, C), 0.0, 0.01);
+}
+
+TEST(Dem, PairForceYieldLetsCompressionStrengthenABond) {
+    // bonded while pressed together (overlap delta, contact force k_n delta = 0.55 C), then sheared
+    const double C = 2.0, delta = 1e-5, press = kKn * delta;
+    // bond force only (SPEC): the compression does not enter the yield test
+    const BrokenBond b = pullBond(90.0, C, -delta, false);
+    EXPECT_NEAR(std::abs(b.shear), 0.5 * C, 0.01 * 0.5 * C);
+    // pair force (the seed's wording): T ~ -k_n delta (less the little the shear stroke separates
+    // the centres), so the bond holds to S ~ C_s sqrt(1 + k_n delta / C) = 1.24 C_s
+    const BrokenBond q = pullBond(90.0, C, -delta, true);
+    EXPECT_LT(q.tension, -0.8 * press);
+    EXPECT_GT(std::abs(q.shear), 1.2 * 0.5 * C);
+    EXPECT_NEAR(bondYield(q.tension, q.shear, C), 0.0, 0.01);
+    // pulled apart, the discs separate before the bond yields: both tests agree
+    const BrokenBond t = pullBond(0.0, C, -delta, true);
+    EXPECT_NEAR(t.tension, C, 0.01 * C);
 }
 
 TEST(Dem, UndampedBondedClusterConservesEnergy) {

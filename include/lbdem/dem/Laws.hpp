@@ -32,6 +32,10 @@ struct LawParams {
     double knb = 0.55e5, ksb = 0.22e5; // N/m
     double bondDampingRatio = 0.0;     // zeta of the bond dashpots (0: undamped springs)
     double bondGap = 0.0;              // m, pairs closer than this gap are bonded at bonding time
+    // false (SPEC, default): the yield test sees the bond spring's force only; true (the seed's
+    // "contact force reaches the yield surface"): the normal force of the yield test is the pair's,
+    // bond spring plus the contact's elastic compression where the discs overlap
+    bool yieldOnPairForce = false;
     double dt = 0.0;                   // s, DEM step (for the viscous cap and the incremental springs)
 
     double etaUnit = 0.0; // eta_n = etaUnit sqrt(m_eff k_n), set by finalise()
@@ -124,7 +128,7 @@ inline FrameForce contactForce(const LawParams& p, const ContactKinematics& k, P
     return out;
 }
 
-/// Elastic bond forces (no dashpot part): tension T (> 0 pulls) and shear S, for the yield test.
+/// Elastic bond forces (no dashpot part) of the yield test: tension T (> 0 pulls) and shear S.
 struct BondElastic {
     double tension, shear;
 };
@@ -140,15 +144,18 @@ inline double bondYield(double tension, double shear, double strength) {
 /// contact law where the discs overlap and rolling resistance as for a contact (capped by the bond's
 /// normal force, which may be tensile). Returns false (and leaves `out` untouched) if the bond
 /// yields this step: the caller then treats the pair as a plain contact with fresh history.
+/// With yieldOnPairForce the tension of the yield test also counts the contact's elastic
+/// compression k_n delta, so a bond under overburden needs more shear to break.
 inline bool bondForce(const LawParams& p, const ContactKinematics& k, double stretch /* d - d0 */,
                       PairHistory& h, FrameForce& out, BondElastic& elastic) {
     const double xi = h.xi + k.vtHalf * p.dt;
     elastic.tension = p.knb * stretch;
+    if (p.yieldOnPairForce && k.delta > 0.0) elastic.tension -= p.kn * k.delta;
     elastic.shear = p.ksb * xi;
     if (bondYield(elastic.tension, elastic.shear, p.bondStrength) >= 0.0) return false;
     h.xi = xi;
     const double zeta2 = 2.0 * p.bondDampingRatio;
-    double fn = -elastic.tension + zeta2 * std::sqrt(k.mEff * p.knb) * k.deltaDot;
+    double fn = -p.knb * stretch + zeta2 * std::sqrt(k.mEff * p.knb) * k.deltaDot;
     double fs = elastic.shear + zeta2 * std::sqrt(k.mTan * p.ksb) * k.vt;
     if (k.delta > 0.0)
         fn += kelvinVoigtNormal(k.delta, k.deltaDot, p.kn, p.etaUnit * std::sqrt(k.mEff * p.kn));
