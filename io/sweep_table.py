@@ -1,10 +1,12 @@
 #!/usr/bin/python3
 """A markdown table of the runs of a sweep (after io/plot.py has run on them), for docs/results.md.
 
-Usage: python3 io/sweep_table.py RUN_DIR [RUN_DIR...] [--times 0.5,1.6,3] [--mean]
+Usage: python3 io/sweep_table.py RUN_DIR [RUN_DIR...] [--times 0.5,1.6,3] [--mean [--pool]]
 
---mean: the runs are realisations (.../<key>=<value>/seedS/): one row per value with the mean, the
-lowest and the highest eroded fraction over its realisations.
+--mean: the runs are realisations (.../<key>=<value>/seedS/): one row per value with the mean, its
+standard error, and the lowest and the highest eroded fraction over its realisations.
+--pool: realisations of one value from several sweep folders (the same <key>=<value> name) are
+pooled into one row.
 
 Columns: the run, the eroded mass fraction at the given times (series.csv), the wall-jet maxima of
 |u_x| along A-A' in r/H (summary.json), the detached clusters (the most at any snapshot, and the
@@ -24,21 +26,30 @@ def at(t, v, time):
     return float(np.interp(time, t, v))
 
 
-def mean_table(runs, times):
+def mean_table(runs, times, pool):
     groups = {}
     for run in runs:
-        groups.setdefault(os.path.dirname(os.path.normpath(run)), []).append(run)
-    head = ["value", "realisations"] + [f"eroded at {t:g} s: mean (min-max)" for t in times]
+        g = os.path.dirname(os.path.normpath(run))
+        groups.setdefault(os.path.basename(g) if pool else g, []).append(run)
+    head = ["value", "realisations"] + [f"eroded at {t:g} s: mean ± s.e. (min-max)" for t in times]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
-    for g, members in groups.items():
+    def value(g):
+        try:
+            return float(os.path.basename(g).split("=")[-1])
+        except ValueError:
+            return float("inf")
+
+    for g, members in sorted(groups.items(), key=lambda kv: (value(kv[0]), kv[0])):
         vals = []
         for run in members:
             d = np.genfromtxt(os.path.join(run, "series.csv"), delimiter=",", names=True)
             vals.append([at(d["time"], d["eroded_mass_fraction"], t) for t in times])
         v = np.array(vals)
         cells = [os.path.basename(g), str(len(members))]
-        cells += [f"{np.mean(v[:, i]):.3f} ({np.min(v[:, i]):.3f}-{np.max(v[:, i]):.3f})" for i in range(len(times))]
+        se = np.std(v, axis=0, ddof=1) / np.sqrt(len(members)) if len(members) > 1 else np.zeros(len(times))
+        cells += [f"{np.mean(v[:, i]):.3f} ± {se[i]:.3f} ({np.min(v[:, i]):.3f}-{np.max(v[:, i]):.3f})"
+                  for i in range(len(times))]
         print("| " + " | ".join(cells) + " |")
     return 0
 
@@ -46,11 +57,14 @@ def mean_table(runs, times):
 def main(argv):
     times = [0.5, 1.6, 3.0]
     runs = []
-    mean = False
+    mean = pool = False
     k = 0
     while k < len(argv):
         if argv[k] == "--mean":
             mean = True
+            k += 1
+        elif argv[k] == "--pool":
+            pool = True
             k += 1
         elif argv[k] == "--times":
             times = [float(x) for x in argv[k + 1].split(",")]
@@ -59,7 +73,7 @@ def main(argv):
             runs.append(argv[k])
             k += 1
     if mean:
-        return mean_table(runs, times)
+        return mean_table(runs, times, pool)
     head = ["run"] + [f"eroded at {t:g} s" for t in times] + ["wall jets r/H", "clusters (most, largest)",
                                                               "intact bonds end", "wall s"]
     print("| " + " | ".join(head) + " |")
