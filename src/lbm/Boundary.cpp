@@ -104,7 +104,7 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
             double factor = 1.0;
             if (seg.kind == BoundaryKind::Velocity && seg.profile == Profile::Parabolic) {
                 // link midpoint along the side, in cells from the side's origin
-                const double along = vertical ? ty + 0.5 - 0.5 * cy[i] : fr.x0 + tx + 0.5 - 0.5 * cx[i];
+                const double along = vertical ? fr.y0 + ty + 0.5 - 0.5 * cy[i] : fr.x0 + tx + 0.5 - 0.5 * cx[i];
                 const double s = (along - seg.profileBegin) / (seg.profileEnd - seg.profileBegin);
                 factor = 6.0 * s * (1.0 - s); // mean 1, peak 1.5
             }
@@ -122,14 +122,16 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
                 pressure_.back().ny = side == Side::Bottom ? -1.0 : side == Side::Top ? 1.0 : 0.0;
             }
             // The node straight inward from the ghost (its normal neighbour), clamped at domain
-            // corners, or the link's target where that node faces another segment. On a strip
-            // edge the normal neighbour of a ghost-column ghost is a ghost-column cell: the halo
-            // brings its full populations for the first and last rows, so the link is filled after it.
+            // corners, or the link's target where that node faces another segment. On a strip or
+            // block edge the normal neighbour of a ghost can be a ghost cell: the halo brings its
+            // full populations (first and last rows and columns of the domain), so the link is
+            // filled after it.
             int bx = tx - cx[i], by = ty - cy[i];
             bool afterHalo = false;
             if (vertical) {
                 bx = bx < 0 ? 0 : fr.nx - 1;
-                by = std::clamp(by, 0, fr.ny - 1);
+                by = std::clamp(by, -fr.y0, spec.ny - 1 - fr.y0);  // the domain's rows
+                afterHalo = by < 0 || by >= fr.ny;
             } else {
                 by = by < 0 ? 0 : fr.ny - 1;
                 const bool ghostColumn = bx < 0 || bx >= fr.nx;
@@ -137,7 +139,7 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
                 if (ghostColumn && domainEdge) bx = std::clamp(bx, 0, fr.nx - 1);
                 afterHalo = ghostColumn && !domainEdge;
             }
-            const int along = vertical ? by : fr.x0 + bx;
+            const int along = vertical ? fr.y0 + by : fr.x0 + bx;
             const bool inDomain = vertical || (along >= 0 && along < spec.nx);
             const bool same = inDomain && &spec.segmentAt(side, along) == &seg;
             const int b = same ? idx(bx, by) : t;
@@ -159,17 +161,21 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
                 const Side xSide = gxl < 0 ? Side::Left : Side::Right;
                 const Side ySide = gyl < 0 ? Side::Bottom : Side::Top;
                 const bool xEdge = gxl < 0 ? fr.leftIsDomainEdge : fr.rightIsDomainEdge;
+                const bool yHalo = gyl < 0 ? fr.haloBelow : fr.haloAbove;
                 const int wrapY = gyl < 0 ? fr.ny - 1 : 0;
                 if (outX && !outY) {
-                    if (xEdge) apply(spec.segmentAt(xSide, ty), xSide, g, t, i, tx, ty);
-                    // else: filled by the strip halo
+                    if (xEdge) apply(spec.segmentAt(xSide, fr.y0 + ty), xSide, g, t, i, tx, ty);
+                    // else: filled by the halo
                 } else if (!outX && outY) {
+                    if (yHalo) continue;  // filled by the halo
                     const BoundarySegment& seg = spec.segmentAt(ySide, fr.x0 + tx);
                     if (seg.kind == BoundaryKind::Periodic)
                         copyLocal_.push(g, idx(gxl, wrapY), i);
                     else
                         apply(seg, ySide, g, t, i, tx, ty);
-                } else { // corner ghost: the link leaves through a corner of the strip
+                } else if (yHalo) { // corner ghost beside a ghost row the halo fills
+                    if (xEdge) apply(spec.segmentAt(xSide, fr.y0 + ty), xSide, g, t, i, tx, ty);
+                } else { // corner ghost: the link leaves through a corner of the frame on a y side
                     const BoundarySegment& ySeg = spec.segmentAt(ySide, fr.x0 + tx);
                     if (!xEdge) {
                         if (ySeg.kind == BoundaryKind::Periodic)
@@ -177,7 +183,7 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
                         else
                             apply(ySeg, ySide, g, t, i, tx, ty);
                     } else {
-                        const BoundarySegment& xSeg = spec.segmentAt(xSide, ty);
+                        const BoundarySegment& xSeg = spec.segmentAt(xSide, fr.y0 + ty);
                         const bool useX = ySeg.kind == BoundaryKind::Periodic ||
                                           xSeg.kind == BoundaryKind::Wall || ySeg.kind != BoundaryKind::Wall;
                         if (useX)

@@ -17,7 +17,7 @@ void FluidLattice::initialise(const std::function<void(int, int, double&, double
     for (int x = 0; x < frame_.nx; ++x)
         for (int y = 0; y < frame_.ny; ++y) {
             double rho = 1.0, ux = 0.0, uy = 0.0;
-            state(frame_.x0 + x, y, rho, ux, uy);
+            state(frame_.x0 + x, frame_.y0 + y, rho, ux, uy);
             // stored populations are post-collision: shift by the forcing so u reads back exactly
             for (int i = 0; i < Q; ++i)
                 src_->at(i, x, y) = equilibrium(i, rho, ux + 0.5 * params_.gx, uy + 0.5 * params_.gy);
@@ -65,6 +65,16 @@ void FluidLattice::columnMass(std::vector<double>& mass) const {
         }
         mass[static_cast<std::size_t>(x)] = m;
     }
+}
+
+void FluidLattice::continueColumnSums(double* sums, int stride) const {
+    for (int x = 0; x < frame_.nx; ++x)
+        for (int i = 0; i < Q; ++i) {
+            const double* p = src_->dir(i) + src_->index(x, 0);
+            double s = sums[static_cast<std::size_t>(i) * stride + x];
+            for (int y = 0; y < frame_.ny; ++y) s += p[y];
+            sums[static_cast<std::size_t>(i) * stride + x] = s;
+        }
 }
 
 double FluidLattice::maxSpeed(int& xAt, int& yAt) const {

@@ -4,9 +4,12 @@
 //   velocity  the same moving-wall rule with the inlet profile as wall velocity (rho0 = 1)
 //   pressure  non-equilibrium extrapolation (Guo, Zheng & Shi 2002) on the ghost node, with the
 //             density extrapolated linearly so that the given one holds at the face (mid-link)
-//   periodic  copy from the opposite side (in x, through the strip halo)
-// BoundaryLinks is built once per strip: plain lists of (ghost, direction, target) triplets, so
-// the bulk update never branches on a cell type.
+//   periodic  copy from the opposite side (in x, through the strip halo; in y, a copy within a
+//             strip, through the halo between blocks)
+// BoundaryLinks is built once per strip or block: plain lists of (ghost, direction, target)
+// triplets, so the bulk update never branches on a cell type. Every choice is made on global
+// positions, so a block and a strip fill the same global ghost with the same rule and the same
+// values (bitwise: the results do not depend on the decomposition).
 #pragma once
 
 #include <array>
@@ -46,13 +49,16 @@ struct BoundarySpec {
     std::string validate() const;
 };
 
-/// Where one strip sits in the global lattice.
+/// Where one strip or block sits in the global lattice (a strip spans all rows: y0 = 0).
 struct StripFrame {
     int x0 = 0; // global x of local column 0
     int nx = 0; // local columns
-    int ny = 0;
-    bool leftIsDomainEdge = true; // a physical (non-periodic) boundary is on this strip's left
+    int ny = 0; // local rows
+    bool leftIsDomainEdge = true; // a physical (non-periodic) boundary is on this frame's left
     bool rightIsDomainEdge = true;
+    int y0 = 0;                   // global y of local row 0
+    bool haloBelow = false;       // the ghost row below (above) is filled by the halo: a block
+    bool haloAbove = false;       // under (over) it or the periodic image; strips: never
 };
 
 class BoundaryLinks {
@@ -62,7 +68,8 @@ public:
 
     /// Fills every ghost value that needs only this strip's interior (call before the update).
     void fillLocal(PopulationField& f, long step) const;
-    /// Fills the ghost values that depend on halo data (periodic-y corners of the ghost columns).
+    /// Fills the ghost values that depend on halo data (periodic-y corners of the ghost columns,
+    /// pressure links whose inward node is a ghost cell).
     void fillAfterHalo(PopulationField& f) const;
 
     std::size_t linkCount() const;
@@ -85,7 +92,7 @@ private:
     };
     struct PressureSegment {
         Links links;     // target holds the inward node whose state is extrapolated
-        Links afterHalo; // the same, where that node is a ghost-column cell
+        Links afterHalo; // the same, where that node is a ghost cell (filled by the halo)
         double rho = 1.0;
         double nx = 0.0, ny = 0.0;  // outward normal of the side
         bool block = false;         // backflow blocked: the inflow part of the velocity is dropped

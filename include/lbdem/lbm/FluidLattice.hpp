@@ -1,5 +1,5 @@
-// FluidLattice: the populations of one strip (two fields, pull scheme), its boundary links and
-// its collision kernel. Serial: the strip halo is filled from outside (decomposition/) between
+// FluidLattice: the populations of one strip or block (two fields, pull scheme), its boundary
+// links and its collision kernel. Serial: the halo is filled from outside (decomposition/) between
 // fillLocalGhosts() and the update of the edge columns. Lattice units throughout.
 // Invariant: current() holds post-collision populations of the interior; ghosts are scratch.
 #pragma once
@@ -53,6 +53,10 @@ public:
     void macroscopic(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const;
     /// Per-column sum of density (mass bookkeeping) and the largest speed, lattice units.
     void columnMass(std::vector<double>& mass) const;
+    /// The nine per-column sums of columnMass, continued over this frame's rows: sums[i * stride + x]
+    /// (x local) holds the running sum of direction i in column x below the frame on entry and
+    /// including it on return, added in the same order as columnMass (no mask: fluid only).
+    void continueColumnSums(double* sums, int stride) const;
     double maxSpeed() const {
         int x, y;
         return maxSpeed(x, y);
