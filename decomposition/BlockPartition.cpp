@@ -122,4 +122,29 @@ PartitionMetrics BlockGraph::strips(int parts, int minWidth) const {
     return m;
 }
 
+BlockLayout::BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY)
+    : nx_(nx), ny_(ny), block_(block), bx_((nx + block - 1) / block), by_((ny + block - 1) / block),
+      periodicX_(periodicX), periodicY_(periodicY), owned_(static_cast<std::size_t>(ranks)) {
+    if (blocks() < ranks)
+        throw std::invalid_argument("blocks of " + std::to_string(block) + " cells cut the " + std::to_string(nx) +
+                                    " x " + std::to_string(ny) + " lattice into " + std::to_string(blocks()) +
+                                    " blocks, fewer than the " + std::to_string(ranks) + " ranks");
+    owner_ = BlockGraph(nx, ny, block, 1.0, {}, 0.0).partition(ranks);
+    for (int id = 0; id < blocks(); ++id) owned_[static_cast<std::size_t>(owner(id))].push_back(id);
+}
+
+StripFrame BlockLayout::frame(int id) const {
+    const int i = id / by_, j = id % by_;
+    StripFrame f;
+    f.x0 = i * block_;
+    f.y0 = j * block_;
+    f.nx = std::min(block_, nx_ - f.x0);
+    f.ny = std::min(block_, ny_ - f.y0);
+    f.leftIsDomainEdge = f.x0 == 0 && !periodicX_;
+    f.rightIsDomainEdge = f.x0 + f.nx == nx_ && !periodicX_;
+    f.haloBelow = f.y0 > 0 || periodicY_;
+    f.haloAbove = f.y0 + f.ny < ny_ || periodicY_;
+    return f;
+}
+
 } // namespace lbdem

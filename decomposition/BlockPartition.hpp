@@ -5,11 +5,14 @@
 // of a face cell, as the coupled halo sends; one population through a corner). Pure arithmetic
 // and METIS, no MPI: every rank can build the same partition from the same inputs.
 //
-// For now it compares partitions (tools: lbdem-partition, docs/scaling.md); the solver runs on strips.
+// BlockLayout is the solver's use of it (decomposition.kind = "metis", fluid-only scenes): the
+// blocks, their frames and owners; lbdem-partition (docs/scaling.md) compares partitions with strips.
 #pragma once
 
 #include <string>
 #include <vector>
+
+#include "lbdem/lbm/Boundary.hpp"
 
 namespace lbdem {
 
@@ -42,6 +45,39 @@ private:
     std::vector<double> columnCost_;  // per lattice column (for strips)
     std::vector<int> xadj_, adjncy_;  // CSR block graph (8 neighbours)
     std::vector<double> edgeBytes_;   // per adjncy entry
+};
+
+/// The lattice in blocks of `block` x `block` cells (id = i * blocksY + j, i the block column, the
+/// last row and column of blocks may be smaller), each owned by the rank METIS gives it (uniform
+/// cell cost: fluid only). Deterministic: every rank computes the same layout from the same inputs.
+class BlockLayout {
+public:
+    /// Throws std::invalid_argument when there are fewer blocks than ranks, std::runtime_error if
+    /// METIS fails.
+    BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY);
+
+    int nx() const { return nx_; }
+    int ny() const { return ny_; }
+    int block() const { return block_; }
+    int blocksX() const { return bx_; }
+    int blocksY() const { return by_; }
+    int blocks() const { return bx_ * by_; }
+    int ranks() const { return static_cast<int>(owned_.size()); }
+    int owner(int id) const { return owner_[static_cast<std::size_t>(id)]; }
+    /// The block holding global cell (x, y) of the domain.
+    int blockAt(int x, int y) const { return (x / block_) * by_ + y / block_; }
+    /// Where block `id` sits, with the sides the halo fills (a neighbour block or the periodic image).
+    StripFrame frame(int id) const;
+    /// The blocks of `rank`, ascending ids.
+    const std::vector<int>& owned(int rank) const { return owned_[static_cast<std::size_t>(rank)]; }
+    bool periodicX() const { return periodicX_; }
+    bool periodicY() const { return periodicY_; }
+
+private:
+    int nx_, ny_, block_, bx_, by_;
+    bool periodicX_, periodicY_;
+    std::vector<int> owner_;
+    std::vector<std::vector<int>> owned_;
 };
 
 } // namespace lbdem

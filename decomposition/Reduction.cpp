@@ -1,5 +1,6 @@
 #include "decomposition/Reduction.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace lbdem {
@@ -16,6 +17,33 @@ double columnOrderedSum(MPI_Comm comm, const StripLayout& layout, const std::vec
                    displs.data(), MPI_DOUBLE, comm);
     double s = 0.0;
     for (double v : all) s += v;
+    return s;
+}
+
+double blockColumnMass(MPI_Comm comm, const BlockLayout& layout, const std::vector<const FluidLattice*>& blocks) {
+    int rank = 0;
+    MPI_Comm_rank(comm, &rank);
+    const int nx = layout.nx();
+    const std::size_t n = static_cast<std::size_t>(d2q9::Q) * nx;
+    std::vector<double> sums(n, 0.0), mine(n);
+    const std::vector<int>& ids = layout.owned(rank);
+    for (int row = 0; row < layout.blocksY(); ++row) {
+        std::fill(mine.begin(), mine.end(), 0.0);
+        for (std::size_t k = 0; k < ids.size(); ++k) {
+            if (ids[k] % layout.blocksY() != row) continue;
+            const int x0 = blocks[k]->frame().x0, w = blocks[k]->frame().nx;
+            for (int i = 0; i < d2q9::Q; ++i)
+                std::copy_n(sums.begin() + i * nx + x0, w, mine.begin() + i * nx + x0);
+            blocks[k]->continueColumnSums(mine.data() + x0, nx);
+        }
+        MPI_Allreduce(mine.data(), sums.data(), static_cast<int>(n), MPI_DOUBLE, MPI_SUM, comm);
+    }
+    double s = 0.0;
+    for (int x = 0; x < nx; ++x) {
+        double m = 0.0;
+        for (int i = 0; i < d2q9::Q; ++i) m += sums[static_cast<std::size_t>(i) * nx + x];
+        s += m;
+    }
     return s;
 }
 

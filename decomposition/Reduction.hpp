@@ -8,12 +8,18 @@
 #include <string>
 #include <vector>
 
+#include "decomposition/BlockPartition.hpp"
 #include "decomposition/StripLayout.hpp"
+#include "lbdem/lbm/FluidLattice.hpp"
 
 namespace lbdem {
 
 /// Sum over all global columns of per-column values, added in global column order (all ranks get it).
 double columnOrderedSum(MPI_Comm comm, const StripLayout& layout, const std::vector<double>& localColumns);
+/// The same sum of FluidLattice::columnMass, bit for bit, from this rank's blocks (BlockLayout::owned
+/// order): each column's nine running sums pass up the block rows in order, one all-reduce per
+/// block row (exact: one rank contributes each entry, the others zero).
+double blockColumnMass(MPI_Comm comm, const BlockLayout& layout, const std::vector<const FluidLattice*>& blocks);
 double globalMax(MPI_Comm comm, double v);
 double globalSum(MPI_Comm comm, double v); // order-dependent in the last bits: timings only
 bool allRanks(MPI_Comm comm, bool v);

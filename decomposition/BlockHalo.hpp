@@ -1,0 +1,57 @@
+// BlockHalo: the halo exchange of METIS blocks through a neighbour list, in the steps of a halo
+// copy (post receives, pack and send, local copies, [interior work], wait, unpack). Each ghost cell
+// of an owned block that lies in the domain, or is the periodic image of a domain cell, is filled
+// from the block owning that cell: a copy when it is on this rank, else part of the one message
+// per neighbour rank and exchange, whose (cell, direction) order both sides derive from the
+// global layout. What travels: the populations entering the block (three through a face cell, one
+// through a corner), all nine for the domain's first and last rows and columns (pressure
+// boundaries extrapolate from those cells). Index lists, buffers and requests are made once.
+#pragma once
+
+#include <mpi.h>
+
+#include <cstddef>
+#include <vector>
+
+#include "decomposition/BlockPartition.hpp"
+#include "lbdem/lbm/PopulationField.hpp"
+
+namespace lbdem {
+
+class BlockHalo {
+public:
+    /// `fields`: the current populations of this rank's blocks, in BlockLayout::owned order (their
+    /// sizes fix the offsets; the two fields of a block swap each step but share the layout).
+    BlockHalo(MPI_Comm comm, const BlockLayout& layout, const std::vector<PopulationField*>& fields);
+
+    /// Posts the receives, packs and sends the remote values, copies the local ones.
+    void start(const std::vector<PopulationField*>& fields);
+    /// Waits for the messages and writes them into the ghost cells.
+    void finish(const std::vector<PopulationField*>& fields);
+
+    /// Does owned block k take ghost values from another rank? (false: it may be updated before finish)
+    bool remote(std::size_t k) const { return remote_[k] != 0; }
+    std::size_t bytesPerExchange() const; // sent by this rank
+    int neighbourRanks() const { return static_cast<int>(peers_.size()); }
+
+private:
+    struct Ref { // one population of one owned block: fields[block]->dir(0)[offset]
+        int block;
+        std::size_t offset;
+    };
+    struct Peer {
+        int rank;
+        std::vector<Ref> send, recv;
+        std::vector<double> sendBuf, recvBuf;
+    };
+    void bind(const std::vector<PopulationField*>& fields);
+
+    MPI_Comm comm_;
+    std::vector<Peer> peers_;
+    std::vector<Ref> copyFrom_, copyTo_;
+    std::vector<char> remote_;
+    std::vector<double*> base_; // this exchange's fields
+    std::vector<MPI_Request> req_;
+};
+
+} // namespace lbdem
