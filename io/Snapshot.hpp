@@ -1,7 +1,8 @@
 // Collective parallel-HDF5 snapshots of the global fields, one file per output time, with an XDMF
 // side file for ParaView and a temporal collection (series.xmf) of all snapshots so far.
-// Each rank writes its hyperslab [0, ny) x [x0, x0 + nxLocal) of every [ny][nx] dataset. Files
-// are written as NAME.tmp and renamed by rank 0 when every rank has closed them.
+// Each rank writes its hyperslabs of every [ny][nx] dataset: one strip [0, ny) x [x0, x0 + nx), or
+// the union of its blocks. Files are written as NAME.tmp and renamed by rank 0 when every rank has
+// closed them.
 #pragma once
 
 #include <mpi.h>
@@ -22,7 +23,7 @@ public:
 
 struct FieldSlab {
     std::string name;                // dataset under /fields
-    const std::vector<double>* data; // local row-major [ny][nxLocal]
+    const std::vector<double>* data; // this rank's cells in the row-major order of the global field
     std::string units;
 };
 
@@ -44,12 +45,17 @@ struct TableSlab {
     std::vector<TableColumn> columns;
 };
 
+/// A rectangle of the global lattice: cells [x0, x0 + nx) x [y0, y0 + ny).
+struct FieldBox {
+    int x0 = 0, y0 = 0, nx = 0, ny = 0;
+};
+
 struct SnapshotMeta {
     double time = 0.0; // s
     long step = 0;
     double dx = 0.0, dt = 0.0;
     int nx = 0, ny = 0;      // global lattice
-    int x0 = 0, nxLocal = 0; // this rank's slab
+    std::vector<FieldBox> boxes; // this rank's part of the fields (disjoint; may be none)
 };
 
 class SnapshotWriter {

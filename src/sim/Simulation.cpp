@@ -83,9 +83,12 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     readCheckpointSetup(scene);
     readWatchdogSetup(scene);
     readBalanceSetup(scene);
+    readDecompositionSetup(scene);
     scene.checkAllKeysUsed();
     resolvedScene_ = scene.resolvedJson(2);
-    if (setup_.fluid) {
+    if (setup_.fluid && blockLayout_) {
+        buildBlocks();
+    } else if (setup_.fluid) {
         halo_ = std::make_unique<LatticeHalo>(comm_, layout_, setup_.boundaries.periodicX(), setup_.ny, coupled);
         StripFrame frame;
         frame.x0 = layout_.begin(rank_);
@@ -100,6 +103,11 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
             fluid_->setEdgeWidth(coupling::SolidCoupling::kEdgeWidth);
             fluid_->setSolidMask(&coupling_->solid());
         }
+    }
+    if (setup_.fluid) {  // for the log: what each rank sends per step
+        double mine = static_cast<double>(blockHalo_ ? blockHalo_->bytesPerExchange() : halo_->bytesPerExchange());
+        haloBytes_.resize(static_cast<std::size_t>(ranks_));
+        MPI_Allgather(&mine, 1, MPI_DOUBLE, haloBytes_.data(), 1, MPI_DOUBLE, comm_);
     }
     if (dem_.enabled) {
         if (ranks_ > 1)
@@ -203,8 +211,8 @@ const coupling::CouplingStats* Simulation::couplingStats() const { return coupli
 
 std::string Simulation::summary() const {
     std::string s;
-    if (fluid_)
-        s += setup_.summary(ranks_, fluid_->bytes());
+    if (setup_.fluid)
+        s += setup_.summary(ranks_, fluidBytes());
     else
         s += log::cat("  domain         ", setup_.length, " m x ", setup_.height,
                       " m, strips of dx = ", setup_.dx, " m\n  run            ", setup_.steps, " steps, ",
@@ -213,23 +221,25 @@ std::string Simulation::summary() const {
     if (coupling_)
         s += log::cat("  coupling       hydraulic radius ", hydraulicRatio_, " r, ", substeps_,
                       " DEM sub-steps per lattice step (DEM dt = ", dem_.dt, " s), ", rings_.size(), " fixed ring(s)\n");
-    return s + "  strips         " + layout_.describe() + "\n";
+    return s + decompositionSummary();
 }
 
 void Simulation::initialise(const InitialState& state) {
     step_ = 0;
     if (particles_) initialiseParticles();
-    if (!fluid_) return;
+    if (!setup_.fluid) return;
     const UnitConverter u = setup_.units();
     const double dx = setup_.dx;
     const auto u0 = setup_.initialVelocity;
-    fluid_->initialise([&](int gx, int gy, double& rho, double& ux, double& uy) {
+    const auto cell = [&](int gx, int gy, double& rho, double& ux, double& uy) {
         double r = setup_.density, vx = u0[0], vy = u0[1];
         if (state) state((gx + 0.5) * dx, (gy + 0.5) * dx, r, vx, vy);
         rho = r / setup_.density;
         ux = u.velocityToLattice(vx);
         uy = u.velocityToLattice(vy);
-    });
+    };
+    if (fluid_) fluid_->initialise(cell);
+    for (auto& b : blocks_) b->initialise(cell);
     step_ = 0;
     if (coupling_) {  // the particles' cells are solid from the start (mass bookkeeping, output)
         coupling_->remap(particles_->store(), fluid_->current(), neighbourBuilds_);
@@ -240,13 +250,17 @@ void Simulation::initialise(const InitialState& state) {
 }
 
 void Simulation::advance() {
-    if (!fluid_) {
+    if (!setup_.fluid) {
         advanceParticles(time());
         ++step_;
         return;
     }
     if (coupling_) {
         advanceCoupled();
+        return;
+    }
+    if (blockLayout_) {
+        advanceBlocks();
         return;
     }
     FluidLattice& f = *fluid_;
@@ -335,15 +349,19 @@ void Simulation::advanceCoupled() {
 }
 
 double Simulation::totalMass() {
-    if (!fluid_) return 0.0;
+    if (!setup_.fluid) return 0.0;
+    if (blockLayout_) return setup_.units().cellMass(blockColumnMass(comm_, *blockLayout_, constBlocks_));
     fluid_->columnMass(columnScratch_);
     const double lattice = columnOrderedSum(comm_, layout_, columnScratch_);
     return setup_.units().cellMass(lattice);
 }
 
 void Simulation::localFields() {
-    if (!fluid_) return;
-    fluid_->macroscopic(rho_, ux_, uy_);
+    if (!setup_.fluid) return;
+    if (blockLayout_)
+        blockMacroscopic();
+    else
+        fluid_->macroscopic(rho_, ux_, uy_);
     if (coupling_) coupling_->paintSolid(rho_, ux_, uy_);
     const UnitConverter u = setup_.units();
     p_.resize(rho_.size());
@@ -356,6 +374,7 @@ void Simulation::localFields() {
 }
 
 std::vector<double> Simulation::gather(const std::string& field) {
+    if (blockLayout_) throw std::logic_error("Simulation::gather: strips only");
     localFields();
     const std::vector<double>* src = field == "rho"  ? &rho_
                                      : field == "ux" ? &ux_
@@ -397,14 +416,16 @@ fs::path Simulation::writeSnapshot(const std::string& tag) {
     m.dt = setup_.dt;
     m.nx = setup_.nx;
     m.ny = setup_.ny;
-    m.x0 = layout_.begin(rank_);
-    m.nxLocal = layout_.width(rank_);
+    if (blockLayout_)
+        for (const auto& b : blocks_) m.boxes.push_back({b->frame().x0, b->frame().y0, b->frame().nx, b->frame().ny});
+    else
+        m.boxes.push_back({layout_.begin(rank_), 0, layout_.width(rank_), setup_.ny});
     return snapshots_->write(m, slabs, particleTables(), tag);
 }
 
 void Simulation::checkHealth(double ulb) {
     if (!std::isfinite(ulb) || ulb > 1.0 / std::sqrt(3.0)) {
-        int firstBad = fluid_->allFinite() ? ranks_ : rank_;
+        int firstBad = localFinite() ? ranks_ : rank_;
         MPI_Allreduce(MPI_IN_PLACE, &firstBad, 1, MPI_INT, MPI_MIN, comm_);
         std::ostringstream s;
         s << "the fluid went unstable at step " << step_ << " (t = " << time() << " s): ";
@@ -412,7 +433,9 @@ void Simulation::checkHealth(double ulb) {
             s << "non-finite populations";
         else
             s << "lattice speed " << ulb << " above the lattice sound speed";
-        if (firstBad < ranks_)
+        if (firstBad < ranks_ && blockLayout_)
+            s << " (first on rank " << firstBad << ")";
+        else if (firstBad < ranks_)
             s << " (first on rank " << firstBad << ", columns " << layout_.begin(firstBad) << "-"
               << layout_.end(firstBad) - 1 << ")";
         s << "; the last snapshot written before this step is intact";
@@ -424,9 +447,10 @@ void Simulation::writeSeriesRow() {
     ScopedStage t(timers_, Stage::Diagnostics);
     std::vector<double> row{time(), static_cast<double>(step_)};
     if (watchdogSteps_ > 0 && step_ % watchdogSteps_ != 0) checkWatchdog();  // where and what, if it trips
-    if (fluid_) {
+    if (setup_.fluid) {
         const double mass = totalMass();
-        const double umaxLb = globalMax(comm_, fluid_->maxSpeed()); // NaN anywhere wins
+        int gx = 0, gy = 0;
+        const double umaxLb = globalMax(comm_, localMaxSpeed(gx, gy)); // NaN anywhere wins
         checkHealth(umaxLb);
         const double umax = setup_.units().velocityToSI(umaxLb);
         row.insert(row.end(), {mass, (mass - massInitial_) / massInitial_, umax, umaxLb * std::sqrt(3.0)});
@@ -474,7 +498,21 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     for (int r = 0; r < ranks_; ++r)
         strips += (r ? ", " : "") + std::string("[") + std::to_string(layout_.begin(r)) + ", " +
                   std::to_string(layout_.end(r)) + "]";
-    j.add("strips", strips + "]");
+    if (blockLayout_) {
+        std::string per = "[";
+        for (int r = 0; r < ranks_; ++r)
+            per += (r ? ", " : "") + std::to_string(blockLayout_->owned(r).size());
+        std::string owners = "[";
+        for (int id = 0; id < blockLayout_->blocks(); ++id) owners += (id ? ", " : "") + std::to_string(blockLayout_->owner(id));
+        j.addString("decomposition", "metis").addNumber("block", block_).add("blocks_per_rank", per + "]");
+        j.addNumber("blocks_x", blockLayout_->blocksX()).addNumber("blocks_y", blockLayout_->blocksY());
+        j.add("block_owners", owners + "]");  // by block id = i * blocks_y + j
+    } else {
+        j.addString("decomposition", "strips").add("strips", strips + "]");
+    }
+    double halo = 0.0;
+    for (double b : haloBytes_) halo += b;
+    j.addNumber("halo_bytes_per_step", halo);
     io::JsonObject d;
     const UnitConverter u = setup_.units();
     d.addNumber("nx", setup_.nx)
@@ -486,7 +524,7 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     d.addNumber("u_lattice", u.velocityToLattice(setup_.maxBoundarySpeed)).addNumber("mach", setup_.mach);
     d.addNumber("steps", static_cast<double>(setup_.steps)).addNumber("end_time", setup_.endTime);
     d.addString("collision", describe(setup_.collision));
-    if (fluid_) d.addNumber("memory_per_rank_bytes", static_cast<double>(fluid_->bytes()));
+    if (setup_.fluid) d.addNumber("memory_per_rank_bytes", static_cast<double>(fluidBytes()));
     if (particles_) {
         d.addNumber("particles", static_cast<double>(totalParticles_))
             .addNumber("bonds", static_cast<double>(totalBonds_));
@@ -558,7 +596,7 @@ RunStats Simulation::run() {
     }
     // checkpoints need an output folder; the signals and the wall clock are polled together
     // every kPoll steps (one small reduction), so every rank stops at the same step
-    const bool checkpoints = static_cast<bool>(snapshots_);
+    const bool checkpoints = snapshots_ && !blockLayout_;  // METIS blocks: no checkpoints yet
     constexpr long kPoll = 10;
     if (checkpoints) {
         gStopSignal = 0;
@@ -631,7 +669,7 @@ RunStats Simulation::run() {
         for (int sig : {SIGTERM, SIGINT, SIGUSR1}) std::signal(sig, SIG_DFL);
     stats.wallSeconds = wallSeconds() - start;
     stats.steps = step_ - firstStep;
-    stats.mlups = fluid_ && stats.wallSeconds > 0
+    stats.mlups = setup_.fluid && stats.wallSeconds > 0
                       ? static_cast<double>(setup_.nx) * setup_.ny * static_cast<double>(stats.steps) / stats.wallSeconds / 1e6
                       : 0;
     stats.demSteps = stats.steps * substeps_;

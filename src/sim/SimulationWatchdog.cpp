@@ -81,8 +81,8 @@ void Simulation::checkWatchdog() {
     } local[3] = {{0.0, rank_}, {0.0, rank_}, {0.0, rank_}}, all[3];
     int fx = 0, fy = 0, pair = -1;
     double mach = 0.0;
-    if (fluid_) {
-        mach = fluid_->maxSpeed(fx, fy) * std::sqrt(3.0);
+    if (setup_.fluid) {
+        mach = localMaxSpeed(fx, fy) * std::sqrt(3.0);
         local[0].value = std::isfinite(mach) ? mach : std::numeric_limits<double>::max();
     }
     if (particles_) {
@@ -98,14 +98,14 @@ void Simulation::checkWatchdog() {
     if (all[0].value > maxMach_) {
         where = all[0].rank;
         if (rank_ == where) {
-            const double x = (layout_.begin(rank_) + fx + 0.5) * setup_.dx, y = (fy + 0.5) * setup_.dx;
+            const double x = (fx + 0.5) * setup_.dx, y = (fy + 0.5) * setup_.dx;
             m << "watchdog: the fluid went unstable at step " << step_ << " (t = " << time() << " s) on rank " << rank_
               << ": ";
             if (!std::isfinite(mach))
-                m << "non-finite populations in cell (" << layout_.begin(rank_) + fx << ", " << fy << ")";
+                m << "non-finite populations in cell (" << fx << ", " << fy << ")";
             else
                 m << "local Mach number " << mach << " (speed " << u.velocityToSI(mach / std::sqrt(3.0))
-                  << " m/s) in cell (" << layout_.begin(rank_) + fx << ", " << fy << ")";
+                  << " m/s) in cell (" << fx << ", " << fy << ")";
             m << " at (" << x << ", " << y << ") m, above watchdog.max_mach = " << maxMach_;
         }
     } else if (all[2].value > maxOverlap_) {

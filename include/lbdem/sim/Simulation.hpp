@@ -1,5 +1,5 @@
-// Simulation: a scene assembled into a running solver on this rank's strip, and the step
-// written out in order. Fluid only for now; particles and coupling plug into step().
+// Simulation: a scene assembled into a running solver on this rank's strip (or, fluid only, its
+// METIS blocks: decomposition.kind = "metis"), and the step written out in order.
 #pragma once
 
 #include <mpi.h>
@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "decomposition/BlockHalo.hpp"
+#include "decomposition/BlockPartition.hpp"
 #include "decomposition/LatticeHalo.hpp"
 #include "decomposition/ParticleExchange.hpp"
 #include "decomposition/StripLayout.hpp"
@@ -71,13 +73,13 @@ public:
 
     const FluidSetup& setup() const { return setup_; }
     const DemSetup& demSetup() const { return dem_; }
-    bool hasFluid() const { return static_cast<bool>(fluid_); }
+    bool hasFluid() const { return setup_.fluid; }
     bool hasParticles() const { return static_cast<bool>(particles_); }
     dem::ParticleSystem& particles() { return *particles_; }
     /// What the run will do, for the log and --check.
     std::string summary() const;
     const StripLayout& layout() const { return layout_; }
-    FluidLattice& fluid() { return *fluid_; }
+    FluidLattice& fluid() { return *fluid_; } // strips only
     long step() const { return step_; }
     double time() const { return step_ * setup_.dt; }
 
@@ -128,6 +130,19 @@ private:
     void checkHealth(double maxLatticeSpeed);
     void advanceParticles(double time);
     void advanceCoupled();
+    // METIS blocks (SimulationBlocks.cpp)
+    void readDecompositionSetup(const Scene& scene);
+    void buildBlocks();
+    void advanceBlocks();
+    /// rho_, ux_, uy_ (lattice units) of this rank's blocks, in the row-major order of the global field.
+    void blockMacroscopic();
+    /// The largest lattice speed of this rank's cells and the global cell where it is reached
+    /// (NaN at the first non-finite one).
+    double localMaxSpeed(int& gx, int& gy) const;
+    bool localFinite() const;
+    std::size_t fluidBytes() const;
+    /// The log's line on the decomposition: strips or blocks per rank, halo bytes per step.
+    std::string decompositionSummary() const;
     void neighbourBuild();
     void initialiseParticles();
     void checkParticles();
@@ -165,6 +180,18 @@ private:
     RunOptions options_;
     std::unique_ptr<FluidLattice> fluid_;
     std::unique_ptr<LatticeHalo> halo_;
+    int block_ = 32;                                    // decomposition.block (cells)
+    std::unique_ptr<BlockLayout> blockLayout_;          // null: strips
+    std::vector<std::unique_ptr<FluidLattice>> blocks_; // this rank's, in BlockLayout::owned order
+    std::vector<const FluidLattice*> constBlocks_;
+    std::vector<PopulationField*> blockFields_;         // their current populations (each step)
+    std::unique_ptr<BlockHalo> blockHalo_;
+    struct RowRun {                                      // one row of one block, in global row-major order
+        int block, row;
+    };
+    std::vector<RowRun> rowRuns_;
+    std::vector<double> haloBytes_;                      // sent per step, by rank
+    std::vector<double> blockRho_, blockUx_, blockUy_;
     std::unique_ptr<dem::ParticleSystem> particles_;
     std::unique_ptr<ParticleExchange> exchange_;
     std::unique_ptr<coupling::SolidCoupling> coupling_;

@@ -1,0 +1,174 @@
+// A fluid-only Simulation on METIS blocks (decomposition.kind = "metis"). Each rank runs the
+// blocks BlockLayout gives it, every one a FluidLattice frame with its own boundary links; the
+// BlockHalo fills their ghosts from neighbour blocks, here or on other ranks. The results are
+// those of strips bit for bit: the same kernel and rules on the same global ghost values, the mass
+// summed in the strips' order (blockColumnMass), the fields written to the same global datasets.
+// Not yet on blocks: particles, checkpoints and restart, load balance (refused with exit code 2).
+#include <algorithm>
+#include <cmath>
+
+#include "lbdem/core/Log.hpp"
+#include "lbdem/sim/Simulation.hpp"
+
+namespace lbdem {
+
+void Simulation::readDecompositionSetup(const Scene& scene) {
+    const SceneTable d = scene["decomposition"];
+    const std::string kind = d.choice("kind", "strips", {"strips", "metis"});
+    block_ = static_cast<int>(d.integer("block", 32, Range::closed(2, 1 << 20)));
+    if (kind != "metis") return;
+    if (dem_.enabled || !setup_.fluid)
+        d.fail("kind", std::string("METIS partitions support fluid-only scenes so far (this scene has ") +
+                           (dem_.enabled ? "[particles]" : "no [fluid]") + "); use kind = \"strips\"");
+    if (!options_.restart.empty())
+        d.fail("kind", "--restart: checkpoints and restart are on strips only so far; use kind = \"strips\"");
+    if (checkpointSteps_ > 0 || checkpointAtEnd_ ||
+        (scene["checkpoint"].has("every_minutes") && checkpointMinutes_ > 0))
+        d.fail("kind",
+               "checkpoints are on strips only so far: leave checkpoint.every_steps, every_minutes and "
+               "at_end unset (or use kind = \"strips\")");
+    if (balanceSteps_ > 0)
+        d.fail("kind",
+               "balance.every_steps moves strips; METIS blocks are balanced at the start (leave it 0)");
+    try {
+        blockLayout_ =
+            std::make_unique<BlockLayout>(setup_.nx, setup_.ny, block_, ranks_, setup_.boundaries.periodicX(),
+                                          setup_.boundaries.periodicY());
+    } catch (const std::invalid_argument& e) {
+        d.fail("block", std::string(e.what()) + ": use a smaller block or fewer ranks");
+    }
+}
+
+void Simulation::buildBlocks() {
+    for (int id : blockLayout_->owned(rank_)) {
+        blocks_.push_back(
+            std::make_unique<FluidLattice>(blockLayout_->frame(id), setup_.collision, setup_.boundaries));
+        constBlocks_.push_back(blocks_.back().get());
+        blockFields_.push_back(&blocks_.back()->current());
+    }
+    blockHalo_ = std::make_unique<BlockHalo>(comm_, *blockLayout_, blockFields_);
+    // the output order: every row of every block, sorted by global row, then column
+    for (std::size_t k = 0; k < blocks_.size(); ++k)
+        for (int row = 0; row < blocks_[k]->frame().ny; ++row) rowRuns_.push_back({static_cast<int>(k), row});
+    std::sort(rowRuns_.begin(), rowRuns_.end(), [&](const RowRun& a, const RowRun& b) {
+        const StripFrame &fa = blocks_[static_cast<std::size_t>(a.block)]->frame(),
+                         &fb = blocks_[static_cast<std::size_t>(b.block)]->frame();
+        return fa.y0 + a.row != fb.y0 + b.row ? fa.y0 + a.row < fb.y0 + b.row : fa.x0 < fb.x0;
+    });
+}
+
+// The fluid step on blocks: halo started (local copies done), domain boundaries of every block;
+// the blocks whose ghosts all come from this rank are updated while the messages travel; then the
+// halo finished, the other blocks updated; swap.
+void Simulation::advanceBlocks() {
+    for (std::size_t k = 0; k < blocks_.size(); ++k) blockFields_[k] = &blocks_[k]->current();
+    const double t0 = wallSeconds();
+    blockHalo_->start(blockFields_);
+    for (auto& b : blocks_) b->fillLocalGhosts(step_);
+    const double t1 = wallSeconds();
+    timers_.add(Stage::Boundaries, t1 - t0);
+    for (std::size_t k = 0; k < blocks_.size(); ++k)
+        if (!blockHalo_->remote(k)) {
+            blocks_[k]->fillAfterHalo();
+            blocks_[k]->updateColumns(0, blocks_[k]->frame().nx);
+        }
+    const double t2 = wallSeconds();
+    timers_.add(Stage::Interior, t2 - t1);
+    blockHalo_->finish(blockFields_);
+    const double t3 = wallSeconds();
+    timers_.add(Stage::HaloWait, t3 - t2);
+    for (std::size_t k = 0; k < blocks_.size(); ++k)
+        if (blockHalo_->remote(k)) {
+            blocks_[k]->fillAfterHalo();
+            blocks_[k]->updateColumns(0, blocks_[k]->frame().nx);
+        }
+    for (auto& b : blocks_) b->swap();
+    timers_.add(Stage::Edges, wallSeconds() - t3);
+    ++step_;
+}
+
+void Simulation::blockMacroscopic() {
+    std::vector<std::size_t> at; // where each block's cells start in the scratch
+    std::size_t n = 0;
+    for (const auto& b : blocks_) {
+        at.push_back(n);
+        n += static_cast<std::size_t>(b->frame().nx) * static_cast<std::size_t>(b->frame().ny);
+    }
+    blockRho_.resize(n);
+    blockUx_.resize(n);
+    blockUy_.resize(n);
+    std::vector<double> r, x, y;
+    for (std::size_t k = 0; k < blocks_.size(); ++k) {
+        blocks_[k]->macroscopic(r, x, y);
+        std::copy(r.begin(), r.end(), blockRho_.begin() + static_cast<std::ptrdiff_t>(at[k]));
+        std::copy(x.begin(), x.end(), blockUx_.begin() + static_cast<std::ptrdiff_t>(at[k]));
+        std::copy(y.begin(), y.end(), blockUy_.begin() + static_cast<std::ptrdiff_t>(at[k]));
+    }
+    rho_.resize(n);
+    ux_.resize(n);
+    uy_.resize(n);
+    std::size_t o = 0;
+    for (const RowRun& run : rowRuns_) {
+        const std::size_t k = static_cast<std::size_t>(run.block);
+        const int w = blocks_[k]->frame().nx;
+        const auto from = static_cast<std::ptrdiff_t>(at[k] + static_cast<std::size_t>(run.row) *
+                                                                  static_cast<std::size_t>(w));
+        std::copy_n(blockRho_.begin() + from, w, rho_.begin() + static_cast<std::ptrdiff_t>(o));
+        std::copy_n(blockUx_.begin() + from, w, ux_.begin() + static_cast<std::ptrdiff_t>(o));
+        std::copy_n(blockUy_.begin() + from, w, uy_.begin() + static_cast<std::ptrdiff_t>(o));
+        o += static_cast<std::size_t>(w);
+    }
+}
+
+double Simulation::localMaxSpeed(int& gx, int& gy) const {
+    int x = 0, y = 0;
+    gx = gy = 0;
+    if (fluid_) {
+        const double u = fluid_->maxSpeed(x, y);
+        gx = layout_.begin(rank_) + x;
+        gy = y;
+        return u;
+    }
+    double best = 0.0;
+    for (const auto& b : blocks_) {
+        const double u = b->maxSpeed(x, y);
+        if (std::isnan(u) || u > best) {
+            best = u;
+            gx = b->frame().x0 + x;
+            gy = b->frame().y0 + y;
+            if (std::isnan(u)) break;
+        }
+    }
+    return best;
+}
+
+bool Simulation::localFinite() const {
+    if (fluid_) return fluid_->allFinite();
+    return std::all_of(blocks_.begin(), blocks_.end(), [](const auto& b) { return b->allFinite(); });
+}
+
+std::size_t Simulation::fluidBytes() const {
+    std::size_t n = fluid_ ? fluid_->bytes() : 0;
+    for (const auto& b : blocks_) n += b->bytes();
+    return n;
+}
+
+std::string Simulation::decompositionSummary() const {
+    double total = 0.0;
+    std::string per;
+    for (std::size_t r = 0; r < haloBytes_.size(); ++r) {
+        total += haloBytes_[r];
+        per += log::cat(r ? " " : "", haloBytes_[r]);
+    }
+    const std::string halo =
+        haloBytes_.empty() ? "" : log::cat(", halo ", total, " bytes per step (by rank: ", per, ")");
+    if (!blockLayout_) return "  strips         " + layout_.describe() + halo + "\n";
+    std::string counts;
+    for (int r = 0; r < ranks_; ++r) counts += log::cat(r ? " " : "", blockLayout_->owned(r).size());
+    return log::cat("  decomposition  METIS blocks of ", block_, " x ", block_,
+                    " cells: ", blockLayout_->blocks(), " (", blockLayout_->blocksX(), " x ",
+                    blockLayout_->blocksY(), "), by rank: ", counts, halo,
+                    "\n  checkpoints    off (strips only so far)\n");
+}
+
+} // namespace lbdem
