@@ -12,6 +12,10 @@ gtest_discover_tests(lbdem_unit DISCOVERY_TIMEOUT 30)
 add_test(NAME mpi.rank_invariance
          COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/rank_invariance.py
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/rank_invariance)
+add_test(NAME mpi.metis
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/metis.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/metis
+                 --cases ${PROJECT_SOURCE_DIR}/cases)
 add_test(NAME mpi.command_line
          COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/command_line.py
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/command_line

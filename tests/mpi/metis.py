@@ -1,0 +1,135 @@
+#!/usr/bin/python3
+"""Fluid-only scenes on METIS blocks (decomposition.kind = "metis") give the results of strips bit
+for bit: every dataset and attribute of every snapshot, series.csv and the XDMF files at -np 2, 3
+and 4 on blocks against -np 1 on strips. The scenes cross every kind of block edge: walls, a
+ramped parabolic and a uniform inlet, outlets on the top and on a side (pressure extrapolated
+from ghost cells), periodic x and y, MRT and BGK with and without a body force; the blocks are
+small, so that at every rank count block corners cross ranks, and in some runs three ranks meet at
+one corner (checked on run.json's block owners). A scene with particles is refused (exit code 2)."""
+import argparse
+import glob
+import json
+import os
+import shutil
+import sys
+
+import h5py
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+from common import check, run, snapshots  # noqa: E402
+from rank_invariance import SCENES  # noqa: E402
+
+METIS = ['--set', 'decomposition.kind="metis"']
+
+
+def content(path):
+    """Every dataset (bytes) and attribute of an HDF5 file, by name."""
+    out = {}
+
+    def visit(name, obj):
+        for k, v in obj.attrs.items():
+            out[name + "@" + k] = np.array(v).tobytes()
+        if isinstance(obj, h5py.Dataset):
+            out[name] = np.array(obj).tobytes()
+    with h5py.File(path, "r") as f:
+        for k, v in f.attrs.items():
+            out["@" + k] = np.array(v).tobytes()
+        f.visititems(visit)
+    return out
+
+
+def corners(info):
+    """Diagonal block pairs on different ranks (their corner cells cross ranks), and the largest
+    number of ranks meeting at one block corner."""
+    bx, by, own = info["blocks_x"], info["blocks_y"], info["block_owners"]
+    diagonal, most = 0, 1
+    for i in range(bx - 1):
+        for j in range(by - 1):
+            quad = [own[a * by + b] for a in (i, i + 1) for b in (j, j + 1)]  # (i,j) (i,j+1) (i+1,j) (i+1,j+1)
+            diagonal += (quad[0] != quad[3]) + (quad[1] != quad[2])
+            most = max(most, len(set(quad)))
+    return diagonal, most
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--lbdem", required=True)
+    ap.add_argument("--mpirun", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--cases", required=True)
+    a = ap.parse_args()
+    shutil.rmtree(a.work, ignore_errors=True)
+    os.makedirs(a.work)
+    fails = []
+    scenes = []  # (name, scene file, extra arguments, block edge)
+    for name, text in SCENES.items():
+        path = os.path.join(a.work, name + ".toml")
+        with open(path, "w") as f:
+            f.write(text)
+        scenes.append((name, path, [], 7 if name == "periodic_x_force" else 5))  # 7: blocks one cell wide or high
+    scenes.append(("jet_fluid", os.path.join(a.cases, "jet_fluid.toml"),
+                   ["--set", "run.end_time=0.004", "--set", "output.snapshot_interval=0.002",
+                    "--set", "output.series_interval=0.0005"], 16))
+    scenes.append(("poiseuille", os.path.join(a.cases, "poiseuille.toml"),
+                   ["--set", "run.end_time=0.05", "--set", "output.snapshot_interval=0.025",
+                    "--set", "output.series_interval=0.005"], 6))
+    meeting = {}  # scene -> the most ranks at one block corner
+    for name, scene, extra, block in scenes:
+        ref = os.path.join(a.work, name + "_strips_np1")
+        code, _, se = run(a.mpirun, a.lbdem, 1, [scene, "--out", ref, "--quiet"] + extra)
+        check(code == 0, f"{name}: strips at -np 1 (exit {code}) {se.strip()[-300:] if code else ''}", fails)
+        if code:
+            continue
+        ref_snaps = [os.path.basename(s) for s in snapshots(ref)]
+        ref_data = {s: content(os.path.join(ref, s)) for s in ref_snaps}
+        ref_text = {f: open(os.path.join(ref, f)).read() for f in ["series.csv", "series.xmf"]}
+        moving = any(np.abs(np.frombuffer(d["fields/ux"])).max() > 0 for d in ref_data.values())
+        check(len(ref_snaps) >= 2 and moving, f"{name}: {len(ref_snaps)} snapshots, the flow moves", fails)
+        most_ranks = 0
+        for n in (2, 3, 4):
+            out = os.path.join(a.work, f"{name}_metis_np{n}")
+            code, _, se = run(a.mpirun, a.lbdem, n,
+                              [scene, "--out", out, "--quiet"] + extra + METIS + ["--set", f"decomposition.block={block}"])
+            check(code == 0, f"{name}: METIS blocks at -np {n} (exit {code}) {se.strip()[-300:] if code else ''}", fails)
+            if code:
+                continue
+            info = json.load(open(os.path.join(out, "run.json")))
+            diagonal, most = corners(info)
+            most_ranks = max(most_ranks, most)
+            check(info["decomposition"] == "metis" and diagonal > 0,
+                  f"{name} -np {n}: {info['blocks_x']} x {info['blocks_y']} blocks, by rank {info['blocks_per_rank']}, "
+                  f"{diagonal} block corners across ranks, up to {most} ranks at one, "
+                  f"halo {info['halo_bytes_per_step']:g} bytes per step", fails)
+            snaps = [os.path.basename(s) for s in snapshots(out)]
+            check(snaps == ref_snaps, f"{name} -np {n}: the same snapshot files", fails)
+            differ = []
+            for s in snaps:
+                got, want = content(os.path.join(out, s)), ref_data.get(s, {})
+                differ += [f"{s}:{k}" for k in sorted(set(got) | set(want)) if got.get(k) != want.get(k)]
+            check(not differ and snaps == ref_snaps,
+                  f"{name} -np {n}: every dataset and attribute bitwise those of strips {differ[:4]}", fails)
+            for f, text in ref_text.items():
+                check(open(os.path.join(out, f)).read() == text, f"{name} -np {n}: {f} identical", fails)
+        meeting[name] = most_ranks
+    check(max(meeting.values(), default=0) >= 3, f"three or more ranks meet at a block corner: {meeting}", fails)
+    # particles are not on blocks yet: refused before anything is written
+    out = os.path.join(a.work, "refused")
+    code, so, se = run(a.mpirun, a.lbdem, 2, [os.path.join(a.cases, "disc_channel.toml"), "--out", out] + METIS)
+    check(code == 2 and "fluid-only" in so + se and not os.path.exists(out),
+          f"a scene with particles on METIS blocks is refused (exit {code}): {(so + se).strip().splitlines()[0][:200]}", fails)
+    # bad decomposition keys: exit code 2, the key and the allowed range or the way out named
+    scene = os.path.join(a.work, "periodic_y.toml")
+    for n, sets, words in [(1, ["decomposition.block=1"], ["decomposition.block", "[2,"]),
+                           (1, ['decomposition.kind="blocks"'], ["decomposition.kind", "strips, metis"]),
+                           (4, ['decomposition.kind="metis"', "decomposition.block=64"], ["decomposition.block", "fewer than the 4 ranks"]),
+                           (2, ['decomposition.kind="metis"', "checkpoint.every_steps=10"], ["decomposition.kind", "strips only"])]:
+        code, so, se = run(a.mpirun, a.lbdem, n, ["--check", scene] + [x for s in sets for x in ("--set", s)])
+        msg = (so + se).strip().splitlines()[0] if (so + se).strip() else ""
+        check(code == 2 and all(w in msg for w in words), f"{' '.join(sets)} at -np {n} refused (exit {code}): {msg[:200]}", fails)
+    print(f"METIS blocks: {'all identical to strips' if not fails else str(len(fails)) + ' failures'}")
+    return 1 if fails else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
