@@ -46,13 +46,11 @@ void CheckpointWriter::attribute(const std::string& name, const std::string& val
     stringAttribute(stateId_, name.c_str(), value, tmp_);
 }
 
-void CheckpointWriter::lattice(const std::string& name, const std::vector<double>& local, int ny, int nx, int x0,
-                               int nxLocal) {
+void CheckpointWriter::lattice(const std::string& name, const std::vector<double>& local, int ny, int nx,
+                               const std::vector<FieldBox>& boxes) {
     if (latticeId_ < 0)
         latticeId_ = check(H5Gcreate2(fileId_, "lattice", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "creating /lattice", tmp_);
     const hsize_t dims[2] = {static_cast<hsize_t>(ny), static_cast<hsize_t>(nx)};
-    const hsize_t start[2] = {0, static_cast<hsize_t>(x0)};
-    const hsize_t count[2] = {static_cast<hsize_t>(ny), static_cast<hsize_t>(nxLocal)};
     Handle dxpl{check(H5Pcreate(H5P_DATASET_XFER), "creating a transfer list", tmp_), H5Pclose};
     H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
     Handle fileSpace{check(H5Screate_simple(2, dims, nullptr), "making a dataspace", tmp_), H5Sclose};
@@ -60,9 +58,9 @@ void CheckpointWriter::lattice(const std::string& name, const std::vector<double
                                 H5P_DEFAULT),
                      "creating /lattice/" + name, tmp_),
                H5Dclose};
-    Handle memSpace{check(H5Screate_simple(2, count, nullptr), "making a dataspace", tmp_), H5Sclose};
-    H5Sselect_hyperslab(fileSpace.id, H5S_SELECT_SET, start, nullptr, count, nullptr);
-    if (H5Dwrite(set.id, H5T_NATIVE_DOUBLE, memSpace.id, fileSpace.id, dxpl.id, local.data()) < 0)
+    Handle memSpace{check(selectBoxes(fileSpace.id, boxes), "making a dataspace", tmp_), H5Sclose};
+    const double none = 0.0;
+    if (H5Dwrite(set.id, H5T_NATIVE_DOUBLE, memSpace.id, fileSpace.id, dxpl.id, local.empty() ? &none : local.data()) < 0)
         throw OutputError("HDF5 error writing /lattice/" + name + " to " + tmp_.string() + " (disk full?)");
 }
 
@@ -156,7 +154,8 @@ std::string CheckpointReader::text(const std::string& name) const {
     return s;
 }
 
-std::vector<double> CheckpointReader::lattice(const std::string& name, int ny, int nx, int x0, int nxLocal) const {
+std::vector<double> CheckpointReader::lattice(const std::string& name, int ny, int nx,
+                                              const std::vector<FieldBox>& boxes) const {
     const std::string path = "lattice/" + name;
     Handle set{has(path) ? H5Dopen2(fileId_, path.c_str(), H5P_DEFAULT) : -1, H5Dclose};
     if (set.id < 0) missing(file_, "/" + path);
@@ -166,13 +165,13 @@ std::vector<double> CheckpointReader::lattice(const std::string& name, int ny, i
         dims[0] != static_cast<hsize_t>(ny) || dims[1] != static_cast<hsize_t>(nx))
         throw std::runtime_error(file_.string() + ": /" + path + " is not " + std::to_string(ny) + " x " +
                                  std::to_string(nx) + " (a checkpoint of another lattice)");
-    const hsize_t start[2] = {0, static_cast<hsize_t>(x0)};
-    const hsize_t count[2] = {static_cast<hsize_t>(ny), static_cast<hsize_t>(nxLocal)};
-    H5Sselect_hyperslab(fileSpace.id, H5S_SELECT_SET, start, nullptr, count, nullptr);
-    Handle memSpace{H5Screate_simple(2, count, nullptr), H5Sclose};
-    std::vector<double> out(static_cast<std::size_t>(ny) * static_cast<std::size_t>(nxLocal));
+    Handle memSpace{selectBoxes(fileSpace.id, boxes), H5Sclose};
+    std::size_t cells = 0;
+    for (const FieldBox& b : boxes) cells += static_cast<std::size_t>(b.nx) * static_cast<std::size_t>(b.ny);
+    std::vector<double> out(std::max<std::size_t>(cells, 1));
     if (H5Dread(set.id, H5T_NATIVE_DOUBLE, memSpace.id, fileSpace.id, H5P_DEFAULT, out.data()) < 0)
         missing(file_, "/" + path);
+    out.resize(cells);
     return out;
 }
 

@@ -30,8 +30,10 @@ public:
     void attribute(const std::string& name, double value);
     void attribute(const std::string& name, std::int64_t value);
     void attribute(const std::string& name, const std::string& value);
-    /// /lattice/NAME [ny][nx]: this rank's columns [x0, x0 + nxLocal), row-major [ny][nxLocal].
-    void lattice(const std::string& name, const std::vector<double>& local, int ny, int nx, int x0, int nxLocal);
+    /// /lattice/NAME [ny][nx]: this rank's boxes (a strip, or its blocks), their cells in the
+    /// row-major order of the global field.
+    void lattice(const std::string& name, const std::vector<double>& local, int ny, int nx,
+                 const std::vector<FieldBox>& boxes);
     /// A table; rows of `slab.rows` give each local row's global position.
     void table(const TableSlab& slab);
     /// Closes the file on every rank, then rank 0 renames it into place. Collective.
@@ -60,8 +62,8 @@ public:
     std::int64_t integer(const std::string& name) const;
     std::string text(const std::string& name) const;
     bool has(const std::string& path) const; // e.g. "particles/x" or "lattice"
-    /// Columns [x0, x0 + nxLocal) of /lattice/NAME, row-major [ny][nxLocal].
-    std::vector<double> lattice(const std::string& name, int ny, int nx, int x0, int nxLocal) const;
+    /// The cells of `boxes` in /lattice/NAME, in the row-major order of the global field.
+    std::vector<double> lattice(const std::string& name, int ny, int nx, const std::vector<FieldBox>& boxes) const;
     /// A whole 1D (or [rows][width]) column, flattened.
     std::vector<double> f64(const std::string& path) const;
     std::vector<std::int64_t> i64(const std::string& path) const;

@@ -1,5 +1,6 @@
 // Internal HDF5 helpers shared by the snapshot and checkpoint writers: scoped handles, error
-// checks that become OutputError, attributes, and the collective writer of id-keyed tables.
+// checks that become OutputError, attributes, the selection of a rank's boxes of a lattice
+// field, and the collective writer of id-keyed tables.
 #pragma once
 
 #include <hdf5.h>
@@ -8,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "io/Snapshot.hpp"
 
@@ -27,6 +29,24 @@ struct Handle {
 inline hid_t check(hid_t id, const std::string& what, const fs::path& file) {
     if (id < 0) throw OutputError("HDF5 error while " + what + " in " + file.string());
     return id;
+}
+
+/// Selects the union of `boxes` in the [ny][nx] file space and makes the memory space for it: one
+/// run of values, in the file's row-major order over the union (HDF5 pairs them in that order).
+/// A rank without cells selects nothing and still takes part in collective calls.
+inline hid_t selectBoxes(hid_t fileSpace, const std::vector<FieldBox>& boxes) {
+    H5Sselect_none(fileSpace);
+    hsize_t cells = 0;
+    for (const FieldBox& b : boxes) {
+        const hsize_t start[2] = {static_cast<hsize_t>(b.y0), static_cast<hsize_t>(b.x0)};
+        const hsize_t count[2] = {static_cast<hsize_t>(b.ny), static_cast<hsize_t>(b.nx)};
+        H5Sselect_hyperslab(fileSpace, H5S_SELECT_OR, start, nullptr, count, nullptr);
+        cells += count[0] * count[1];
+    }
+    const hsize_t n[1] = {cells > 0 ? cells : 1};
+    const hid_t mem = H5Screate_simple(1, n, nullptr);
+    if (cells == 0) H5Sselect_none(mem);
+    return mem;
 }
 
 inline void attribute(hid_t obj, const char* name, hid_t type, const void* value, const fs::path& file) {

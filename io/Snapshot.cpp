@@ -111,11 +111,6 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
             attribute(group.id, "dx", H5T_NATIVE_DOUBLE, &m.dx, tmp);
             attribute(group.id, "dt", H5T_NATIVE_DOUBLE, &m.dt, tmp);
             const hsize_t dims[2] = {static_cast<hsize_t>(m.ny), static_cast<hsize_t>(m.nx)};
-            hsize_t cells = 0;
-            for (const FieldBox& b : m.boxes) cells += static_cast<hsize_t>(b.nx) * static_cast<hsize_t>(b.ny);
-            // HDF5 maps memory to a union of hyperslabs in the file's row-major order: the data
-            // come in that order, as one run of values
-            const hsize_t memCount[1] = {std::max<hsize_t>(cells, 1)};
             Handle dxpl{check(H5Pcreate(H5P_DATASET_XFER), "creating a transfer list", tmp), H5Pclose};
             H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
             for (const auto& f : fields) {
@@ -126,18 +121,10 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
                                  "creating /fields/" + f.name, tmp),
                            H5Dclose};
                 stringAttribute(set.id, "units", f.units, tmp);
-                Handle memSpace{check(H5Screate_simple(1, memCount, nullptr), "making a dataspace", tmp),
-                                H5Sclose};
-                H5Sselect_none(fileSpace.id);
-                for (const FieldBox& b : m.boxes) {
-                    const hsize_t start[2] = {static_cast<hsize_t>(b.y0), static_cast<hsize_t>(b.x0)};
-                    const hsize_t count[2] = {static_cast<hsize_t>(b.ny), static_cast<hsize_t>(b.nx)};
-                    H5Sselect_hyperslab(fileSpace.id, H5S_SELECT_OR, start, nullptr, count, nullptr);
-                }
-                if (cells == 0) H5Sselect_none(memSpace.id);
+                Handle memSpace{check(selectBoxes(fileSpace.id, m.boxes), "making a dataspace", tmp), H5Sclose};
                 const double none = 0.0;  // a rank with no cells still takes part, with a valid buffer
                 if (H5Dwrite(set.id, H5T_NATIVE_DOUBLE, memSpace.id, fileSpace.id, dxpl.id,
-                             cells ? f.data->data() : &none) < 0)
+                             f.data->empty() ? &none : f.data->data()) < 0)
                     throw OutputError("HDF5 error writing /fields/" + f.name + " to " + tmp.string() +
                                       " (disk full?)");
             }

@@ -416,10 +416,7 @@ fs::path Simulation::writeSnapshot(const std::string& tag) {
     m.dt = setup_.dt;
     m.nx = setup_.nx;
     m.ny = setup_.ny;
-    if (blockLayout_)
-        for (const auto& b : blocks_) m.boxes.push_back({b->frame().x0, b->frame().y0, b->frame().nx, b->frame().ny});
-    else
-        m.boxes.push_back({layout_.begin(rank_), 0, layout_.width(rank_), setup_.ny});
+    m.boxes = fieldBoxes();
     return snapshots_->write(m, slabs, particleTables(), tag);
 }
 
@@ -596,7 +593,7 @@ RunStats Simulation::run() {
     }
     // checkpoints need an output folder; the signals and the wall clock are polled together
     // every kPoll steps (one small reduction), so every rank stops at the same step
-    const bool checkpoints = snapshots_ && !blockLayout_;  // METIS blocks: no checkpoints yet
+    const bool checkpoints = static_cast<bool>(snapshots_);
     constexpr long kPoll = 10;
     if (checkpoints) {
         gStopSignal = 0;

@@ -3,7 +3,8 @@
 // BlockHalo fills their ghosts from neighbour blocks, here or on other ranks. The results are
 // those of strips bit for bit: the same kernel and rules on the same global ghost values, the mass
 // summed in the strips' order (blockColumnMass), the fields written to the same global datasets.
-// Not yet on blocks: particles, checkpoints and restart, load balance (refused with exit code 2).
+// Checkpoints hold the global populations, so a run continues on blocks or on strips alike. Not
+// yet on blocks: particles and load balance (refused with exit code 2).
 #include <algorithm>
 #include <cmath>
 
@@ -20,13 +21,6 @@ void Simulation::readDecompositionSetup(const Scene& scene) {
     if (dem_.enabled || !setup_.fluid)
         d.fail("kind", std::string("METIS partitions support fluid-only scenes so far (this scene has ") +
                            (dem_.enabled ? "[particles]" : "no [fluid]") + "); use kind = \"strips\"");
-    if (!options_.restart.empty())
-        d.fail("kind", "--restart: checkpoints and restart are on strips only so far; use kind = \"strips\"");
-    if (checkpointSteps_ > 0 || checkpointAtEnd_ ||
-        (scene["checkpoint"].has("every_minutes") && checkpointMinutes_ > 0))
-        d.fail("kind",
-               "checkpoints are on strips only so far: leave checkpoint.every_steps, every_minutes and "
-               "at_end unset (or use kind = \"strips\")");
     if (balanceSteps_ > 0)
         d.fail("kind",
                "balance.every_steps moves strips; METIS blocks are balanced at the start (leave it 0)");
@@ -153,6 +147,42 @@ std::size_t Simulation::fluidBytes() const {
     return n;
 }
 
+std::vector<io::FieldBox> Simulation::fieldBoxes() const {
+    if (!blockLayout_) return {{layout_.begin(rank_), 0, layout_.width(rank_), setup_.ny}};
+    std::vector<io::FieldBox> boxes;
+    for (const auto& b : blocks_)
+        boxes.push_back({b->frame().x0, b->frame().y0, b->frame().nx, b->frame().ny});
+    return boxes;
+}
+
+void Simulation::populationPlane(int i, std::vector<double>& plane) const {
+    plane.clear();
+    if (fluid_) {
+        const PopulationField& f = fluid_->current();
+        for (int y = 0; y < f.ny(); ++y)
+            for (int x = 0; x < f.nx(); ++x) plane.push_back(f.dir(i)[f.index(x, y)]);
+        return;
+    }
+    for (const RowRun& run : rowRuns_) {
+        const PopulationField& f = blocks_[static_cast<std::size_t>(run.block)]->current();
+        for (int x = 0; x < f.nx(); ++x) plane.push_back(f.dir(i)[f.index(x, run.row)]);
+    }
+}
+
+void Simulation::setPopulationPlane(int i, const std::vector<double>& plane) {
+    std::size_t k = 0;
+    if (fluid_) {
+        PopulationField& f = fluid_->current();
+        for (int y = 0; y < f.ny(); ++y)
+            for (int x = 0; x < f.nx(); ++x) f.dir(i)[f.index(x, y)] = plane[k++];
+        return;
+    }
+    for (const RowRun& run : rowRuns_) {
+        PopulationField& f = blocks_[static_cast<std::size_t>(run.block)]->current();
+        for (int x = 0; x < f.nx(); ++x) f.dir(i)[f.index(x, run.row)] = plane[k++];
+    }
+}
+
 std::string Simulation::decompositionSummary() const {
     double total = 0.0;
     std::string per;
@@ -167,8 +197,7 @@ std::string Simulation::decompositionSummary() const {
     for (int r = 0; r < ranks_; ++r) counts += log::cat(r ? " " : "", blockLayout_->owned(r).size());
     return log::cat("  decomposition  METIS blocks of ", block_, " x ", block_,
                     " cells: ", blockLayout_->blocks(), " (", blockLayout_->blocksX(), " x ",
-                    blockLayout_->blocksY(), "), by rank: ", counts, halo,
-                    "\n  checkpoints    off (strips only so far)\n");
+                    blockLayout_->blocksY(), "), by rank: ", counts, halo, "\n");
 }
 
 } // namespace lbdem

@@ -75,7 +75,7 @@ fs::path Simulation::writeCheckpoint() {
         w.attribute("time", time());
         w.attribute("ranks", static_cast<std::int64_t>(ranks_));
         w.attribute("scene", resolvedScene_);
-        w.attribute("has_fluid", static_cast<std::int64_t>(fluid_ ? 1 : 0));
+        w.attribute("has_fluid", static_cast<std::int64_t>(setup_.fluid ? 1 : 0));
         w.attribute("has_particles", static_cast<std::int64_t>(particles_ ? 1 : 0));
         w.attribute("nx", static_cast<std::int64_t>(setup_.nx));
         w.attribute("ny", static_cast<std::int64_t>(setup_.ny));
@@ -89,21 +89,18 @@ fs::path Simulation::writeCheckpoint() {
         w.attribute("bond_checksum", asInt(bondChecksum_));
         w.attribute("neighbour_builds", static_cast<std::int64_t>(neighbourBuilds_));
         w.attribute("particle_mass", particleMass_);
-        const int x0 = layout_.begin(rank_), nxl = layout_.width(rank_), ny = setup_.ny;
-        if (fluid_) {
-            const PopulationField& f = fluid_->current();
-            std::vector<double> plane(static_cast<std::size_t>(ny) * static_cast<std::size_t>(nxl));
+        if (setup_.fluid) {
+            const std::vector<io::FieldBox> boxes = fieldBoxes();
+            std::vector<double> plane;
             for (int i = 0; i < d2q9::Q; ++i) {
-                const double* d = f.dir(i);
-                for (int y = 0; y < ny; ++y)
-                    for (int x = 0; x < nxl; ++x)
-                        plane[static_cast<std::size_t>(y) * nxl + x] = d[f.index(x, y)];
-                w.lattice(kPopulation[i], plane, ny, setup_.nx, x0, nxl);
+                populationPlane(i, plane);
+                w.lattice(kPopulation[i], plane, setup_.ny, setup_.nx, boxes);
             }
             if (coupling_) {
+                const std::vector<io::FieldBox> columns{{layout_.begin(rank_), 0, layout_.width(rank_), 1}};
                 w.attribute("map_layout", static_cast<std::int64_t>(coupling_->mappedLayout()));
-                w.lattice("covered_mass", coupling_->stats().coveredMass, 1, setup_.nx, x0, nxl);
-                w.lattice("refilled_mass", coupling_->stats().refilledMass, 1, setup_.nx, x0, nxl);
+                w.lattice("covered_mass", coupling_->stats().coveredMass, 1, setup_.nx, columns);
+                w.lattice("refilled_mass", coupling_->stats().refilledMass, 1, setup_.nx, columns);
             }
         }
         if (particles_) {
@@ -233,7 +230,7 @@ void Simulation::checkRestart(const io::CheckpointReader& r) const {
                                       ", this scene gives ", want,
                                       ": restart with the scene (and --set values) the checkpoint was written with"));
     };
-    same("a fluid (has_fluid)", static_cast<double>(r.integer("has_fluid")), fluid_ ? 1.0 : 0.0);
+    same("a fluid (has_fluid)", static_cast<double>(r.integer("has_fluid")), setup_.fluid ? 1.0 : 0.0);
     same("particles (has_particles)", static_cast<double>(r.integer("has_particles")), particles_ ? 1.0 : 0.0);
     same("the lattice width nx", static_cast<double>(r.integer("nx")), setup_.nx);
     same("the lattice height ny", static_cast<double>(r.integer("ny")), setup_.ny);
@@ -265,16 +262,12 @@ void Simulation::restore(const fs::path& file) {
         massInitial_ = r.number("mass_initial");
         neighbourBuilds_ = static_cast<long>(r.integer("neighbour_builds"));
         if (particles_) restoreParticles(r);
-        if (fluid_) {
-            const int x0 = layout_.begin(rank_), nxl = layout_.width(rank_), ny = setup_.ny;
-            PopulationField& f = fluid_->current();
-            for (int i = 0; i < d2q9::Q; ++i) {
-                const auto plane = r.lattice(kPopulation[i], ny, setup_.nx, x0, nxl);
-                double* d = f.dir(i);
-                for (int y = 0; y < ny; ++y)
-                    for (int x = 0; x < nxl; ++x) d[f.index(x, y)] = plane[static_cast<std::size_t>(y) * nxl + x];
-            }
+        if (setup_.fluid) {
+            const std::vector<io::FieldBox> boxes = fieldBoxes();
+            for (int i = 0; i < d2q9::Q; ++i) setPopulationPlane(i, r.lattice(kPopulation[i], setup_.ny, setup_.nx, boxes));
             if (coupling_) {
+                const std::vector<io::FieldBox> columns{{layout_.begin(rank_), 0, layout_.width(rank_), 1}};
+                PopulationField& f = fluid_->current();
                 const dem::ParticleStore& s = particles_->store();
                 std::vector<coupling::SolidCoupling::MappedDisc> discs(static_cast<std::size_t>(s.size()));
                 const auto ids = r.i64("particles/id");
@@ -288,8 +281,8 @@ void Simulation::restore(const fs::path& file) {
                     const std::size_t k = row[static_cast<std::size_t>(s.id[i])];
                     discs[static_cast<std::size_t>(i)] = {m[0][k], m[1][k], m[2][k], m[3][k], m[4][k]};
                 }
-                coupling_->restore(s, f, static_cast<long>(r.integer("map_layout")), discs, r.lattice("covered_mass", 1, setup_.nx, x0, nxl),
-                                   r.lattice("refilled_mass", 1, setup_.nx, x0, nxl));
+                coupling_->restore(s, f, static_cast<long>(r.integer("map_layout")), discs, r.lattice("covered_mass", 1, setup_.nx, columns),
+                                   r.lattice("refilled_mass", 1, setup_.nx, columns));
             }
         }
     } catch (const std::runtime_error& e) {

@@ -5,7 +5,9 @@ and 4 on blocks against -np 1 on strips. The scenes cross every kind of block ed
 ramped parabolic and a uniform inlet, outlets on the top and on a side (pressure extrapolated
 from ghost cells), periodic x and y, MRT and BGK with and without a body force; the blocks are
 small, so that at every rank count block corners cross ranks, and in some runs three ranks meet at
-one corner (checked on run.json's block owners). A scene with particles is refused (exit code 2)."""
+one corner (checked on run.json's block owners). A run continues from a checkpoint on either
+decomposition, bitwise. A scene with particles is refused (exit code 2), and so are bad
+decomposition keys."""
 import argparse
 import glob
 import json
@@ -63,6 +65,9 @@ def main():
     os.makedirs(a.work)
     fails = []
     scenes = []  # (name, scene file, extra arguments, block edge)
+
+    def scene_of(name):
+        return os.path.join(a.work, name + ".toml")
     for name, text in SCENES.items():
         path = os.path.join(a.work, name + ".toml")
         with open(path, "w") as f:
@@ -118,12 +123,31 @@ def main():
     code, so, se = run(a.mpirun, a.lbdem, 2, [os.path.join(a.cases, "disc_channel.toml"), "--out", out] + METIS)
     check(code == 2 and "fluid-only" in so + se and not os.path.exists(out),
           f"a scene with particles on METIS blocks is refused (exit {code}): {(so + se).strip().splitlines()[0][:200]}", fails)
+    # checkpoints hold the global populations: a run continues on blocks from strips and back
+    ref = os.path.join(a.work, "periodic_y_strips_np1")
+    ckpt = ["--set", "checkpoint.every_steps=150"]
+    legs = [("strips -np 1 with checkpoints", 1, "ck_strips", None, []),
+            ("METIS -np 3 with checkpoints", 3, "ck_metis", None, METIS + ["--set", "decomposition.block=5"]),
+            ("METIS -np 4 from a strips checkpoint", 4, "ck_strips_to_metis", "ck_strips",
+             METIS + ["--set", "decomposition.block=4"]),
+            ("strips -np 2 from a METIS checkpoint", 2, "ck_metis_to_strips", "ck_metis", [])]
+    for what, n, folder, start, extra in legs:
+        out = os.path.join(a.work, folder)
+        args = [scene_of("periodic_y"), "--out", out, "--quiet"] + extra
+        args += ckpt if start is None else ["--restart", os.path.join(a.work, start, "checkpoint_00000150.h5")]
+        code, _, se = run(a.mpirun, a.lbdem, n, args)
+        snaps = [os.path.basename(s) for s in snapshots(out)]
+        same = code == 0 and len(snaps) >= 2 and all(
+            content(os.path.join(out, s)) == content(os.path.join(ref, s)) for s in snaps)
+        series = code == 0 and open(os.path.join(out, "series.csv")).read() == open(os.path.join(ref, "series.csv")).read()
+        check(same and series, f"periodic_y, {what}: {len(snaps)} snapshots and series.csv bitwise those of the "
+              f"uninterrupted strips (exit {code}) {se.strip()[-300:] if code else ''}", fails)
     # bad decomposition keys: exit code 2, the key and the allowed range or the way out named
-    scene = os.path.join(a.work, "periodic_y.toml")
+    scene = scene_of("periodic_y")
     for n, sets, words in [(1, ["decomposition.block=1"], ["decomposition.block", "[2,"]),
                            (1, ['decomposition.kind="blocks"'], ["decomposition.kind", "strips, metis"]),
                            (4, ['decomposition.kind="metis"', "decomposition.block=64"], ["decomposition.block", "fewer than the 4 ranks"]),
-                           (2, ['decomposition.kind="metis"', "checkpoint.every_steps=10"], ["decomposition.kind", "strips only"])]:
+                           (2, ['decomposition.kind="metis"', "balance.every_steps=10"], ["decomposition.kind", "balance.every_steps"])]:
         code, so, se = run(a.mpirun, a.lbdem, n, ["--check", scene] + [x for s in sets for x in ("--set", s)])
         msg = (so + se).strip().splitlines()[0] if (so + se).strip() else ""
         check(code == 2 and all(w in msg for w in words), f"{' '.join(sets)} at -np {n} refused (exit {code}): {msg[:200]}", fails)

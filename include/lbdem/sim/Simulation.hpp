@@ -141,6 +141,12 @@ private:
     double localMaxSpeed(int& gx, int& gy) const;
     bool localFinite() const;
     std::size_t fluidBytes() const;
+    /// This rank's part of the global fields: its strip or its blocks.
+    std::vector<io::FieldBox> fieldBoxes() const;
+    /// Direction i of this rank's populations, in the row-major order of the global field over
+    /// fieldBoxes() (checkpoints), and back.
+    void populationPlane(int i, std::vector<double>& plane) const;
+    void setPopulationPlane(int i, const std::vector<double>& plane);
     /// The log's line on the decomposition: strips or blocks per rank, halo bytes per step.
     std::string decompositionSummary() const;
     void neighbourBuild();
