@@ -111,8 +111,6 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
             attribute(group.id, "dx", H5T_NATIVE_DOUBLE, &m.dx, tmp);
             attribute(group.id, "dt", H5T_NATIVE_DOUBLE, &m.dt, tmp);
             const hsize_t dims[2] = {static_cast<hsize_t>(m.ny), static_cast<hsize_t>(m.nx)};
-            const hsize_t start[2] = {0, static_cast<hsize_t>(m.x0)};
-            const hsize_t count[2] = {static_cast<hsize_t>(m.ny), static_cast<hsize_t>(m.nxLocal)};
             Handle dxpl{check(H5Pcreate(H5P_DATASET_XFER), "creating a transfer list", tmp), H5Pclose};
             H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
             for (const auto& f : fields) {
@@ -123,11 +121,10 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
                                  "creating /fields/" + f.name, tmp),
                            H5Dclose};
                 stringAttribute(set.id, "units", f.units, tmp);
-                Handle memSpace{check(H5Screate_simple(2, count, nullptr), "making a dataspace", tmp),
-                                H5Sclose};
-                H5Sselect_hyperslab(fileSpace.id, H5S_SELECT_SET, start, nullptr, count, nullptr);
-                if (H5Dwrite(set.id, H5T_NATIVE_DOUBLE, memSpace.id, fileSpace.id, dxpl.id, f.data->data()) <
-                    0)
+                Handle memSpace{check(selectBoxes(fileSpace.id, m.boxes), "making a dataspace", tmp), H5Sclose};
+                const double none = 0.0;  // a rank with no cells still takes part, with a valid buffer
+                if (H5Dwrite(set.id, H5T_NATIVE_DOUBLE, memSpace.id, fileSpace.id, dxpl.id,
+                             f.data->empty() ? &none : f.data->data()) < 0)
                     throw OutputError("HDF5 error writing /fields/" + f.name + " to " + tmp.string() +
                                       " (disk full?)");
             }
