@@ -7,6 +7,8 @@ Usage: python3 io/sweep_table.py RUN_DIR [RUN_DIR...] [--times 0.5,1.6,3] [--mea
 standard error, and the lowest and the highest eroded fraction over its realisations.
 --pool: realisations of one value from several sweep folders (the same <key>=<value> name) are
 pooled into one row.
+With --mean, a last line says whether the mean eroded fraction falls with the value at every row
+time of the series (after the first erosion), and if not, where it rises most.
 
 Columns: the run, the eroded mass fraction at the given times (series.csv), the wall-jet maxima of
 |u_x| along A-A' in r/H (summary.json), the detached clusters (the most at any snapshot, and the
@@ -51,7 +53,35 @@ def mean_table(runs, times, pool):
         cells += [f"{np.mean(v[:, i]):.3f} ± {se[i]:.3f} ({np.min(v[:, i]):.3f}-{np.max(v[:, i]):.3f})"
                   for i in range(len(times))]
         print("| " + " | ".join(cells) + " |")
+    monotone_check(groups, value)
     return 0
+
+
+def monotone_check(groups, value):
+    """Means over the realisations on the common time axis of the series; reports the largest rise
+    of the mean from one value to the next."""
+    order = sorted(groups, key=lambda g: (value(g), g))
+    curves, grid = [], None
+    for g in order:
+        series = [np.genfromtxt(os.path.join(r, "series.csv"), delimiter=",", names=True) for r in groups[g]]
+        t_end = min(d["time"][-1] for d in series)
+        if grid is None:
+            grid = series[0]["time"][series[0]["time"] <= t_end + 1e-9]
+        grid = grid[grid <= t_end + 1e-9]
+        curves.append([np.interp(grid, d["time"], d["eroded_mass_fraction"]) for d in series])
+    means = np.array([np.mean([c[: len(grid)] for c in cs], axis=0) for cs in curves])
+    active = means[0] > 0.01
+    rise = np.diff(means, axis=0)  # value k+1 minus value k
+    worst = np.unravel_index(np.argmax(np.where(active, rise, -np.inf)), rise.shape)
+    bad = (rise > 0) & active
+    if not bad.any():
+        print(f"\nmonotone: the mean falls with the value at all {int(active.sum())} row times after the first 1 % "
+              f"(t = {grid[active][0]:g}-{grid[-1]:g} s)")
+    else:
+        k, i = worst
+        print(f"\nnot monotone at {int(bad.any(axis=0).sum())} of {int(active.sum())} row times after the first 1 %; "
+              f"largest rise {rise[k, i]:.3f} from {os.path.basename(order[k])} to {os.path.basename(order[k + 1])} "
+              f"at t = {grid[i]:g} s")
 
 
 def main(argv):
