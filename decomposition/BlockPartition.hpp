@@ -5,8 +5,8 @@
 // of a face cell, as the coupled halo sends; one population through a corner). Pure arithmetic
 // and METIS, no MPI: every rank can build the same partition from the same inputs.
 //
-// BlockLayout is the solver's use of it (decomposition.kind = "metis", fluid-only scenes): the
-// blocks, their frames and owners; lbdem-partition (docs/scaling.md) compares partitions with strips.
+// BlockLayout is the solver's use of it (decomposition.kind = "metis", fluid-only and particle-only
+// scenes): the blocks, their frames and owners; lbdem-partition (docs/scaling.md) compares partitions with strips.
 #pragma once
 
 #include <string>

@@ -1,4 +1,4 @@
-add_library(lbdem_decomposition StripLayout.cpp LatticeHalo.cpp Reduction.cpp ParticleExchange.cpp BlockPartition.cpp
+add_library(lbdem_decomposition StripLayout.cpp LatticeHalo.cpp Reduction.cpp ParticleDomain.cpp ParticleExchange.cpp BlockPartition.cpp
                                 BlockHalo.cpp)
 target_include_directories(lbdem_decomposition PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(lbdem_decomposition SYSTEM PRIVATE ${METIS_INCLUDE_DIR})

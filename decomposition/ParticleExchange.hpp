@@ -1,34 +1,39 @@
-// ParticleExchange: the four particle verbs of the strip decomposition, as LAMMPS names them.
-//   migrate  - particles whose centre left the strip move to the neighbour, with their wall history;
-//              pair records (contact and bond history) move to min(owner rank of their particles).
-//   borders  - ghost copies of every owned particle within `ghostRange` of a strip edge go to the
-//              neighbour; the lists are kept until the next neighbour build.
+// ParticleExchange: the four particle verbs between a rank and its peers (the ranks owning a strip
+// or a block near its own, ParticleDomain), as LAMMPS names them.
+//   migrate  - particles whose centre left the rank's strip or blocks move to the new owner, with
+//              their wall history; pair records (contact and bond history) move to min(owner rank
+//              of their particles).
+//   borders  - ghost copies of every owned particle go to each rank owning a strip or block closer
+//              than `ghostRange`; the lists are kept until the next neighbour build.
 //   forward  - each step, owners refresh their ghosts' position and velocity.
 //   reverse  - each step, the rank that computed a pair sends the reaction on a ghost to its owner,
 //              pair by pair (not summed), so the owner can add it in its canonical order.
 // Migration and ghost rebuilds happen together at neighbour builds (all ranks at once), when some
 // particle has moved more than half the skin; between builds a particle may be up to skin/2 past
-// its strip edge, which the ghost range covers. Strips must be at least ghostRange wide.
+// its owner's edge. Peers are the ranks closer than ghostRange + skin, so that a ghost, a migrant
+// and a pair record always go to a peer. One message per peer and verb, peers in ascending order.
 #pragma once
 
 #include <mpi.h>
 
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
-#include "decomposition/StripLayout.hpp"
+#include "decomposition/ParticleDomain.hpp"
 #include "lbdem/dem/ParticleSystem.hpp"
 
 namespace lbdem {
 
 class ParticleExchange {
 public:
-    ParticleExchange(MPI_Comm comm, const StripLayout& layout, double dx, double ghostRange);
+    ParticleExchange(MPI_Comm comm, ParticleDomain domain, double ghostRange, double skin);
 
-    /// The rank whose strip holds x (positions outside the domain go to the nearest strip).
-    int ownerOf(double x) const;
+    /// The rank whose strip or block holds (x, y) (positions outside the domain: the nearest).
+    int ownerOf(double x, double y) const { return domain_.ownerOf(x, y); }
     double ghostRange() const { return ghostRange_; }
+    const std::vector<int>& peers() const { return peers_; }
 
     void migrate(dem::ParticleSystem& sys);
     void borders(dem::ParticleSystem& sys);
@@ -39,31 +44,37 @@ public:
     void reverse(dem::ParticleSystem& sys);
     /// The held hydrodynamic load of the owned particles (store hx, hy, ht in SI: force and torque
     /// scale factors from lattice units) from per-column partials: partials of ghosts go to their
-    /// owners, and every particle adds its partials in global column order (left neighbour's, its
-    /// own, right neighbour's), so the load is the same bit for bit at any rank count.
-    void reduceHydro(dem::ParticleSystem& sys, const std::vector<dem::PartialLoad>& partials, double forceScale,
-                     double torqueScale);
+    /// owners, and every particle adds the partials of lower-rank peers, its own, then those of
+    /// higher-rank peers: on strips that is global column order, so the load is the same bit for
+    /// bit at any rank count (coupled scenes run on strips only).
+    void reduceHydro(dem::ParticleSystem& sys, const std::vector<dem::PartialLoad>& partials,
+                     double forceScale, double torqueScale);
 
     /// All ranks' keys, sorted (for global bond numbering).
     std::vector<std::pair<std::int64_t, std::int64_t>>
     allKeys(const std::vector<std::pair<std::int64_t, std::int64_t>>& local) const;
 
-
 private:
-    /// Sends `toLeft`/`toRight` and receives from the neighbours; `knownSizes` skips the size
-    /// handshake when both sides already know the counts (forward and reverse).
-    void swap(std::vector<double>& toLeft, std::vector<double>& toRight, std::vector<double>& fromLeft,
-              std::vector<double>& fromRight, bool knownSizes);
+    /// Sends to_[k] to peer k and receives from_[k] from it; `knownSizes` skips the size handshake
+    /// when both sides already know the counts (forward and reverse).
+    void swap(bool knownSizes);
+    /// The index of `rank` among the peers; throws std::runtime_error naming `what` and `id` if it
+    /// is none.
+    std::size_t peerOf(int rank, const char* what, std::int64_t id) const;
 
     MPI_Comm comm_;
     int rank_ = 0, ranks_ = 1;
-    int left_ = -1, right_ = -1; // neighbour ranks (-1: domain edge)
-    std::vector<double> edges_;  // strip edges in metres, ranks + 1
+    ParticleDomain domain_;
     double ghostRange_;
-    std::vector<int> sendLeft_, sendRight_; // owned indices ghosted to each side
-    int ghostsFromLeft_ = 0, ghostsFromRight_ = 0;
-    int reactionsFromLeft_ = 0, reactionsFromRight_ = 0;
-    std::vector<double> bufTL_, bufTR_, bufFL_, bufFR_;
+    std::vector<int> peers_;                      // ascending
+    std::vector<int> peerOf_;                     // by rank: index in peers_, -1 if not a peer
+    std::vector<std::vector<int>> sendLists_;     // per peer: owned indices ghosted there
+    std::vector<int> ghostsFrom_, reactionsFrom_; // per peer
+    std::vector<std::vector<double>> to_, from_;  // per peer
+    std::vector<std::size_t> marks_;              // per peer: where the pair count sits in to_
+    std::vector<long> sendSizes_, recvSizes_;
+    std::vector<MPI_Request> requests_;
+    std::vector<int> near_;
     std::vector<std::pair<std::int64_t, int>> idIndex_;
 };
 

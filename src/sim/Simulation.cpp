@@ -110,7 +110,7 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         MPI_Allgather(&mine, 1, MPI_DOUBLE, haloBytes_.data(), 1, MPI_DOUBLE, comm_);
     }
     if (dem_.enabled) {
-        if (ranks_ > 1)
+        if (ranks_ > 1 && !blockLayout_)
             for (int r = 0; r < ranks_; ++r)
                 if (layout_.width(r) * setup_.dx < dem_.ghostRange)
                     throw SceneError(
@@ -128,7 +128,10 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         particles_ = std::make_unique<dem::ParticleSystem>(dem_.laws, dem_.walls, dem_.density,
                                                            dem_.reducedGravity, dem_.erosionThreshold, rank_);
         particles_->setGeometry(dem_.rmax, dem_.skin);
-        exchange_ = std::make_unique<ParticleExchange>(comm_, layout_, setup_.dx, dem_.ghostRange);
+        exchange_ = std::make_unique<ParticleExchange>(
+            comm_,
+            blockLayout_ ? ParticleDomain::blocks(*blockLayout_, setup_.dx) : ParticleDomain::strips(layout_, setup_.dx),
+            dem_.ghostRange, dem_.skin);
     }
 
     if (coupled && hydraulicRatio_ * dem_.rmin < 0.75 * setup_.dx * (1.0 - 1e-9))

@@ -1,10 +1,12 @@
-// A fluid-only Simulation on METIS blocks (decomposition.kind = "metis"). Each rank runs the
+// A Simulation on METIS blocks (decomposition.kind = "metis"), fluid only. Each rank runs the
 // blocks BlockLayout gives it, every one a FluidLattice frame with its own boundary links; the
 // BlockHalo fills their ghosts from neighbour blocks, here or on other ranks. The results are
 // those of strips bit for bit: the same kernel and rules on the same global ghost values, the mass
 // summed in the strips' order (blockColumnMass), the fields written to the same global datasets.
-// Checkpoints hold the global populations, so a run continues on blocks or on strips alike. Not
-// yet on blocks: particles and load balance (refused with exit code 2).
+// Checkpoints hold the global populations, so a run continues on blocks or on strips alike. A
+// particle-only scene on blocks needs no lattice: only its ParticleExchange sees the blocks (laid
+// over the particle domain in cells of domain.dx, as its strips are). Not yet on blocks: coupled
+// scenes and load balance (refused with exit code 2).
 #include <algorithm>
 #include <cmath>
 
@@ -18,9 +20,9 @@ void Simulation::readDecompositionSetup(const Scene& scene) {
     const std::string kind = d.choice("kind", "strips", {"strips", "metis"});
     block_ = static_cast<int>(d.integer("block", 32, Range::closed(2, 1 << 20)));
     if (kind != "metis") return;
-    if (dem_.enabled || !setup_.fluid)
-        d.fail("kind", std::string("METIS partitions support fluid-only scenes so far (this scene has ") +
-                           (dem_.enabled ? "[particles]" : "no [fluid]") + "); use kind = \"strips\"");
+    if (dem_.enabled && setup_.fluid)
+        d.fail("kind", "METIS partitions support fluid-only and particle-only scenes so far (this scene couples "
+                       "[fluid] and [particles]); use kind = \"strips\"");
     if (balanceSteps_ > 0)
         d.fail("kind",
                "balance.every_steps moves strips; METIS blocks are balanced at the start (leave it 0)");

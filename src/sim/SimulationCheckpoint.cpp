@@ -334,7 +334,7 @@ void Simulation::restoreParticles(const io::CheckpointReader& r) {
     for (std::size_t k = 0; k < n; ++k) {
         if (ids[k] < 0 || ids[k] >= static_cast<std::int64_t>(n))
             throw std::runtime_error(r.file().string() + ": /particles/id holds " + std::to_string(ids[k]));
-        owner[static_cast<std::size_t>(ids[k])] = exchange_->ownerOf(x0[k]);
+        owner[static_cast<std::size_t>(ids[k])] = exchange_->ownerOf(x0[k], y0[k]);
     }
     std::vector<std::size_t> mine;
     for (std::size_t k = 0; k < n; ++k)

@@ -72,7 +72,7 @@ void Simulation::initialiseParticles() {
     particleMass_ = 0.0;
     for (const auto& s : dem_.particles) {
         particleMass_ += dem_.density * std::numbers::pi * s.r * s.r;
-        if (exchange_->ownerOf(s.x) == rank_) p.store().addOwned(s);
+        if (exchange_->ownerOf(s.x, s.y) == rank_) p.store().addOwned(s);
     }
     exchange_->borders(p);
     p.buildPairs();

@@ -1,6 +1,6 @@
 // ParticleStore: the discs known to one rank, struct of arrays. Indices [0, owned()) are the
-// particles whose centre lies in this rank's strip (as of the last neighbour build); indices
-// [owned(), size()) are ghost copies of other ranks' particles within interaction range of an edge.
+// particles whose centre lies in this rank's strip or blocks (as of the last neighbour build);
+// indices [owned(), size()) are ghost copies of other ranks' particles within interaction range.
 // SI units: m, m/s, rad/s, kg/m (mass per metre of thickness), N/m, N m/m. Global ids are dense,
 // 0..N-1, assigned when the bed is made; they fix every summation order.
 #pragma once

@@ -1,7 +1,7 @@
 // ParticleSystem: the serial DEM engine of one rank: the particle store, the pair records
 // (contact and bond history, one per interacting pair this rank owns), the linked-cell neighbour
 // build, the pair-force kernel, the per-particle force sum and the integrator. No MPI here: the
-// strip exchange (decomposition/ParticleExchange) moves particles, ghosts, records and reaction
+// exchange between ranks (decomposition/ParticleExchange) moves particles, ghosts, records and reaction
 // forces between ranks through the hooks below.
 //
 // Invariants. A pair is owned (stored and computed) by min(owner rank of its two particles); a
