@@ -6,8 +6,15 @@ ramped parabolic and a uniform inlet, outlets on the top and on a side (pressure
 from ghost cells), periodic x and y, MRT and BGK with and without a body force; the blocks are
 small, so that at every rank count block corners cross ranks, and in some runs three ranks meet at
 one corner (checked on run.json's block owners). A run continues from a checkpoint on either
-decomposition, bitwise. A scene with particles is refused (exit code 2), and so are bad
-decomposition keys."""
+decomposition, bitwise.
+
+Particle-only scenes on blocks (laid over the particle domain in cells of domain.dx, as its strips
+are) give the results of strips too: every /particles and /bonds dataset but the rank and
+series.csv at -np 2, 3 and 4 on blocks against -np 1 on strips, for a grain stream in free flight
+and head-on collisions, a bonded bed whose free face fails (bonds breaking, intact bonds between ranks), both on blocks
+narrower than the ghost range (ghosts reach past the next block), the bed deposition
+(bed.h5 bitwise), and restarts of the bonded bed from strips to blocks and back. A coupled scene is refused
+(exit code 2), and so are bad decomposition keys."""
 import argparse
 import glob
 import json
@@ -21,6 +28,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(__file__))
 from common import check, run, snapshots  # noqa: E402
 from rank_invariance import SCENES  # noqa: E402
+import particles  # noqa: E402
 
 METIS = ['--set', 'decomposition.kind="metis"']
 
@@ -52,6 +60,92 @@ def corners(info):
             diagonal += (quad[0] != quad[3]) + (quad[1] != quad[2])
             most = max(most, len(set(quad)))
     return diagonal, most
+
+
+def particle_content(path):
+    """content() of a snapshot or bed without the owning ranks (the one field that may differ)."""
+    return {k: v for k, v in content(path).items() if not k.startswith("particles/rank")}
+
+
+def particle_scenes(a, fails):
+    """Particle-only scenes: -np 1 on strips against -np 2, 3, 4 on blocks (and a restart)."""
+    def write(name, text):
+        path = os.path.join(a.work, name + ".toml")
+        with open(path, "w") as f:
+            f.write(text)
+        return path
+    settle = write("settle", particles.SETTLE)
+    bed = os.path.join(a.work, "settle_strips_np1", "bed.h5")
+    face = write("face", particles.BONDED.format(length=0.32, bed=bed, steps=3000,
+                                                 strength=3 * particles.DRHO_G * np.pi * 1.2e-3 ** 2))
+    stream = write("stream", particles.stream_scene())
+    snap = ["--set", "output.snapshot_interval=0.05"]
+    # (name, scene, extra arguments, block, rank counts on blocks)
+    cases = [("settle", settle, [], 12, (3,)),  # the bed deposition, bed.h5 included
+             ("face", face, snap, 7, (2, 3, 4)),  # blocks of 3.5 mm, the ghost range 3.8 mm
+             ("stream", stream, [], 6, (2, 3, 4))]
+    for name, scene, extra, block, counts in cases:
+        ref = os.path.join(a.work, name + "_strips_np1")
+        code, _, se = run(a.mpirun, a.lbdem, 1, [scene, "--out", ref, "--quiet"] + extra)
+        check(code == 0, f"{name}: strips at -np 1 (exit {code}) {se.strip()[-300:] if code else ''}", fails)
+        if code:
+            return
+        files = [os.path.basename(s) for s in snapshots(ref)] + (["bed.h5"] if name == "settle" else [])
+        want = {s: particle_content(os.path.join(ref, s)) for s in files}
+        series = open(os.path.join(ref, "series.csv")).read()
+        if name == "face":
+            last = want[files[-1]]
+            intact = np.frombuffer(last["bonds/intact"], dtype=np.int64)
+            check(0 < np.count_nonzero(intact == 0) < len(intact),
+                  f"face: {np.count_nonzero(intact == 0)} of {len(intact)} bonds broken in {len(files)} snapshots", fails)
+        for n in counts:
+            out = os.path.join(a.work, f"{name}_metis_np{n}")
+            code, _, se = run(a.mpirun, a.lbdem, n, [scene, "--out", out, "--quiet"] + extra + METIS
+                              + ["--set", f"decomposition.block={block}"])
+            check(code == 0, f"{name}: METIS blocks at -np {n} (exit {code}) {se.strip()[-300:] if code else ''}", fails)
+            if code:
+                continue
+            info = json.load(open(os.path.join(out, "run.json")))
+            got = [os.path.basename(s) for s in snapshots(out)] + (["bed.h5"] if name == "settle" else [])
+            differ = [] if got == files else ["the files"]
+            for s in files:
+                g = particle_content(os.path.join(out, s)) if s in got else {}
+                differ += [f"{s}:{k}" for k in sorted(set(g) | set(want[s])) if g.get(k) != want[s].get(k)]
+            with h5py.File(snapshots(out)[0], "r") as f0, h5py.File(snapshots(out)[-1], "r") as f1:
+                r0, r1 = np.array(f0["particles/rank"]), np.array(f1["particles/rank"])
+                across = 0
+                if "bonds" in f1:
+                    i, j, ok = (np.array(f1["bonds"][k]) for k in ("i", "j", "intact"))
+                    across = int(np.count_nonzero((r1[i] != r1[j]) & (ok == 1)))
+            check(not differ and info["decomposition"] == "metis" and len(set(r1)) == n
+                  and (across > 0 or name != "face"),
+                  f"{name} -np {n}: {info['blocks_x']} x {info['blocks_y']} blocks of {block}, by rank "
+                  f"{info['blocks_per_rank']}; {int(np.count_nonzero(r0 != r1))} grains changed rank"
+                  + (f", {across} intact bonds between ranks" if name == "face" else "")
+                  + f"; every /particles and /bonds dataset but the rank of {len(files)} files bitwise those of strips"
+                  f" {differ[:4]}", fails)
+            check(open(os.path.join(out, "series.csv")).read() == series, f"{name} -np {n}: series.csv identical", fails)
+    # a bonded run continues on blocks from a strips checkpoint and back
+    ref = os.path.join(a.work, "face_strips_np1")
+    blocks = METIS + ["--set", "decomposition.block=7"]
+    legs = [("strips -np 1 with checkpoints", 1, "ck_face_strips", None, []),
+            ("METIS -np 3 with checkpoints", 3, "ck_face_metis", None, blocks),
+            ("METIS -np 4 from a strips checkpoint", 4, "ck_face_strips_to_metis", "ck_face_strips", blocks),
+            ("strips -np 2 from a METIS checkpoint", 2, "ck_face_metis_to_strips", "ck_face_metis", [])]
+    for what, n, folder, start, kind in legs:
+        out = os.path.join(a.work, folder)
+        args = [face, "--out", out, "--quiet"] + snap + kind
+        if start is None:
+            args += ["--set", "checkpoint.every_steps=1500"]
+        else:
+            args += ["--restart", os.path.join(a.work, start, "checkpoint_00001500.h5")]
+        code, _, se = run(a.mpirun, a.lbdem, n, args)
+        snaps = [os.path.basename(s) for s in snapshots(out)]
+        same = code == 0 and len(snaps) >= 2 and all(
+            particle_content(os.path.join(out, s)) == particle_content(os.path.join(ref, s)) for s in snaps)
+        series = code == 0 and open(os.path.join(out, "series.csv")).read() == open(os.path.join(ref, "series.csv")).read()
+        check(same and series, f"face, {what}: {len(snaps)} snapshots and series.csv bitwise those of the "
+              f"uninterrupted strips (exit {code}) {se.strip()[-300:] if code else ''}", fails)
 
 
 def main():
@@ -118,11 +212,13 @@ def main():
                 check(open(os.path.join(out, f)).read() == text, f"{name} -np {n}: {f} identical", fails)
         meeting[name] = most_ranks
     check(max(meeting.values(), default=0) >= 3, f"three or more ranks meet at a block corner: {meeting}", fails)
-    # particles are not on blocks yet: refused before anything is written
+    particle_scenes(a, fails)
+    # coupled scenes are not on blocks yet: refused before anything is written
     out = os.path.join(a.work, "refused")
     code, so, se = run(a.mpirun, a.lbdem, 2, [os.path.join(a.cases, "disc_channel.toml"), "--out", out] + METIS)
-    check(code == 2 and "fluid-only" in so + se and not os.path.exists(out),
-          f"a scene with particles on METIS blocks is refused (exit {code}): {(so + se).strip().splitlines()[0][:200]}", fails)
+    check(code == 2 and "decomposition.kind" in so + se and "couples [fluid] and [particles]" in so + se
+          and not os.path.exists(out),
+          f"a coupled scene on METIS blocks is refused (exit {code}): {(so + se).strip().splitlines()[0][:200]}", fails)
     # checkpoints hold the global populations: a run continues on blocks from strips and back
     ref = os.path.join(a.work, "periodic_y_strips_np1")
     ckpt = ["--set", "checkpoint.every_steps=150"]
