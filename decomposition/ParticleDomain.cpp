@@ -77,13 +77,19 @@ std::vector<int> ParticleDomain::peers(int rank, double range) const {
     for (int a = 0; a < cols * rows_; ++a) {
         if (owner_[static_cast<std::size_t>(a)] != rank) continue;
         const int ai = a / rows_, aj = a % rows_;
-        for (int b = 0; b < cols * rows_; ++b) {
-            const int o = owner_[static_cast<std::size_t>(b)];
-            if (o == rank || near[static_cast<std::size_t>(o)]) continue;
-            const int bi = b / rows_, bj = b % rows_;
+        // only the rectangles whose edges lie within range of this one's can be closer than range
+        const int i0 = slot(xe_, xe_[static_cast<std::size_t>(ai)] - range),
+                  i1 = slot(xe_, xe_[static_cast<std::size_t>(ai) + 1] + range);
+        const int j0 = slot(ye_, ye_[static_cast<std::size_t>(aj)] - range),
+                  j1 = slot(ye_, ye_[static_cast<std::size_t>(aj) + 1] + range);
+        for (int bi = i0; bi <= i1; ++bi) {
             const double gx = gap(lower(xe_, ai), upper(xe_, ai), lower(xe_, bi), upper(xe_, bi));
-            const double gy = gap(lower(ye_, aj), upper(ye_, aj), lower(ye_, bj), upper(ye_, bj));
-            if (gx * gx + gy * gy < range * range) near[static_cast<std::size_t>(o)] = 1;
+            for (int bj = j0; bj <= j1; ++bj) {
+                const int o = owner_[static_cast<std::size_t>(bi) * rows_ + bj];
+                if (o == rank || near[static_cast<std::size_t>(o)]) continue;
+                const double gy = gap(lower(ye_, aj), upper(ye_, aj), lower(ye_, bj), upper(ye_, bj));
+                if (gx * gx + gy * gy < range * range) near[static_cast<std::size_t>(o)] = 1;
+            }
         }
     }
     std::vector<int> out;
