@@ -218,7 +218,7 @@ std::string Simulation::summary() const {
         s += setup_.summary(ranks_, fluidBytes());
     else
         s += log::cat("  domain         ", setup_.length, " m x ", setup_.height,
-                      " m, strips of dx = ", setup_.dx, " m\n  run            ", setup_.steps, " steps, ",
+                      " m, cells of dx = ", setup_.dx, " m\n  run            ", setup_.steps, " steps, ",
                       setup_.endTime, " s\n");
     if (particles_) s += dem_.summary();
     if (coupling_)
