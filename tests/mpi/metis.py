@@ -67,6 +67,24 @@ def particle_content(path):
     return {k: v for k, v in content(path).items() if not k.startswith("particles/rank")}
 
 
+def restart_legs(a, name, scene_args, legs, every, ref, compare, fails):
+    """Runs each leg (what, ranks, folder, folder to restart from or None, extra args): a fresh leg
+    writes a checkpoint every `every` steps, a restarted one continues from that step's; every
+    snapshot (by `compare`) and series.csv must be those of the uninterrupted run in `ref`."""
+    for what, n, folder, start, extra in legs:
+        out = os.path.join(a.work, folder)
+        args = scene_args + ["--out", out, "--quiet"] + extra
+        args += (["--set", f"checkpoint.every_steps={every}"] if start is None
+                 else ["--restart", os.path.join(a.work, start, f"checkpoint_{every:08d}.h5")])
+        code, _, se = run(a.mpirun, a.lbdem, n, args)
+        snaps = [os.path.basename(s) for s in snapshots(out)]
+        same = code == 0 and len(snaps) >= 2 and all(
+            compare(os.path.join(out, s)) == compare(os.path.join(ref, s)) for s in snaps)
+        series = code == 0 and open(os.path.join(out, "series.csv")).read() == open(os.path.join(ref, "series.csv")).read()
+        check(same and series, f"{name}, {what}: {len(snaps)} snapshots and series.csv bitwise those of the "
+              f"uninterrupted strips (exit {code}) {se.strip()[-300:] if code else ''}", fails)
+
+
 def particle_scenes(a, fails):
     """Particle-only scenes: -np 1 on strips against -np 2, 3, 4 on blocks (and a restart)."""
     def write(name, text):
@@ -132,20 +150,7 @@ def particle_scenes(a, fails):
             ("METIS -np 3 with checkpoints", 3, "ck_face_metis", None, blocks),
             ("METIS -np 4 from a strips checkpoint", 4, "ck_face_strips_to_metis", "ck_face_strips", blocks),
             ("strips -np 2 from a METIS checkpoint", 2, "ck_face_metis_to_strips", "ck_face_metis", [])]
-    for what, n, folder, start, kind in legs:
-        out = os.path.join(a.work, folder)
-        args = [face, "--out", out, "--quiet"] + snap + kind
-        if start is None:
-            args += ["--set", "checkpoint.every_steps=1500"]
-        else:
-            args += ["--restart", os.path.join(a.work, start, "checkpoint_00001500.h5")]
-        code, _, se = run(a.mpirun, a.lbdem, n, args)
-        snaps = [os.path.basename(s) for s in snapshots(out)]
-        same = code == 0 and len(snaps) >= 2 and all(
-            particle_content(os.path.join(out, s)) == particle_content(os.path.join(ref, s)) for s in snaps)
-        series = code == 0 and open(os.path.join(out, "series.csv")).read() == open(os.path.join(ref, "series.csv")).read()
-        check(same and series, f"face, {what}: {len(snaps)} snapshots and series.csv bitwise those of the "
-              f"uninterrupted strips (exit {code}) {se.strip()[-300:] if code else ''}", fails)
+    restart_legs(a, "face", [face] + snap, legs, 1500, ref, particle_content, fails)
 
 
 def main():
@@ -221,23 +226,12 @@ def main():
           f"a coupled scene on METIS blocks is refused (exit {code}): {(so + se).strip().splitlines()[0][:200]}", fails)
     # checkpoints hold the global populations: a run continues on blocks from strips and back
     ref = os.path.join(a.work, "periodic_y_strips_np1")
-    ckpt = ["--set", "checkpoint.every_steps=150"]
     legs = [("strips -np 1 with checkpoints", 1, "ck_strips", None, []),
             ("METIS -np 3 with checkpoints", 3, "ck_metis", None, METIS + ["--set", "decomposition.block=5"]),
             ("METIS -np 4 from a strips checkpoint", 4, "ck_strips_to_metis", "ck_strips",
              METIS + ["--set", "decomposition.block=4"]),
             ("strips -np 2 from a METIS checkpoint", 2, "ck_metis_to_strips", "ck_metis", [])]
-    for what, n, folder, start, extra in legs:
-        out = os.path.join(a.work, folder)
-        args = [scene_of("periodic_y"), "--out", out, "--quiet"] + extra
-        args += ckpt if start is None else ["--restart", os.path.join(a.work, start, "checkpoint_00000150.h5")]
-        code, _, se = run(a.mpirun, a.lbdem, n, args)
-        snaps = [os.path.basename(s) for s in snapshots(out)]
-        same = code == 0 and len(snaps) >= 2 and all(
-            content(os.path.join(out, s)) == content(os.path.join(ref, s)) for s in snaps)
-        series = code == 0 and open(os.path.join(out, "series.csv")).read() == open(os.path.join(ref, "series.csv")).read()
-        check(same and series, f"periodic_y, {what}: {len(snaps)} snapshots and series.csv bitwise those of the "
-              f"uninterrupted strips (exit {code}) {se.strip()[-300:] if code else ''}", fails)
+    restart_legs(a, "periodic_y", [scene_of("periodic_y")], legs, 150, ref, content, fails)
     # bad decomposition keys: exit code 2, the key and the allowed range or the way out named
     scene = scene_of("periodic_y")
     for n, sets, words in [(1, ["decomposition.block=1"], ["decomposition.block", "[2,"]),
