@@ -22,7 +22,10 @@ class BlockHalo {
 public:
     /// `fields`: the current populations of this rank's blocks, in BlockLayout::owned order (their
     /// sizes fix the offsets; the two fields of a block swap each step but share the layout).
-    BlockHalo(MPI_Comm comm, const BlockLayout& layout, const std::vector<PopulationField*>& fields);
+    /// `allNine`: every population of every ghost cell travels (coupled scenes: the refills read
+    /// the density of ghost cells).
+    BlockHalo(MPI_Comm comm, const BlockLayout& layout, const std::vector<PopulationField*>& fields,
+              bool allNine = false);
 
     /// Posts the receives, packs and sends the remote values, copies the local ones.
     void start(const std::vector<PopulationField*>& fields);

@@ -50,7 +50,7 @@ BlockGraph::BlockGraph(int nx, int ny, int block, double cellCost, const std::ve
         }
 }
 
-std::vector<int> BlockGraph::partition(int parts) const {
+std::vector<int> BlockGraph::partition(int parts, const std::vector<double>& shares) const {
     const int n = blocks();
     std::vector<int> part(static_cast<std::size_t>(n), 0);
     if (parts <= 1) return part;
@@ -63,12 +63,19 @@ std::vector<int> BlockGraph::partition(int parts) const {
     for (std::size_t k = 0; k < cost_.size(); ++k) vwgt[k] = std::max<idx_t>(1, static_cast<idx_t>(std::lround(1000.0 * cost_[k] / top)));
     for (std::size_t k = 0; k < edgeBytes_.size(); ++k) adjwgt[k] = static_cast<idx_t>(std::lround(edgeBytes_[k]));
     idx_t nv = n, ncon = 1, np = parts, cut = 0;
+    std::vector<real_t> tpwgts;  // the parts' target fractions of the total weight
+    if (static_cast<int>(shares.size()) == parts) {
+        double all = 0.0;
+        for (double v : shares) all += v;
+        for (double v : shares) tpwgts.push_back(static_cast<real_t>(v / all));
+    }
     idx_t options[METIS_NOPTIONS];
     METIS_SetDefaultOptions(options);
     options[METIS_OPTION_SEED] = 1;  // the same partition every time
     options[METIS_OPTION_UFACTOR] = 10;  // 1 % imbalance allowed
     const int status = METIS_PartGraphKway(&nv, &ncon, xadj.data(), adjncy.data(), vwgt.data(), nullptr, adjwgt.data(),
-                                           &np, nullptr, nullptr, options, &cut, out.data());
+                                           &np, tpwgts.empty() ? nullptr : tpwgts.data(), nullptr, options, &cut,
+                                           out.data());
     if (status != METIS_OK) throw std::runtime_error("METIS_PartGraphKway failed with status " + std::to_string(status));
     for (int k = 0; k < n; ++k) part[static_cast<std::size_t>(k)] = static_cast<int>(out[static_cast<std::size_t>(k)]);
     return part;
@@ -122,14 +129,31 @@ PartitionMetrics BlockGraph::strips(int parts, int minWidth) const {
     return m;
 }
 
-BlockLayout::BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY)
+BlockLayout::BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY,
+                         const std::vector<std::pair<double, double>>& points, double pointCost)
     : nx_(nx), ny_(ny), block_(block), bx_((nx + block - 1) / block), by_((ny + block - 1) / block),
       periodicX_(periodicX), periodicY_(periodicY), owned_(static_cast<std::size_t>(ranks)) {
     if (blocks() < ranks)
         throw std::invalid_argument("blocks of " + std::to_string(block) + " cells cut the " + std::to_string(nx) +
                                     " x " + std::to_string(ny) + " lattice into " + std::to_string(blocks()) +
                                     " blocks, fewer than the " + std::to_string(ranks) + " ranks");
-    owner_ = BlockGraph(nx, ny, block, 1.0, {}, 0.0).partition(ranks);
+    owner_ = BlockGraph(nx, ny, block, 1.0, points, pointCost).partition(ranks);
+    for (int id = 0; id < blocks(); ++id) owned_[static_cast<std::size_t>(owner(id))].push_back(id);
+}
+
+BlockLayout::BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY,
+                         const std::vector<double>& blockCost, const std::vector<double>& shares)
+    : BlockLayout(nx, ny, block, 1, periodicX, periodicY) {
+    if (static_cast<int>(blockCost.size()) != blocks())
+        throw std::invalid_argument("BlockLayout: " + std::to_string(blockCost.size()) + " block costs for " +
+                                    std::to_string(blocks()) + " blocks");
+    if (blocks() < ranks)
+        throw std::invalid_argument("blocks of " + std::to_string(block) + " cells cut the lattice into " +
+                                    std::to_string(blocks()) + " blocks, fewer than the " + std::to_string(ranks) + " ranks");
+    BlockGraph g(nx, ny, block, 1.0, {}, 0.0);
+    g.setCosts(blockCost);
+    owner_ = g.partition(ranks, shares);
+    owned_.assign(static_cast<std::size_t>(ranks), {});
     for (int id = 0; id < blocks(); ++id) owned_[static_cast<std::size_t>(owner(id))].push_back(id);
 }
 

@@ -33,8 +33,11 @@ public:
                double pointCost);
 
     int blocks() const { return bx_ * by_; }
-    /// METIS k-way partition into `parts` (block -> part); throws std::runtime_error if METIS fails.
-    std::vector<int> partition(int parts) const;
+    /// METIS k-way partition into `parts` (block -> part), each part's share of the total cost in
+    /// proportion to `shares` (empty: equal); throws std::runtime_error if METIS fails.
+    std::vector<int> partition(int parts, const std::vector<double>& shares = {}) const;
+    /// Replaces the blocks' costs (measured: the load balance).
+    void setCosts(const std::vector<double>& cost) { cost_ = cost; }
     PartitionMetrics metrics(const std::vector<int>& part, int parts) const;
     /// Strips of whole columns balanced on the same costs (StripLayout), measured the same way.
     PartitionMetrics strips(int parts, int minWidth) const;
@@ -48,13 +51,20 @@ private:
 };
 
 /// The lattice in blocks of `block` x `block` cells (id = i * blocksY + j, i the block column, the
-/// last row and column of blocks may be smaller), each owned by the rank METIS gives it (uniform
-/// cell cost: fluid only). Deterministic: every rank computes the same layout from the same inputs.
+/// last row and column of blocks may be smaller), each owned by the rank METIS gives it (vertex
+/// weight: the block's cells, plus `pointCost` cells' worth for each point (x, y in cells: the
+/// grains of a coupled scene) in it). Deterministic: every rank computes the same layout from the
+/// same inputs.
 class BlockLayout {
 public:
     /// Throws std::invalid_argument when there are fewer blocks than ranks, std::runtime_error if
     /// METIS fails.
-    BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY);
+    BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY,
+                const std::vector<std::pair<double, double>>& points = {}, double pointCost = 0.0);
+    /// The same with measured costs per block and the ranks' shares of the work (their speeds),
+    /// as the load balance gives them.
+    BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY, const std::vector<double>& blockCost,
+                const std::vector<double>& shares);
 
     int nx() const { return nx_; }
     int ny() const { return ny_; }

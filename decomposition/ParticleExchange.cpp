@@ -276,4 +276,85 @@ void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<dem::P
     }
 }
 
+void ParticleExchange::reduceHydroBlocks(ParticleSystem& sys, const std::vector<BlockLoads>& blocks,
+                                         double forceScale, double torqueScale) {
+    ParticleStore& s = sys.store();
+    const int owned = s.owned();
+    for (auto& b : to_) b.clear();
+    pieces_.clear();
+    // ghosts' partials go to their owners as records: id, column, first row, terms, then
+    // (fx, fy, t) or the terms; the owned ones are used in place
+    for (const BlockLoads& b : blocks) {
+        const std::vector<dem::PartialLoad>& parts = *b.partials;
+        for (std::size_t k = 0; k < parts.size(); ++k) {
+            const dem::PartialLoad& p = parts[k];
+            if (p.particle < 0) continue;  // a fixed ring
+            if (p.local < 0 || p.local >= s.size() || s.id[p.local] != p.particle)
+                throw std::runtime_error("hydrodynamic load for particle " + std::to_string(p.particle) +
+                                         ", unknown on rank " + std::to_string(rank_));
+            const bool split = (*b.split)[k] != 0;
+            const int n = split ? (*b.count)[k] : 0;
+            const double* v = split ? &(*b.terms)[static_cast<std::size_t>((*b.first)[k])].fx : &p.fx;
+            if (p.local < owned) {
+                pieces_.push_back({p.local, p.column, b.row0, n, v});
+                continue;
+            }
+            std::vector<double>& out = to_[peerOf(s.rank[p.local], "the hydrodynamic load of ghost", p.particle)];
+            const double head[4] = {static_cast<double>(p.particle), static_cast<double>(p.column),
+                                    static_cast<double>(b.row0), static_cast<double>(n)};
+            out.insert(out.end(), head, head + 4);
+            out.insert(out.end(), v, v + 3 * std::max(n, 1));
+        }
+    }
+    swap(false);
+    std::vector<std::pair<std::int64_t, int>>& index = idIndex_;
+    if (std::any_of(from_.begin(), from_.end(), [](const auto& b) { return !b.empty(); })) {
+        index.resize(static_cast<std::size_t>(owned));
+        for (int i = 0; i < owned; ++i) index[static_cast<std::size_t>(i)] = {s.id[i], i};
+        std::sort(index.begin(), index.end());
+    }
+    for (const auto& b : from_)
+        for (std::size_t k = 0; k + 3 < b.size();) {
+            const auto gid = static_cast<std::int64_t>(b[k]);
+            const int n = static_cast<int>(b[k + 3]);
+            auto it = std::lower_bound(index.begin(), index.end(), std::make_pair(gid, -1));
+            if (it == index.end() || it->first != gid)
+                throw std::runtime_error("rank " + std::to_string(rank_) + " received the load of particle " +
+                                         std::to_string(gid) + ", which it does not own");
+            pieces_.push_back({it->second, static_cast<int>(b[k + 1]), static_cast<int>(b[k + 2]), n, b.data() + k + 4});
+            k += 4 + 3 * static_cast<std::size_t>(std::max(n, 1));
+        }
+    // by particle (a counting sort), then each particle's few pieces by column and row
+    pieceStart_.assign(static_cast<std::size_t>(owned) + 1, 0);
+    for (const Piece& p : pieces_) ++pieceStart_[static_cast<std::size_t>(p.local) + 1];
+    for (std::size_t i = 1; i < pieceStart_.size(); ++i) pieceStart_[i] += pieceStart_[i - 1];
+    sorted_.resize(pieces_.size());
+    pieceFill_.assign(pieceStart_.begin(), pieceStart_.end() - 1);
+    for (const Piece& p : pieces_) sorted_[static_cast<std::size_t>(pieceFill_[static_cast<std::size_t>(p.local)]++)] = p;
+    for (int i = 0; i < owned; ++i) {
+        const auto a = sorted_.begin() + pieceStart_[static_cast<std::size_t>(i)],
+                   e = sorted_.begin() + pieceStart_[static_cast<std::size_t>(i) + 1];
+        std::sort(a, e, [](const Piece& x, const Piece& y) { return x.column != y.column ? x.column < y.column : x.row < y.row; });
+        // columns in order; a cut column's pieces by row, its links' terms in order
+        double hx = 0.0, hy = 0.0, ht = 0.0;
+        for (auto k = a; k != e;) {
+            double fx = 0.0, fy = 0.0, t = 0.0;
+            auto c = k;
+            for (; c != e && c->column == k->column; ++c)
+                for (int j = 0; j < std::max(c->terms, 1); ++j) {
+                    fx += c->v[3 * j];
+                    fy += c->v[3 * j + 1];
+                    t += c->v[3 * j + 2];
+                }
+            hx += fx;
+            hy += fy;
+            ht += t;
+            k = c;
+        }
+        s.hx[i] = hx * forceScale;
+        s.hy[i] = hy * forceScale;
+        s.ht[i] = ht * torqueScale;
+    }
+}
+
 } // namespace lbdem

@@ -26,6 +26,18 @@
 
 namespace lbdem {
 
+/// The partial loads of one lattice block (SolidCoupling): partials[k] is a whole column's sum
+/// unless split[k]; then its terms[first[k] ...] (count[k] links, in row order) continue in the
+/// blocks above or below, which start at other rows than `row0`.
+struct BlockLoads {
+    const std::vector<dem::PartialLoad>* partials;
+    const std::vector<std::uint8_t>* split;
+    const std::vector<int>* first;
+    const std::vector<int>* count;
+    const std::vector<dem::LinkLoad>* terms;
+    int row0;
+};
+
 class ParticleExchange {
 public:
     ParticleExchange(MPI_Comm comm, ParticleDomain domain, double ghostRange, double skin);
@@ -49,6 +61,12 @@ public:
     /// bit at any rank count (coupled scenes run on strips only).
     void reduceHydro(dem::ParticleSystem& sys, const std::vector<dem::PartialLoad>& partials,
                      double forceScale, double torqueScale);
+
+    /// The same load from METIS blocks, bit for bit that of strips: every particle adds its column
+    /// partials in column order, and a column cut by blocks is summed link by link, the blocks'
+    /// terms in row order (the order of a strip's column sum).
+    void reduceHydroBlocks(dem::ParticleSystem& sys, const std::vector<BlockLoads>& blocks, double forceScale,
+                           double torqueScale);
 
     /// All ranks' keys, sorted (for global bond numbering).
     std::vector<std::pair<std::int64_t, std::int64_t>>
@@ -76,6 +94,12 @@ private:
     std::vector<MPI_Request> requests_;
     std::vector<int> near_;
     std::vector<std::pair<std::int64_t, int>> idIndex_;
+    struct Piece {  // a block's part of one particle's column load (reduceHydroBlocks)
+        int local, column, row, terms;  // terms 0: a whole column's (fx, fy, t)
+        const double* v;                // its values (fx, fy, t per term), in place
+    };
+    std::vector<Piece> pieces_, sorted_;
+    std::vector<int> pieceStart_, pieceFill_;  // per owned particle: its first entry in sorted_
 };
 
 } // namespace lbdem

@@ -20,24 +20,32 @@ double columnOrderedSum(MPI_Comm comm, const StripLayout& layout, const std::vec
     return s;
 }
 
-double blockColumnMass(MPI_Comm comm, const BlockLayout& layout, const std::vector<const FluidLattice*>& blocks) {
+std::vector<double> blockColumnSums(MPI_Comm comm, const BlockLayout& layout, int channels,
+                                    const std::function<void(std::size_t k, double* sums, int stride)>& continueBlock) {
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
     const int nx = layout.nx();
-    const std::size_t n = static_cast<std::size_t>(d2q9::Q) * nx;
+    const std::size_t n = static_cast<std::size_t>(channels) * static_cast<std::size_t>(nx);
     std::vector<double> sums(n, 0.0), mine(n);
     const std::vector<int>& ids = layout.owned(rank);
     for (int row = 0; row < layout.blocksY(); ++row) {
         std::fill(mine.begin(), mine.end(), 0.0);
         for (std::size_t k = 0; k < ids.size(); ++k) {
             if (ids[k] % layout.blocksY() != row) continue;
-            const int x0 = blocks[k]->frame().x0, w = blocks[k]->frame().nx;
-            for (int i = 0; i < d2q9::Q; ++i)
-                std::copy_n(sums.begin() + i * nx + x0, w, mine.begin() + i * nx + x0);
-            blocks[k]->continueColumnSums(mine.data() + x0, nx);
+            const StripFrame f = layout.frame(ids[k]);
+            for (int c = 0; c < channels; ++c)
+                std::copy_n(sums.begin() + c * nx + f.x0, f.nx, mine.begin() + c * nx + f.x0);
+            continueBlock(k, mine.data() + f.x0, nx);
         }
         MPI_Allreduce(mine.data(), sums.data(), static_cast<int>(n), MPI_DOUBLE, MPI_SUM, comm);
     }
+    return sums;
+}
+
+double blockColumnMass(MPI_Comm comm, const BlockLayout& layout, const std::vector<const FluidLattice*>& blocks) {
+    const int nx = layout.nx();
+    const std::vector<double> sums = blockColumnSums(
+        comm, layout, d2q9::Q, [&](std::size_t k, double* s, int stride) { blocks[k]->continueColumnSums(s, stride); });
     double s = 0.0;
     for (int x = 0; x < nx; ++x) {
         double m = 0.0;

@@ -178,7 +178,7 @@ int runMain(int argc, char** argv, int rank) {
                 log::info(log::cat("lbdem: ", scene.name(), " on ", sim.layout().ranks(), " rank(s)\n", sim.summary(),
                                    "  output         ", opt.outDir.string()));
             else
-                log::info("balance: continuing on strips " + sim.layout().describe());
+                log::info("balance: continuing on\n" + sim.decompositionSummary());
             if (opt.restart.empty())
                 sim.initialise();
             else
@@ -191,9 +191,10 @@ int runMain(int argc, char** argv, int rank) {
                 break;
             }
             log::info(log::cat("balance: rebalancing: measured imbalance ", st.imbalance, ", expected ",
-                               st.predictedImbalance, " on the new strips"));
+                               st.predictedImbalance, " on the new partition"));
             opt.restart = st.lastCheckpoint;
             opt.columnWeights = st.columnWeights;
+            opt.blockWeights = st.blockWeights;
             opt.rankShares = st.rankShares;
             ++opt.rebalances;
         }

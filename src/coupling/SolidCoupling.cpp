@@ -18,8 +18,11 @@ double density(const PopulationField& f, int c) {
 }
 }  // namespace
 
-SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt, double remapTolerance)
-    : frame_(frame), ratio_(hydraulicRatio), dx_(dx), dt_(dt), tolerance_(remapTolerance), stride_(frame.ny + 2) {
+SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt, double remapTolerance,
+                             int domainRows, double margin)
+    : frame_(frame), ratio_(hydraulicRatio), dx_(dx), dt_(dt), tolerance_(remapTolerance), stride_(frame.ny + 2),
+      rows_(domainRows < 0 ? frame.ny : domainRows), margin_(margin), rowLo_(std::max(-1, -frame.y0)),
+      rowHi_(std::min(frame.ny, rows_ - 1 - frame.y0)) {
     const std::size_t cells = static_cast<std::size_t>(frame.nx + 2) * static_cast<std::size_t>(stride_);
     const std::size_t columns = static_cast<std::size_t>(frame.nx) + 2;
     solid_.assign(cells, -1);
@@ -30,16 +33,18 @@ SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, dou
     links_.resize(static_cast<std::size_t>(frame.nx));
     partials_.resize(static_cast<std::size_t>(frame.nx));
     partialOffset_.assign(static_cast<std::size_t>(frame.nx) + 1, 0);
-    oldColumn_.assign(static_cast<std::size_t>(frame.ny), -1);
+    oldColumn_.assign(static_cast<std::size_t>(frame.ny) + 2, -1);
     movedPerColumn_.assign(static_cast<std::size_t>(frame.nx), 0.0);
-    stats_.coveredMass.assign(static_cast<std::size_t>(frame.nx), 0.0);
-    stats_.refilledMass.assign(static_cast<std::size_t>(frame.nx), 0.0);
+    columnSplit_.assign(static_cast<std::size_t>(frame.nx), 0);
+    const std::size_t owned = static_cast<std::size_t>(frame.nx) * static_cast<std::size_t>(frame.ny);
+    stats_.coveredMass.assign(owned, 0.0);
+    stats_.refilledMass.assign(owned, 0.0);
 }
 
 void SolidCoupling::addLink(int disc, int cell, int gx, int gy, int i, double q) {
     std::vector<int>& parts = partials_[static_cast<std::size_t>(gx - frame_.x0)];
     if (parts.empty() || parts.back() != disc) parts.push_back(disc);
-    const int nx = frame_.nx, ny = frame_.ny, lx = gx - frame_.x0;
+    const int nx = frame_.nx, lx = gx - frame_.x0;
     Link l;
     l.cell = cell;
     l.partial = static_cast<int>(parts.size()) - 1;
@@ -49,13 +54,13 @@ void SolidCoupling::addLink(int disc, int cell, int gx, int gy, int i, double q)
     l.q = q;
     auto blocked = [&](int dx, int dy) {  // a particle's cell or the bottom/top domain edge
         const int yy = gy + dy;
-        if (yy < 0 || yy >= ny) return true;
+        if (yy < 0 || yy >= rows_) return true;
         return solid_[static_cast<std::size_t>(cell + dx * stride_ + dy)] >= 0;
     };
     l.pinched = static_cast<std::uint8_t>((blocked(0, 1) && blocked(0, -1)) || (blocked(1, 0) && blocked(-1, 0)));
     const int sx2 = lx - cx[i], sy2 = gy - cy[i];
     const int c2 = cell - cx[i] * stride_ - cy[i];
-    l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < ny && solid_[static_cast<std::size_t>(c2)] < 0) ? c2 : -1;
+    l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < rows_ && solid_[static_cast<std::size_t>(c2)] < 0) ? c2 : -1;
     links_[static_cast<std::size_t>(lx)].push_back(l);
 }
 
@@ -66,6 +71,15 @@ void SolidCoupling::computeSpan(int k) {
     Span& sp = spans_[static_cast<std::size_t>(k)];
     sp.x0 = static_cast<int>(std::floor(d.x - d.r)) - 1;
     const int x1 = static_cast<int>(std::ceil(d.x + d.r)) + 1;
+    // a circle whose span and dirty box (two more cells) miss this frame's map has no columns here
+    // (a block sees every particle of its rank)
+    const int boxLo = static_cast<int>(std::floor(d.y - d.r)) - 2, boxHi = static_cast<int>(std::ceil(d.y + d.r)) + 2;
+    if (x1 + 1 < frame_.x0 - 1 || sp.x0 - 1 > frame_.x0 + frame_.nx || boxHi < frame_.y0 + rowLo_ ||
+        boxLo > frame_.y0 + rowHi_) {
+        sp.lo.clear();
+        sp.hi.clear();
+        return;
+    }
     sp.lo.assign(static_cast<std::size_t>(x1 - sp.x0 + 1), 1);
     sp.hi.assign(sp.lo.size(), 0);  // empty: lo > hi
     auto inside = [&](int gx, int gy) {
@@ -82,14 +96,14 @@ void SolidCoupling::computeSpan(int k) {
         while (yb >= ya && !inside(gx, yb)) --yb;
         while (inside(gx, yb + 1)) ++yb;
         sp.lo[static_cast<std::size_t>(gx - sp.x0)] = std::max(ya, 0);
-        sp.hi[static_cast<std::size_t>(gx - sp.x0)] = std::min(yb, frame_.ny - 1);
+        sp.hi[static_cast<std::size_t>(gx - sp.x0)] = std::min(yb, rows_ - 1);
     }
 }
 
 void SolidCoupling::dirtyRange(int gxa, int gxb, int ya, int yb) {
     const int a = std::max(gxa - frame_.x0, -1), b = std::min(gxb - frame_.x0, frame_.nx);
-    ya = std::max(ya, 0);
-    yb = std::min(yb, frame_.ny - 1);
+    ya = std::max(ya - frame_.y0, rowLo_);  // local rows from here on
+    yb = std::min(yb - frame_.y0, rowHi_);
     if (ya > yb) return;
     for (int lx = a; lx <= b; ++lx) {
         const std::size_t c = static_cast<std::size_t>(lx + 1);
@@ -125,28 +139,26 @@ void SolidCoupling::dirtyDisc(const Disc& d, const Span& sp) {
 }
 
 void SolidCoupling::markColumn(int lx, const PopulationField& f) {
-    const std::size_t column = static_cast<std::size_t>(lx + 1);
-    for (const Rows& r : dirtyRows_[column]) markRows(lx, r.lo, r.hi, f);  // rows increasing
+    for (const Rows& r : dirtyRows_[slot(lx)]) markRows(lx, r.lo, r.hi, f);  // rows increasing
 }
 
 void SolidCoupling::markRows(int lx, int y0, int y1, const PopulationField& f) {
-    const int nx = frame_.nx, gx = frame_.x0 + lx;
-    const std::size_t column = static_cast<std::size_t>(lx + 1);
+    const int nx = frame_.nx, ny = frame_.ny, gx = frame_.x0 + lx, Y0 = frame_.y0;
     const int base = (lx + 1) * stride_ + 1;
-    int* col = solid_.data() + base;
-    for (int gy = y0; gy <= y1; ++gy) {
-        oldColumn_[static_cast<std::size_t>(gy)] = col[gy];
-        col[gy] = -1;
+    int* col = solid_.data() + base;  // col[y], local row y in [-1, ny]
+    for (int y = y0; y <= y1; ++y) {
+        oldColumn_[static_cast<std::size_t>(y + 1)] = col[y];
+        col[y] = -1;
     }
     // particles: a cell in two circles goes to the lower id
-    for (int e = columnDiscStart_[column]; e < columnDiscStart_[column + 1]; ++e) {
+    for (int e = columnDiscStart_[slot(lx)]; e < columnDiscStart_[slot(lx) + 1]; ++e) {
         const int k = columnDiscs_[static_cast<std::size_t>(e)];
         const Span& sp = spans_[static_cast<std::size_t>(k)];
         const std::size_t j = static_cast<std::size_t>(gx - sp.x0);
         const std::int64_t id = discs_[static_cast<std::size_t>(k)].id;
-        const int lo = std::max(sp.lo[j], y0), hi = std::min(sp.hi[j], y1);
-        for (int gy = lo; gy <= hi; ++gy) {
-            int& owner = col[gy];
+        const int lo = std::max(sp.lo[j] - Y0, y0), hi = std::min(sp.hi[j] - Y0, y1);
+        for (int y = lo; y <= hi; ++y) {
+            int& owner = col[y];
             if (owner < 0 || id < discs_[static_cast<std::size_t>(owner)].id) owner = k;
         }
     }
@@ -155,42 +167,62 @@ void SolidCoupling::markRows(int lx, int y0, int y1, const PopulationField& f) {
     for (std::size_t g = 0; g < rings_.size(); ++g) {
         const int k = nDiscs + static_cast<int>(g);
         const Disc& d = discs_[static_cast<std::size_t>(k)];
-        for (int gy = y0; gy <= y1; ++gy) {
-            const double ex = gx - d.x, ey = gy - d.y;
-            if (ex * ex + ey * ey < d.r * d.r || col[gy] >= 0) continue;
-            col[gy] = k;
+        for (int y = y0; y <= y1; ++y) {
+            const double ex = gx - d.x, ey = Y0 + y - d.y;
+            if (ex * ex + ey * ey < d.r * d.r || col[y] >= 0) continue;
+            col[y] = k;
         }
     }
-    // compare with the last map, rows increasing (cell order: the mass sums)
+    // compare with the last map, rows increasing
+    const bool ownColumn = lx >= 0 && lx < nx;
     int change = 0;
-    for (int gy = y0; gy <= y1; ++gy) {
-        const int before = oldColumn_[static_cast<std::size_t>(gy)], now = col[gy];
-        change += (now >= 0) - (before >= 0);
-        if (before < 0 && now >= 0 && lx >= 0 && lx < nx) {
+    for (int y = y0; y <= y1; ++y) {
+        const int before = oldColumn_[static_cast<std::size_t>(y + 1)], now = col[y];
+        const bool own = ownColumn && y >= 0 && y < ny;
+        if (own) change += (now >= 0) - (before >= 0);
+        if (before < 0 && now >= 0 && own) {
             ++stats_.covered;
-            stats_.coveredMass[static_cast<std::size_t>(lx)] += density(f, base + gy);
+            stats_.coveredMass[static_cast<std::size_t>(lx * ny + y)] += density(f, base + y);
         } else if (before >= 0 && now < 0) {
-            const SolidCell s{base + gy, lx, gy, before};
-            if (lx == -1) ghostRefill_[0].push_back(gy);
-            else if (lx == nx) ghostRefill_[1].push_back(gy);
-            else if (lx == 0 || lx == nx - 1) lateRefill_.push_back(s);
+            const SolidCell s{base + y, lx, y, before};
+            if (!own) {  // a ghost cell: refilled by the strip or block owning it
+                ghostCells_.push_back({lx, y});
+                if (lx == -1) ghostRefill_[0].push_back(y);
+                else if (lx == nx) ghostRefill_[1].push_back(y);
+                continue;
+            }
+            if (lx == 0 || lx == nx - 1) lateRefill_.push_back(s);
             else earlyRefill_.push_back(s);
-            if (lx == 0) edgeRefill_[0].push_back(gy);
-            if (lx == nx - 1) edgeRefill_[1].push_back(gy);
+            if (lx == 0) edgeRefill_[0].push_back(y);
+            if (lx == nx - 1) edgeRefill_[1].push_back(y);
+            if (lx == 0 || lx == nx - 1 || y == 0 || y == ny - 1) edgeCells_.push_back({lx, y});
         }
     }
-    if (lx >= 0 && lx < nx) stats_.solidCells += change;  // this strip's cells (not the ghost columns)
+    stats_.solidCells += change;  // this frame's cells (not the ghosts)
+}
+
+void SolidCoupling::linkRows(int k, int gx, int& ylo, int& yhi) const {
+    const Span& sp = spans_[static_cast<std::size_t>(k)];
+    const int ncol = static_cast<int>(sp.lo.size()), j = gx - sp.x0;
+    ylo = rows_;
+    yhi = -1;
+    for (int jj = std::max(j - 1, 0); jj <= std::min(j + 1, ncol - 1); ++jj)
+        if (sp.lo[static_cast<std::size_t>(jj)] <= sp.hi[static_cast<std::size_t>(jj)]) {
+            ylo = std::min(ylo, sp.lo[static_cast<std::size_t>(jj)] - 1);
+            yhi = std::max(yhi, sp.hi[static_cast<std::size_t>(jj)] + 1);
+        }
+    ylo = std::max(ylo, 0);
+    yhi = std::min(yhi, rows_ - 1);
 }
 
 // Links from the column's fluid cells into the circles, disc by disc, then rows, then directions:
 // the order of each (particle, column) force sum.
 void SolidCoupling::linkColumn(int lx) {
-    const int ny = frame_.ny, gx = frame_.x0 + lx;
-    const std::size_t column = static_cast<std::size_t>(lx + 1);
-    const std::vector<Rows>& dirtyRows = dirtyRows_[column];
-    auto touchesDirty = [&](int a, int b) {  // rows [a, b] meet a changed interval
+    const int gx = frame_.x0 + lx, Y0 = frame_.y0, rowA = Y0, rowB = Y0 + frame_.ny - 1;  // this frame's rows
+    const std::vector<Rows>& dirtyRows = dirtyRows_[slot(lx)];
+    auto touchesDirty = [&](int a, int b) {  // global rows [a, b] meet a changed interval
         for (const Rows& r : dirtyRows)
-            if (r.lo <= b && a <= r.hi) return true;
+            if (r.lo + Y0 <= b && a <= r.hi + Y0) return true;
         return false;
     };
     std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
@@ -202,7 +234,7 @@ void SolidCoupling::linkColumn(int lx) {
     links.clear();
     parts.clear();
     std::size_t op = 0, ol = 0;  // cursors into the old partials and links
-    for (int e = columnDiscStart_[column]; e < columnDiscStart_[column + 1]; ++e) {
+    for (int e = columnDiscStart_[slot(lx)]; e < columnDiscStart_[slot(lx) + 1]; ++e) {
         const int k = columnDiscs_[static_cast<std::size_t>(e)];
         const Disc& d = discs_[static_cast<std::size_t>(k)];
         const Span& sp = spans_[static_cast<std::size_t>(k)];
@@ -210,15 +242,11 @@ void SolidCoupling::linkColumn(int lx) {
         auto lo = [&](int jj) { return jj >= 0 && jj < ncol ? sp.lo[static_cast<std::size_t>(jj)] : 1; };
         auto hi = [&](int jj) { return jj >= 0 && jj < ncol ? sp.hi[static_cast<std::size_t>(jj)] : 0; };
         // fluid cells next to the circle: within one row of the chords of this and the
-        // neighbouring columns, outside this column's chord
-        int ylo = ny, yhi = -1;
-        for (int jj = j - 1; jj <= j + 1; ++jj)
-            if (lo(jj) <= hi(jj)) {
-                ylo = std::min(ylo, lo(jj) - 1);
-                yhi = std::max(yhi, hi(jj) + 1);
-            }
-        ylo = std::max(ylo, 0);
-        yhi = std::min(yhi, ny - 1);
+        // neighbouring columns, outside this column's chord; in this frame's rows
+        int ylo, yhi;
+        linkRows(k, gx, ylo, yhi);
+        ylo = std::max(ylo, rowA);
+        yhi = std::min(yhi, rowB);
         while (op < oldPartials_.size() && oldPartials_[op] < k) {  // discs without links now
             while (ol < oldLinks_.size() && oldLinks_[ol].partial == static_cast<int>(op)) ++ol;
             ++op;
@@ -245,11 +273,11 @@ void SolidCoupling::linkColumn(int lx) {
                 gy = hi(j);
                 continue;
             }
-            const int c = (lx + 1) * stride_ + gy + 1;
+            const int c = (lx + 1) * stride_ + gy - Y0 + 1;
             if (solid_[static_cast<std::size_t>(c)] >= 0) continue;
             for (int i = 1; i < Q; ++i) {
                 const int sy = gy + cy[i];
-                if (sy < 0 || sy >= ny) continue;
+                if (sy < 0 || sy >= rows_) continue;
                 const int cs = c + cx[i] * stride_ + cy[i];
                 if (solid_[static_cast<std::size_t>(cs)] != k) continue;
                 // first crossing of the ray x_f + t c_i with the circle, t in (0, 1]
@@ -268,15 +296,15 @@ void SolidCoupling::linkColumn(int lx) {
     for (std::size_t g = 0; g < rings_.size(); ++g) {
         const int k = nDiscs + static_cast<int>(g);
         const Disc& d = discs_[static_cast<std::size_t>(k)];
-        for (int gy = 0; gy < ny; ++gy) {
+        for (int gy = rowA; gy <= rowB; ++gy) {
             const double px = gx - d.x, py = gy - d.y;
             const double r2 = px * px + py * py;
             if (r2 >= d.r * d.r || r2 < (d.r - 2.0) * (d.r - 2.0)) continue;
-            const int c = (lx + 1) * stride_ + gy + 1;
+            const int c = (lx + 1) * stride_ + gy - Y0 + 1;
             if (solid_[static_cast<std::size_t>(c)] >= 0) continue;
             for (int i = 1; i < Q; ++i) {
                 const int sy = gy + cy[i];
-                if (sy < 0 || sy >= ny) continue;
+                if (sy < 0 || sy >= rows_) continue;
                 const int cs = c + cx[i] * stride_ + cy[i];
                 if (solid_[static_cast<std::size_t>(cs)] != k) continue;
                 const double a = cx[i] * cx[i] + cy[i] * cy[i];
@@ -323,7 +351,11 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
     previousDiscs_.swap(discs_);
     discs_.resize(static_cast<std::size_t>(n));
     const double toLattice = dt_ / dx_, tol2 = tolerance_ * tolerance_;
-    for (int k = 0; k < n; ++k) {
+    if (full) {  // every disc now; the candidates are chosen below
+        candidates_.resize(static_cast<std::size_t>(n));
+        for (int k = 0; k < n; ++k) candidates_[static_cast<std::size_t>(k)] = k;
+    }
+    for (int k : candidates_) {
         Disc& d = discs_[static_cast<std::size_t>(k)];
         d.x = p.x[k] / dx_ - 0.5;
         d.y = p.y[k] / dx_ - 0.5;
@@ -362,16 +394,32 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
         mappedIds_.assign(p.id.begin(), p.id.begin() + n);
         spans_.resize(static_cast<std::size_t>(n));
         for (int k = 0; k < n; ++k) computeSpan(k);
-        dirtyRange(frame_.x0 - 1, frame_.x0 + nx, 0, frame_.ny - 1);
+        dirtyRange(frame_.x0 - 1, frame_.x0 + nx, frame_.y0 + rowLo_, frame_.y0 + rowHi_);
+        // a block looks only at the discs that can reach it before the next layout (they move
+        // less than the margin in between); a strip at all
+        seen_.assign(static_cast<std::size_t>(n), 1);
+        if (margin_ >= 0.0) {
+            candidates_.clear();
+            for (int k = 0; k < n; ++k) {
+                const Disc& d = discs_[static_cast<std::size_t>(k)];
+                const double reach = d.r + 3.0 + margin_;
+                const bool near = d.x + reach >= frame_.x0 - 1 && d.x - reach <= frame_.x0 + nx &&
+                                  d.y + reach >= frame_.y0 + rowLo_ && d.y - reach <= frame_.y0 + rowHi_;
+                seen_[static_cast<std::size_t>(k)] = near;
+                if (near) candidates_.push_back(k);
+            }
+        }
     } else {
-        for (int k = 0; k < n; ++k) {
+        for (int k : candidates_) {
             const Disc& d = discs_[static_cast<std::size_t>(k)];
             const Disc& o = previousDiscs_[static_cast<std::size_t>(k)];
             if (d.x == o.x && d.y == o.y && d.r == o.r) continue;
             ++stats_.discsMoved;
             {  // the load balance counts the map's work where the circle is
                 const int lx = static_cast<int>(std::lround(d.x)) - frame_.x0;
+                const int ly = static_cast<int>(std::lround(d.y)) - frame_.y0;
                 if (lx >= 0 && lx < nx) movedPerColumn_[static_cast<std::size_t>(lx)] += 1.0;
+                if (lx >= 0 && lx < nx && ly >= 0 && ly < frame_.ny) movedInFrame_ += 1.0;
             }
             dirtyDisc(o, spans_[static_cast<std::size_t>(k)]);  // its old place (the span is still the old one)
             computeSpan(k);
@@ -397,6 +445,8 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
         edgeRefill_[s].clear();
         ghostRefill_[s].clear();
     }
+    edgeCells_.clear();
+    ghostCells_.clear();
     if (!dirtyNow_.empty()) {
         // the discs whose span meets each column [-1, nx] (CSR, disc order)
         columnDiscStart_.assign(static_cast<std::size_t>(nx) + 3, 0);
@@ -404,7 +454,7 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
             a = std::max(sp.x0 - frame_.x0, -1) + 1;
             b = std::min(sp.x0 + static_cast<int>(sp.lo.size()) - 1 - frame_.x0, nx) + 1;
         };
-        for (int k = 0; k < n; ++k) {
+        for (int k : candidates_) {  // the others have no span here
             int a, b;
             clip(spans_[static_cast<std::size_t>(k)], a, b);
             for (int c = a; c <= b; ++c) ++columnDiscStart_[static_cast<std::size_t>(c) + 1];
@@ -413,7 +463,7 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
         columnDiscs_.resize(static_cast<std::size_t>(columnDiscStart_.back()));
         std::vector<int>& fill = scratch_;
         fill.assign(columnDiscStart_.begin(), columnDiscStart_.end() - 1);
-        for (int k = 0; k < n; ++k) {
+        for (int k : candidates_) {  // the others have no span here
             int a, b;
             clip(spans_[static_cast<std::size_t>(k)], a, b);
             for (int c = a; c <= b; ++c) columnDiscs_[static_cast<std::size_t>(fill[static_cast<std::size_t>(c)]++)] = k;
@@ -425,30 +475,58 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
     }
     for (int column : dirtyNow_) previousRows_[static_cast<std::size_t>(column)] = dirtyRows_[static_cast<std::size_t>(column)];
     dirtyBefore_.swap(dirtyNow_);
-    // the step's partial forces, column by column; their discs
+    // the step's partial forces, column by column; their discs; the split ones (a block's column
+    // whose links for that disc may continue above or below it) and where their terms go
     forces_.clear();
     partialDisc_.clear();
+    partialSplit_.clear();
+    partialLoadStart_.clear();
+    partialLoadCount_.clear();
+    partialFirstLink_.clear();
+    int terms = 0;
+    const bool cutsColumns = frame_.y0 > 0 || frame_.ny < rows_;  // a block (a strip holds whole columns)
     for (int lx = 0; lx < nx; ++lx) {
         partialOffset_[static_cast<std::size_t>(lx)] = static_cast<int>(forces_.size());
+        const std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
+        const int gx = frame_.x0 + lx;
+        std::uint8_t anySplit = 0;
+        std::size_t l = 0;
         for (int k : partials_[static_cast<std::size_t>(lx)]) {
             const std::int64_t id = discs_[static_cast<std::size_t>(k)].id;
-            forces_.push_back({id, frame_.x0 + lx, id < 0 ? -1 : k, 0.0, 0.0, 0.0});
+            forces_.push_back({id, gx, id < 0 ? -1 : k, 0.0, 0.0, 0.0});
             partialDisc_.push_back(k);
+            const int part = static_cast<int>(partialDisc_.size()) - 1 - partialOffset_[static_cast<std::size_t>(lx)];
+            const std::size_t first = l;
+            while (cutsColumns && l < links.size() && links[l].partial == part) ++l;  // its links (blocks)
+            int ylo = 0, yhi = -1;
+            if (id >= 0 && cutsColumns) linkRows(k, gx, ylo, yhi);
+            const std::uint8_t split = id >= 0 && cutsColumns && (ylo < frame_.y0 || yhi >= frame_.y0 + frame_.ny);
+            anySplit |= split;
+            partialSplit_.push_back(split);
+            partialFirstLink_.push_back(static_cast<int>(first));
+            partialLoadStart_.push_back(terms);
+            partialLoadCount_.push_back(split ? static_cast<int>(l - first) : 0);
+            if (split) terms += static_cast<int>(l - first);
         }
+        columnSplit_[static_cast<std::size_t>(lx)] = anySplit;
     }
     partialOffset_[static_cast<std::size_t>(nx)] = static_cast<int>(forces_.size());
+    linkLoads_.resize(static_cast<std::size_t>(terms));
 }
 
 void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cells) {
     for (const SolidCell& s : cells) {
         double rho = 0.0;
         int n = 0;
-        const int lx = s.lx, gy = s.y;
+        const int lx = s.lx, gy = frame_.y0 + s.y;
         const Disc& d = previousDiscs_[static_cast<std::size_t>(s.owner)];  // it covered the cell
         const double ux = d.ux - d.w * (gy - d.y), uy = d.uy + d.w * (frame_.x0 + lx - d.x);
         for (int i = 1; i < Q; ++i) {
+            // fluid neighbours in the domain (a ghost cell of a wall, inlet or outlet holds only
+            // the populations its rule writes); a ghost cell is [-1, nx] x [-1, ny] locally
             const int nbx = lx + cx[i], nby = gy + cy[i];
-            if (nbx < -1 || nbx > frame_.nx || nby < 0 || nby >= frame_.ny) continue;
+            if (nbx < -1 || nbx > frame_.nx || nby < 0 || nby >= rows_) continue;
+            if ((nbx == -1 && frame_.leftIsDomainEdge) || (nbx == frame_.nx && frame_.rightIsDomainEdge)) continue;
             const int nb = s.cell + cx[i] * stride_ + cy[i];
             if (solid_[static_cast<std::size_t>(nb)] >= 0 || wasSolid_[static_cast<std::size_t>(nb)]) continue;
             rho += density(f, nb);
@@ -457,11 +535,12 @@ void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cel
         rho = n > 0 ? rho / n : 1.0;
         for (int i = 0; i < Q; ++i) f.dir(i)[s.cell] = equilibrium(i, rho, ux, uy);
         ++stats_.refilled;
-        stats_.refilledMass[static_cast<std::size_t>(lx)] += rho;
+        stats_.refilledMass[static_cast<std::size_t>(lx * frame_.ny + s.y)] += rho;
     }
 }
 
-void SolidCoupling::fillColumn(PopulationField& f, int lx) {
+template <bool Record>
+void SolidCoupling::fillColumnT(PopulationField& f, int lx) {
     const int stride = stride_;
     const int offset = partialOffset_[static_cast<std::size_t>(lx)];
     const std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
@@ -496,9 +575,16 @@ void SolidCoupling::fillColumn(PopulationField& f, int lx) {
         const double fx = (cx[i] - uwx) * fi + (cx[i] + uwx) * v - 2.0 * w[i] * cx[i];
         const double fy = (cy[i] - uwy) * fi + (cy[i] + uwy) * v - 2.0 * w[i] * cy[i];
         ColumnForce& out = forces_[static_cast<std::size_t>(partial)];
+        const double t = rx * fy - ry * fx;
         out.fx += fx;
         out.fy += fy;
-        out.t += rx * fy - ry * fx;
+        out.t += t;
+        if constexpr (Record) {  // a split partial's terms, for the owner's sum in row order
+            const std::size_t p = static_cast<std::size_t>(partial);
+            if (partialSplit_[p])
+                linkLoads_[static_cast<std::size_t>(partialLoadStart_[p]) + k -
+                           static_cast<std::size_t>(partialFirstLink_[p])] = {fx, fy, t};
+        }
     }
 }
 
@@ -522,11 +608,12 @@ void SolidCoupling::applyLateLinks(PopulationField& f) {
 
 void SolidCoupling::paintSolid(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const {
     for (int lx = 0; lx < frame_.nx; ++lx)
-        for (int gy = 0; gy < frame_.ny; ++gy) {
-            const int owner = solid_[static_cast<std::size_t>((lx + 1) * stride_ + gy + 1)];
+        for (int y = 0; y < frame_.ny; ++y) {
+            const int owner = solid_[static_cast<std::size_t>((lx + 1) * stride_ + y + 1)];
             if (owner < 0) continue;
             const Disc& d = discs_[static_cast<std::size_t>(owner)];
-            const std::size_t k = static_cast<std::size_t>(gy) * static_cast<std::size_t>(frame_.nx) + static_cast<std::size_t>(lx);
+            const int gy = frame_.y0 + y;
+            const std::size_t k = static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.nx) + static_cast<std::size_t>(lx);
             rho[k] = 1.0;
             ux[k] = d.ux - d.w * (gy - d.y);
             uy[k] = d.uy + d.w * (frame_.x0 + lx - d.x);
@@ -535,10 +622,11 @@ void SolidCoupling::paintSolid(std::vector<double>& rho, std::vector<double>& ux
 
 void SolidCoupling::settleSolid(PopulationField& f) const {
     for (int lx = -1; lx <= frame_.nx; ++lx)
-        for (int gy = 0; gy < frame_.ny; ++gy) {
-            const int c = (lx + 1) * stride_ + gy + 1;
+        for (int y = rowLo_; y <= rowHi_; ++y) {
+            const int c = (lx + 1) * stride_ + y + 1;
             const int owner = solid_[static_cast<std::size_t>(c)];
             if (owner < 0) continue;
+            const int gy = frame_.y0 + y;
             const Disc& d = discs_[static_cast<std::size_t>(owner)];
             const double ux = d.ux - d.w * (gy - d.y), uy = d.uy + d.w * (frame_.x0 + lx - d.x);
             for (int i = 0; i < Q; ++i) f.dir(i)[c] = equilibrium(i, 1.0, ux, uy);

@@ -77,6 +77,18 @@ void FluidLattice::continueColumnSums(double* sums, int stride) const {
         }
 }
 
+void FluidLattice::continueMaskedColumnSums(double* sums) const {
+    for (int x = 0; x < frame_.nx; ++x) {
+        const int c0 = src_->index(x, 0);
+        double s = sums[x];
+        for (int y = 0; y < frame_.ny; ++y) {
+            if ((*mask_)[static_cast<std::size_t>(c0 + y)] >= 0) continue;
+            for (int i = 0; i < Q; ++i) s += src_->dir(i)[c0 + y];
+        }
+        sums[x] = s;
+    }
+}
+
 double FluidLattice::maxSpeed(int& xAt, int& yAt) const {
     double u2max = 0.0;
     xAt = yAt = 0;

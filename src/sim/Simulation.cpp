@@ -53,6 +53,7 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         throw SceneError(scene.name() +
                          ": the scene has neither a [fluid] nor a [particles] section: nothing to run");
     const bool coupled = setup_.fluid && dem_.enabled;
+    coupled_ = coupled;
     if (coupled) {
         // sub-cycling (Feng et al. 2007): n_sub DEM steps per lattice step, the hydrodynamic load held
         const SceneTable c = scene["coupling"];
@@ -210,7 +211,25 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
 
 Simulation::~Simulation() = default;
 
-const coupling::CouplingStats* Simulation::couplingStats() const { return coupling_ ? &coupling_->stats() : nullptr; }
+const coupling::CouplingStats* Simulation::couplingStats() const {
+    if (coupling_) return &coupling_->stats();
+    if (blockCouplings_.empty()) return nullptr;
+    if (!blockStats_) blockStats_ = std::make_unique<coupling::CouplingStats>();
+    coupling::CouplingStats& t = *blockStats_;  // the counters of this rank's blocks, summed
+    t = coupling::CouplingStats{};
+    for (const auto& c : blockCouplings_) {
+        const coupling::CouplingStats& b = c->stats();
+        t.links += b.links;
+        t.solidCells += b.solidCells;
+        t.refilled += b.refilled;
+        t.covered += b.covered;
+        t.remaps = b.remaps;  // every block maps at every step
+        t.fullRemaps = b.fullRemaps;
+        t.columnsRemapped += b.columnsRemapped;
+        t.discsMoved += b.discsMoved;
+    }
+    return &t;
+}
 
 std::string Simulation::summary() const {
     std::string s;
@@ -221,7 +240,7 @@ std::string Simulation::summary() const {
                       " m, cells of dx = ", setup_.dx, " m\n  run            ", setup_.steps, " steps, ",
                       setup_.endTime, " s\n");
     if (particles_) s += dem_.summary();
-    if (coupling_)
+    if (coupled_)
         s += log::cat("  coupling       hydraulic radius ", hydraulicRatio_, " r, ", substeps_,
                       " DEM sub-steps per lattice step (DEM dt = ", dem_.dt, " s), ", rings_.size(), " fixed ring(s)\n");
     return s + decompositionSummary();
@@ -249,6 +268,11 @@ void Simulation::initialise(const InitialState& state) {
         coupling_->settleSolid(fluid_->current());
         coupling_->clearMassBookkeeping();  // the initial cover is not a change of the fluid
     }
+    for (std::size_t k = 0; k < blockCouplings_.size(); ++k) {
+        blockCouplings_[k]->remap(particles_->store(), blocks_[k]->current(), neighbourBuilds_);
+        blockCouplings_[k]->settleSolid(blocks_[k]->current());
+        blockCouplings_[k]->clearMassBookkeeping();
+    }
     massInitial_ = totalMass();
 }
 
@@ -260,6 +284,10 @@ void Simulation::advance() {
     }
     if (coupling_) {
         advanceCoupled();
+        return;
+    }
+    if (coupled_ && blockLayout_) {
+        advanceCoupledBlocks();
         return;
     }
     if (blockLayout_) {
@@ -353,6 +381,14 @@ void Simulation::advanceCoupled() {
 
 double Simulation::totalMass() {
     if (!setup_.fluid) return 0.0;
+    if (blockLayout_ && coupled_) {  // fluid cells only, one running sum per column (as columnMass)
+        const std::vector<double> sums = blockColumnSums(comm_, *blockLayout_, 1, [&](std::size_t k, double* s, int) {
+            blocks_[k]->continueMaskedColumnSums(s);
+        });
+        double m = 0.0;
+        for (double v : sums) m += v;
+        return setup_.units().cellMass(m);
+    }
     if (blockLayout_) return setup_.units().cellMass(blockColumnMass(comm_, *blockLayout_, constBlocks_));
     fluid_->columnMass(columnScratch_);
     const double lattice = columnOrderedSum(comm_, layout_, columnScratch_);
@@ -454,12 +490,14 @@ void Simulation::writeSeriesRow() {
         checkHealth(umaxLb);
         const double umax = setup_.units().velocityToSI(umaxLb);
         row.insert(row.end(), {mass, (mass - massInitial_) / massInitial_, umax, umaxLb * std::sqrt(3.0)});
-        if (!coupling_) checkMassDrift((mass - massInitial_) / massInitial_, "the relative mass drift");
-        if (coupling_) {
+        if (!coupled_) checkMassDrift((mass - massInitial_) / massInitial_, "the relative mass drift");
+        if (coupled_) {
             // mass that covered cells took away and refilled cells brought (cumulative, kg/m)
             const UnitConverter u = setup_.units();
-            const double covered = u.cellMass(columnOrderedSum(comm_, layout_, coupling_->stats().coveredMass));
-            const double refilled = u.cellMass(columnOrderedSum(comm_, layout_, coupling_->stats().refilledMass));
+            double covered = 0.0, refilled = 0.0;
+            couplingMass(covered, refilled);
+            covered = u.cellMass(covered);
+            refilled = u.cellMass(refilled);
             row.insert(row.end(), {covered, refilled, (mass + covered - refilled - massInitial_) / massInitial_});
             checkMassDrift((mass + covered - refilled - massInitial_) / massInitial_,
                            "the relative mass drift with covered and refilled cells booked (mass_balance_drift)");
@@ -533,8 +571,8 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
             .addNumber("dem_dt_limit", dem_.dtLimit);
         d.addNumber("skin", dem_.skin).addNumber("ghost_range", dem_.ghostRange);
         d.addNumber("reduced_gravity_y", dem_.reducedGravity[1]);
-        if (coupling_) {
-            const auto& c = coupling_->stats();  // this rank's, at the end of the run
+        if (coupled_) {
+            const auto& c = *couplingStats();  // this rank's, at the end of the run
             d.addNumber("coupling_substeps", static_cast<double>(substeps_)).addNumber("hydraulic_radius", hydraulicRatio_).addNumber("remap_tolerance", remapTolerance_);
             d.addNumber("rank0_remaps", static_cast<double>(c.remaps)).addNumber("rank0_full_remaps", static_cast<double>(c.fullRemaps));
             d.addNumber("rank0_columns_remapped", static_cast<double>(c.columnsRemapped)).addNumber("rank0_discs_moved", static_cast<double>(c.discsMoved));

@@ -7,7 +7,9 @@
 // predicted better by 2 %, the run writes a checkpoint and stops with RunStats::rebalance; the
 // caller (src/app/main.cpp) continues it from that checkpoint on the new strips. Lattice columns
 // and grains thus move between ranks through the restart path, which is bitwise exact at any
-// layout: the results are those of the unbalanced run (tests/mpi/balance.py).
+// layout: the results are those of the unbalanced run (tests/mpi/balance.py). On METIS blocks the
+// same measurement gives each block its cost, METIS partitions the blocks on those costs (each
+// rank's share in proportion to its speed), and the run continues on the new partition the same way.
 #include <algorithm>
 #include <cmath>
 
@@ -45,6 +47,10 @@ bool Simulation::checkBalance(RunStats& stats) {
     if (!always && imbalance <= balanceThreshold_) {
         log::info(log::cat("balance: step ", step_, ": measured imbalance ", imbalance, " (largest / mean compute time)"));
         return false;
+    }
+    if (blockLayout_) {  // the frames' boundary passes and copies apart: a cost per block
+        const double times[5] = {since({Stage::Interior, Stage::Edges}), linkT, mapT, demT, since({Stage::Boundaries})};
+        return checkBlockBalance(stats, times, compute, imbalance, always);
     }
 
     // the work per global column: cells (all: the kernel updates solid ones too), links, circles
@@ -122,6 +128,87 @@ bool Simulation::checkBalance(RunStats& stats) {
     if (better.starts() == layout_.starts() || (!always && after > 0.98 * before)) return false;
     stats.columnWeights = std::move(weights);
     stats.rankShares = speed;
+    stats.imbalance = imbalance;
+    stats.predictedImbalance = after;
+    return true;
+}
+
+bool Simulation::checkBlockBalance(RunStats& stats, const double* times, double compute, double imbalance,
+                                   bool always) {
+    // the work per block: cells (the kernel updates solid ones too), links, circles mapped again
+    // since the last check, grains (owned, by centre) x sub-steps, and the block's frame itself
+    const int nb = blockLayout_->blocks();
+    const std::vector<int>& mine = blockLayout_->owned(rank_);
+    std::vector<double> work(4 * static_cast<std::size_t>(nb) + 10, 0.0);
+    double* cells = work.data();
+    double* links = cells + nb;
+    double* moved = links + nb;
+    double* grains = moved + nb;
+    for (std::size_t k = 0; k < mine.size(); ++k) {
+        const StripFrame f = blockLayout_->frame(mine[k]);
+        if (setup_.fluid) cells[mine[k]] = static_cast<double>(f.nx) * f.ny;
+        if (!blockCouplings_.empty()) {
+            links[mine[k]] = static_cast<double>(blockCouplings_[k]->stats().links);
+            moved[mine[k]] = blockCouplings_[k]->takeMovedInFrame();
+        }
+    }
+    if (particles_) {
+        const dem::ParticleStore& s = particles_->store();
+        for (int i = 0; i < s.owned(); ++i) {
+            const int x = std::clamp(static_cast<int>(s.x[i] / setup_.dx), 0, setup_.nx - 1),
+                      y = std::clamp(static_cast<int>(s.y[i] / setup_.dx), 0, setup_.ny - 1);
+            grains[blockLayout_->blockAt(x, y)] += static_cast<double>(substeps_);
+        }
+    }
+    double* totals = grains + nb;  // the ranks' times and work, summed
+    for (int q = 0; q < 4; ++q) totals[q] = times[q];
+    totals[8] = times[4];
+    for (int id : mine) {
+        totals[4] += cells[id];
+        totals[5] += links[id];
+        totals[6] += moved[id];
+        totals[7] += grains[id];
+    }
+    totals[9] = static_cast<double>(mine.size());
+    MPI_Allreduce(MPI_IN_PLACE, work.data(), static_cast<int>(work.size()), MPI_DOUBLE, MPI_SUM, comm_);
+    auto unit = [](double t, double n) { return n > 0 ? t / n : 0.0; };
+    const double tCell = unit(totals[0], totals[4]), tLink = unit(totals[1], totals[5]),
+                 tMap = unit(totals[2], totals[6]), tGrain = unit(totals[3], totals[7]), tFrame = unit(totals[8], totals[9]);
+    std::vector<double> weights(static_cast<std::size_t>(nb));
+    for (int b = 0; b < nb; ++b)
+        weights[static_cast<std::size_t>(b)] =
+            tFrame + tCell * cells[b] + tLink * links[b] + tMap * moved[b] + tGrain * grains[b];
+    std::vector<double> speed(static_cast<std::size_t>(ranks_), 0.0);
+    {
+        double given = 0.0;
+        for (int id : mine) given += weights[static_cast<std::size_t>(id)];
+        speed[static_cast<std::size_t>(rank_)] = compute > 0 && given > 0 ? given / compute : 1.0;
+        MPI_Allreduce(MPI_IN_PLACE, speed.data(), ranks_, MPI_DOUBLE, MPI_SUM, comm_);
+    }
+    auto predicted = [&](const BlockLayout& l) {  // largest / mean predicted time
+        double worst = 0.0, all = 0.0;
+        for (int r = 0; r < ranks_; ++r) {
+            double c = 0.0;
+            for (int id : l.owned(r)) c += weights[static_cast<std::size_t>(id)];
+            c /= speed[static_cast<std::size_t>(r)];
+            worst = std::max(worst, c);
+            all += c;
+        }
+        return all > 0 ? worst / (all / ranks_) : 1.0;
+    };
+    // the ranks' speeds enter the prediction, not the partition: METIS gives every rank an equal share
+    const BlockLayout better(setup_.nx, setup_.ny, block_, ranks_, blockLayout_->periodicX(), blockLayout_->periodicY(),
+                             weights, {});
+    const double before = predicted(*blockLayout_), after = predicted(better);
+    bool same = true;
+    for (int b = 0; b < nb && same; ++b) same = better.owner(b) == blockLayout_->owner(b);
+    std::string counts;
+    for (int r = 0; r < ranks_; ++r) counts += log::cat(r ? " " : "", better.owned(r).size());
+    log::info(log::cat("balance: step ", step_, ": measured imbalance ", imbalance, " (largest / mean compute time), "
+                       "predicted ", before, " now and ", after, " on METIS blocks by rank ", counts));
+    if (same || (!always && after > 0.98 * before)) return false;
+    stats.blockWeights = std::move(weights);
+    stats.rankShares.clear();  // equal shares (speeds made the partitions oscillate: docs/scaling.md)
     stats.imbalance = imbalance;
     stats.predictedImbalance = after;
     return true;

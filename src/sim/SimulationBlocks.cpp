@@ -1,16 +1,20 @@
-// A Simulation on METIS blocks (decomposition.kind = "metis"), fluid only. Each rank runs the
+// A Simulation on METIS blocks (decomposition.kind = "metis"). Each rank runs the
 // blocks BlockLayout gives it, every one a FluidLattice frame with its own boundary links; the
 // BlockHalo fills their ghosts from neighbour blocks, here or on other ranks. The results are
 // those of strips bit for bit: the same kernel and rules on the same global ghost values, the mass
 // summed in the strips' order (blockColumnMass), the fields written to the same global datasets.
 // Checkpoints hold the global populations, so a run continues on blocks or on strips alike. A
 // particle-only scene on blocks needs no lattice: only its ParticleExchange sees the blocks (laid
-// over the particle domain in cells of domain.dx, as its strips are). Not yet on blocks: coupled
-// scenes and load balance (refused with exit code 2).
+// over the particle domain in cells of domain.dx, as its strips are). A coupled scene gives each
+// block its own SolidCoupling (its map covers the block's ghost cells), a halo of all nine
+// populations, and after the refills a BlockRefill; the loads are summed as strips sum them
+// (ParticleExchange::reduceHydroBlocks). Not on blocks: load balance (refused with exit code 2).
 #include <algorithm>
 #include <cmath>
 
+#include "decomposition/Reduction.hpp"
 #include "lbdem/core/Log.hpp"
+#include "lbdem/coupling/SolidCoupling.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 namespace lbdem {
@@ -19,17 +23,22 @@ void Simulation::readDecompositionSetup(const Scene& scene) {
     const SceneTable d = scene["decomposition"];
     const std::string kind = d.choice("kind", "strips", {"strips", "metis"});
     block_ = static_cast<int>(d.integer("block", 32, Range::closed(2, 1 << 20)));
+    // a grain's work per lattice step (its map, links and DEM sub-steps) in cell updates: about 450
+    // in the small jet scene here (docs/scaling.md); blocks are weighted by cells and grains
+    const double grainCost = d.number("grain_cost", 400.0, Range::closed(0.0, 1e7));
     if (kind != "metis") return;
-    if (dem_.enabled && setup_.fluid)
-        d.fail("kind", "METIS partitions support fluid-only and particle-only scenes so far (this scene couples "
-                       "[fluid] and [particles]); use kind = \"strips\"");
-    if (balanceSteps_ > 0)
-        d.fail("kind",
-               "balance.every_steps moves strips; METIS blocks are balanced at the start (leave it 0)");
     try {
-        blockLayout_ =
-            std::make_unique<BlockLayout>(setup_.nx, setup_.ny, block_, ranks_, setup_.boundaries.periodicX(),
-                                          setup_.boundaries.periodicY());
+        std::vector<std::pair<double, double>> grains;  // coupled: the initial grain centres, in cells
+        if (coupled_)
+            for (const dem::ParticleSpec& p : dem_.particles) grains.push_back({p.x / setup_.dx, p.y / setup_.dx});
+        if (!options_.blockWeights.empty())  // a rebalance: the costs measured so far
+            blockLayout_ = std::make_unique<BlockLayout>(setup_.nx, setup_.ny, block_, ranks_,
+                                                         setup_.boundaries.periodicX(), setup_.boundaries.periodicY(),
+                                                         options_.blockWeights, options_.rankShares);
+        else
+            blockLayout_ =
+                std::make_unique<BlockLayout>(setup_.nx, setup_.ny, block_, ranks_, setup_.boundaries.periodicX(),
+                                              setup_.boundaries.periodicY(), grains, grainCost);
     } catch (const std::invalid_argument& e) {
         d.fail("block", std::string(e.what()) + ": use a smaller block or fewer ranks");
     }
@@ -42,7 +51,18 @@ void Simulation::buildBlocks() {
         constBlocks_.push_back(blocks_.back().get());
         blockFields_.push_back(&blocks_.back()->current());
     }
-    blockHalo_ = std::make_unique<BlockHalo>(comm_, *blockLayout_, blockFields_);
+    blockHalo_ = std::make_unique<BlockHalo>(comm_, *blockLayout_, blockFields_, coupled_);
+    if (coupled_) {
+        // a particle moves less than the skin between two neighbour builds (the layouts)
+        const double margin = dem_.skin / setup_.dx + 2.0;
+        for (auto& b : blocks_) {
+            blockCouplings_.push_back(std::make_unique<coupling::SolidCoupling>(
+                b->frame(), hydraulicRatio_, setup_.dx, setup_.dt, remapTolerance_, setup_.ny, margin));
+            for (const auto& r : rings_) blockCouplings_.back()->addRing(r[0], r[1], r[2]);
+            b->setSolidMask(&blockCouplings_.back()->solid());
+        }
+        blockRefill_ = std::make_unique<BlockRefill>(comm_, *blockLayout_);
+    }
     // the output order: every row of every block, sorted by global row, then column
     for (std::size_t k = 0; k < blocks_.size(); ++k)
         for (int row = 0; row < blocks_[k]->frame().ny; ++row) rowRuns_.push_back({static_cast<int>(k), row});
@@ -83,6 +103,108 @@ void Simulation::advanceBlocks() {
     ++step_;
 }
 
+// The coupled step on blocks, in the order of the strips' (advanceCoupled) but without overlap:
+// map every block; the halo (all nine populations) and the domain boundaries; the refills, the
+// refilled cells that other blocks hold as ghosts; the link fills; collide-stream; the loads summed
+// as strips sum them; the DEM sub-steps. Every value a block reads is the one a strip reads at that
+// point (the boundary rules read the cells before their refill on strips too).
+void Simulation::advanceCoupledBlocks() {
+    const dem::ParticleStore& store = particles_->store();
+    const std::size_t n = blocks_.size();
+    for (std::size_t k = 0; k < n; ++k) blockFields_[k] = &blocks_[k]->current();
+    const double t0 = wallSeconds();
+    for (std::size_t k = 0; k < n; ++k) blockCouplings_[k]->remap(store, blocks_[k]->current(), neighbourBuilds_);
+    const double t1 = wallSeconds();
+    timers_.add(Stage::SolidMap, t1 - t0);
+    blockHalo_->start(blockFields_);
+    for (auto& b : blocks_) b->fillLocalGhosts(step_);
+    const double t2 = wallSeconds();
+    timers_.add(Stage::Boundaries, t2 - t1);
+    blockHalo_->finish(blockFields_);
+    for (auto& b : blocks_) b->fillAfterHalo();
+    const double t3 = wallSeconds();
+    timers_.add(Stage::HaloWait, t3 - t2);
+    refillEdge_.resize(n);
+    refillGhost_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        coupling::SolidCoupling& c = *blockCouplings_[k];
+        c.applyEarlyRefills(blocks_[k]->current());
+        c.applyLateRefills(blocks_[k]->current());
+        refillEdge_[k] = &c.refilledEdgeCells();
+        refillGhost_[k] = &c.refilledGhostCells();
+    }
+    blockRefill_->exchange(blockFields_, refillEdge_, refillGhost_);
+    for (std::size_t k = 0; k < n; ++k) blockCouplings_[k]->fillAllLinks(blocks_[k]->current());
+    const double t4 = wallSeconds();
+    timers_.add(Stage::Links, t4 - t3);
+    for (auto& b : blocks_) {
+        b->updateColumns(0, b->frame().nx);
+        b->swap();
+    }
+    const double t5 = wallSeconds();
+    timers_.add(Stage::Interior, t5 - t4);
+    blockLoads_.clear();
+    for (const auto& c : blockCouplings_)
+        blockLoads_.push_back({&c->forces(), &c->split(), &c->splitFirst(), &c->splitCount(), &c->linkLoads(), c->frame().y0});
+    const UnitConverter u = setup_.units();
+    exchange_->reduceHydroBlocks(*particles_, blockLoads_, u.forceToSI(1.0), u.forceToSI(1.0) * setup_.dx);
+    timers_.add(Stage::ForceReduce, wallSeconds() - t5);
+    const double t = time();
+    for (long k = 0; k < substeps_; ++k) advanceParticles(t + static_cast<double>(k) * dem_.dt);
+    exchange_->forward(*particles_);
+    ++step_;
+}
+
+void Simulation::couplingMass(double& covered, double& refilled) {
+    covered = refilled = 0.0;
+    if (coupling_) {
+        std::vector<double> c(static_cast<std::size_t>(coupling_->frame().nx), 0.0), r(c);
+        coupling_->continueMassColumns(c.data(), r.data());
+        covered = columnOrderedSum(comm_, layout_, c);
+        refilled = columnOrderedSum(comm_, layout_, r);
+        return;
+    }
+    const int nx = setup_.nx;
+    const std::vector<double> sums = blockColumnSums(comm_, *blockLayout_, 2, [&](std::size_t k, double* s, int stride) {
+        blockCouplings_[k]->continueMassColumns(s, s + stride);
+    });
+    for (int x = 0; x < nx; ++x) {
+        covered += sums[static_cast<std::size_t>(x)];
+        refilled += sums[static_cast<std::size_t>(nx + x)];
+    }
+}
+
+void Simulation::couplingMassPlane(bool refilled, std::vector<double>& plane) const {
+    plane.clear();
+    auto take = [&](const coupling::SolidCoupling& c, int row) {
+        const std::vector<double>& m = refilled ? c.stats().refilledMass : c.stats().coveredMass;
+        const std::size_t nx = static_cast<std::size_t>(c.frame().nx), ny = static_cast<std::size_t>(c.frame().ny);
+        for (std::size_t x = 0; x < nx; ++x) plane.push_back(m[x * ny + static_cast<std::size_t>(row)]);
+    };
+    if (coupling_)
+        for (int y = 0; y < setup_.ny; ++y) take(*coupling_, y);
+    for (const RowRun& run : rowRuns_) take(*blockCouplings_[static_cast<std::size_t>(run.block)], run.row);
+}
+
+std::vector<double> Simulation::couplingMassCells(std::size_t block, const std::vector<double>& plane) const {
+    const coupling::SolidCoupling& c = coupling_ ? *coupling_ : *blockCouplings_[block];
+    const std::size_t nx = static_cast<std::size_t>(c.frame().nx), ny = static_cast<std::size_t>(c.frame().ny);
+    std::vector<double> cells(nx * ny);
+    std::size_t k = 0;
+    if (coupling_) {
+        for (std::size_t y = 0; y < ny; ++y)
+            for (std::size_t x = 0; x < nx; ++x) cells[x * ny + y] = plane[k++];
+        return cells;
+    }
+    for (const RowRun& run : rowRuns_) {  // the plane's runs in order; block `block`'s rows among them
+        const std::size_t w = static_cast<std::size_t>(blocks_[static_cast<std::size_t>(run.block)]->frame().nx);
+        if (static_cast<std::size_t>(run.block) == block)
+            for (std::size_t x = 0; x < w; ++x) cells[x * ny + static_cast<std::size_t>(run.row)] = plane[k + x];
+        k += w;
+    }
+    return cells;
+}
+
 void Simulation::blockMacroscopic() {
     std::vector<std::size_t> at; // where each block's cells start in the scratch
     std::size_t n = 0;
@@ -96,6 +218,7 @@ void Simulation::blockMacroscopic() {
     std::vector<double> r, x, y;
     for (std::size_t k = 0; k < blocks_.size(); ++k) {
         blocks_[k]->macroscopic(r, x, y);
+        if (!blockCouplings_.empty()) blockCouplings_[k]->paintSolid(r, x, y);
         std::copy(r.begin(), r.end(), blockRho_.begin() + static_cast<std::ptrdiff_t>(at[k]));
         std::copy(x.begin(), x.end(), blockUx_.begin() + static_cast<std::ptrdiff_t>(at[k]));
         std::copy(y.begin(), y.end(), blockUy_.begin() + static_cast<std::ptrdiff_t>(at[k]));

@@ -96,11 +96,15 @@ fs::path Simulation::writeCheckpoint() {
                 populationPlane(i, plane);
                 w.lattice(kPopulation[i], plane, setup_.ny, setup_.nx, boxes);
             }
-            if (coupling_) {
-                const std::vector<io::FieldBox> columns{{layout_.begin(rank_), 0, layout_.width(rank_), 1}};
-                w.attribute("map_layout", static_cast<std::int64_t>(coupling_->mappedLayout()));
-                w.lattice("covered_mass", coupling_->stats().coveredMass, 1, setup_.nx, columns);
-                w.lattice("refilled_mass", coupling_->stats().refilledMass, 1, setup_.nx, columns);
+            if (coupled_) {  // the map's layout, and the cumulative mass bookkeeping per cell
+                w.attribute("map_layout", static_cast<std::int64_t>(
+                                              coupling_ ? coupling_->mappedLayout()
+                                                        : (blockCouplings_.empty() ? neighbourBuilds_
+                                                                                   : blockCouplings_[0]->mappedLayout())));
+                couplingMassPlane(false, plane);
+                w.lattice("covered_mass", plane, setup_.ny, setup_.nx, boxes);
+                couplingMassPlane(true, plane);
+                w.lattice("refilled_mass", plane, setup_.ny, setup_.nx, boxes);
             }
         }
         if (particles_) {
@@ -131,11 +135,16 @@ fs::path Simulation::writeCheckpoint() {
                 }
             tc.push_back({"wall_xi", &wxi, nullptr, "", dem::kWalls});
             tc.push_back({"wall_theta", &wth, nullptr, "", dem::kWalls});
-            if (coupling_) {
+            if (coupled_) {
                 for (int q = 0; q < 5; ++q) cols.emplace_back(nn);
                 const std::size_t b = cols.size() - 5;
-                for (int i = 0; i < n; ++i) {
-                    const auto m = coupling_->mapped(i);
+                for (int i = 0; i < n; ++i) {  // blocks: one that follows the particle (all map it alike)
+                    const coupling::SolidCoupling* c = coupling_.get();
+                    for (std::size_t k = 0; !c && k < blockCouplings_.size(); ++k)
+                        if (blockCouplings_[k]->sees(i)) c = blockCouplings_[k].get();
+                    if (!c) throw std::logic_error("checkpoint: no block of this rank follows its particle " +
+                                                   std::to_string(s.id[i]));
+                    const auto m = c->mapped(i);
                     const double v[5] = {m.x, m.y, m.ux, m.uy, m.w};
                     for (int q = 0; q < 5; ++q) cols[b + static_cast<std::size_t>(q)][static_cast<std::size_t>(i)] = v[q];
                 }
@@ -265,9 +274,7 @@ void Simulation::restore(const fs::path& file) {
         if (setup_.fluid) {
             const std::vector<io::FieldBox> boxes = fieldBoxes();
             for (int i = 0; i < d2q9::Q; ++i) setPopulationPlane(i, r.lattice(kPopulation[i], setup_.ny, setup_.nx, boxes));
-            if (coupling_) {
-                const std::vector<io::FieldBox> columns{{layout_.begin(rank_), 0, layout_.width(rank_), 1}};
-                PopulationField& f = fluid_->current();
+            if (coupled_) {
                 const dem::ParticleStore& s = particles_->store();
                 std::vector<coupling::SolidCoupling::MappedDisc> discs(static_cast<std::size_t>(s.size()));
                 const auto ids = r.i64("particles/id");
@@ -281,8 +288,15 @@ void Simulation::restore(const fs::path& file) {
                     const std::size_t k = row[static_cast<std::size_t>(s.id[i])];
                     discs[static_cast<std::size_t>(i)] = {m[0][k], m[1][k], m[2][k], m[3][k], m[4][k]};
                 }
-                coupling_->restore(s, f, static_cast<long>(r.integer("map_layout")), discs, r.lattice("covered_mass", 1, setup_.nx, columns),
-                                   r.lattice("refilled_mass", 1, setup_.nx, columns));
+                const long mapLayout = static_cast<long>(r.integer("map_layout"));
+                const std::vector<double> covered = r.lattice("covered_mass", setup_.ny, setup_.nx, boxes),
+                                          refilled = r.lattice("refilled_mass", setup_.ny, setup_.nx, boxes);
+                if (coupling_)
+                    coupling_->restore(s, fluid_->current(), mapLayout, discs, couplingMassCells(0, covered),
+                                       couplingMassCells(0, refilled));
+                for (std::size_t k = 0; k < blockCouplings_.size(); ++k)
+                    blockCouplings_[k]->restore(s, blocks_[k]->current(), mapLayout, discs, couplingMassCells(k, covered),
+                                                couplingMassCells(k, refilled));
             }
         }
     } catch (const std::runtime_error& e) {

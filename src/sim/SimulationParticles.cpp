@@ -113,7 +113,7 @@ Simulation::ParticleDiagnostics Simulation::particleDiagnostics() {
 }
 
 std::vector<double> Simulation::trackedState() {
-    const int per = fluid_ ? 11 : 8;
+    const int per = setup_.fluid ? 11 : 8;
     std::vector<double> local(dem_.track.size() * static_cast<std::size_t>(per), 0.0), all(local.size(), 0.0);
     if (local.empty()) return local;
     const dem::ParticleStore& s = particles_->store();
@@ -200,7 +200,7 @@ std::vector<io::TableSlab> Simulation::particleTables() {
     take(s.fx, pFx_);
     take(s.fy, pFy_);
     take(s.t, pT_);
-    if (coupling_) {
+    if (coupled_) {
         take(s.hx, pHx_);
         take(s.hy, pHy_);
     }
@@ -225,7 +225,7 @@ std::vector<io::TableSlab> Simulation::particleTables() {
                   {"eroded", nullptr, &pEroded_, "", 1},
                   {"rank", nullptr, &pRank_, "", 1},
                   {"kind", nullptr, &pKind_, "0 free, 1 fixed, 2 driven", 1}};
-    if (coupling_) {  // the held hydrodynamic load of the last lattice step
+    if (coupled_) {  // the held hydrodynamic load of the last lattice step
         pt.columns.push_back({"hfx", &pHx_, nullptr, "N/m", 1});
         pt.columns.push_back({"hfy", &pHy_, nullptr, "N/m", 1});
     }

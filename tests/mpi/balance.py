@@ -3,7 +3,9 @@ under the jet has more links, moving circles and grains, run with balance.every_
 balance.threshold = 1 (rebalance at every check whose strips would change). The strips must move
 (run.json counts the rebalances, each a checkpoint and a continuation on the new strips) and the
 results must be those of the same run on uniform strips: every dataset of the final snapshot and
-series.csv byte for byte (only /particles/rank, the owner, differs), at -np 2 and -np 3.
+series.csv byte for byte (only /particles/rank, the owner, differs), at -np 2 and -np 3. The same on
+METIS blocks of 8 cells (decomposition.kind = "metis"): the blocks are re-partitioned on their
+measured costs, and the results are still those of uniform strips.
 """
 import argparse
 import json
@@ -38,6 +40,8 @@ def main():
         plain = os.path.join(a.work, f"plain{np_}")
         code, so, se = run(a.mpirun, a.lbdem, np_, [scene, "--out", plain] + sets)
         check(code == 0, f"-np {np_}: uniform strips run", fails)
+        if np_ == 2:
+            reference = plain
         bal = os.path.join(a.work, f"balanced{np_}")
         code, so, se = run(a.mpirun, a.lbdem, np_, [scene, "--out", bal] + sets +
                            ["--set", "balance.every_steps=400", "--set", "balance.threshold=1.0"])
@@ -53,6 +57,24 @@ def main():
         check(eq, f"-np {np_}: final snapshot byte for byte that of uniform strips ({names[:5]}, max {worst:g})", fails)
         check(open(os.path.join(plain, "series.csv")).read() == open(os.path.join(bal, "series.csv")).read(),
               f"-np {np_}: series.csv identical", fails)
+    metis = ["--set", 'decomposition.kind="metis"', "--set", "decomposition.block=8"]
+    for np_ in (2, 3):
+        bal = os.path.join(a.work, f"metis_balanced{np_}")
+        code, so, se = run(a.mpirun, a.lbdem, np_, [scene, "--out", bal] + sets + metis +
+                           ["--set", "balance.every_steps=400", "--set", "balance.threshold=1.0"])
+        check(code == 0, f"METIS -np {np_}: rebalanced blocks run", fails)
+        if code != 0:
+            print(so[-2000:], se[-2000:])
+            continue
+        info = json.load(open(os.path.join(bal, "run.json")))
+        moved = info.get("rebalances", 0)
+        check(moved >= 1, f"METIS -np {np_}: the blocks were re-partitioned {moved} time(s), now "
+              f"{info['blocks_per_rank']} blocks by rank", fails)
+        eq, worst, names = identical(os.path.join(reference, final), os.path.join(bal, final))
+        check(eq, f"METIS -np {np_}: final snapshot byte for byte that of uniform strips ({names[:5]}, max {worst:g})",
+              fails)
+        check(open(os.path.join(reference, "series.csv")).read() == open(os.path.join(bal, "series.csv")).read(),
+              f"METIS -np {np_}: series.csv identical", fails)
     print(f"{len(fails)} failure(s)")
     return 1 if fails else 0
 

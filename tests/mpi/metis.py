@@ -13,8 +13,15 @@ are) give the results of strips too: every /particles and /bonds dataset but the
 series.csv at -np 2, 3 and 4 on blocks against -np 1 on strips, for a grain stream in free flight
 and head-on collisions, a bonded bed whose free face fails (bonds breaking, intact bonds between ranks), both on blocks
 narrower than the ghost range (ghosts reach past the next block), the bed deposition
-(bed.h5 bitwise), and restarts of the bonded bed from strips to blocks and back. A coupled scene is refused
-(exit code 2), and so are bad decomposition keys."""
+(bed.h5 bitwise), and restarts of the bonded bed from strips to blocks and back.
+
+Coupled scenes on blocks give the results of strips too (every dataset of every snapshot but the
+particles' rank, and series.csv with its hydrodynamic loads and mass bookkeeping): free, driven
+and fixed discs carried through a channel, a driven disc in a closed box (cells covered and
+refilled across block edges), and the reduced jet on a bonded bed at C = 1 N, where bonds break,
+grains erode and the discs span several blocks of 5-7 cells (column loads cut by block edges);
+at -np 2, 3 and 4; and the jet continues on blocks from a strips checkpoint and back. Bad
+decomposition keys are refused (exit code 2). Rebalanced blocks: tests/mpi/balance.py."""
 import argparse
 import glob
 import json
@@ -28,6 +35,8 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(__file__))
 from common import check, run, snapshots  # noqa: E402
 from rank_invariance import SCENES  # noqa: E402
+import coupling  # noqa: E402
+import jet_erosion  # noqa: E402
 import particles  # noqa: E402
 
 METIS = ['--set', 'decomposition.kind="metis"']
@@ -153,6 +162,68 @@ def particle_scenes(a, fails):
     restart_legs(a, "face", [face] + snap, legs, 1500, ref, particle_content, fails)
 
 
+def coupled_scenes(a, fails):
+    """Coupled scenes: -np 1 on strips against -np 2, 3, 4 on blocks (and restarts of the jet)."""
+    def write(name, text):
+        path = os.path.join(a.work, name + ".toml")
+        with open(path, "w") as f:
+            f.write(text)
+        return path
+    os.makedirs(os.path.join(a.work, "jet_bed"), exist_ok=True)
+    jet = jet_erosion.reduced_jet(a.mpirun, a.lbdem, os.path.join(a.work, "jet_bed"), 3000)
+    check(jet is not None, "the reduced jet's bed is deposited", fails)
+    if jet is None:
+        return
+    jet_args = ["--set", "bonds.strength=1.0", "--set", "output.snapshot_interval=0.025",
+                "--set", "boundary.top.1.ramp_time=0.02"]
+    # (name, scene, extra arguments, (rank count, block) pairs)
+    # blocks of 30 at -np 4: METIS leaves one rank without a block (2, 2, 0, 4)
+    cases = [("channel", write("channel", coupling.SCENE), [], ((2, 8), (3, 5), (4, 13), (4, 30))),
+             ("box", write("box", coupling.BOX), ["--set", "output.snapshot_interval=0.5"], ((2, 6), (4, 5))),
+             ("jet", jet, jet_args, ((2, 7), (3, 5), (4, 7)))]
+    for name, scene, extra, runs in cases:
+        ref = os.path.join(a.work, f"coupled_{name}_strips_np1")
+        code, _, se = run(a.mpirun, a.lbdem, 1, [scene, "--out", ref, "--quiet"] + extra)
+        check(code == 0, f"coupled {name}: strips at -np 1 (exit {code}) {se.strip()[-300:] if code else ''}", fails)
+        if code:
+            continue
+        files = [os.path.basename(f) for f in snapshots(ref)]
+        want = {f: particle_content(os.path.join(ref, f)) for f in files}
+        series = open(os.path.join(ref, "series.csv")).read()
+        rows = np.genfromtxt(os.path.join(ref, "series.csv"), delimiter=",", names=True)
+        what = (f"covered {rows['covered_mass'][-1]:.3g} and refilled {rows['refilled_mass'][-1]:.3g} kg/m, "
+                f"{int(rows['broken_bonds'][-1])} of {int(rows['broken_bonds'][-1] + rows['intact_bonds'][-1])} bonds "
+                f"broken, {int(rows['eroded_count'][-1])} grains eroded")
+        check(len(files) >= 2 and rows["refilled_mass"][-1] > 0 and (name != "jet" or (
+              0 < rows["broken_bonds"][-1] < rows["broken_bonds"][-1] + rows["intact_bonds"][-1]
+              and rows["eroded_count"][-1] > 0)), f"coupled {name}: {len(files)} snapshots; {what}", fails)
+        for n, block in runs:
+            out = os.path.join(a.work, f"coupled_{name}_metis_np{n}_b{block}")
+            code, _, se = run(a.mpirun, a.lbdem, n, [scene, "--out", out, "--quiet"] + extra + METIS
+                              + ["--set", f"decomposition.block={block}"])
+            check(code == 0, f"coupled {name}: METIS blocks at -np {n} (exit {code}) {se.strip()[-300:] if code else ''}", fails)
+            if code:
+                continue
+            info = json.load(open(os.path.join(out, "run.json")))
+            got = [os.path.basename(f) for f in snapshots(out)]
+            differ = [] if got == files else ["the files"]
+            for f in files:
+                g = particle_content(os.path.join(out, f)) if f in got else {}
+                differ += [f"{f}:{k}" for k in sorted(set(g) | set(want[f])) if g.get(k) != want[f].get(k)]
+            check(not differ and open(os.path.join(out, "series.csv")).read() == series,
+                  f"coupled {name} -np {n}: {info['blocks_x']} x {info['blocks_y']} blocks of {block}, by rank "
+                  f"{info['blocks_per_rank']}; every dataset but the rank of {len(files)} snapshots and series.csv "
+                  f"bitwise those of strips {differ[:4]}", fails)
+    ref = os.path.join(a.work, "coupled_jet_strips_np1")
+    legs = [("strips -np 1 with checkpoints", 1, "ck_jet_strips", None, []),
+            ("METIS -np 3 with checkpoints", 3, "ck_jet_metis", None, METIS + ["--set", "decomposition.block=6"]),
+            ("METIS -np 4 from a strips checkpoint", 4, "ck_jet_strips_to_metis", "ck_jet_strips",
+             METIS + ["--set", "decomposition.block=7"]),
+            ("strips -np 2 from a METIS checkpoint", 2, "ck_jet_metis_to_strips", "ck_jet_metis", [])]
+    restart_legs(a, "coupled jet", [jet] + jet_args + ["--set", "checkpoint.keep=4"], legs, 1000, ref,
+                 particle_content, fails)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--lbdem", required=True)
@@ -218,12 +289,7 @@ def main():
         meeting[name] = most_ranks
     check(max(meeting.values(), default=0) >= 3, f"three or more ranks meet at a block corner: {meeting}", fails)
     particle_scenes(a, fails)
-    # coupled scenes are not on blocks yet: refused before anything is written
-    out = os.path.join(a.work, "refused")
-    code, so, se = run(a.mpirun, a.lbdem, 2, [os.path.join(a.cases, "disc_channel.toml"), "--out", out] + METIS)
-    check(code == 2 and "decomposition.kind" in so + se and "couples [fluid] and [particles]" in so + se
-          and not os.path.exists(out),
-          f"a coupled scene on METIS blocks is refused (exit {code}): {(so + se).strip().splitlines()[0][:200]}", fails)
+    coupled_scenes(a, fails)
     # checkpoints hold the global populations: a run continues on blocks from strips and back
     ref = os.path.join(a.work, "periodic_y_strips_np1")
     legs = [("strips -np 1 with checkpoints", 1, "ck_strips", None, []),
@@ -237,7 +303,7 @@ def main():
     for n, sets, words in [(1, ["decomposition.block=1"], ["decomposition.block", "[2,"]),
                            (1, ['decomposition.kind="blocks"'], ["decomposition.kind", "strips, metis"]),
                            (4, ['decomposition.kind="metis"', "decomposition.block=64"], ["decomposition.block", "fewer than the 4 ranks"]),
-                           (2, ['decomposition.kind="metis"', "balance.every_steps=10"], ["decomposition.kind", "balance.every_steps"])]:
+                           (1, ['decomposition.kind="metis"', "decomposition.grain_cost=-1"], ["decomposition.grain_cost", "[0,"])]:
         code, so, se = run(a.mpirun, a.lbdem, n, ["--check", scene] + [x for s in sets for x in ("--set", s)])
         msg = (so + se).strip().splitlines()[0] if (so + se).strip() else ""
         check(code == 2 and all(w in msg for w in words), f"{' '.join(sets)} at -np {n} refused (exit {code}): {msg[:200]}", fails)

@@ -403,6 +403,12 @@ def main():
         """Every grain at the jet speed: an upper bound for the grains' kinetic energy."""
         return 0.5 * float(np.sum(masses(particles(os.path.join(out_bed, "bed.h5"))))) * u_jet ** 2
 
+    def impact_overlap(out_bed, u_jet, kn):
+        """The overlap (in r_min) of a head-on impact of the two smallest grains at the jet speed:
+        u_j sqrt(m_eff / k_n), m_eff = m_min / 2, a bound for the overlaps the jet can cause."""
+        p = particles(os.path.join(out_bed, "bed.h5"))
+        return u_jet * math.sqrt(float(np.min(masses(p))) / 2.0 / kn) / float(np.min(p["r"]))
+
     def settle(case, params, out, sets, overlap_max):
         r = S.lbdem(bed_scene, out, sets)
         ke = potential_energy(particles(first_snapshot(r["out"])), G_RED) if r["code"] == 0 else None
@@ -425,14 +431,15 @@ def main():
     check(worst <= 1e-12 * float(np.min(p0["r"])), f"generated bed: no initial overlap (largest {worst:.3g} m)", S.fails)
 
     u_j = 1.5
-    for kn, ov, nsub in ((1.1e5, 0.1, 1), (1.1e7, 0.01, 9), (1.1e8, 0.0032, 26)):
+    for kn, nsub in ((1.1e5, 1), (1.1e7, 9), (1.1e8, 26)):
         jet = jet_on(beds[kn])
+        ov = impact_overlap(os.path.dirname(beds[kn]), u_j, kn)
         r = S.lbdem(jet, f"jet_kn{kn:.0e}", ["--set", f"contact.kn={kn!r}", "--set", f"run.end_time={JET_TIME}"] + JET_SETS)
         ke = jet_bounds(os.path.dirname(beds[kn]), u_j)
         got = r["json"].get("derived", {}).get("coupling_substeps")
         S.runs(f"jet, k_n = {kn:.2g}", f"u_j = 1.5 m/s, {JET_TIME} s, bed settled at k_n, n_sub derived = {got}",
                r, ke_max=ke, drift_max=0.05, overlap_max=ov,
-               bound=f"KE <= M u_j^2/2 = {ke:.3g}, open: |drift| <= 0.05, overlap <= {ov:g}")
+               bound=f"KE <= M u_j^2/2 = {ke:.3g}, open: |drift| <= 0.05, overlap <= u_j sqrt(m_min/2k_n) = {ov:.2g}")
         check(got == nsub, f"k_n = {kn:.2g}: coupling.substeps derived from dt_crit = {got} (expected {nsub})", S.fails)
         S.limits.append(f"k_n = {kn:.2g} N/m: dt_crit = {r['json'].get('derived', {}).get('dem_dt_critical', 0):.3g} s, "
                         f"coupling.substeps derived = {got} (DEM dt = {r['json'].get('derived', {}).get('dem_dt', 0):.3g} s)")
@@ -516,8 +523,9 @@ def main():
         r = S.lbdem(jet_on(bed), "jet_viscous", ["--set", "contact.tangential=\"viscous\"", "--set", "contact.gamma_s=1e5",
                                                  "--set", f"run.end_time={JET_TIME}"] + JET_SETS)
         ke = jet_bounds(os.path.dirname(bed), u_j)
+        ov = impact_overlap(os.path.dirname(bed), u_j, 1.1e5)
         S.runs("jet, viscous gamma_s = 1e5", f"u_j = 1.5 m/s, {JET_TIME} s", r, ke_max=ke, drift_max=0.05,
-               overlap_max=0.1, bound=f"KE <= {ke:.3g}, |drift| <= 0.05, overlap <= 0.1")
+               overlap_max=ov, bound=f"KE <= {ke:.3g}, |drift| <= 0.05, overlap <= u_j sqrt(m_min/2k_n) = {ov:.2g}")
 
     # ---- 3. tau -> 0.5: MRT against BGK ---------------------------------------------------------
     cavity = S.scene("cavity", CAVITY)

@@ -2,6 +2,8 @@
 // that moved, the map, the links and the link fills equal those of a map built afresh.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <map>
 #include <random>
 
 #include "lbdem/coupling/SolidCoupling.hpp"
@@ -101,3 +103,104 @@ TEST(SolidCoupling, IncrementalMapEqualsFreshMap) {
 }
 
 }  // namespace
+
+namespace {
+
+// The populations of global cell (x, y), the same on a strip and on every block that holds it.
+double population(int i, int x, int y) {
+    return lbdem::d2q9::w[i] * (1.0 + 1e-3 * std::sin(0.37 * x + 0.11 * y + i) + 1e-4 * std::cos(0.05 * x * y));
+}
+
+void fillGlobal(PopulationField& f, const StripFrame& fr) {
+    for (int i = 0; i < lbdem::d2q9::Q; ++i)
+        for (int x = -1; x <= fr.nx; ++x)
+            for (int y = -1; y <= fr.ny; ++y) f.at(i, x, y) = population(i, fr.x0 + x, fr.y0 + y);
+}
+
+}  // namespace
+
+// A lattice cut into blocks: each block's map (its ghost cells included) is the strip's, and each
+// (particle, column) load, whole from one block or summed from the split blocks' link terms in row
+// order, is the strip's bit for bit.
+TEST(SolidCoupling, BlocksCutAStripLikeItsColumns) {
+    constexpr int NX = 40, NY = 36, B = 7;
+    const StripFrame strip{0, NX, NY, true, true};
+    ParticleStore store;
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> ux(3 * kDx, 37.0 * kDx), uy(0.5 * kDx, 35.5 * kDx), ur(1.5 * kDx, 5.0 * kDx);
+    for (int k = 0; k < 30; ++k) {
+        ParticleSpec s;
+        s.id = k;
+        s.x = ux(rng);
+        s.y = uy(rng);
+        s.r = ur(rng);
+        s.vx = 0.01 * k;
+        s.w = 0.3;
+        store.addOwned(s);
+    }
+    PopulationField fs(NX, NY);
+    fillGlobal(fs, strip);
+    SolidCoupling cs(strip, 0.8, kDx, kDt, 0.0);
+    cs.remap(store, fs, 0);
+    cs.fillAllLinks(fs);
+    std::map<std::pair<std::int64_t, int>, std::array<double, 3>> want;
+    for (const auto& p : cs.forces())
+        if (p.particle >= 0) want[{p.particle, p.column}] = {p.fx, p.fy, p.t};
+    // the blocks' pieces, by (particle, column) and first row
+    std::map<std::pair<std::int64_t, int>, std::map<int, std::vector<lbdem::dem::LinkLoad>>> pieces;
+    std::map<std::pair<std::int64_t, int>, std::array<double, 3>> whole;
+    int splits = 0, ghostSolid = 0;
+    for (int x0 = 0; x0 < NX; x0 += B)
+        for (int y0 = 0; y0 < NY; y0 += B) {
+            StripFrame fr{x0, std::min(B, NX - x0), std::min(B, NY - y0), x0 == 0, x0 + B >= NX};
+            fr.y0 = y0;
+            fr.haloBelow = y0 > 0;
+            fr.haloAbove = y0 + B < NY;
+            PopulationField fb(fr.nx, fr.ny);
+            fillGlobal(fb, fr);
+            SolidCoupling cb(fr, 0.8, kDx, kDt, 0.0, NY);
+            cb.remap(store, fb, 0);
+            cb.fillAllLinks(fb);
+            for (int x = -1; x <= fr.nx; ++x)
+                for (int y = -1; y <= fr.ny; ++y) {
+                    const int gy = y0 + y;
+                    if (gy < 0 || gy >= NY) continue;
+                    const bool sb = cb.solid()[static_cast<std::size_t>(fb.index(x, y))] >= 0;
+                    const bool ss = cs.solid()[static_cast<std::size_t>(fs.index(x0 + x, gy))] >= 0;
+                    ASSERT_EQ(sb, ss) << "block (" << x0 << ", " << y0 << ") cell (" << x << ", " << y << ")";
+                    ghostSolid += sb && (x < 0 || x >= fr.nx || y < 0 || y >= fr.ny);
+                }
+            for (std::size_t k = 0; k < cb.forces().size(); ++k) {
+                const auto& p = cb.forces()[k];
+                if (p.particle < 0) continue;
+                if (!cb.split()[k]) {
+                    ASSERT_TRUE(whole.insert({{p.particle, p.column}, {p.fx, p.fy, p.t}}).second);
+                    continue;
+                }
+                ++splits;
+                const auto* t = cb.linkLoads().data() + cb.splitFirst()[k];
+                pieces[{p.particle, p.column}][y0].assign(t, t + cb.splitCount()[k]);
+            }
+        }
+    EXPECT_GT(splits, 20);
+    EXPECT_GT(ghostSolid, 50);
+    std::size_t matched = 0;
+    for (const auto& [key, v] : want) {
+        std::array<double, 3> got{0.0, 0.0, 0.0};
+        if (auto it = whole.find(key); it != whole.end()) {
+            got = it->second;
+            EXPECT_EQ(pieces.count(key), 0u);
+        } else {
+            ASSERT_EQ(pieces.count(key), 1u) << "particle " << key.first << " column " << key.second;
+            for (const auto& [row, terms] : pieces[key])
+                for (const auto& t : terms) {
+                    got[0] += t.fx;
+                    got[1] += t.fy;
+                    got[2] += t.t;
+                }
+        }
+        EXPECT_EQ(got, v) << "particle " << key.first << " column " << key.second;
+        ++matched;
+    }
+    EXPECT_EQ(matched, whole.size() + pieces.size());
+}

@@ -20,8 +20,12 @@
 // momentum exchange of those links still acts on the grain.
 //
 // Invariants. The map covers the strip's columns and its ghost columns ([-1, nx]); links start from
-// fluid cells of this strip only. Writes go to the solid end of a link, the slot the fluid cell
-// pulls next step, so the stream-collide kernel needs no branch. Work touching the edge columns
+// fluid cells of this strip only. The same class serves a METIS block (a frame with y0 > 0 or fewer
+// rows than the domain): its map then covers the ghost rows too, within the domain's rows, and a
+// (particle, column) whose links may reach past the block's rows is "split": its links' terms are
+// kept one by one so that the owner can sum them with the other blocks' in the column's row order.
+// Writes go to the solid end of a link, the slot the fluid cell pulls next step, so the
+// stream-collide kernel needs no branch. Work touching the edge columns
 // (0, 1, nx-2, nx-1) or the ghost columns waits for the halo ("late"); the rest runs before the
 // interior update ("early"). The halo must carry all nine populations (for the refill densities).
 // Forces come as per-(particle, column) partial sums, each summed over the column's links in
@@ -44,13 +48,18 @@ using ColumnForce = dem::PartialLoad;
 struct CouplingStats {
     long links = 0, solidCells = 0, refilled = 0, covered = 0;
     long remaps = 0, fullRemaps = 0, columnsRemapped = 0, discsMoved = 0;  // cumulative
-    std::vector<double> refilledMass, coveredMass;  // per local column, lattice units, cumulative
+    std::vector<double> refilledMass, coveredMass;  // per local cell (x * ny + y), lattice units, cumulative
 };
+using LinkLoad = dem::LinkLoad;
 
 class SolidCoupling {
 public:
     /// `hydraulicRatio` R_h, `dx` (m) and `dt` (s, the lattice step) to put particles in lattice units.
-    SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt, double remapTolerance = 0.0);
+    /// `domainRows`: the lattice's rows (a block has fewer; -1: the frame's, a strip). `margin`
+    /// (cells, blocks): how far a particle may move between two layouts; between them the block
+    /// looks only at the particles that can come within reach (-1: at every particle, a strip).
+    SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt, double remapTolerance = 0.0,
+                  int domainRows = -1, double margin = -1.0);
 
     /// A fixed ring: the cells outside the circle of centre (x, y) and radius r (m) are wall, with
     /// the same interpolated bounce-back (circular Couette validation). Its force partials carry
@@ -88,6 +97,36 @@ public:
 
     /// Partial forces of the step, column by column (so each particle's come in column order).
     const std::vector<ColumnForce>& forces() const { return forces_; }
+    /// Blocks: is partial k split (its column's links continue in another block)? Then its terms
+    /// are linkLoads()[splitFirst()[k] ...], splitCount()[k] of them, in (row, direction) order.
+    /// Strips: never.
+    const std::vector<std::uint8_t>& split() const { return partialSplit_; }
+    const std::vector<int>& splitFirst() const { return partialLoadStart_; }
+    const std::vector<int>& splitCount() const { return partialLoadCount_; }
+    const std::vector<LinkLoad>& linkLoads() const { return linkLoads_; }
+    const StripFrame& frame() const { return frame_; }
+    /// All link fills in one pass (blocks: after the halo and the exchange of refilled cells).
+    void fillAllLinks(PopulationField& f) {
+        for (int lx = 0; lx < frame_.nx; ++lx) fillColumn(f, lx);
+    }
+    /// Blocks: the refilled cells (local x, y) of the outer ring, which neighbour blocks hold as
+    /// ghosts, and the ghost cells refilled by the blocks owning them, of the last remap.
+    const std::vector<std::array<int, 2>>& refilledEdgeCells() const { return edgeCells_; }
+    const std::vector<std::array<int, 2>>& refilledGhostCells() const { return ghostCells_; }
+    /// The running column sums of the covered and refilled mass continued over this frame's rows
+    /// (sums[lx] in, rows increasing): the same bits whatever cuts the column.
+    void continueMassColumns(double* covered, double* refilled) const {
+        const std::size_t ny = static_cast<std::size_t>(frame_.ny);
+        for (std::size_t lx = 0; lx < static_cast<std::size_t>(frame_.nx); ++lx) {
+            double c = covered[lx], r = refilled[lx];
+            for (std::size_t y = 0; y < ny; ++y) {
+                c += stats_.coveredMass[lx * ny + y];
+                r += stats_.refilledMass[lx * ny + y];
+            }
+            covered[lx] = c;
+            refilled[lx] = r;
+        }
+    }
     /// Per cell (PopulationField indexing): >= 0 solid (local particle index at remap), -1 fluid.
     const std::vector<int>& solid() const { return solid_; }
     const CouplingStats& stats() const { return stats_; }
@@ -119,14 +158,22 @@ public:
             links[static_cast<std::size_t>(lx)] = static_cast<double>(links_[static_cast<std::size_t>(lx)].size());
         }
     }
+    /// Blocks: circles mapped again since the last call whose centre lies in this frame (resets).
+    double takeMovedInFrame() {
+        const double n = movedInFrame_;
+        movedInFrame_ = 0.0;
+        return n;
+    }
     /// The `layout` value of the last remap (a neighbour build since then maps afresh next time).
     long mappedLayout() const { return mappedLayout_; }
+    /// Does this frame follow particle k (store index) until the next layout? (Its mapped() is valid.)
+    bool sees(int k) const { return seen_[static_cast<std::size_t>(k)] != 0; }
     MappedDisc mapped(int k) const {
         const Disc& d = discs_[static_cast<std::size_t>(k)];
         return {d.x, d.y, d.ux, d.uy, d.w};
     }
     /// After a restart: the map of the last remap, rebuilt afresh from the circles of the
-    /// checkpoint (`discs`, per store index) and the cumulative mass bookkeeping per local column.
+    /// checkpoint (`discs`, per store index) and the cumulative mass bookkeeping per local cell.
     /// The next remap then makes the choices the uninterrupted run made.
     void restore(const dem::ParticleStore& p, const PopulationField& f, long layout, const std::vector<MappedDisc>& discs,
                  const std::vector<double>& coveredMass, const std::vector<double>& refilledMass);
@@ -154,22 +201,36 @@ private:
         int x0 = 0;
         std::vector<int> lo, hi;
     };
-    void fillColumn(PopulationField& f, int lx);
+    static std::size_t slot(int lx) { return static_cast<std::size_t>(lx + 1); }  // column lx in [-1, nx]
+    void fillColumn(PopulationField& f, int lx) {
+        if (columnSplit_[static_cast<std::size_t>(lx)]) fillColumnT<true>(f, lx);
+        else fillColumnT<false>(f, lx);
+    }
+    template <bool Record>
+    void fillColumnT(PopulationField& f, int lx);
+    /// Global rows [ylo, yhi] (clipped to the domain) of the links of disc k in global column gx.
+    void linkRows(int k, int gx, int& ylo, int& yhi) const;
     void refill(PopulationField& f, const std::vector<SolidCell>& cells);
     void computeSpan(int k);
     /// Marks the column lx in [-1, nx] afresh, books its covered cells and schedules its refills.
     void markColumn(int lx, const PopulationField& f);
-    void markRows(int lx, int y0, int y1, const PopulationField& f);  // one interval of it
+    void markRows(int lx, int y0, int y1, const PopulationField& f);  // one interval of it (local rows)
     /// Rebuilds the links that start in local column lx in [0, nx).
     void linkColumn(int lx);
     void addLink(int disc, int cell, int gx, int gy, int i, double q);
-    /// Global columns [gxa, gxb] (clipped to [-1, nx]) and rows [ya, yb] (clipped) to map again.
+    /// Global columns [gxa, gxb] (clipped to [-1, nx]) and global rows [ya, yb] (clipped to the
+    /// frame's rows and ghost rows within the domain) to map again.
     void dirtyRange(int gxa, int gxb, int ya, int yb);
     void dirtyDisc(const Disc& d, const Span& sp);  // around a circle, placed by d and its span sp
 
     StripFrame frame_;
     double ratio_, dx_, dt_, tolerance_;
     int stride_;
+    int rows_;  // the domain's rows (global)
+    double margin_;  // cells a particle may move between layouts (blocks; -1: strips)
+    std::vector<int> candidates_;       // the discs this frame looks at, ascending
+    std::vector<std::uint8_t> seen_;    // per disc: among them
+    int rowLo_, rowHi_;  // the local rows the map covers: [-1, ny] within the domain
     std::vector<int> solid_;
     std::vector<std::uint8_t> wasSolid_;
     std::vector<Disc> discs_, previousDiscs_;
@@ -179,6 +240,7 @@ private:
     std::vector<std::array<double, 3>> rings_;
     std::vector<SolidCell> earlyRefill_, lateRefill_;
     std::vector<int> edgeRefill_[2], ghostRefill_[2];
+    std::vector<std::array<int, 2>> edgeCells_, ghostCells_;
     std::vector<std::uint8_t> dirty_;            // per column [-1, nx] (index lx + 1)
     std::vector<int> dirtyNow_, dirtyBefore_;    // dirty columns (lx + 1) of this and the last map
     struct Rows {
@@ -196,9 +258,14 @@ private:
     std::vector<int> oldColumn_;                 // scratch: a column's owners before re-marking
     std::vector<int> scratch_;
     std::vector<ColumnForce> forces_;            // column-major: per column, its partials
+    std::vector<std::uint8_t> partialSplit_;     // per entry of forces_ (blocks)
+    std::vector<int> partialLoadStart_, partialLoadCount_, partialFirstLink_;  // per entry of forces_
+    std::vector<std::uint8_t> columnSplit_;      // per local column: has a split partial
+    std::vector<LinkLoad> linkLoads_;            // the terms of the split partials' links
     CouplingStats stats_;
     const std::vector<MappedDisc>* restoring_ = nullptr;  // set during restore()
     std::vector<double> movedPerColumn_;  // circles mapped again, by centre column (load balance)
+    double movedInFrame_ = 0.0;           // and those whose centre lies in the frame
 };
 
 }  // namespace lbdem::coupling

@@ -34,6 +34,11 @@ struct PartialLoad {
     double fx, fy, t;
 };
 
+/// The hydrodynamic term of one lattice link (lattice units): force and torque about the centre.
+struct LinkLoad {
+    double fx, fy, t;
+};
+
 class ParticleStore {
 public:
     // Records exchanged between ranks, packed as doubles (ids are exact below 2^53).

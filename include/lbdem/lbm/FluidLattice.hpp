@@ -57,6 +57,9 @@ public:
     /// (x local) holds the running sum of direction i in column x below the frame on entry and
     /// including it on return, added in the same order as columnMass (no mask: fluid only).
     void continueColumnSums(double* sums, int stride) const;
+    /// With a solid mask: the one running sum per column of columnMass (fluid cells, each cell's
+    /// nine populations in turn), continued over this frame's rows (sums[x] in and out).
+    void continueMaskedColumnSums(double* sums) const;
     double maxSpeed() const {
         int x, y;
         return maxSpeed(x, y);

@@ -1,5 +1,5 @@
-// Simulation: a scene assembled into a running solver on this rank's strip (or, fluid only, its
-// METIS blocks: decomposition.kind = "metis"), and the step written out in order.
+// Simulation: a scene assembled into a running solver on this rank's strip (or its METIS blocks:
+// decomposition.kind = "metis"), and the step written out in order.
 #pragma once
 
 #include <mpi.h>
@@ -13,6 +13,7 @@
 
 #include "decomposition/BlockHalo.hpp"
 #include "decomposition/BlockPartition.hpp"
+#include "decomposition/BlockRefill.hpp"
 #include "decomposition/LatticeHalo.hpp"
 #include "decomposition/ParticleExchange.hpp"
 #include "decomposition/StripLayout.hpp"
@@ -38,6 +39,7 @@ struct RunOptions {
     std::filesystem::path restart; // a checkpoint file to continue from (empty: start afresh)
     std::vector<double> columnWeights; // strip layout balanced by these column costs (empty: uniform)
     std::vector<double> rankShares;    // and these shares per rank (measured speeds; empty: equal)
+    std::vector<double> blockWeights;  // METIS blocks weighted by these measured costs (empty: cells and grains)
     int rebalances = 0;                // how many times this run has been rebalanced so far
     std::vector<std::string> commandLine;
 };
@@ -61,7 +63,7 @@ struct RunStats {
     std::filesystem::path lastCheckpoint;
     // the strips should be rebalanced: continue from lastCheckpoint with these column weights
     bool rebalance = false;
-    std::vector<double> columnWeights, rankShares;
+    std::vector<double> columnWeights, rankShares, blockWeights;
     double imbalance = 0.0, predictedImbalance = 0.0;  // measured now; expected with the new strips
     StageTimers timers;        // this rank
 };
@@ -78,6 +80,8 @@ public:
     dem::ParticleSystem& particles() { return *particles_; }
     /// What the run will do, for the log and --check.
     std::string summary() const;
+    /// The log's line on the decomposition: strips or blocks per rank, halo bytes per step.
+    std::string decompositionSummary() const;
     const StripLayout& layout() const { return layout_; }
     FluidLattice& fluid() { return *fluid_; } // strips only
     long step() const { return step_; }
@@ -134,6 +138,12 @@ private:
     void readDecompositionSetup(const Scene& scene);
     void buildBlocks();
     void advanceBlocks();
+    void advanceCoupledBlocks();
+    /// The covered and refilled mass so far (lattice units), summed in the strips' order.
+    void couplingMass(double& covered, double& refilled);
+    /// The cumulative covered (or refilled) mass per cell, row-major over fieldBoxes(), and back.
+    void couplingMassPlane(bool refilled, std::vector<double>& plane) const;
+    std::vector<double> couplingMassCells(std::size_t block, const std::vector<double>& plane) const;
     /// rho_, ux_, uy_ (lattice units) of this rank's blocks, in the row-major order of the global field.
     void blockMacroscopic();
     /// The largest lattice speed of this rank's cells and the global cell where it is reached
@@ -147,8 +157,6 @@ private:
     /// fieldBoxes() (checkpoints), and back.
     void populationPlane(int i, std::vector<double>& plane) const;
     void setPopulationPlane(int i, const std::vector<double>& plane);
-    /// The log's line on the decomposition: strips or blocks per rank, halo bytes per step.
-    std::string decompositionSummary() const;
     void neighbourBuild();
     void initialiseParticles();
     void checkParticles();
@@ -164,6 +172,8 @@ private:
     /// Every balance.every_steps steps (collective): the measured imbalance of the ranks' compute
     /// time and, if above balance.threshold, the column weights of a better layout (true).
     bool checkBalance(RunStats& stats);
+    /// The same on METIS blocks: the blocks' measured costs, and METIS's partition of them.
+    bool checkBlockBalance(RunStats& stats, const double* times, double compute, double imbalance, bool always);
     /// The watchdog's reduction (every watchdog.every_steps steps): throws UnstableRun on a trip.
     void checkWatchdog();
     void checkMassDrift(double drift, const char* what);
@@ -200,7 +210,13 @@ private:
     std::vector<double> blockRho_, blockUx_, blockUy_;
     std::unique_ptr<dem::ParticleSystem> particles_;
     std::unique_ptr<ParticleExchange> exchange_;
-    std::unique_ptr<coupling::SolidCoupling> coupling_;
+    std::unique_ptr<coupling::SolidCoupling> coupling_;  // strips
+    std::vector<std::unique_ptr<coupling::SolidCoupling>> blockCouplings_;  // METIS blocks: one per block
+    std::unique_ptr<BlockRefill> blockRefill_;
+    std::vector<BlockLoads> blockLoads_;
+    std::vector<const BlockRefill::Cells*> refillEdge_, refillGhost_;
+    mutable std::unique_ptr<coupling::CouplingStats> blockStats_;  // the blocks' counters, summed
+    bool coupled_ = false;  // fluid and particles
     double hydraulicRatio_ = 0.8;
     double remapTolerance_ = 1e-2;  // coupling.remap_tolerance, lattice cells
     long substeps_ = 1;
