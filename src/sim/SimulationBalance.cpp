@@ -8,16 +8,45 @@
 // caller (src/app/main.cpp) continues it from that checkpoint on the new strips. Lattice columns
 // and grains thus move between ranks through the restart path, which is bitwise exact at any
 // layout: the results are those of the unbalanced run (tests/mpi/balance.py). On METIS blocks the
-// same measurement gives each block its cost, METIS partitions the blocks on those costs (each
-// rank's share in proportion to its speed), and the run continues on the new partition the same way.
+// same measurement gives each block its cost, METIS partitions the blocks on those costs (equal
+// shares: the ranks' speeds enter the prediction only), and the run continues on the new partition
+// the same way.
 #include <algorithm>
 #include <cmath>
+#include <vector>
+
+#include <mpi.h>
 
 #include "lbdem/core/Log.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 namespace lbdem {
+namespace {
+
+// each rank's speed: the work it was given (in predicted seconds) over its measured compute time;
+// a faster rank gets a larger share of strips (the ranks of a shared machine need not be equally fast)
+std::vector<double> rankSpeeds(double given, double compute, int rank, int ranks, MPI_Comm comm) {
+    std::vector<double> speed(static_cast<std::size_t>(ranks), 0.0);
+    speed[static_cast<std::size_t>(rank)] = compute > 0 && given > 0 ? given / compute : 1.0;
+    MPI_Allreduce(MPI_IN_PLACE, speed.data(), ranks, MPI_DOUBLE, MPI_SUM, comm);
+    return speed;
+}
+
+// the largest over the mean of the ranks' predicted compute times, costOf(r) / speed[r]
+template <class CostOf>
+double predictedImbalance(const std::vector<double>& speed, CostOf costOf) {
+    double worst = 0.0, all = 0.0;
+    const int ranks = static_cast<int>(speed.size());
+    for (int r = 0; r < ranks; ++r) {
+        const double c = costOf(r) / speed[static_cast<std::size_t>(r)];
+        worst = std::max(worst, c);
+        all += c;
+    }
+    return all > 0 ? worst / (all / ranks) : 1.0;
+}
+
+} // namespace
 
 void Simulation::readBalanceSetup(const Scene& scene) {
     const SceneTable b = scene["balance"];
@@ -99,25 +128,14 @@ bool Simulation::checkBalance(RunStats& stats) {
     for (int x = 0; x < nx; ++x)
         weights[static_cast<std::size_t>(x)] = tCell * cells[x] + tLink * links[x] + tMap * moved[x] + tGrain * grains[x];
 
-    // each rank's speed: its measured compute time over the work it was given; a faster rank
-    // gets a larger share (the ranks of a shared machine need not be equally fast)
-    std::vector<double> speed(static_cast<std::size_t>(ranks_), 0.0);
-    {
-        double mine = 0.0;
-        for (int x = x0; x < x0 + nxl; ++x) mine += weights[static_cast<std::size_t>(x)];
-        speed[static_cast<std::size_t>(rank_)] = compute > 0 && mine > 0 ? mine / compute : 1.0;
-        MPI_Allreduce(MPI_IN_PLACE, speed.data(), ranks_, MPI_DOUBLE, MPI_SUM, comm_);
-    }
-    auto predicted = [&](const StripLayout& l) {  // largest / mean predicted time
-        double worst = 0.0, all = 0.0;
-        for (int r = 0; r < ranks_; ++r) {
-            double c = 0.0;
-            for (int x = l.begin(r); x < l.end(r); ++x) c += weights[static_cast<std::size_t>(x)];
-            c /= speed[static_cast<std::size_t>(r)];
-            worst = std::max(worst, c);
-            all += c;
-        }
-        return all > 0 ? worst / (all / ranks_) : 1.0;
+    auto strip = [&](const StripLayout& l, int r) {
+        double c = 0.0;
+        for (int x = l.begin(r); x < l.end(r); ++x) c += weights[static_cast<std::size_t>(x)];
+        return c;
+    };
+    const std::vector<double> speed = rankSpeeds(strip(layout_, rank_), compute, rank_, ranks_, comm_);
+    auto predicted = [&](const StripLayout& l) {
+        return predictedImbalance(speed, [&](int r) { return strip(l, r); });
     };
     int minWidth = 4;
     if (particles_) minWidth = std::max(minWidth, static_cast<int>(std::ceil(dem_.ghostRange / setup_.dx)));
@@ -178,23 +196,14 @@ bool Simulation::checkBlockBalance(RunStats& stats, const double* times, double 
     for (int b = 0; b < nb; ++b)
         weights[static_cast<std::size_t>(b)] =
             tFrame + tCell * cells[b] + tLink * links[b] + tMap * moved[b] + tGrain * grains[b];
-    std::vector<double> speed(static_cast<std::size_t>(ranks_), 0.0);
-    {
-        double given = 0.0;
-        for (int id : mine) given += weights[static_cast<std::size_t>(id)];
-        speed[static_cast<std::size_t>(rank_)] = compute > 0 && given > 0 ? given / compute : 1.0;
-        MPI_Allreduce(MPI_IN_PLACE, speed.data(), ranks_, MPI_DOUBLE, MPI_SUM, comm_);
-    }
-    auto predicted = [&](const BlockLayout& l) {  // largest / mean predicted time
-        double worst = 0.0, all = 0.0;
-        for (int r = 0; r < ranks_; ++r) {
-            double c = 0.0;
-            for (int id : l.owned(r)) c += weights[static_cast<std::size_t>(id)];
-            c /= speed[static_cast<std::size_t>(r)];
-            worst = std::max(worst, c);
-            all += c;
-        }
-        return all > 0 ? worst / (all / ranks_) : 1.0;
+    auto blocks = [&](const BlockLayout& l, int r) {
+        double c = 0.0;
+        for (int id : l.owned(r)) c += weights[static_cast<std::size_t>(id)];
+        return c;
+    };
+    const std::vector<double> speed = rankSpeeds(blocks(*blockLayout_, rank_), compute, rank_, ranks_, comm_);
+    auto predicted = [&](const BlockLayout& l) {
+        return predictedImbalance(speed, [&](int r) { return blocks(l, r); });
     };
     // the ranks' speeds enter the prediction, not the partition: METIS gives every rank an equal share
     const BlockLayout better(setup_.nx, setup_.ny, block_, ranks_, blockLayout_->periodicX(), blockLayout_->periodicY(),

@@ -21,6 +21,23 @@ from restart import identical  # noqa: E402
 STEPS = 4000
 
 
+def balanced(a, label, n, args, reference, final, fails):
+    """Runs lbdem on n ranks with a balance check every 400 steps that acts whenever the partition
+    would change; its final snapshot and series.csv must be byte for byte those of `reference`.
+    Returns its run.json (None if it failed)."""
+    code, so, se = run(a.mpirun, a.lbdem, n, args + ["--set", "balance.every_steps=400", "--set", "balance.threshold=1.0"])
+    check(code == 0, f"{label} run", fails)
+    if code != 0:
+        print(so[-2000:], se[-2000:])
+        return None
+    out = args[args.index("--out") + 1]
+    eq, worst, names = identical(os.path.join(reference, final), os.path.join(out, final))
+    check(eq, f"{label}: final snapshot byte for byte that of uniform strips ({names[:5]}, max {worst:g})", fails)
+    check(open(os.path.join(reference, "series.csv")).read() == open(os.path.join(out, "series.csv")).read(),
+          f"{label}: series.csv identical", fails)
+    return json.load(open(os.path.join(out, "run.json")))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--lbdem", required=True)
@@ -42,39 +59,19 @@ def main():
         check(code == 0, f"-np {np_}: uniform strips run", fails)
         if np_ == 2:
             reference = plain
-        bal = os.path.join(a.work, f"balanced{np_}")
-        code, so, se = run(a.mpirun, a.lbdem, np_, [scene, "--out", bal] + sets +
-                           ["--set", "balance.every_steps=400", "--set", "balance.threshold=1.0"])
-        check(code == 0, f"-np {np_}: balanced strips run", fails)
-        if code != 0:
-            print(so[-2000:], se[-2000:])
-            continue
-        info = json.load(open(os.path.join(bal, "run.json")))
-        moved = info.get("rebalances", 0)
-        check(moved >= 1, f"-np {np_}: the strips moved {moved} time(s), now {info['strips']} "
-              f"(uniform: {json.load(open(os.path.join(plain, 'run.json')))['strips']})", fails)
-        eq, worst, names = identical(os.path.join(plain, final), os.path.join(bal, final))
-        check(eq, f"-np {np_}: final snapshot byte for byte that of uniform strips ({names[:5]}, max {worst:g})", fails)
-        check(open(os.path.join(plain, "series.csv")).read() == open(os.path.join(bal, "series.csv")).read(),
-              f"-np {np_}: series.csv identical", fails)
+        info = balanced(a, f"-np {np_}: balanced strips", np_, [scene, "--out", os.path.join(a.work, f"balanced{np_}")]
+                        + sets, plain, final, fails)
+        if info is not None:
+            check(info.get("rebalances", 0) >= 1, f"-np {np_}: the strips moved {info.get('rebalances', 0)} time(s), "
+                  f"now {info['strips']} (uniform: {json.load(open(os.path.join(plain, 'run.json')))['strips']})", fails)
     metis = ["--set", 'decomposition.kind="metis"', "--set", "decomposition.block=8"]
     for np_ in (2, 3):
-        bal = os.path.join(a.work, f"metis_balanced{np_}")
-        code, so, se = run(a.mpirun, a.lbdem, np_, [scene, "--out", bal] + sets + metis +
-                           ["--set", "balance.every_steps=400", "--set", "balance.threshold=1.0"])
-        check(code == 0, f"METIS -np {np_}: rebalanced blocks run", fails)
-        if code != 0:
-            print(so[-2000:], se[-2000:])
-            continue
-        info = json.load(open(os.path.join(bal, "run.json")))
-        moved = info.get("rebalances", 0)
-        check(moved >= 1, f"METIS -np {np_}: the blocks were re-partitioned {moved} time(s), now "
-              f"{info['blocks_per_rank']} blocks by rank", fails)
-        eq, worst, names = identical(os.path.join(reference, final), os.path.join(bal, final))
-        check(eq, f"METIS -np {np_}: final snapshot byte for byte that of uniform strips ({names[:5]}, max {worst:g})",
-              fails)
-        check(open(os.path.join(reference, "series.csv")).read() == open(os.path.join(bal, "series.csv")).read(),
-              f"METIS -np {np_}: series.csv identical", fails)
+        info = balanced(a, f"METIS -np {np_}: rebalanced blocks", np_,
+                        [scene, "--out", os.path.join(a.work, f"metis_balanced{np_}")] + sets + metis,
+                        reference, final, fails)
+        if info is not None:
+            check(info.get("rebalances", 0) >= 1, f"METIS -np {np_}: the blocks were re-partitioned "
+                  f"{info.get('rebalances', 0)} time(s), now {info['blocks_per_rank']} blocks by rank", fails)
     print(f"{len(fails)} failure(s)")
     return 1 if fails else 0
 

@@ -76,6 +76,58 @@ def particle_content(path):
     return {k: v for k, v in content(path).items() if not k.startswith("particles/rank")}
 
 
+def write_scene(a, name, text):
+    """Writes a scene text into the work folder; returns its path."""
+    path = os.path.join(a.work, name + ".toml")
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def run_checked(a, label, n, args, fails):
+    """Runs lbdem on n ranks and checks its exit; returns the run's run.json, or None if it failed."""
+    code, _, se = run(a.mpirun, a.lbdem, n, args + ["--quiet"])
+    check(code == 0, f"{label} (exit {code}) {se.strip()[-300:] if code else ''}", fails)
+    out = args[args.index("--out") + 1]
+    return json.load(open(os.path.join(out, "run.json"))) if code == 0 else None
+
+
+def reference(ref, bed=False):
+    """A strips run's output files (snapshots, and bed.h5 if asked), their particle_content by name,
+    and its series.csv."""
+    files = [os.path.basename(f) for f in snapshots(ref)] + (["bed.h5"] if bed else [])
+    return files, {f: particle_content(os.path.join(ref, f)) for f in files}, open(os.path.join(ref, "series.csv")).read()
+
+
+def on_blocks(a, label, n, args, block, files, want, fails):
+    """Runs lbdem on METIS blocks of `block` cells; returns its run.json and the datasets that differ
+    from `want` (None, None if it failed)."""
+    info = run_checked(a, label, n, args + METIS + ["--set", f"decomposition.block={block}"], fails)
+    out = args[args.index("--out") + 1]
+    return (info, differing(out, files, want)) if info is not None else (None, None)
+
+
+def differing(out, files, want):
+    """The files, and datasets of them (by particle_content), in which a run's output differs from `want`."""
+    got = [os.path.basename(s) for s in snapshots(out)] + (["bed.h5"] if "bed.h5" in want else [])
+    differ = [] if got == files else ["the files"]
+    for s in files:
+        g = particle_content(os.path.join(out, s)) if s in got else {}
+        differ += [f"{s}:{k}" for k in sorted(set(g) | set(want[s])) if g.get(k) != want[s].get(k)]
+    return differ
+
+
+def round_trip(prefix, block3, block4):
+    """The legs of restart_legs that go from strips to blocks and back: strips at -np 1 and blocks of
+    `block3` at -np 3 writing checkpoints, blocks of `block4` at -np 4 continuing from the strips' and
+    strips at -np 2 continuing from the blocks'; folders named after `prefix`."""
+    on = [METIS + ["--set", f"decomposition.block={b}"] for b in (block3, block4)]
+    return [("strips -np 1 with checkpoints", 1, f"{prefix}_strips", None, []),
+            ("METIS -np 3 with checkpoints", 3, f"{prefix}_metis", None, on[0]),
+            ("METIS -np 4 from a strips checkpoint", 4, f"{prefix}_strips_to_metis", f"{prefix}_strips", on[1]),
+            ("strips -np 2 from a METIS checkpoint", 2, f"{prefix}_metis_to_strips", f"{prefix}_metis", [])]
+
+
 def restart_legs(a, name, scene_args, legs, every, ref, compare, fails):
     """Runs each leg (what, ranks, folder, folder to restart from or None, extra args): a fresh leg
     writes a checkpoint every `every` steps, a restarted one continues from that step's; every
@@ -96,16 +148,11 @@ def restart_legs(a, name, scene_args, legs, every, ref, compare, fails):
 
 def particle_scenes(a, fails):
     """Particle-only scenes: -np 1 on strips against -np 2, 3, 4 on blocks (and a restart)."""
-    def write(name, text):
-        path = os.path.join(a.work, name + ".toml")
-        with open(path, "w") as f:
-            f.write(text)
-        return path
-    settle = write("settle", particles.SETTLE)
+    settle = write_scene(a, "settle", particles.SETTLE)
     bed = os.path.join(a.work, "settle_strips_np1", "bed.h5")
-    face = write("face", particles.BONDED.format(length=0.32, bed=bed, steps=3000,
-                                                 strength=3 * particles.DRHO_G * np.pi * 1.2e-3 ** 2))
-    stream = write("stream", particles.stream_scene())
+    face = write_scene(a, "face", particles.BONDED.format(length=0.32, bed=bed, steps=3000,
+                                                          strength=3 * particles.DRHO_G * np.pi * 1.2e-3 ** 2))
+    stream = write_scene(a, "stream", particles.stream_scene())
     snap = ["--set", "output.snapshot_interval=0.05"]
     # (name, scene, extra arguments, block, rank counts on blocks)
     cases = [("settle", settle, [], 12, (3,)),  # the bed deposition, bed.h5 included
@@ -113,13 +160,9 @@ def particle_scenes(a, fails):
              ("stream", stream, [], 6, (2, 3, 4))]
     for name, scene, extra, block, counts in cases:
         ref = os.path.join(a.work, name + "_strips_np1")
-        code, _, se = run(a.mpirun, a.lbdem, 1, [scene, "--out", ref, "--quiet"] + extra)
-        check(code == 0, f"{name}: strips at -np 1 (exit {code}) {se.strip()[-300:] if code else ''}", fails)
-        if code:
+        if run_checked(a, f"{name}: strips at -np 1", 1, [scene, "--out", ref] + extra, fails) is None:
             return
-        files = [os.path.basename(s) for s in snapshots(ref)] + (["bed.h5"] if name == "settle" else [])
-        want = {s: particle_content(os.path.join(ref, s)) for s in files}
-        series = open(os.path.join(ref, "series.csv")).read()
+        files, want, series = reference(ref, bed=name == "settle")
         if name == "face":
             last = want[files[-1]]
             intact = np.frombuffer(last["bonds/intact"], dtype=np.int64)
@@ -127,17 +170,10 @@ def particle_scenes(a, fails):
                   f"face: {np.count_nonzero(intact == 0)} of {len(intact)} bonds broken in {len(files)} snapshots", fails)
         for n in counts:
             out = os.path.join(a.work, f"{name}_metis_np{n}")
-            code, _, se = run(a.mpirun, a.lbdem, n, [scene, "--out", out, "--quiet"] + extra + METIS
-                              + ["--set", f"decomposition.block={block}"])
-            check(code == 0, f"{name}: METIS blocks at -np {n} (exit {code}) {se.strip()[-300:] if code else ''}", fails)
-            if code:
+            info, differ = on_blocks(a, f"{name}: METIS blocks at -np {n}", n, [scene, "--out", out] + extra,
+                                     block, files, want, fails)
+            if info is None:
                 continue
-            info = json.load(open(os.path.join(out, "run.json")))
-            got = [os.path.basename(s) for s in snapshots(out)] + (["bed.h5"] if name == "settle" else [])
-            differ = [] if got == files else ["the files"]
-            for s in files:
-                g = particle_content(os.path.join(out, s)) if s in got else {}
-                differ += [f"{s}:{k}" for k in sorted(set(g) | set(want[s])) if g.get(k) != want[s].get(k)]
             with h5py.File(snapshots(out)[0], "r") as f0, h5py.File(snapshots(out)[-1], "r") as f1:
                 r0, r1 = np.array(f0["particles/rank"]), np.array(f1["particles/rank"])
                 across = 0
@@ -154,21 +190,11 @@ def particle_scenes(a, fails):
             check(open(os.path.join(out, "series.csv")).read() == series, f"{name} -np {n}: series.csv identical", fails)
     # a bonded run continues on blocks from a strips checkpoint and back
     ref = os.path.join(a.work, "face_strips_np1")
-    blocks = METIS + ["--set", "decomposition.block=7"]
-    legs = [("strips -np 1 with checkpoints", 1, "ck_face_strips", None, []),
-            ("METIS -np 3 with checkpoints", 3, "ck_face_metis", None, blocks),
-            ("METIS -np 4 from a strips checkpoint", 4, "ck_face_strips_to_metis", "ck_face_strips", blocks),
-            ("strips -np 2 from a METIS checkpoint", 2, "ck_face_metis_to_strips", "ck_face_metis", [])]
-    restart_legs(a, "face", [face] + snap, legs, 1500, ref, particle_content, fails)
+    restart_legs(a, "face", [face] + snap, round_trip("ck_face", 7, 7), 1500, ref, particle_content, fails)
 
 
 def coupled_scenes(a, fails):
     """Coupled scenes: -np 1 on strips against -np 2, 3, 4 on blocks (and restarts of the jet)."""
-    def write(name, text):
-        path = os.path.join(a.work, name + ".toml")
-        with open(path, "w") as f:
-            f.write(text)
-        return path
     os.makedirs(os.path.join(a.work, "jet_bed"), exist_ok=True)
     jet = jet_erosion.reduced_jet(a.mpirun, a.lbdem, os.path.join(a.work, "jet_bed"), 3000)
     check(jet is not None, "the reduced jet's bed is deposited", fails)
@@ -178,18 +204,14 @@ def coupled_scenes(a, fails):
                 "--set", "boundary.top.1.ramp_time=0.02"]
     # (name, scene, extra arguments, (rank count, block) pairs)
     # blocks of 30 at -np 4: METIS leaves one rank without a block (2, 2, 0, 4)
-    cases = [("channel", write("channel", coupling.SCENE), [], ((2, 8), (3, 5), (4, 13), (4, 30))),
-             ("box", write("box", coupling.BOX), ["--set", "output.snapshot_interval=0.5"], ((2, 6), (4, 5))),
+    cases = [("channel", write_scene(a, "channel", coupling.SCENE), [], ((2, 8), (3, 5), (4, 13), (4, 30))),
+             ("box", write_scene(a, "box", coupling.BOX), ["--set", "output.snapshot_interval=0.5"], ((2, 6), (4, 5))),
              ("jet", jet, jet_args, ((2, 7), (3, 5), (4, 7)))]
     for name, scene, extra, runs in cases:
         ref = os.path.join(a.work, f"coupled_{name}_strips_np1")
-        code, _, se = run(a.mpirun, a.lbdem, 1, [scene, "--out", ref, "--quiet"] + extra)
-        check(code == 0, f"coupled {name}: strips at -np 1 (exit {code}) {se.strip()[-300:] if code else ''}", fails)
-        if code:
+        if run_checked(a, f"coupled {name}: strips at -np 1", 1, [scene, "--out", ref] + extra, fails) is None:
             continue
-        files = [os.path.basename(f) for f in snapshots(ref)]
-        want = {f: particle_content(os.path.join(ref, f)) for f in files}
-        series = open(os.path.join(ref, "series.csv")).read()
+        files, want, series = reference(ref)
         rows = np.genfromtxt(os.path.join(ref, "series.csv"), delimiter=",", names=True)
         what = (f"covered {rows['covered_mass'][-1]:.3g} and refilled {rows['refilled_mass'][-1]:.3g} kg/m, "
                 f"{int(rows['broken_bonds'][-1])} of {int(rows['broken_bonds'][-1] + rows['intact_bonds'][-1])} bonds "
@@ -199,29 +221,17 @@ def coupled_scenes(a, fails):
               and rows["eroded_count"][-1] > 0)), f"coupled {name}: {len(files)} snapshots; {what}", fails)
         for n, block in runs:
             out = os.path.join(a.work, f"coupled_{name}_metis_np{n}_b{block}")
-            code, _, se = run(a.mpirun, a.lbdem, n, [scene, "--out", out, "--quiet"] + extra + METIS
-                              + ["--set", f"decomposition.block={block}"])
-            check(code == 0, f"coupled {name}: METIS blocks at -np {n} (exit {code}) {se.strip()[-300:] if code else ''}", fails)
-            if code:
+            info, differ = on_blocks(a, f"coupled {name}: METIS blocks at -np {n}", n, [scene, "--out", out] + extra,
+                                     block, files, want, fails)
+            if info is None:
                 continue
-            info = json.load(open(os.path.join(out, "run.json")))
-            got = [os.path.basename(f) for f in snapshots(out)]
-            differ = [] if got == files else ["the files"]
-            for f in files:
-                g = particle_content(os.path.join(out, f)) if f in got else {}
-                differ += [f"{f}:{k}" for k in sorted(set(g) | set(want[f])) if g.get(k) != want[f].get(k)]
             check(not differ and open(os.path.join(out, "series.csv")).read() == series,
                   f"coupled {name} -np {n}: {info['blocks_x']} x {info['blocks_y']} blocks of {block}, by rank "
                   f"{info['blocks_per_rank']}; every dataset but the rank of {len(files)} snapshots and series.csv "
                   f"bitwise those of strips {differ[:4]}", fails)
     ref = os.path.join(a.work, "coupled_jet_strips_np1")
-    legs = [("strips -np 1 with checkpoints", 1, "ck_jet_strips", None, []),
-            ("METIS -np 3 with checkpoints", 3, "ck_jet_metis", None, METIS + ["--set", "decomposition.block=6"]),
-            ("METIS -np 4 from a strips checkpoint", 4, "ck_jet_strips_to_metis", "ck_jet_strips",
-             METIS + ["--set", "decomposition.block=7"]),
-            ("strips -np 2 from a METIS checkpoint", 2, "ck_jet_metis_to_strips", "ck_jet_metis", [])]
-    restart_legs(a, "coupled jet", [jet] + jet_args + ["--set", "checkpoint.keep=4"], legs, 1000, ref,
-                 particle_content, fails)
+    restart_legs(a, "coupled jet", [jet] + jet_args + ["--set", "checkpoint.keep=4"], round_trip("ck_jet", 6, 7),
+                 1000, ref, particle_content, fails)
 
 
 def main():
@@ -239,9 +249,7 @@ def main():
     def scene_of(name):
         return os.path.join(a.work, name + ".toml")
     for name, text in SCENES.items():
-        path = os.path.join(a.work, name + ".toml")
-        with open(path, "w") as f:
-            f.write(text)
+        path = write_scene(a, name, text)
         scenes.append((name, path, [], 7 if name == "periodic_x_force" else 5))  # 7: blocks one cell wide or high
     scenes.append(("jet_fluid", os.path.join(a.cases, "jet_fluid.toml"),
                    ["--set", "run.end_time=0.004", "--set", "output.snapshot_interval=0.002",
@@ -292,12 +300,7 @@ def main():
     coupled_scenes(a, fails)
     # checkpoints hold the global populations: a run continues on blocks from strips and back
     ref = os.path.join(a.work, "periodic_y_strips_np1")
-    legs = [("strips -np 1 with checkpoints", 1, "ck_strips", None, []),
-            ("METIS -np 3 with checkpoints", 3, "ck_metis", None, METIS + ["--set", "decomposition.block=5"]),
-            ("METIS -np 4 from a strips checkpoint", 4, "ck_strips_to_metis", "ck_strips",
-             METIS + ["--set", "decomposition.block=4"]),
-            ("strips -np 2 from a METIS checkpoint", 2, "ck_metis_to_strips", "ck_metis", [])]
-    restart_legs(a, "periodic_y", [scene_of("periodic_y")], legs, 150, ref, content, fails)
+    restart_legs(a, "periodic_y", [scene_of("periodic_y")], round_trip("ck", 5, 4), 150, ref, content, fails)
     # bad decomposition keys: exit code 2, the key and the allowed range or the way out named
     scene = scene_of("periodic_y")
     for n, sets, words in [(1, ["decomposition.block=1"], ["decomposition.block", "[2,"]),
