@@ -1,5 +1,6 @@
-add_library(lbdem_io Snapshot.cpp Series.cpp Checkpoint.cpp)
+add_library(lbdem_io Snapshot.cpp Series.cpp Checkpoint.cpp OutputFolder.cpp)
 target_include_directories(lbdem_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(lbdem_io SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(lbdem_io PUBLIC lbdem_core MPI::MPI_CXX ${HDF5_C_LIBRARIES})
 target_compile_definitions(lbdem_io PUBLIC ${HDF5_C_DEFINITIONS})
+target_link_libraries(lbdem_io PRIVATE nlohmann_json::nlohmann_json)

@@ -1,4 +1,5 @@
 #include "io/Checkpoint.hpp"
+#include "io/OutputFolder.hpp"
 
 #include <hdf5.h>
 
@@ -23,6 +24,7 @@ constexpr const char* kFormat = "lbdem checkpoint 1";
 CheckpointWriter::CheckpointWriter(MPI_Comm comm, fs::path file)
     : comm_(comm), file_(std::move(file)), tmp_(file_.string() + ".tmp") {
     MPI_Comm_rank(comm_, &rank_);
+    if (rank_ == 0) recordOutput(file_.parent_path(), {file_.filename().string(), tmp_.filename().string()});
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     Handle fapl{check(H5Pcreate(H5P_FILE_ACCESS), "creating a property list", tmp_), H5Pclose};
     H5Pset_fapl_mpio(fapl.id, comm_, MPI_INFO_NULL);
@@ -31,6 +33,7 @@ CheckpointWriter::CheckpointWriter(MPI_Comm comm, fs::path file)
 }
 
 CheckpointWriter::~CheckpointWriter() {
+    if (std::uncaught_exceptions() > 0) return;  // an error: collective closes could hang (Hdf5Util.hpp)
     if (latticeId_ >= 0) H5Gclose(latticeId_);
     if (stateId_ >= 0) H5Gclose(stateId_);
     if (fileId_ >= 0) H5Fclose(fileId_);

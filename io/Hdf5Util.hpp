@@ -7,6 +7,7 @@
 #include <mpi.h>
 
 #include <cstdint>
+#include <exception>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -18,11 +19,14 @@ namespace lbdem::io::h5 {
 namespace fs = std::filesystem;
 
 // HDF5 handles closed on scope exit; a negative id is an error already reported by check().
+// While an error unwinds the stack, nothing is closed: closing a parallel file is collective, and
+// the other ranks may be waiting in another collective call (a full disk fails on one rank first);
+// the app then ends the job (exit code 4), which releases everything.
 struct Handle {
     hid_t id;
     herr_t (*close)(hid_t);
     ~Handle() {
-        if (id >= 0) close(id);
+        if (id >= 0 && std::uncaught_exceptions() == 0) close(id);
     }
 };
 

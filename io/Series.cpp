@@ -14,43 +14,50 @@ namespace lbdem::io {
 namespace fs = std::filesystem;
 
 SeriesWriter::SeriesWriter(const fs::path& file, const std::vector<std::string>& columns)
+    : SeriesWriter(file, columns, std::vector<std::string>{}) {}
+
+std::vector<std::string> readSeriesRows(const fs::path& previous, const std::vector<std::string>& columns,
+                                        long lastStep) {
+    std::string header;
+    for (std::size_t i = 0; i < columns.size(); ++i) header += (i ? "," : "") + columns[i];
+    std::vector<std::string> kept;
+    std::error_code ec;
+    const fs::path part = previous.string() + ".part";
+    const fs::path source = fs::exists(part, ec) ? part : previous;
+    if (!fs::exists(source, ec)) return kept;
+    if (!fs::is_regular_file(source, ec))
+        throw std::invalid_argument(source.string() + " is not a file: not the series of an lbdem run");
+    std::ifstream in(source);
+    std::string line;
+    if (!std::getline(in, line) || line != header)
+        throw std::invalid_argument(source.string() + " has other columns than this run's series (" + header +
+                                    "): not the series of this scene");
+    long lineNo = 1;
+    while (std::getline(in, line)) {
+        ++lineNo;
+        const std::size_t a = line.find(','), b = line.find(',', a + 1);
+        if (a == std::string::npos) break;  // a torn last line
+        double step = 0;
+        try {
+            step = std::stod(line.substr(a + 1, b - a - 1));
+        } catch (const std::exception&) {
+            throw std::invalid_argument(source.string() + " line " + std::to_string(lineNo) + ": step '" +
+                                        line.substr(a + 1, b - a - 1) + "' is not a number: not the series of an lbdem run");
+        }
+        if (step > static_cast<double>(lastStep)) break;
+        kept.push_back(line);
+    }
+    return kept;
+}
+
+SeriesWriter::SeriesWriter(const fs::path& file, const std::vector<std::string>& columns,
+                           const std::vector<std::string>& rows)
     : file_(file), columns_(columns.size()) {
     out_.open(file.string() + ".part", std::ios::trunc);
     if (!out_) throw OutputError("cannot create " + file.string() + ".part");
     for (std::size_t i = 0; i < columns.size(); ++i) out_ << (i ? "," : "") << columns[i];
-    out_ << '\n' << std::flush;
-    out_ << std::setprecision(17);
-}
-
-SeriesWriter::SeriesWriter(const fs::path& file, const std::vector<std::string>& columns, const fs::path& previous,
-                           long lastStep)
-    : file_(file), columns_(columns.size()) {
-    std::string header;
-    for (std::size_t i = 0; i < columns.size(); ++i) header += (i ? "," : "") + columns[i];
-    std::vector<std::string> kept;
-    const fs::path part = previous.string() + ".part";
-    const fs::path source = fs::exists(part) ? part : previous;
-    if (fs::exists(source)) {
-        std::ifstream in(source);
-        std::string line;
-        if (!std::getline(in, line) || line != header)
-            throw std::invalid_argument(source.string() + " has other columns than this run's series (" + header +
-                                        "): not the series of this scene");
-        while (std::getline(in, line)) {
-            const std::size_t a = line.find(','), b = line.find(',', a + 1);
-            if (a == std::string::npos) break;  // a torn last line
-            try {
-                if (std::stod(line.substr(a + 1, b - a - 1)) > static_cast<double>(lastStep)) break;
-            } catch (const std::exception&) {
-                break;
-            }
-            kept.push_back(line);
-        }
-    }
-    out_.open(file.string() + ".part", std::ios::trunc);
-    if (!out_) throw OutputError("cannot create " + file.string() + ".part");
-    out_ << header << '\n';
-    for (const auto& l : kept) out_ << l << '\n';
+    out_ << '\n';
+    for (const auto& l : rows) out_ << l << '\n';
     out_ << std::flush;
     if (!out_) throw OutputError("cannot write " + file.string() + ".part (disk full?)");
     out_ << std::setprecision(17);
@@ -124,41 +131,6 @@ std::string JsonObject::str(int indent) const {
     for (std::size_t i = 0; i < items_.size(); ++i)
         out += (i ? ",\n" : "\n") + pad + jsonQuote(items_[i].first) + ": " + items_[i].second;
     return out + "\n" + std::string(static_cast<std::size_t>(indent), ' ') + "}";
-}
-
-std::string outputDirProblem(const fs::path& dir, bool overwrite) {
-    std::error_code ec;
-    if (!fs::exists(dir, ec)) {
-        // created with its parents: the nearest existing ancestor must be a folder we may write in
-        fs::path up = fs::absolute(dir, ec).parent_path();
-        while (up.has_relative_path() && !fs::exists(up, ec)) up = up.parent_path();
-        if (!fs::is_directory(up, ec))
-            return "cannot create the output folder " + dir.string() + ": " + up.string() +
-                   " is a file, not a folder; choose another with --out";
-        if (::access(up.c_str(), W_OK | X_OK) != 0)
-            return "cannot create the output folder " + dir.string() + ": " + up.string() +
-                   " is not writable; choose another with --out";
-        return {};
-    }
-    if (!fs::is_directory(dir, ec)) return dir.string() + " exists and is not a folder";
-    const bool empty = fs::is_empty(dir, ec);
-    if (!overwrite && !empty)
-        return "output folder " + dir.string() + " exists; pass --overwrite to replace it, or choose --out";
-    if (overwrite && !empty && !fs::exists(dir / "run.json"))
-        return "output folder " + dir.string() +
-               " exists and is not an lbdem output folder (no run.json); "
-               "refusing to replace it even with --overwrite";
-    return {};
-}
-
-void prepareOutputDir(const fs::path& dir, bool overwrite) {
-    const std::string problem = outputDirProblem(dir, overwrite);
-    if (!problem.empty()) throw std::invalid_argument(problem);
-    std::error_code ec;
-    if (fs::exists(dir, ec) && !fs::is_empty(dir, ec)) fs::remove_all(dir, ec);
-    if (ec) throw OutputError("cannot clear " + dir.string() + ": " + ec.message());
-    fs::create_directories(dir, ec);
-    if (ec) throw OutputError("cannot create output folder " + dir.string() + ": " + ec.message());
 }
 
 } // namespace lbdem::io

@@ -14,11 +14,9 @@ class SeriesWriter {
 public:
     SeriesWriter() = default; // inactive (other ranks, or no output)
     SeriesWriter(const std::filesystem::path& file, const std::vector<std::string>& columns);
-    /// Continues a series after a restart: the rows of `previous` (or of `previous`.part, the
-    /// file of a run that did not end, if that exists) up to step `lastStep` are copied first.
-    /// Throws std::invalid_argument if `previous` has other columns.
+    /// A series that starts with `rows` (those of the run a restart continues; see readSeriesRows).
     SeriesWriter(const std::filesystem::path& file, const std::vector<std::string>& columns,
-                 const std::filesystem::path& previous, long lastStep);
+                 const std::vector<std::string>& rows);
     ~SeriesWriter();
     SeriesWriter(SeriesWriter&&) noexcept = default;
     SeriesWriter& operator=(SeriesWriter&&) noexcept = default;
@@ -48,11 +46,10 @@ private:
 
 std::string jsonQuote(const std::string& s);
 
-/// Prepares an output folder: refuses an existing one unless `overwrite`, and then only if it
-/// looks like an lbdem output folder (holds run.json) or is empty. Throws
-/// std::invalid_argument with the reason; creates the folder otherwise.
-void prepareOutputDir(const std::filesystem::path& dir, bool overwrite);
-/// Checks the same without touching anything (for --check and for all ranks before rank 0 acts).
-std::string outputDirProblem(const std::filesystem::path& dir, bool overwrite);
+/// The rows of the series `previous` (or of `previous`.part, the file of a run that did not end, if
+/// that exists) up to step `lastStep`, for a restart. No file: no rows. Throws
+/// std::invalid_argument naming the file (and line) if it is not a series with these columns.
+std::vector<std::string> readSeriesRows(const std::filesystem::path& previous, const std::vector<std::string>& columns,
+                                        long lastStep);
 
 } // namespace lbdem::io

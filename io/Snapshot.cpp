@@ -2,6 +2,7 @@
 
 #include "io/Checkpoint.hpp"
 #include "io/Hdf5Util.hpp"
+#include "io/OutputFolder.hpp"
 
 #include <hdf5.h>
 
@@ -17,6 +18,7 @@ namespace fs = std::filesystem;
 
 void writeFileAtomically(const fs::path& path, const std::string& text) {
     const fs::path tmp = path.string() + ".tmp";
+    recordOutput(path.parent_path(), {path.filename().string(), tmp.filename().string()});
     {
         std::ofstream out(tmp, std::ios::trunc);
         if (!out) throw OutputError("cannot create " + tmp.string());
@@ -39,6 +41,7 @@ SnapshotWriter::SnapshotWriter(MPI_Comm comm, fs::path dir) : comm_(comm), dir_(
 void SnapshotWriter::writeTables(const fs::path& target, const std::vector<TableSlab>& tables,
                                  const SnapshotMeta& m) {
     const fs::path tmp = target.string() + ".tmp";
+    if (rank_ == 0) recordOutput(target.parent_path(), {target.filename().string(), tmp.filename().string()});
     {
         Handle file{createCollective(comm_, tmp, m), H5Fclose};
         for (const auto& t : tables) writeTable(file.id, t, tmp);
@@ -91,6 +94,14 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
     name << "snapshot_" << std::setw(8) << std::setfill('0') << m.step << tag;
     const fs::path h5 = dir_ / (name.str() + ".h5");
     const fs::path tmp = dir_ / (name.str() + ".h5.tmp");
+    if (rank_ == 0) {
+        std::vector<std::string> names{h5.filename().string(), tmp.filename().string(), name.str() + ".xmf",
+                                       name.str() + ".xmf.tmp"};
+        if (tag.empty())
+            for (const char* s : {"series.xmf", "particles.xmf", "bonds.xmf"})
+                names.insert(names.end(), {s, std::string(s) + ".tmp"});
+        recordOutput(dir_, names);
+    }
     {
         Handle file{createCollective(comm_, tmp, m), H5Fclose};
         attribute(file.id, "dx", H5T_NATIVE_DOUBLE, &m.dx, tmp);

@@ -1,8 +1,9 @@
 // lbdem: the command line. Exit codes: 0 done, 2 bad input (nothing written), 3 unstable run,
-// 4 output failure (disk, HDF5), 1 anything else.
+// 4 output failure (disk, HDF5), 5 stopped by a signal after a checkpoint, 1 anything else.
 #include <mpi.h>
 
 #include <sys/resource.h>
+#include <time.h>
 
 #include <csignal>
 #include <cstdio>
@@ -14,6 +15,8 @@
 
 #include "lbdem/core/Log.hpp"
 #include "lbdem/core/Scene.hpp"
+#include "lbdem/core/Signals.hpp"
+#include "io/OutputFolder.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 namespace {
@@ -66,6 +69,7 @@ struct Args {
     std::vector<std::string> sets;
     std::string out, restart;
     bool overwrite = false, check = false, quiet = false, help = false;
+    bool outGiven = false, restartGiven = false;
 };
 
 Args parse(int argc, char** argv) {
@@ -85,13 +89,13 @@ Args parse(int argc, char** argv) {
         else if (s == "--quiet")
             a.quiet = true;
         else if (s == "--out")
-            a.out = value("--out");
+            a.out = value("--out"), a.outGiven = true;
         else if (s.rfind("--out=", 0) == 0)
-            a.out = s.substr(6);
+            a.out = s.substr(6), a.outGiven = true;
         else if (s == "--restart")
-            a.restart = value("--restart");
+            a.restart = value("--restart"), a.restartGiven = true;
         else if (s.rfind("--restart=", 0) == 0)
-            a.restart = s.substr(10);
+            a.restart = s.substr(10), a.restartGiven = true;
         else if (s == "--set")
             a.sets.push_back(value("--set"));
         else if (s.rfind("--set=", 0) == 0)
@@ -104,6 +108,10 @@ Args parse(int argc, char** argv) {
             throw lbdem::SceneError("more than one scene file given: '" + a.scene + "' and '" + s + "'");
     }
     if (!a.help && a.scene.empty()) throw lbdem::SceneError("no scene file given (see lbdem --help)");
+    if (a.outGiven && a.out.empty())
+        throw lbdem::SceneError("--out '': the output folder name is empty; give a folder, e.g. --out runs/test");
+    if (a.restartGiven && a.restart.empty())
+        throw lbdem::SceneError("--restart '': empty; give a checkpoint_STEP.h5 file or the run folder holding it");
     return a;
 }
 
@@ -132,14 +140,23 @@ void report(lbdem::Simulation& sim, const lbdem::RunStats& st, double wall, long
     log::result(split);
 }
 
-int runMain(int argc, char** argv, int rank) {
+/// How this rank's part of the run ended: the exit code, the message (for an error) and whether
+/// MPI can still be shut down cleanly (not after an output failure: parallel HDF5 holds files it
+/// could not close).
+struct Outcome {
+    int code = 0;
+    std::string message;
+    bool abort = false;
+};
+
+Outcome runMain(int argc, char** argv, int rank, std::filesystem::path& outDir) {
     using namespace lbdem;
     Args args;
     try {
         args = parse(argc, argv);
         if (args.help) {
             if (rank == 0) std::cout << kHelp;
-            return 0;
+            return {};
         }
         log::setQuiet(args.quiet);
         const Scene scene = Scene::fromFile(args.scene, args.sets);
@@ -161,11 +178,12 @@ int runMain(int argc, char** argv, int rank) {
                                                                                       : opt.restart.parent_path())
                                                 : std::filesystem::path("runs") / scene.stem();
         opt.overwrite = args.overwrite;
+        outDir = opt.outDir;
         for (int i = 0; i < argc; ++i) opt.commandLine.emplace_back(argv[i]);
         if (args.check) {
             Simulation sim(MPI_COMM_WORLD, scene, RunOptions{});
             log::result(scene.name() + ": valid\n" + sim.summary());
-            return 0;
+            return {};
         }
         // a rebalance (balance.every_steps) ends a segment at a checkpoint; the next one continues
         // from it on the new strips
@@ -198,27 +216,77 @@ int runMain(int argc, char** argv, int rank) {
             opt.rankShares = st.rankShares;
             ++opt.rebalances;
         }
-        return st.stoppedBySignal ? 5 : 0;
+        return {st.stoppedBySignal ? 5 : 0, {}, false};
     } catch (const SceneError& e) {
-        if (rank == 0) log::error(e.what());
-        return 2;
+        return {2, e.what(), false};
     } catch (const UnstableRun& e) {
-        if (rank == 0) log::error(e.what());
-        return 3;
+        return {3, e.what(), false};
     } catch (const io::OutputError& e) {
-        // HDF5 cannot be shut down cleanly with a file it failed to close (it would crash in
-        // MPI_Finalize), and the other ranks may wait in a collective: end the job here, code 4
-        log::error(std::string("output failed: ") + e.what());
+        return {4, std::string("output failed: ") + e.what(), true};
+    } catch (const std::bad_alloc&) {
+        return {1, "out of memory (std::bad_alloc): the scene needs more memory than this rank could get", true};
+    } catch (const std::exception& e) {
+        return {1, e.what(), true};
+    }
+}
+
+/// After an output failure: the .tmp files of this run (named in the folder's file list) would
+/// only hold a partial file; remove them so that the disk space comes back and nothing half
+/// written is left beside the complete snapshots and checkpoints.
+void removePartialFiles(const std::filesystem::path& dir) {
+    if (dir.empty()) return;
+    for (const std::string& name : lbdem::io::readManifest(dir))
+        if (name.size() > 4 && name.compare(name.size() - 4, 4, ".tmp") == 0) {
+            std::error_code ec;
+            std::filesystem::remove(dir / name, ec);
+        }
+}
+
+/// Every rank ends here. When every rank arrives within kAgreeSeconds, they agree on one exit code
+/// (the largest) and the lowest rank with an error prints it, once. When a rank does not arrive
+/// (it waits in a collective call that a failing rank will never join), or MPI cannot be shut down
+/// cleanly, the rank with the error prints it and ends the whole job with MPI_Abort and its code:
+/// an error on one rank never leaves another one hanging.
+int finish(MPI_Comm exitComm, const Outcome& o, const std::filesystem::path& outDir) {
+    constexpr double kAgreeSeconds = 5.0;
+    int rank = 0, size = 1;
+    MPI_Comm_rank(exitComm, &rank);
+    MPI_Comm_size(exitComm, &size);
+    auto abortJob = [&](int code, const std::string& msg) {
+        lbdem::log::error(msg);
         std::fflush(stdout);
         std::fflush(stderr);
-        MPI_Abort(MPI_COMM_WORLD, 4);
-        return 4;
+        if (code == 4 && rank == 0) removePartialFiles(outDir);
+        MPI_Abort(MPI_COMM_WORLD, code);
+        std::_Exit(code);
+    };
+    if (o.abort) abortJob(o.code, o.message);
+    int v[2] = {o.code, o.code != 0 ? size - rank : 0};
+    MPI_Request req;
+    MPI_Iallreduce(MPI_IN_PLACE, v, 2, MPI_INT, MPI_MAX, exitComm, &req);
+    const double t0 = MPI_Wtime();
+    int done = 0;
+    while (true) {
+        MPI_Test(&req, &done, MPI_STATUS_IGNORE);
+        if (done || MPI_Wtime() - t0 > kAgreeSeconds) break;
+        struct timespec pause{0, 2000000};
+        nanosleep(&pause, nullptr);
     }
+    if (!done) {
+        if (o.code != 0) abortJob(o.code, o.message);
+        abortJob(1, lbdem::log::cat("rank ", rank, ": the other ranks did not end within ", kAgreeSeconds,
+                                    " s of this one; ending the job"));
+    }
+    if (o.code != 0 && size - v[1] == rank && !o.message.empty()) lbdem::log::error(o.message);
+    return v[0];
 }
 
 } // namespace
 
 int main(int argc, char** argv) {
+    // before MPI_Init: a stop signal that mpirun forwards while the ranks start is kept for the run
+    // to poll (Open MPI's MPI_Init leaves these handlers in place)
+    lbdem::signals::installStopHandlers();
     MPI_Init(&argc, &argv);
     // fault injection for tests (tests/mpi/watchdog.py): LBDEM_FAULT_FILE_SIZE=BYTES limits every
     // file this process writes, as a full disk would (writes then fail with EFBIG)
@@ -231,13 +299,12 @@ int main(int argc, char** argv) {
     int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     lbdem::log::setRank(rank);
-    int code = 1;
-    try {
-        code = runMain(argc, argv, rank);
-    } catch (const std::exception& e) {
-        lbdem::log::error(e.what());
-        MPI_Abort(MPI_COMM_WORLD, 1);
-    }
+    MPI_Comm exitComm;  // its own communicator: the exit agreement never meets the run's collectives
+    MPI_Comm_dup(MPI_COMM_WORLD, &exitComm);
+    std::filesystem::path outDir;
+    const Outcome outcome = runMain(argc, argv, rank, outDir);
+    const int code = finish(exitComm, outcome, outDir);
+    MPI_Comm_free(&exitComm);
     MPI_Finalize();
     return code;
 }

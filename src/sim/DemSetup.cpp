@@ -171,9 +171,11 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
             pt.fail("grain", "source = \"grains\" needs at least one [[particles.grain]]");
         refuseOverlaps(pt, d.particles);
     } else if (d.source == "csv") {
-        d.particles = readCsv(pt, pt.text("file", ""));
+        d.inputFile = pt.text("file", "");
+        d.particles = readCsv(pt, d.inputFile);
     } else if (d.source == "bed") {
         const std::string file = pt.text("file", "");
+        d.inputFile = file;
         io::ParticleTable t;
         try {
             t = io::readParticleTable(file);

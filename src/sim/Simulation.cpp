@@ -7,7 +7,9 @@
 
 #include "decomposition/Reduction.hpp"
 #include "lbdem/core/Log.hpp"
+#include "lbdem/core/Signals.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
+#include "io/OutputFolder.hpp"
 
 namespace lbdem {
 
@@ -18,6 +20,15 @@ int commRank(MPI_Comm c) {
     int r = 0;
     MPI_Comm_rank(c, &r);
     return r;
+}
+/// Rank 0's outcome of a step only it performs (`failure` != 0 and its message), made every rank's.
+void shareOutcome(MPI_Comm c, int& failure, std::string& message) {
+    MPI_Bcast(&failure, 1, MPI_INT, 0, c);
+    if (failure == 0) return;
+    int n = static_cast<int>(message.size());
+    MPI_Bcast(&n, 1, MPI_INT, 0, c);
+    message.resize(static_cast<std::size_t>(n));
+    MPI_Bcast(message.data(), n, MPI_CHAR, 0, c);
 }
 int commSize(MPI_Comm c) {
     int n = 1;
@@ -162,54 +173,78 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         }
     }
     if (!options_.outDir.empty() && setup_.output.enabled) {
-        // a restart continues in the checkpoint's folder (no --overwrite needed), or starts a new one
+        // a restart continues in the checkpoint's folder (no --overwrite needed), or starts a new one.
+        // Rank 0 checks everything (the earlier series, the folder) before it writes anything, and
+        // every rank learns the outcome, so a refusal ends all ranks alike
         std::error_code ec;
-        const bool continuing = restartStep >= 0 && fs::exists(options_.outDir) &&
-                                fs::equivalent(options_.restart.parent_path().empty() ? fs::path(".") : options_.restart.parent_path(),
-                                               options_.outDir, ec);
-        int ok = 1;
+        const fs::path restartDir =
+            options_.restart.empty() ? fs::path() : options_.restart.parent_path().empty() ? fs::path(".") : options_.restart.parent_path();
+        const bool continuing = restartStep >= 0 && fs::exists(options_.outDir, ec) &&
+                                fs::equivalent(restartDir, options_.outDir, ec);
+        const std::vector<std::string> cols = seriesColumns();
+        std::vector<std::string> keptRows;
         std::string problem;
-        if (rank_ == 0 && !continuing) {
+        int failure = 0;  // 1 bad input, 2 output failure
+        if (rank_ == 0) {
             try {
-                io::prepareOutputDir(options_.outDir, options_.overwrite);
+                if (restartStep >= 0) {
+                    try {
+                        keptRows = io::readSeriesRows(restartDir / "series.csv", cols, restartStep);
+                    } catch (const std::invalid_argument& e) {
+                        throw std::invalid_argument(std::string("--restart: ") + e.what());
+                    }
+                }
+                if (!continuing) {
+                    io::FolderRequest req{options_.outDir, options_.overwrite, {{"the scene file", sceneName_}}};
+                    if (!dem_.inputFile.empty()) req.inputs.emplace_back("the particle file", dem_.inputFile);
+                    if (!options_.restart.empty()) req.inputs.emplace_back("the restart checkpoint", options_.restart);
+                    const io::FolderPlan plan = io::prepareOutputFolder(req);
+                    if (!plan.remove.empty())
+                        log::info(log::cat("--overwrite: removed the ", plan.remove.size(), " files of the earlier run in ",
+                                           options_.outDir.string(),
+                                           plan.kept.empty() ? std::string()
+                                                             : log::cat("; kept ", plan.kept.size(),
+                                                                        " entries lbdem did not write (", plan.kept.front(),
+                                                                        plan.kept.size() > 1 ? ", ..." : "", ")")));
+                }
+            } catch (const io::OutputError& e) {
+                failure = 2;
+                problem = e.what();
             } catch (const std::exception& e) {
-                ok = 0;
+                failure = 1;
                 problem = e.what();
             }
         }
-        MPI_Bcast(&ok, 1, MPI_INT, 0, comm_);
-        if (!ok) throw SceneError(rank_ == 0 ? problem : "output folder refused on rank 0");
+        shareOutcome(comm_, failure, problem);
+        if (failure == 2) throw io::OutputError(problem);
+        if (failure) throw SceneError(problem);
         snapshots_ = std::make_unique<io::SnapshotWriter>(comm_, options_.outDir);
         if (rank_ == 0) {
-            std::vector<std::string> cols{"time", "step"};
-            if (setup_.fluid) cols.insert(cols.end(), {"mass", "mass_drift", "max_speed", "max_mach"});
-            if (coupled) cols.insert(cols.end(), {"covered_mass", "refilled_mass", "mass_balance_drift"});
-            if (dem_.enabled)
-                cols.insert(cols.end(), {"kinetic_energy", "intact_bonds", "broken_bonds", "eroded_count",
-                                         "eroded_mass_fraction", "max_overlap", "neighbour_builds"});
-            for (std::int64_t id : dem_.track) {
-                const std::string p = "p" + std::to_string(id) + "_";
-                for (const char* q : {"x", "y", "vx", "vy", "omega", "fx", "fy", "torque"}) cols.push_back(p + q);
-                if (setup_.fluid)
-                    for (const char* q : {"fluid_fx", "fluid_fy", "fluid_torque"}) cols.push_back(p + q);
-            }
-            if (restartStep < 0) {
-                series_ = io::SeriesWriter(options_.outDir / "series.csv", cols);
-            } else {
-                // the rows up to the checkpoint's step, from the checkpoint's folder
-                try {
-                    series_ = io::SeriesWriter(options_.outDir / "series.csv", cols,
-                                               options_.restart.parent_path() / "series.csv", restartStep);
-                } catch (const std::invalid_argument& e) {
-                    throw SceneError(std::string("--restart: ") + e.what());
-                }
-            }
+            io::recordOutput(options_.outDir, {io::kManifestName, "run.json", "run.json.tmp", "series.csv", "series.csv.part"});
+            series_ = io::SeriesWriter(options_.outDir / "series.csv", cols, keptRows);
         }
         continuing_ = continuing;
     }
 }
 
 Simulation::~Simulation() = default;
+
+std::vector<std::string> Simulation::seriesColumns() const {
+    std::vector<std::string> cols{"time", "step"};
+    if (setup_.fluid) cols.insert(cols.end(), {"mass", "mass_drift", "max_speed", "max_mach"});
+    if (coupled_) cols.insert(cols.end(), {"covered_mass", "refilled_mass", "mass_balance_drift"});
+    if (dem_.enabled)
+        cols.insert(cols.end(), {"kinetic_energy", "intact_bonds", "broken_bonds", "eroded_count",
+                                 "eroded_mass_fraction", "max_overlap", "neighbour_builds"});
+    for (std::int64_t id : dem_.track) {
+        std::string p = "p";
+        p.append(std::to_string(id)).push_back('_');
+        for (const char* q : {"x", "y", "vx", "vy", "omega", "fx", "fy", "torque"}) cols.push_back(p + q);
+        if (setup_.fluid)
+            for (const char* q : {"fluid_fx", "fluid_fy", "fluid_torque"}) cols.push_back(p + q);
+    }
+    return cols;
+}
 
 const coupling::CouplingStats* Simulation::couplingStats() const {
     if (coupling_) return &coupling_->stats();
@@ -522,6 +557,7 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     if (rank_ != 0 || options_.outDir.empty() || !setup_.output.enabled) return;
     io::JsonObject j;
     j.addString("program", "lbdem");
+    j.addString("manifest", io::kManifestName);  // the files lbdem wrote here (--overwrite removes those only)
     j.addString("status", status);
     if (restarted_) j.addString("restarted_from", restartedFrom_.string()).addNumber("restarted_at_step", static_cast<double>(restartStep_));
     if (options_.rebalances > 0) j.addNumber("rebalances", options_.rebalances);
@@ -604,22 +640,6 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     io::writeFileAtomically(options_.outDir / "run.json", j.str() + "\n");
 }
 
-namespace {
-// SIGTERM, SIGINT, SIGUSR1: finish the step, write a checkpoint, stop. A second signal of the same
-// kind takes its default action (ends the process at once).
-volatile std::sig_atomic_t gStopSignal = 0;
-extern "C" void onStopSignal(int sig) {
-    if (gStopSignal != 0) {
-        std::signal(sig, SIG_DFL);
-        std::raise(sig);
-    }
-    gStopSignal = sig;
-}
-const char* signalName(int sig) {
-    return sig == SIGTERM ? "SIGTERM" : sig == SIGINT ? "SIGINT" : sig == SIGUSR1 ? "SIGUSR1" : "a signal";
-}
-} // namespace
-
 RunStats Simulation::run() {
     writeRunJson("running", nullptr);
     const long total = setup_.steps;
@@ -632,19 +652,35 @@ RunStats Simulation::run() {
         writeSnapshot();
         writeSeriesRow();
     }
-    // checkpoints need an output folder; the signals and the wall clock are polled together
-    // every kPoll steps (one small reduction), so every rank stops at the same step
+    // checkpoints need an output folder; the stop signals (lbdem/core/Signals.hpp) and the wall
+    // clock are polled together every kPoll steps, and before the first (a signal that came during
+    // the set-up), in one small reduction, so every rank stops at the same step
     const bool checkpoints = static_cast<bool>(snapshots_);
     constexpr long kPoll = 10;
-    if (checkpoints) {
-        gStopSignal = 0;
-        for (int sig : {SIGTERM, SIGINT, SIGUSR1}) std::signal(sig, onStopSignal);
-    }
     const long firstStep = step_;
     const double start = wallSeconds();
     double lastReport = start, lastCheckpoint = start;
+    auto poll = [&](double now, bool last, bool& timeForCheckpoint) {
+        int flags[2] = {signals::stopRequested(),
+                        checkpoints && rank_ == 0 && checkpointMinutes_ > 0 && now - lastCheckpoint >= 60.0 * checkpointMinutes_};
+        MPI_Allreduce(MPI_IN_PLACE, flags, 2, MPI_INT, MPI_MAX, comm_);
+        timeForCheckpoint = flags[1] != 0 && !last;
+        if (last && flags[0] != 0)
+            log::result(log::cat("lbdem: ", signals::name(flags[0]), " received at the last step: the run is complete"));
+        return last ? 0 : flags[0];
+    };
+    auto stopBySignal = [&](int signal) {
+        stats.stoppedBySignal = signal;
+        if (checkpoints) stats.lastCheckpoint = writeCheckpoint();
+        log::result(log::cat("lbdem: ", signals::name(signal), " received: stopped at step ", step_, " (t = ", time(), " s)",
+                             checkpoints ? log::cat(" after writing ", stats.lastCheckpoint.string(), "; continue with --restart ",
+                                                    stats.lastCheckpoint.string())
+                                         : std::string(" (no output folder: no checkpoint)")));
+    };
     try {
-        while (step_ < total) {
+        bool unusedDue = false;
+        if (const int signal = step_ < total ? poll(start, false, unusedDue) : 0; signal != 0) stopBySignal(signal);
+        while (step_ < total && !stats.stoppedBySignal) {
             advance();
             if (particles_ && dem_.checkBondsEvery > 0 && step_ % dem_.checkBondsEvery == 0) checkBonds();
             if (watchdogSteps_ > 0 && step_ % watchdogSteps_ == 0) checkWatchdog();
@@ -657,33 +693,26 @@ RunStats Simulation::run() {
             if (step_ % seriesEvery == 0 || last) writeSeriesRow();
             if ((snapEvery > 0 && step_ % snapEvery == 0) || last) writeSnapshot();
             const double now = wallSeconds();
-            if (checkpoints) {
-                bool due = (checkpointSteps_ > 0 && step_ % checkpointSteps_ == 0) || (last && checkpointAtEnd_);
-                int signal = 0;
-                if (step_ % kPoll == 0 || last) {
-                    int flags[2] = {static_cast<int>(gStopSignal),
-                                    rank_ == 0 && checkpointMinutes_ > 0 && now - lastCheckpoint >= 60.0 * checkpointMinutes_};
-                    MPI_Allreduce(MPI_IN_PLACE, flags, 2, MPI_INT, MPI_MAX, comm_);
-                    signal = last ? 0 : flags[0];
-                    due = due || (flags[1] != 0 && !last) || signal != 0;
-                }
-                if (due) {
-                    stats.lastCheckpoint = writeCheckpoint();
-                    lastCheckpoint = wallSeconds();
-                }
-                if (signal == 0 && !last && balanceSteps_ > 0 && ranks_ > 1 && step_ % balanceSteps_ == 0 &&
-                    checkBalance(stats)) {
-                    stats.lastCheckpoint = writeCheckpoint();
-                    stats.rebalance = true;
-                    break;
-                }
-                if (signal != 0) {
-                    stats.stoppedBySignal = signal;
-                    log::result(log::cat("lbdem: ", signalName(signal), " received: stopped at step ", step_,
-                                         " (t = ", time(), " s) after writing ", stats.lastCheckpoint.string(),
-                                         "; continue with --restart ", stats.lastCheckpoint.string()));
-                    break;
-                }
+            bool due = checkpoints && ((checkpointSteps_ > 0 && step_ % checkpointSteps_ == 0) || (last && checkpointAtEnd_));
+            int signal = 0;
+            if (step_ % kPoll == 0 || last) {
+                bool timeForCheckpoint = false;
+                signal = poll(now, last, timeForCheckpoint);
+                due = due || (checkpoints && timeForCheckpoint);
+            }
+            if (signal != 0) {
+                stopBySignal(signal);
+                break;
+            }
+            if (due) {
+                stats.lastCheckpoint = writeCheckpoint();
+                lastCheckpoint = wallSeconds();
+            }
+            if (checkpoints && !last && balanceSteps_ > 0 && ranks_ > 1 && step_ % balanceSteps_ == 0 &&
+                checkBalance(stats)) {
+                stats.lastCheckpoint = writeCheckpoint();
+                stats.rebalance = true;
+                break;
             }
             if (now - lastReport > 5.0 && rank_ == 0) {
                 lastReport = now;
@@ -703,8 +732,6 @@ RunStats Simulation::run() {
         writeRunJson("unstable", nullptr);
         throw;
     }
-    if (checkpoints)
-        for (int sig : {SIGTERM, SIGINT, SIGUSR1}) std::signal(sig, SIG_DFL);
     stats.wallSeconds = wallSeconds() - start;
     stats.steps = step_ - firstStep;
     stats.mlups = setup_.fluid && stats.wallSeconds > 0

@@ -30,6 +30,8 @@
 #include "lbdem/coupling/SolidCoupling.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
+#include "io/OutputFolder.hpp"
+
 namespace lbdem {
 
 namespace fs = std::filesystem;
@@ -224,7 +226,8 @@ fs::path Simulation::writeCheckpoint() {
         const auto all = io::listCheckpoints(options_.outDir);
         for (std::size_t k = 0; k + static_cast<std::size_t>(checkpointKeep_) < all.size(); ++k) {
             std::error_code ec;
-            fs::remove(all[k], ec);
+            if (io::isRecorded(options_.outDir, all[k].filename().string()))  // never a file lbdem did not write
+                fs::remove(all[k], ec);
         }
     }
     log::info(log::cat("checkpoint: step ", step_, " (t = ", time(), " s) -> ", file.string()));

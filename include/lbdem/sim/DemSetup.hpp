@@ -17,6 +17,7 @@ struct DemSetup {
     bool enabled = false;
     std::vector<dem::ParticleSpec> particles;   // global, ids 0..N-1
     std::string source;                         // "grains", "csv", "bed", "generate"
+    std::string inputFile;                      // particles.file (csv, bed), or ""
     double density = 0;                         // kg/m^3
     double fluidDensity = 0;                    // for buoyancy (reduced gravity)
     std::array<double, 2> gravity{0, -9.81};    // as given, m/s^2

@@ -127,6 +127,7 @@ public:
     double totalMass();
 
 private:
+    std::vector<std::string> seriesColumns() const;  // series.csv header
     void localFields();
     std::filesystem::path writeSnapshot(const std::string& tag = "");
     void writeSeriesRow();
