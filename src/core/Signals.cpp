@@ -22,7 +22,8 @@ extern "C" void onStop(int sig) {
         gFirstSecond = static_cast<std::sig_atomic_t>(monotonicSeconds());
         return;
     }
-    if (static_cast<double>(monotonicSeconds() - gFirstSecond) < kRepeatGraceSeconds) return;  // a repeat
+    // SIGUSR1 is the launcher's (cluster/mpirun.sh sends it again until the job ends): always a repeat
+    if (sig == SIGUSR1 || static_cast<double>(monotonicSeconds() - gFirstSecond) < kRepeatGraceSeconds) return;
     struct sigaction dfl{};
     dfl.sa_handler = SIG_DFL;
     sigemptyset(&dfl.sa_mask);

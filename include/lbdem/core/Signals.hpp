@@ -3,7 +3,8 @@
 // comes while the scene is read or the bed is loaded is kept until the run polls it (every rank
 // polls together, in one small reduction, so all stop at the same step). Repeats of a signal
 // within kRepeatGraceSeconds of the first are ignored (a batch system and mpirun may both deliver
-// one, milliseconds apart); a signal after that takes its default action and ends the process.
+// one, milliseconds apart), and so is every repeat of SIGUSR1 (cluster/mpirun.sh sends it again
+// until the job ends); a SIGTERM or SIGINT after that takes its default action and ends the process.
 #pragma once
 
 namespace lbdem::signals {
