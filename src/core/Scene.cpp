@@ -159,9 +159,26 @@ bool SceneTable::has(std::string_view key) const {
     return data_->find(fullKey(key)) != nullptr;
 }
 
+std::size_t editDistance(const std::string& a, const std::string& b);
+
 void SceneTable::fail(std::string_view key, const std::string& why) const {
     const std::string k = fullKey(key);
     const toml::value* v = data_->find(k);
+    if (!v) {
+        // a key that is missing may be there misspelt: say that first
+        const toml::value* t = data_->find(path_);
+        if (path_.empty()) t = &data_->root;
+        if (t && t->is_table()) {
+            const std::string want(key);
+            const std::size_t allowed = want.size() <= 5 ? 1 : want.size() <= 10 ? 2 : 3;
+            for (const auto& [name, value] : t->as_table()) {
+                if (name == want || data_->used.count(joinKey(path_, name))) continue;
+                if (editDistance(name, want) <= allowed)
+                    throw SceneError(data_->where(value) + ": unknown key '" + joinKey(path_, name) + "' (did you mean '" +
+                                     k + "'?); '" + k + "' " + why);
+            }
+        }
+    }
     std::string msg = (v ? data_->where(*v) : data_->name) + ": key '" + k + "'";
     if (v) msg += " = " + show(*v) + (data_->bareOverrides.count(k) ? " (from --set)" : "");
     throw SceneError(msg + ": " + why);
@@ -204,6 +221,12 @@ bool toDouble(const toml::value& v, double& out) {
 }
 } // namespace
 
+void SceneTable::checkMagnitude(std::string_view key, double x) const {
+    if (std::isfinite(x) && x != 0.0 && (std::fabs(x) > kAbsurdlyLarge || std::fabs(x) < kAbsurdlySmall))
+        fail(key, "absurd magnitude: every scene number is in SI units and must be 0 or between " + num(kAbsurdlySmall) +
+                      " and " + num(kAbsurdlyLarge) + " in size");
+}
+
 double SceneTable::number(std::string_view key, Range r) const {
     if (!has(key)) fail(key, "is required (a number in " + r.text() + ")");
     return number(key, 0.0, r);
@@ -214,6 +237,7 @@ double SceneTable::number(std::string_view key, double fallback, Range r) const 
     const toml::value* v = data_->find(k);
     double x = fallback;
     if (v && !toDouble(*v, x)) fail(key, "expected a number in " + r.text());
+    if (v) checkMagnitude(key, x);
     if (!r.contains(x)) {
         if (v) fail(key, "out of range, allowed " + r.text());
         throw SceneError(data_->name + ": key '" + k + "' default " + num(x) + " is outside " + r.text() +
@@ -294,8 +318,10 @@ std::array<double, 2> SceneTable::vec2(std::string_view key, std::array<double, 
             !toDouble(v->as_array()[1], x[1]))
             fail(key, "expected two numbers [x, y]");
     }
-    for (double c : x)
+    for (double c : x) {
+        if (v) checkMagnitude(key, c);
         if (!r.contains(c)) fail(key, "component out of range, allowed " + r.text());
+    }
     data_->used[k] = "[" + jsonNumber(x[0]) + ", " + jsonNumber(x[1]) + "]";
     return x;
 }
@@ -349,7 +375,6 @@ std::vector<std::string> SceneTable::choiceList(std::string_view key,
 }
 
 // ---------------------------------------------------------------- Scene
-namespace {
 std::size_t editDistance(const std::string& a, const std::string& b) {
     std::vector<std::size_t> row(b.size() + 1);
     for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
@@ -364,6 +389,80 @@ std::size_t editDistance(const std::string& a, const std::string& b) {
     }
     return row[b.size()];
 }
+
+namespace {
+// Limits that keep a pathological file from taking the parser down (toml11 recurses once per
+// nesting level and slows down with huge arrays): checked on the text before it is parsed.
+constexpr std::size_t kMaxSceneBytes = 8u << 20;
+constexpr int kMaxNesting = 64;
+constexpr long kMaxArrayValues = 50000;
+constexpr long kMaxTables = 20000;
+
+/// Refuses a scene text past the limits above, naming the file, the line and the limit. A light
+/// scan (strings and comments skipped), not a parser: the TOML parser reads the text afterwards.
+void checkSceneSize(const std::string& text, const std::string& name) {
+    if (text.size() > kMaxSceneBytes)
+        throw SceneError(name + ": " + std::to_string(text.size()) + " bytes, more than the " +
+                         std::to_string(kMaxSceneBytes >> 20) +
+                         " MiB a scene file may have; give large grain sets as a file (particles.source = \"csv\" "
+                         "or \"bed\")");
+    int depth = 0;
+    long values = 0, tables = 0, line = 1;
+    bool lineStart = true;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (c == '\n') {
+            ++line;
+            lineStart = true;
+            continue;
+        }
+        if (c == '#') {  // a comment runs to the end of the line
+            while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+            continue;
+        }
+        if (c == '"' || c == '\'') {  // a string: skip it (multi-line ones too)
+            const bool multi = text.compare(i, 3, std::string(3, c)) == 0;
+            const std::string close = multi ? std::string(3, c) : std::string(1, c);
+            std::size_t j = i + close.size();
+            while (j < text.size()) {
+                if (c == '"' && text[j] == '\\') {
+                    j += 2;
+                    continue;
+                }
+                if (text.compare(j, close.size(), close) == 0) break;
+                if (text[j] == '\n') {
+                    if (!multi) break;  // an unclosed string: the parser says so
+                    ++line;
+                }
+                ++j;
+            }
+            i = j + close.size() - 1;
+            lineStart = false;
+            continue;
+        }
+        if (c == ' ' || c == '\t' || c == '\r') continue;
+        if (lineStart && depth == 0 && c == '[') {  // a table header: [a.b] or [[a.b]]
+            if (++tables > kMaxTables)
+                throw SceneError(name + ":" + std::to_string(line) + ": more than " + std::to_string(kMaxTables) +
+                                 " tables; give large grain sets as a file (particles.source = \"csv\" or \"bed\")");
+            while (i + 1 < text.size() && text[i + 1] != '\n' && text[i + 1] != '#') ++i;
+            continue;
+        }
+        lineStart = false;
+        if (c == '[' || c == '{') {
+            if (++depth > kMaxNesting)
+                throw SceneError(name + ":" + std::to_string(line) + ": arrays or inline tables nested more than " +
+                                 std::to_string(kMaxNesting) + " levels deep; no scene key needs that");
+        } else if ((c == ']' || c == '}') && depth > 0) {
+            --depth;
+        } else if (c == ',' && depth > 0 && ++values > kMaxArrayValues) {
+            throw SceneError(name + ":" + std::to_string(line) + ": more than " + std::to_string(kMaxArrayValues) +
+                             " values in arrays; no scene key takes that many (give large grain sets as a file: "
+                             "particles.source = \"csv\" or \"bed\")");
+        }
+    }
+}
+
 
 void collectLeaves(const toml::value& v, const std::string& path, std::vector<std::string>& out) {
     if (v.is_table()) {
@@ -390,6 +489,7 @@ void applyOverride(SceneData& d, const std::string& spec) {
     if (eq == std::string::npos || !keyOk || eq + 1 >= spec.size())
         throw SceneError("--set '" + spec + "': expected key.path=value (e.g. --set fluid.viscosity=1e-6)");
     const std::string valueText = spec.substr(eq + 1);
+    checkSceneSize(valueText, "--set '" + key + "=...'");
     toml::value value;
     bool bare = false;
     try {
@@ -441,6 +541,14 @@ void applyOverride(SceneData& d, const std::string& spec) {
 } // namespace
 
 Scene Scene::fromFile(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(file, ec))
+        throw SceneError(file.string() + ": is a folder, not a scene file (give SCENE.toml)");
+    if (std::filesystem::exists(file, ec) && std::filesystem::is_regular_file(file, ec) &&
+        std::filesystem::file_size(file, ec) > kMaxSceneBytes)
+        throw SceneError(file.string() + ": " + std::to_string(std::filesystem::file_size(file, ec)) +
+                         " bytes, more than the " + std::to_string(kMaxSceneBytes >> 20) +
+                         " MiB a scene file may have");
     std::ifstream in(file);
     if (!in) throw SceneError(file.string() + ": cannot open the scene file");
     std::stringstream buffer;
@@ -453,6 +561,7 @@ Scene Scene::fromString(const std::string& text, const std::string& name,
     Scene s;
     s.data_ = std::make_shared<SceneData>();
     s.data_->name = name;
+    checkSceneSize(text, name);
     try {
         std::istringstream in(text);
         s.data_->root = toml::parse(in, name);

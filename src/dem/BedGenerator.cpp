@@ -10,7 +10,10 @@ namespace lbdem::dem {
 std::vector<ParticleSpec> randomPacking(const PackingRequest& q) {
     std::mt19937_64 rng(q.seed);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
-    const double cell = q.dmax;
+    // bins at least dmax wide (every possible overlap is in the 3 x 3 around a disc), and no more
+    // bins than discs: a tiny diameter in a large box allocates no giant grid
+    const double cell = std::max(q.dmax, std::sqrt((q.box[2] - q.box[0]) * (q.box[3] - q.box[1]) /
+                                                   static_cast<double>(std::max<long>(1, q.count))));
     const double w = q.box[2] - q.box[0], h = q.box[3] - q.box[1];
     const int ncx = std::max(1, static_cast<int>(w / cell) + 1),
               ncy = std::max(1, static_cast<int>(h / cell) + 1);

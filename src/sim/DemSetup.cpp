@@ -6,9 +6,12 @@
 #include <iomanip>
 #include <numbers>
 #include <sstream>
+#include <filesystem>
+#include <tuple>
 #include <utility>
 
 #include "io/Snapshot.hpp"
+#include "lbdem/core/Log.hpp"
 #include "lbdem/dem/BedGenerator.hpp"
 
 namespace lbdem {
@@ -29,54 +32,117 @@ dem::Motion motionOf(const std::string& k) {
     return k == "fixed" ? dem::Motion::Fixed : k == "driven" ? dem::Motion::Driven : dem::Motion::Free;
 }
 
+// Physical bounds of a grain's given motion (SI): far above any jet test, far below overflow.
+constexpr double kMaxGrainSpeed = 1e3;  // m/s
+constexpr double kMaxGrainSpin = 1e6;   // rad/s
+
+/// A grain CSV: an optional header naming the columns (x, y, r required; kind, vx, vy, omega
+/// optional; any order), else the columns x, y, r[, kind, vx, vy, omega] in that order; '#'
+/// comments; a UTF-8 byte-order mark is skipped. Every error names the file and the line.
 std::vector<dem::ParticleSpec> readCsv(const SceneTable& t, const std::string& file) {
+    static const std::vector<std::string> kColumns{"x", "y", "r", "kind", "vx", "vy", "omega"};
+    std::error_code ec;
+    if (file.empty()) t.fail("file", "is required with particles.source = \"csv\" (a file of x, y, r rows)");
+    if (std::filesystem::is_directory(file, ec)) t.fail("file", "'" + file + "' is a folder, not a grain CSV file");
     std::ifstream in(file);
     if (!in) t.fail("file", "cannot open '" + file + "'");
     std::vector<dem::ParticleSpec> out;
+    std::vector<int> column;  // column[k]: which of kColumns the k-th cell is
     std::string line;
     int lineNo = 0;
+    bool first = true;
+    auto at = [&](int n) { return file + " line " + std::to_string(n) + ": "; };
     while (std::getline(in, line)) {
         ++lineNo;
+        if (lineNo == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // UTF-8 BOM
+        if (!line.empty() && line.back() == '\r') line.pop_back();
         if (line.empty() || line[0] == '#') continue;
-        std::replace(line.begin(), line.end(), ',', ' ');
-        std::istringstream ls(line);
         std::vector<std::string> cells;
-        for (std::string c; ls >> c;) cells.push_back(c);
+        {
+            std::string cell;
+            std::istringstream ls(line);
+            while (std::getline(ls, cell, ',')) {
+                const auto b = cell.find_first_not_of(" \t"), e = cell.find_last_not_of(" \t");
+                cells.push_back(b == std::string::npos ? std::string() : cell.substr(b, e - b + 1));
+            }
+        }
         if (cells.empty()) continue;
-        if (lineNo == 1 && cells[0] == "x") continue; // header
-        auto num = [&](std::size_t k) {
+        if (first) {
+            first = false;
+            const bool header = !cells[0].empty() && (std::isalpha(static_cast<unsigned char>(cells[0][0])) != 0) &&
+                                cells[0] != "nan" && cells[0] != "inf";
+            if (header) {
+                for (const auto& c : cells) {
+                    const auto it = std::find(kColumns.begin(), kColumns.end(), c);
+                    if (it == kColumns.end())
+                        t.fail("file", at(lineNo) + "unknown column '" + c + "' in the header (allowed: x, y, r, kind, vx, vy, omega)");
+                    const int k = static_cast<int>(it - kColumns.begin());
+                    if (std::find(column.begin(), column.end(), k) != column.end())
+                        t.fail("file", at(lineNo) + "column '" + c + "' appears twice in the header");
+                    column.push_back(k);
+                }
+                for (int k = 0; k < 3; ++k)
+                    if (std::find(column.begin(), column.end(), k) == column.end())
+                        t.fail("file", at(lineNo) + "the header has no column '" + kColumns[static_cast<std::size_t>(k)] +
+                                           "' (x, y and r are required)");
+                continue;
+            }
+        }
+        if (column.empty()) {  // no header: x, y, r[, kind, vx, vy, omega]
+            if (cells.size() < 3 || cells.size() > kColumns.size())
+                t.fail("file", at(lineNo) + std::to_string(cells.size()) +
+                                   " values; expected x, y, r[, kind, vx, vy, omega] (3 to 7, or a header naming the columns)");
+        } else if (cells.size() > column.size() ||
+                   std::any_of(column.begin() + static_cast<std::ptrdiff_t>(cells.size()), column.end(),
+                               [](int c) { return c < 3; })) {
+            std::string names;
+            for (int c : column) names += (names.empty() ? "" : ", ") + kColumns[static_cast<std::size_t>(c)];
+            t.fail("file", at(lineNo) + std::to_string(cells.size()) + " values; the header names " +
+                               std::to_string(column.size()) + " columns (" + names +
+                               "; the optional ones may be left off the end of a row)");
+        }
+        auto num = [&](std::size_t k, const std::string& what, double bound) {
+            double v = 0;
             try {
                 std::size_t used = 0;
-                const double v = std::stod(cells[k], &used);
+                v = std::stod(cells[k], &used);
                 if (used != cells[k].size()) throw std::invalid_argument("trailing");
-                return v;
             } catch (const std::exception&) {
-                t.fail("file",
-                       file + " line " + std::to_string(lineNo) + ": '" + cells[k] + "' is not a number");
+                t.fail("file", at(lineNo) + what + " '" + cells[k] + "' is not a number");
             }
+            if (!std::isfinite(v) || std::fabs(v) > bound)
+                t.fail("file", at(lineNo) + what + " = " + cells[k] + " is not a finite number of size up to " +
+                                   shortNum(bound));
+            return v;
         };
-        if (cells.size() < 3)
-            t.fail("file",
-                   file + " line " + std::to_string(lineNo) + ": expected x, y, r[, kind, vx, vy, omega]");
         dem::ParticleSpec p;
-        p.x = num(0);
-        p.y = num(1);
-        p.r = num(2);
-        if (!(p.r > 0.0))
-            t.fail("file", file + " line " + std::to_string(lineNo) + ": r = " + cells[2] +
-                               " is not a radius (allowed (0, inf) m)");
-        if (cells.size() > 3) {
-            if (std::find(kMotions.begin(), kMotions.end(), cells[3]) == kMotions.end())
-                t.fail("file", file + " line " + std::to_string(lineNo) + ": kind '" + cells[3] +
-                                   "' is not one of free, fixed, driven");
-            p.motion = motionOf(cells[3]);
+        for (std::size_t k = 0; k < cells.size(); ++k) {
+            const int c = column.empty() ? static_cast<int>(k) : column[k];
+            const std::string& name = kColumns[static_cast<std::size_t>(c)];
+            switch (c) {
+            case 0: p.x = num(k, name, kAbsurdlyLarge); break;
+            case 1: p.y = num(k, name, kAbsurdlyLarge); break;
+            case 2:
+                p.r = num(k, name, kAbsurdlyLarge);
+                if (!(p.r > 0.0))
+                    t.fail("file", at(lineNo) + "r = " + cells[k] + " is not a radius (allowed (0, inf) m)");
+                break;
+            case 3:
+                if (std::find(kMotions.begin(), kMotions.end(), cells[k]) == kMotions.end())
+                    t.fail("file", at(lineNo) + "kind '" + cells[k] + "' is not one of free, fixed, driven");
+                p.motion = motionOf(cells[k]);
+                break;
+            case 4: p.vx = num(k, name, kMaxGrainSpeed); break;
+            case 5: p.vy = num(k, name, kMaxGrainSpeed); break;
+            default: p.w = num(k, name, kMaxGrainSpin); break;
+            }
         }
-        if (cells.size() > 4) p.vx = num(4);
-        if (cells.size() > 5) p.vy = num(5);
-        if (cells.size() > 6) p.w = num(6);
         p.id = static_cast<std::int64_t>(out.size());
         out.push_back(p);
     }
+    if (out.empty())
+        t.fail("file", file + (lineNo == 0 ? " is empty" : " holds no grain rows (" + std::to_string(lineNo) + " lines read)") +
+                           ": expected rows of x, y, r");
     return out;
 }
 
@@ -132,12 +198,12 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     if (!root.has("particles")) return d;
     const SceneTable pt = scene["particles"];
     d.enabled = true;
-    d.density = pt.number("density", Range::positive());
+    d.density = pt.number("density", Range::closed(1.0, 1e5));  // kg/m^3: cork to tungsten, with room
     d.fluidDensity = pt.number("fluid_density", fluidDensity, Range::nonNegative());
     if (d.fluidDensity >= d.density)
         pt.fail("fluid_density", "must be below particles.density = " + std::to_string(d.density) +
                                      " (the grains would float)");
-    d.gravity = pt.vec2("gravity", {0.0, -9.81});
+    d.gravity = pt.vec2("gravity", {0.0, -9.81}, Range::closed(-1e4, 1e4));  // m/s^2, up to 1000 g
     const double reduce = 1.0 - d.fluidDensity / d.density;
     d.reducedGravity = {d.gravity[0] * reduce, d.gravity[1] * reduce};
     d.erosionThreshold = pt.number("erosion_threshold", 2e-5, Range::positive());
@@ -160,10 +226,10 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
             p.y = g.number("y");
             p.r = g.number("r", Range::positive());
             p.motion = motionOf(g.choice("kind", "free", kMotions));
-            const auto v = g.vec2("velocity", {0.0, 0.0});
+            const auto v = g.vec2("velocity", {0.0, 0.0}, Range::closed(-kMaxGrainSpeed, kMaxGrainSpeed));
             p.vx = v[0];
             p.vy = v[1];
-            p.w = g.number("omega", 0.0);
+            p.w = g.number("omega", 0.0, Range::closed(-kMaxGrainSpin, kMaxGrainSpin));
             p.id = static_cast<std::int64_t>(d.particles.size());
             d.particles.push_back(p);
         }
@@ -188,10 +254,20 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
             p.x = t.x[k];
             p.y = t.y[k];
             p.r = t.r[k];
-            p.motion = static_cast<dem::Motion>(std::clamp<std::int64_t>(t.kind[k], 0, 2));
+            if (t.kind[k] < 0 || t.kind[k] > 2)
+                pt.fail("file", file + ": particle " + std::to_string(t.id[k]) + " has kind " + std::to_string(t.kind[k]) +
+                                    " (allowed 0 free, 1 fixed, 2 driven)");
+            p.motion = static_cast<dem::Motion>(t.kind[k]);
             p.vx = t.vx[k];
             p.vy = t.vy[k];
             p.w = t.omega[k];
+            for (const auto& [what, v, bound] : {std::tuple{"x", p.x, kAbsurdlyLarge}, std::tuple{"y", p.y, kAbsurdlyLarge},
+                                                 std::tuple{"r", p.r, kAbsurdlyLarge}, std::tuple{"vx", p.vx, kMaxGrainSpeed},
+                                                 std::tuple{"vy", p.vy, kMaxGrainSpeed},
+                                                 std::tuple{"omega", p.w, kMaxGrainSpin}})
+                if (!std::isfinite(v) || std::fabs(v) > bound)
+                    pt.fail("file", file + ": particle " + std::to_string(t.id[k]) + " has " + what + " = " + shortNum(v) +
+                                        " (allowed: finite, of size up to " + shortNum(bound) + ")");
             d.particles.push_back(p);
         }
         std::sort(d.particles.begin(), d.particles.end(),
@@ -205,7 +281,7 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
         const SceneTable g = pt.table("generate");
         dem::PackingRequest q;
         q.seed = static_cast<std::uint64_t>(g.integer("seed", 1, Range::nonNegative()));
-        q.count = g.integer("count", Range::closed(1, 1e8));
+        q.count = g.integer("count", Range::closed(1, 1e7));
         q.dmin = g.number("diameter_min", Range::positive());
         q.dmax = g.number("diameter_max", Range::positive());
         if (q.dmax < q.dmin)
@@ -217,6 +293,15 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
             hi[1] - lo[1] < q.dmax)
             g.fail("box_max", "the box must lie in the domain [0, " + std::to_string(length) + "] x [0, " +
                                   std::to_string(height) + "] m and be wider and taller than diameter_max");
+        // the discs must fit before any is placed: their area at diameter_min against the densest
+        // packing of discs (pi / sqrt(12) = 0.907), else the generator would try in vain
+        const double need = static_cast<double>(q.count) * std::numbers::pi * 0.25 * q.dmin * q.dmin;
+        const double room = 0.9069 * (hi[0] - lo[0]) * (hi[1] - lo[1]);
+        if (need > room)
+            g.fail("count", log::cat("discs of diameter >= ", shortNum(q.dmin), " m cover at least ", shortNum(need),
+                                     " m^2, more than the densest packing leaves in the box (", shortNum(room),
+                                     " m^2): at most ", static_cast<long>(room / (std::numbers::pi * 0.25 * q.dmin * q.dmin)),
+                                     " fit; a random packing places far fewer"));
         try {
             d.particles = dem::randomPacking(q);
         } catch (const std::exception& e) {
@@ -252,8 +337,9 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     // --- laws ---
     const SceneTable c = scene["contact"];
     dem::LawParams& L = d.laws;
-    L.kn = c.number("kn", 1.1e5, Range::positive());
-    L.ks = c.number("ks", L.kn, Range::positive());
+    // N/m per metre of thickness: a soft gel to a hard mineral, with room on both sides
+    L.kn = c.number("kn", 1.1e5, Range::closed(1e-3, 1e13));
+    L.ks = c.number("ks", L.kn, Range::closed(1e-3, 1e13));
     L.restitution = c.number("restitution", 0.3, Range{0.0, 1.0, true, false});
     L.calibratedDamping = c.choice("damping", "calibrated", {"calibrated", "textbook"}) == "calibrated";
     L.mu = c.number("friction", 0.3, Range::nonNegative());

@@ -1,5 +1,7 @@
 #include "lbdem/sim/FluidSetup.hpp"
 
+#include "lbdem/core/Log.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -118,8 +120,15 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
     root.table("scene").text("description", "");
     const SceneTable domain = scene["domain"];
     s.dx = domain.number("dx", Range::positive());
-    s.nx = static_cast<int>(std::lround(domain.number("length", Range::positive()) / s.dx));
-    s.ny = static_cast<int>(std::lround(domain.number("height", Range::positive()) / s.dx));
+    // the cell counts in double first: an absurd dx must not overflow the integers
+    const double cellsX = domain.number("length", Range::positive()) / s.dx;
+    const double cellsY = domain.number("height", Range::positive()) / s.dx;
+    for (const auto& [key, cells] : {std::pair{"length", cellsX}, std::pair{"height", cellsY}})
+        if (cells > 1.0e8)
+            domain.fail("dx", log::cat("gives ", cells, " cells along domain.", key,
+                                       "; lbdem takes at most 1e8 cells a side (and 4e9 in all): use a larger domain.dx"));
+    s.nx = static_cast<int>(std::lround(cellsX));
+    s.ny = static_cast<int>(std::lround(cellsY));
     if (s.nx < 2) domain.fail("length", "gives fewer than 2 cells at dx = " + std::to_string(s.dx));
     if (s.ny < 2) domain.fail("height", "gives fewer than 2 cells at dx = " + std::to_string(s.dx));
     if (static_cast<double>(s.nx) * s.ny > 4.0e9) domain.fail("dx", "gives more than 4e9 cells");
@@ -134,18 +143,23 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
         return s;
     }
     const SceneTable fluid = scene["fluid"];
-    s.density = fluid.number("density", Range::positive());
-    s.viscosity = fluid.number("viscosity", Range::positive());
+    // physical ranges, wide: from a light gas to a dense liquid, from helium to a paste
+    s.density = fluid.number("density", Range::closed(1e-3, 1e5));
+    s.viscosity = fluid.number("viscosity", Range::closed(1e-12, 1e2));
     const int timeKeys = fluid.has("lattice_speed") + fluid.has("dt") + fluid.has("tau");
     if (timeKeys != 1)
         fluid.fail(fluid.has("dt") ? "dt" : "lattice_speed",
                    "give exactly one of fluid.lattice_speed (m/s), fluid.dt (s) or fluid.tau");
-    if (fluid.has("lattice_speed"))
-        s.dt = s.dx / fluid.number("lattice_speed", Range::positive());
-    else if (fluid.has("dt"))
+    if (fluid.has("lattice_speed")) {
+        s.dt = s.dx / fluid.number("lattice_speed", Range::closed(1e-6, 1e6));
+        s.dtFrom = "dt = domain.dx / fluid.lattice_speed";
+    } else if (fluid.has("dt")) {
         s.dt = fluid.number("dt", Range::positive());
-    else
-        s.dt = (fluid.number("tau", Range::greaterThan(0.5)) - 0.5) / 3.0 * s.dx * s.dx / s.viscosity;
+        s.dtFrom = "fluid.dt";
+    } else {
+        s.dt = (fluid.number("tau", Range{0.5, 100.0, true, false}) - 0.5) / 3.0 * s.dx * s.dx / s.viscosity;
+        s.dtFrom = "dt = (fluid.tau - 1/2) dx^2 / (3 fluid.viscosity)";
+    }
     s.nuLattice = s.viscosity * s.dt / (s.dx * s.dx);
     s.tau = 3.0 * s.nuLattice + 0.5;
     if (s.tau <= 0.5 + 1e-12) {
@@ -163,7 +177,7 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
         s.collision.sQ = mrt.number("s_q", 1.9, Range::open(0.0, 2.0));
     }
     const UnitConverter u = s.units();
-    const auto g = fluid.vec2("body_force", {0.0, 0.0});
+    const auto g = fluid.vec2("body_force", {0.0, 0.0}, Range::closed(-1e4, 1e4));  // m/s^2, up to 1000 g
     s.collision.gx = u.accelerationToLattice(g[0]);
     s.collision.gy = u.accelerationToLattice(g[1]);
     s.initialVelocity = fluid.vec2("initial_velocity", {0.0, 0.0});
@@ -196,16 +210,24 @@ void readRunSetup(const Scene& scene, FluidSetup& s) {
     const SceneTable run = scene["run"];
     if (run.has("steps") == run.has("end_time"))
         run.fail("steps", "give exactly one of run.steps or run.end_time (s)");
-    if (run.has("steps"))
-        s.steps = run.integer("steps", Range::closed(0, 1e12));
-    else
-        s.steps = std::lround(run.number("end_time", Range::nonNegative()) / s.dt);
-    s.endTime = s.steps * s.dt;
+    constexpr double kMaxSteps = 1e12;  // far beyond any run, and well inside a long
+    const std::string dtText = log::cat("the time step dt = ", s.dt, " s (", s.dtFrom, ")");
+    if (run.has("steps")) {
+        s.steps = run.integer("steps", Range::closed(0, kMaxSteps));
+    } else {
+        const double t = run.number("end_time", Range::nonNegative());
+        if (t / s.dt > kMaxSteps)
+            run.fail("end_time", log::cat("is ", t / s.dt, " steps of ", dtText, "; at most 1e12 steps: a shorter run or a larger dt"));
+        s.steps = std::lround(t / s.dt);
+    }
+    s.endTime = static_cast<double>(s.steps) * s.dt;
 
     const SceneTable out = scene["output"];
     s.output.enabled = out.boolean("enabled", true);
     auto stepsOf = [&](const char* key, double fallback) {
         const double v = out.number(key, fallback, Range::nonNegative());
+        if (v / s.dt > kMaxSteps)
+            out.fail(key, log::cat("is ", v / s.dt, " steps of ", dtText, "; at most 1e12 steps (0: never)"));
         return v == 0.0 ? 0L : std::max(1L, std::lround(v / s.dt));
     };
     s.output.snapshotEvery = stepsOf("snapshot_interval", 0.0);

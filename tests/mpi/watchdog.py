@@ -100,7 +100,7 @@ def main():
     grains = scene("grains.toml", GRAINS)
     cases = [
         ("fluid blow-up (BGK, tau = 0.5 + 3e-6)", cavity, [], ["watchdog", "step", "rank", "Mach", "watchdog.max_mach", "cell"]),
-        ("closed-box mass drift above the limit", cavity, ["--set", "watchdog.max_mass_drift=1e-300",
+        ("closed-box mass drift above the limit", cavity, ["--set", "watchdog.max_mass_drift=1e-28",
                                                            "--set", "boundary.top.0.velocity=[0.1, 0.0]"],
          ["mass drift", "step", "watchdog.max_mass_drift"]),
         ("overlap above the limit (soft contact, fast grain)", grains, [],

@@ -40,6 +40,9 @@ struct Range {
     std::string text() const;
 };
 
+inline constexpr double kAbsurdlyLarge = 1e30;  // no SI quantity of a scene is this large ...
+inline constexpr double kAbsurdlySmall = 1e-30; // ... or this small (but 0)
+
 class SceneData; // the parsed tree and the bookkeeping, shared by all views
 
 /// A view of one table of the scene (the root, a section, or one element of an array of tables).
@@ -78,6 +81,8 @@ public:
     std::string fullKey(std::string_view key) const;
 
 private:
+    /// Refuses a given number of absurd size (|x| > 1e30 or 0 < |x| < 1e-30, SI units) for any key.
+    void checkMagnitude(std::string_view key, double x) const;
     std::shared_ptr<SceneData> data_;
     std::string path_;
 };

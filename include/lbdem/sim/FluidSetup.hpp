@@ -25,6 +25,7 @@ struct FluidSetup {
     int nx = 0, ny = 0;            // global lattice
     double length = 0, height = 0; // as resolved: nx dx, ny dx (m)
     double dx = 0, dt = 0;
+    std::string dtFrom = "the DEM step: dem.dt or dem.dt_fraction x dt_crit"; // what sets dt, for messages
     double density = 0, viscosity = 0;
     double tau = 0, nuLattice = 0;
     CollisionParams collision;
