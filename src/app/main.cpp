@@ -181,7 +181,9 @@ Outcome runMain(int argc, char** argv, int rank, std::filesystem::path& outDir) 
         outDir = opt.outDir;
         for (int i = 0; i < argc; ++i) opt.commandLine.emplace_back(argv[i]);
         if (args.check) {
-            Simulation sim(MPI_COMM_WORLD, scene, RunOptions{});
+            RunOptions check;
+            check.checkOnly = true;
+            Simulation sim(MPI_COMM_WORLD, scene, check);
             log::result(scene.name() + ": valid\n" + sim.summary());
             return {};
         }

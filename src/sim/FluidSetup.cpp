@@ -131,7 +131,10 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
     s.ny = static_cast<int>(std::lround(cellsY));
     if (s.nx < 2) domain.fail("length", "gives fewer than 2 cells at dx = " + std::to_string(s.dx));
     if (s.ny < 2) domain.fail("height", "gives fewer than 2 cells at dx = " + std::to_string(s.dx));
-    if (static_cast<double>(s.nx) * s.ny > 4.0e9) domain.fail("dx", "gives more than 4e9 cells");
+    if (static_cast<double>(s.nx) * s.ny > 4.0e9)
+        domain.fail("dx", log::cat("gives ", s.nx, " x ", s.ny, " = ", static_cast<double>(s.nx) * s.ny,
+                                   " cells, more than the 4e9 lbdem takes (they would need about ",
+                                   static_cast<double>(s.nx) * s.ny * 176.0 / 1e9, " GB in all): use a larger domain.dx"));
     s.length = s.nx * s.dx;
     s.height = s.ny * s.dx;
 

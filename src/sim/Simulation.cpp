@@ -1,6 +1,8 @@
 #include "lbdem/sim/Simulation.hpp"
 
 #include <cmath>
+#include <fstream>
+#include <cstdlib>
 #include <csignal>
 #include <iomanip>
 #include <sstream>
@@ -16,6 +18,40 @@ namespace lbdem {
 namespace fs = std::filesystem;
 
 namespace {
+/// Bytes of memory this process may still use: /proc/meminfo's MemAvailable, or less under a cgroup
+/// limit (a batch job's). LBDEM_FAULT_MEMORY=BYTES stands in for both (tests). 0: unknown.
+double availableMemoryBytes() {
+    if (const char* fake = std::getenv("LBDEM_FAULT_MEMORY")) return std::strtod(fake, nullptr);
+    double have = 0.0;
+    {
+        std::ifstream in("/proc/meminfo");
+        std::string key;
+        double kb = 0;
+        std::string unit;
+        while (in >> key >> kb >> unit)
+            if (key == "MemAvailable:") have = kb * 1024.0;
+    }
+    auto readNumber = [](const char* path, double& v) {
+        std::ifstream in(path);
+        std::string t;
+        if (!(in >> t) || t == "max") return false;
+        try {
+            v = std::stod(t);
+        } catch (const std::exception&) {
+            return false;
+        }
+        return true;
+    };
+    double limit = 0, used = 0;
+    if (readNumber("/sys/fs/cgroup/memory.max", limit)) {  // cgroup v2
+        readNumber("/sys/fs/cgroup/memory.current", used);
+        if (have <= 0 || limit - used < have) have = limit - used;
+    } else if (readNumber("/sys/fs/cgroup/memory/memory.limit_in_bytes", limit) && limit < 1e18) {  // v1
+        readNumber("/sys/fs/cgroup/memory/memory.usage_in_bytes", used);
+        if (have <= 0 || limit - used < have) have = limit - used;
+    }
+    return have;
+}
 int commRank(MPI_Comm c) {
     int r = 0;
     MPI_Comm_rank(c, &r);
@@ -98,7 +134,10 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     readDecompositionSetup(scene);
     scene.checkAllKeysUsed();
     resolvedScene_ = scene.resolvedJson(2);
-    if (setup_.fluid && blockLayout_) {
+    checkMemory();  // before anything large is allocated
+    if (options_.checkOnly) {
+        // --check: the lattice is not allocated (the particles are, to check their overlaps)
+    } else if (setup_.fluid && blockLayout_) {
         buildBlocks();
     } else if (setup_.fluid) {
         halo_ = std::make_unique<LatticeHalo>(comm_, layout_, setup_.boundaries.periodicX(), setup_.ny, coupled);
@@ -116,7 +155,7 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
             fluid_->setSolidMask(&coupling_->solid());
         }
     }
-    if (setup_.fluid) {  // for the log: what each rank sends per step
+    if (setup_.fluid && !options_.checkOnly) {  // for the log: what each rank sends per step
         double mine = static_cast<double>(blockHalo_ ? blockHalo_->bytesPerExchange() : halo_->bytesPerExchange());
         haloBytes_.resize(static_cast<std::size_t>(ranks_));
         MPI_Allgather(&mine, 1, MPI_DOUBLE, haloBytes_.data(), 1, MPI_DOUBLE, comm_);
@@ -229,6 +268,50 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
 
 Simulation::~Simulation() = default;
 
+double Simulation::estimatedBytesPerRank(double* cells, double* grains) const {
+    // populations twice (source and destination, 2 x 9 doubles) with the halo ring, the
+    // macroscopic fields and output buffers (4 doubles), the solid map and links of a coupled scene
+    // (an int and about 2 doubles a cell); the particles: each rank holds the scene's list of every
+    // grain and its own share with contacts, bonds and history (about 1 kB a grain in all)
+    double c = 0.0;
+    if (setup_.fluid) {
+        for (int r = 0; r < ranks_; ++r) c = std::max(c, static_cast<double>(layout_.width(r) + 2) * (setup_.ny + 2));
+        if (blockLayout_) c = 1.5 * static_cast<double>(setup_.nx) * setup_.ny / ranks_;  // blocks: imbalance bound
+    }
+    const double perCell = 144.0 + 32.0 + (coupled_ ? 20.0 : 0.0);
+    const double g = dem_.enabled ? static_cast<double>(dem_.particles.size()) : 0.0;
+    if (cells) *cells = c;
+    if (grains) *grains = g;
+    return c * perCell + g * 1024.0;
+}
+
+void Simulation::checkMemory() const {
+    double cells = 0, grains = 0;
+    const double need = estimatedBytesPerRank(&cells, &grains);
+    // the memory of this node (the smaller of what the kernel has available and a cgroup limit,
+    // e.g. a batch job's), shared by the ranks on it
+    MPI_Comm node;
+    MPI_Comm_split_type(comm_, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &node);
+    int onNode = 1;
+    MPI_Comm_size(node, &onNode);
+    double needNode = need;
+    MPI_Allreduce(MPI_IN_PLACE, &needNode, 1, MPI_DOUBLE, MPI_SUM, node);
+    MPI_Comm_free(&node);
+    const double have = availableMemoryBytes();
+    double ratio = have > 0 ? needNode / have : 0.0;
+    MPI_Allreduce(MPI_IN_PLACE, &ratio, 1, MPI_DOUBLE, MPI_MAX, comm_);
+    if (ratio <= 0.9) return;
+    const std::string what =
+        setup_.fluid ? log::cat("domain.dx = ", setup_.dx, " m gives ", setup_.nx, " x ", setup_.ny, " cells, ", cells,
+                                " on the largest rank at about ", static_cast<int>(std::lround((need - grains * 1024.0) / std::max(cells, 1.0))),
+                                " bytes each")
+                     : std::string();
+    const std::string who = grains > 0 ? log::cat(setup_.fluid ? ", and " : "", grains, " grains (particles) at about 1 kB each") : "";
+    throw SceneError(log::cat(sceneName_, ": ", what, who, ": about ", need / 1e9, " GB per rank, ", needNode / 1e9, " GB for the ",
+                              onNode, " rank(s) on this node, more than 90 % of the memory available there (",
+                              have / 1e9, " GB): use a larger domain.dx, fewer grains, or more nodes"));
+}
+
 std::vector<std::string> Simulation::seriesColumns() const {
     std::vector<std::string> cols{"time", "step"};
     if (setup_.fluid) cols.insert(cols.end(), {"mass", "mass_drift", "max_speed", "max_mach"});
@@ -269,12 +352,12 @@ const coupling::CouplingStats* Simulation::couplingStats() const {
 std::string Simulation::summary() const {
     std::string s;
     if (setup_.fluid)
-        s += setup_.summary(ranks_, fluidBytes());
+        s += setup_.summary(ranks_, fluid_ || !blocks_.empty() ? fluidBytes() : static_cast<std::size_t>(estimatedBytesPerRank()));
     else
         s += log::cat("  domain         ", setup_.length, " m x ", setup_.height,
                       " m, cells of dx = ", setup_.dx, " m\n  run            ", setup_.steps, " steps, ",
                       setup_.endTime, " s\n");
-    if (particles_) s += dem_.summary();
+    if (dem_.enabled) s += dem_.summary();
     if (coupled_)
         s += log::cat("  coupling       hydraulic radius ", hydraulicRatio_, " r, ", substeps_,
                       " DEM sub-steps per lattice step (DEM dt = ", dem_.dt, " s), ", rings_.size(), " fixed ring(s)\n");

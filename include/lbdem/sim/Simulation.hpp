@@ -42,6 +42,7 @@ struct RunOptions {
     std::vector<double> blockWeights;  // METIS blocks weighted by these measured costs (empty: cells and grains)
     int rebalances = 0;                // how many times this run has been rebalanced so far
     std::vector<std::string> commandLine;
+    bool checkOnly = false;            // --check: validate and summarise, allocate no lattice
 };
 
 /// A run that went unstable (non-finite or out-of-range values): exit code 3.
@@ -128,6 +129,10 @@ public:
 
 private:
     std::vector<std::string> seriesColumns() const;  // series.csv header
+    /// The memory a rank will need (an estimate from the cells and grains, before allocating).
+    double estimatedBytesPerRank(double* cells = nullptr, double* grains = nullptr) const;
+    /// Refuses a scene whose ranks on a node need more than 90 % of its available memory (collective).
+    void checkMemory() const;
     void localFields();
     std::filesystem::path writeSnapshot(const std::string& tag = "");
     void writeSeriesRow();
