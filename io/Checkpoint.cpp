@@ -1,5 +1,7 @@
 #include "io/Checkpoint.hpp"
 #include "io/OutputFolder.hpp"
+#include <nlohmann/json.hpp>
+#include <cmath>
 
 #include <hdf5.h>
 
@@ -175,6 +177,43 @@ std::vector<double> CheckpointReader::lattice(const std::string& name, int ny, i
     if (H5Dread(set.id, H5T_NATIVE_DOUBLE, memSpace.id, fileSpace.id, H5P_DEFAULT, out.data()) < 0)
         missing(file_, "/" + path);
     out.resize(cells);
+    for (std::size_t k = 0; k < out.size(); ++k)
+        if (!std::isfinite(out[k]))
+            throw std::runtime_error(file_.string() + ": /" + path + " holds a non-finite value (" + std::to_string(out[k]) +
+                                     ", value " + std::to_string(k) + " of this rank's cells): the checkpoint of a run "
+                                     "that went unstable, or a damaged file; it cannot be continued");
+    return out;
+}
+
+std::vector<std::string> sceneDifferences(const std::string& written, const std::string& now,
+                                          const std::vector<std::string>& mayDiffer) {
+    std::vector<std::string> out;
+    nlohmann::json a, b;
+    try {
+        a = nlohmann::json::parse(written);
+        b = nlohmann::json::parse(now);
+    } catch (const std::exception&) {
+        return {"(the checkpoint's scene record is not JSON: not an lbdem checkpoint)"};
+    }
+    if (!a.is_object() || !b.is_object()) return {"(the checkpoint's scene record is not a table)"};
+    auto free = [&](const std::string& k) {
+        return std::any_of(mayDiffer.begin(), mayDiffer.end(), [&](const std::string& p) {
+            return k == p || (p.back() == '.' && k.rfind(p, 0) == 0);
+        });
+    };
+    auto shown = [](const nlohmann::json& v) {
+        std::string t = v.dump();
+        return t.size() > 60 ? t.substr(0, 57) + "..." : t;
+    };
+    for (const auto& [k, v] : a.items()) {
+        if (free(k)) continue;
+        if (!b.contains(k))
+            out.push_back(k + " (" + shown(v) + " in the checkpoint, not in this scene)");
+        else if (b[k] != v)
+            out.push_back(k + " (" + shown(v) + " in the checkpoint, " + shown(b[k]) + " now)");
+    }
+    for (const auto& [k, v] : b.items())
+        if (!free(k) && !a.contains(k)) out.push_back(k + " (" + shown(v) + " now, not in the checkpoint's scene)");
     return out;
 }
 

@@ -73,6 +73,12 @@ private:
     std::int64_t fileId_ = -1;
 };
 
+/// The keys whose values differ between the scene a checkpoint was written with and this one
+/// (both as resolved JSON), as "key (old, new)", leaving out the keys in `mayDiffer` (a trailing
+/// dot names a whole section, e.g. "output.").
+std::vector<std::string> sceneDifferences(const std::string& written, const std::string& now,
+                                          const std::vector<std::string>& mayDiffer);
+
 /// The checkpoint files of an output folder, oldest first (checkpoint_STEP.h5; no .tmp files).
 std::vector<std::filesystem::path> listCheckpoints(const std::filesystem::path& dir);
 /// The step number in a checkpoint or snapshot file name (-1 if it has none).

@@ -10,6 +10,7 @@
 #include <tuple>
 #include <utility>
 
+#include "io/OutputFolder.hpp"
 #include "io/Snapshot.hpp"
 #include "lbdem/core/Log.hpp"
 #include "lbdem/dem/BedGenerator.hpp"
@@ -406,6 +407,11 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     d.stopKineticEnergy = run.number("stop_kinetic_energy", -1.0);
     d.stopAfter = run.number("stop_after", 0.0, Range::nonNegative());
     d.bedOutput = scene["output"].text("bed", "");
+    if (!d.bedOutput.empty() &&
+        (d.bedOutput.find('/') != std::string::npos || d.bedOutput == "." || d.bedOutput == ".." ||
+         io::isOutputName(d.bedOutput) || d.bedOutput.size() < 4 || d.bedOutput.substr(d.bedOutput.size() - 3) != ".h5"))
+        scene["output"].fail("bed", "must be a plain file name ending in .h5, other than the names of lbdem's own output "
+                                    "(it is written in the output folder), e.g. \"bed.h5\"");
     for (long id : scene["output"].integerList("track", {}, Range::closed(0, static_cast<double>(d.particles.size()) - 1)))
         d.track.push_back(static_cast<std::int64_t>(id));
     return d;

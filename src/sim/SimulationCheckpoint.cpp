@@ -17,6 +17,7 @@
 // from the circles as last placed (the incremental map equals a fresh one: TestSolidCoupling), so
 // the next remap makes the same choices. This holds at any rank count.
 #include <algorithm>
+#include <cmath>
 #include <deque>
 #include <map>
 #include <type_traits>
@@ -249,6 +250,24 @@ void Simulation::checkRestart(const io::CheckpointReader& r) const {
     same("dx", r.number("dx"), setup_.dx);
     same("dt", r.number("dt"), setup_.dt);
     same("coupling.substeps", static_cast<double>(r.integer("substeps")), static_cast<double>(substeps_));
+    const std::int64_t step = r.integer("step");
+    if (step < 0 || step > setup_.steps)
+        throw SceneError(log::cat("--restart: ", file.string(), " says it was written at step ", step,
+                                  ", outside this run's steps [0, ", setup_.steps, "]",
+                                  step > setup_.steps ? " (its end: raise run.end_time to continue)" : " (a damaged file)"));
+    // every other key of the scene must be the one the checkpoint was written with; the run's
+    // length, output, checkpoints, balance, decomposition and watchdog may change
+    const auto differ = io::sceneDifferences(
+        r.text("scene"), resolvedScene_,
+        {"run.end_time", "run.steps", "output.", "checkpoint.", "balance.", "decomposition.", "watchdog.", "scene."});
+    if (!differ.empty()) {
+        std::string list;
+        for (std::size_t k = 0; k < differ.size() && k < 8; ++k) list += "\n  " + differ[k];
+        if (differ.size() > 8) list += log::cat("\n  ... and ", differ.size() - 8, " more");
+        throw SceneError("--restart: " + file.string() + " was written with another scene; these keys differ:" + list +
+                         "\nrestart with the scene (and --set values) the checkpoint was written with (only run.end_time, "
+                         "output.*, checkpoint.*, balance.*, decomposition.* and watchdog.* may change)");
+    }
     if (particles_) {
         same("the particle count", static_cast<double>(r.integer("particles")),
              static_cast<double>(dem_.particles.size()));
@@ -336,7 +355,14 @@ void Simulation::restoreParticles(const io::CheckpointReader& r) {
     const auto kind = r.i64("particles/kind");
     const auto eroded = r.i64("particles/eroded");
     std::map<std::string, std::vector<double>> col;
-    for (const auto& [name, a] : stateArrays(s)) col[name] = r.f64(std::string("particles/") + name);
+    for (const auto& [name, a] : stateArrays(s)) {
+        col[name] = r.f64(std::string("particles/") + name);
+        for (std::size_t k = 0; k < col[name].size(); ++k)
+            if (!std::isfinite(col[name][k]))
+                throw SceneError(log::cat("--restart: ", r.file().string(), ": /particles/", name, " of particle row ", k,
+                                          " is ", col[name][k], ": the checkpoint of a run that went unstable, or a damaged "
+                                          "file; it cannot be continued"));
+    }
     const auto wxi = r.f64("particles/wall_xi"), wth = r.f64("particles/wall_theta");
     const std::size_t n = ids.size();
     for (const auto& [name, c] : col)
