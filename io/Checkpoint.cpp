@@ -185,6 +185,37 @@ std::vector<double> CheckpointReader::lattice(const std::string& name, int ny, i
     return out;
 }
 
+namespace {
+struct FiniteScan {
+    std::string found;
+};
+herr_t scanDataset(hid_t obj, const char* name, const H5O_info_t* info, void* data) {
+    auto* scan = static_cast<FiniteScan*>(data);
+    if (info->type != H5O_TYPE_DATASET || !scan->found.empty()) return 0;
+    Handle set{H5Dopen2(obj, name, H5P_DEFAULT), H5Dclose};
+    if (set.id < 0) return 0;
+    Handle type{H5Dget_type(set.id), H5Tclose};
+    if (H5Tget_class(type.id) != H5T_FLOAT) return 0;
+    Handle space{H5Dget_space(set.id), H5Sclose};
+    const hssize_t n = H5Sget_simple_extent_npoints(space.id);
+    if (n <= 0) return 0;
+    std::vector<double> v(static_cast<std::size_t>(n));
+    if (H5Dread(set.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) return 0;
+    for (std::size_t k = 0; k < v.size(); ++k)
+        if (!std::isfinite(v[k])) {
+            scan->found = "/" + std::string(name) + " (value " + std::to_string(k) + " = " + std::to_string(v[k]) + ")";
+            return 1;
+        }
+    return 0;
+}
+} // namespace
+
+std::string CheckpointReader::firstNonFinite() const {
+    FiniteScan scan;
+    H5Ovisit(fileId_, H5_INDEX_NAME, H5_ITER_NATIVE, scanDataset, &scan);
+    return scan.found;
+}
+
 std::vector<std::string> sceneDifferences(const std::string& written, const std::string& now,
                                           const std::vector<std::string>& mayDiffer) {
     std::vector<std::string> out;

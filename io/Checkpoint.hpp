@@ -67,6 +67,9 @@ public:
     /// A whole 1D (or [rows][width]) column, flattened.
     std::vector<double> f64(const std::string& path) const;
     std::vector<std::int64_t> i64(const std::string& path) const;
+    /// The first floating-point dataset holding a NaN or an infinity, as "/path (value k = v)"; empty
+    /// if there is none (a checkpoint of a run that went unstable, or a damaged file, has one).
+    std::string firstNonFinite() const;
 
 private:
     std::filesystem::path file_;

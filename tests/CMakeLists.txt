@@ -74,3 +74,11 @@ add_test(NAME stability.suite
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/stability
                  --report ${PROJECT_BINARY_DIR}/stability/stability.md)
 set_tests_properties(stability.suite PROPERTIES TIMEOUT 900)
+# hostile/: hostile input and faults (issue 16): over 100 refused inputs, each checked for its exit
+# code, its message and that no file lbdem did not write changed; a full disk on a tmpfs, stop
+# signals through the launcher, a killed rank, an error on one rank (about 4 minutes at -np 2)
+add_test(NAME hostile.suite
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/hostile.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/hostile
+                 --cases ${PROJECT_SOURCE_DIR}/cases)
+set_tests_properties(hostile.suite PROPERTIES TIMEOUT 900)

@@ -194,6 +194,10 @@ Outcome runMain(int argc, char** argv, int rank, std::filesystem::path& outDir) 
         long steps = 0;
         while (true) {
             Simulation sim(MPI_COMM_WORLD, scene, opt);
+            // fault injection for tests (tests/hostile): LBDEM_FAULT_RANK_ERROR=R makes rank R alone
+            // fail here, while the other ranks go on into the run's collective calls
+            if (const char* r = std::getenv("LBDEM_FAULT_RANK_ERROR"); r && std::atoi(r) == rank)
+                throw SceneError(log::cat("fault injection (LBDEM_FAULT_RANK_ERROR): an error on rank ", rank, " only"));
             if (opt.rebalances == 0)
                 log::info(log::cat("lbdem: ", scene.name(), " on ", sim.layout().ranks(), " rank(s)\n", sim.summary(),
                                    "  output         ", opt.outDir.string()));
@@ -258,7 +262,7 @@ int finish(MPI_Comm exitComm, const Outcome& o, const std::filesystem::path& out
         lbdem::log::error(msg);
         std::fflush(stdout);
         std::fflush(stderr);
-        if (code == 4 && rank == 0) removePartialFiles(outDir);
+        if (code == 4) removePartialFiles(outDir);  // any rank: the first to fail may end the job
         MPI_Abort(MPI_COMM_WORLD, code);
         std::_Exit(code);
     };

@@ -400,7 +400,7 @@ constexpr long kMaxTables = 20000;
 
 /// Refuses a scene text past the limits above, naming the file, the line and the limit. A light
 /// scan (strings and comments skipped), not a parser: the TOML parser reads the text afterwards.
-void checkSceneSize(const std::string& text, const std::string& name) {
+void checkSceneSize(const std::string& text, const std::string& name, bool headers = true) {
     if (text.size() > kMaxSceneBytes)
         throw SceneError(name + ": " + std::to_string(text.size()) + " bytes, more than the " +
                          std::to_string(kMaxSceneBytes >> 20) +
@@ -441,7 +441,7 @@ void checkSceneSize(const std::string& text, const std::string& name) {
             continue;
         }
         if (c == ' ' || c == '\t' || c == '\r') continue;
-        if (lineStart && depth == 0 && c == '[') {  // a table header: [a.b] or [[a.b]]
+        if (headers && lineStart && depth == 0 && c == '[') {  // a table header: [a.b] or [[a.b]]
             if (++tables > kMaxTables)
                 throw SceneError(name + ":" + std::to_string(line) + ": more than " + std::to_string(kMaxTables) +
                                  " tables; give large grain sets as a file (particles.source = \"csv\" or \"bed\")");
@@ -489,7 +489,7 @@ void applyOverride(SceneData& d, const std::string& spec) {
     if (eq == std::string::npos || !keyOk || eq + 1 >= spec.size())
         throw SceneError("--set '" + spec + "': expected key.path=value (e.g. --set fluid.viscosity=1e-6)");
     const std::string valueText = spec.substr(eq + 1);
-    checkSceneSize(valueText, "--set '" + key + "=...'");
+    checkSceneSize(valueText, "--set '" + key + "=...'", false);
     toml::value value;
     bool bare = false;
     try {

@@ -211,8 +211,8 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
 
 void readRunSetup(const Scene& scene, FluidSetup& s) {
     const SceneTable run = scene["run"];
-    if (run.has("steps") == run.has("end_time"))
-        run.fail("steps", "give exactly one of run.steps or run.end_time (s)");
+    if (run.has("steps") == run.has("end_time"))  // (a misspelt end_time is named as such)
+        run.fail(run.has("steps") ? "steps" : "end_time", "give exactly one of run.steps or run.end_time (s)");
     constexpr double kMaxSteps = 1e12;  // far beyond any run, and well inside a long
     const std::string dtText = log::cat("the time step dt = ", s.dt, " s (", s.dtFrom, ")");
     if (run.has("steps")) {

@@ -205,6 +205,16 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
             const io::CheckpointReader r(options_.restart);
             checkRestart(r);
             restartStep = static_cast<long>(r.integer("step"));
+            // every value finite, before anything is written (rank 0 reads the file once more)
+            int failure = 0;
+            std::string bad;
+            if (rank_ == 0) bad = r.firstNonFinite();
+            failure = bad.empty() ? 0 : 1;
+            shareOutcome(comm_, failure, bad);
+            if (failure)
+                throw SceneError("--restart: " + options_.restart.string() + ": " + bad +
+                                 " is not finite: the checkpoint of a run that went unstable, or a damaged file; it "
+                                 "cannot be continued");
         } catch (const SceneError&) {
             throw;
         } catch (const std::runtime_error& e) {

@@ -243,18 +243,6 @@ void Simulation::checkRestart(const io::CheckpointReader& r) const {
                                       ", this scene gives ", want,
                                       ": restart with the scene (and --set values) the checkpoint was written with"));
     };
-    same("a fluid (has_fluid)", static_cast<double>(r.integer("has_fluid")), setup_.fluid ? 1.0 : 0.0);
-    same("particles (has_particles)", static_cast<double>(r.integer("has_particles")), particles_ ? 1.0 : 0.0);
-    same("the lattice width nx", static_cast<double>(r.integer("nx")), setup_.nx);
-    same("the lattice height ny", static_cast<double>(r.integer("ny")), setup_.ny);
-    same("dx", r.number("dx"), setup_.dx);
-    same("dt", r.number("dt"), setup_.dt);
-    same("coupling.substeps", static_cast<double>(r.integer("substeps")), static_cast<double>(substeps_));
-    const std::int64_t step = r.integer("step");
-    if (step < 0 || step > setup_.steps)
-        throw SceneError(log::cat("--restart: ", file.string(), " says it was written at step ", step,
-                                  ", outside this run's steps [0, ", setup_.steps, "]",
-                                  step > setup_.steps ? " (its end: raise run.end_time to continue)" : " (a damaged file)"));
     // every other key of the scene must be the one the checkpoint was written with; the run's
     // length, output, checkpoints, balance, decomposition and watchdog may change
     const auto differ = io::sceneDifferences(
@@ -268,6 +256,19 @@ void Simulation::checkRestart(const io::CheckpointReader& r) const {
                          "\nrestart with the scene (and --set values) the checkpoint was written with (only run.end_time, "
                          "output.*, checkpoint.*, balance.*, decomposition.* and watchdog.* may change)");
     }
+    same("a fluid (has_fluid)", static_cast<double>(r.integer("has_fluid")), setup_.fluid ? 1.0 : 0.0);
+    same("particles (has_particles)", static_cast<double>(r.integer("has_particles")), particles_ ? 1.0 : 0.0);
+    same("the lattice width nx", static_cast<double>(r.integer("nx")), setup_.nx);
+    same("the lattice height ny", static_cast<double>(r.integer("ny")), setup_.ny);
+    same("dx", r.number("dx"), setup_.dx);
+    same("dt", r.number("dt"), setup_.dt);
+    same("coupling.substeps", static_cast<double>(r.integer("substeps")), static_cast<double>(substeps_));
+    const std::int64_t step = r.integer("step");
+    if (step < 0 || step > setup_.steps)
+        throw SceneError(log::cat("--restart: ", file.string(), " says it was written at step ", step,
+                                  ", outside this run's steps [0, ", setup_.steps, "]",
+                                  step > setup_.steps ? " (its end: raise run.end_time to continue)" : " (a damaged file)"));
+
     if (particles_) {
         same("the particle count", static_cast<double>(r.integer("particles")),
              static_cast<double>(dem_.particles.size()));

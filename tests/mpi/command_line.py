@@ -12,27 +12,7 @@ import shutil
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import check, run  # noqa: E402
-
-
-def tree(folder, skip=()):
-    """{relative path: sha256} of every file under folder, and {relative path/: "folder"} of every
-    folder, leaving out the paths in skip (and what is under them)."""
-    out = {}
-    for root, dirs, files in os.walk(folder):
-        dirs[:] = sorted(d for d in dirs if os.path.join(root, d) not in skip)
-        for d in dirs:
-            out[os.path.relpath(os.path.join(root, d), folder) + "/"] = "folder"
-        for f in sorted(files):
-            p = os.path.join(root, f)
-            if p not in skip:
-                out[os.path.relpath(p, folder)] = hashlib.sha256(open(p, "rb").read()).hexdigest()
-    return out
-
-
-def changes(before, after):
-    """The paths created, removed or changed between two tree() results."""
-    return sorted(k for k in set(before) | set(after) if before.get(k) != after.get(k))
+from common import changes, check, run, tree  # noqa: E402
 
 
 def digest(folder):

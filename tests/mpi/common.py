@@ -1,5 +1,6 @@
 """Shared helpers for the Python-driven tests: run lbdem under mpirun, read snapshots."""
 import glob
+import hashlib
 import os
 import subprocess
 
@@ -47,3 +48,28 @@ def write_validation_csv(path, case, rows, bound, order, ranks=2):
         w.writerow(["case", "resolution", "l2_error", "wall_seconds", "mlups", "ranks", "bound", "order"])
         for n, e, t, m in rows:
             w.writerow([case, n, e, t, m, ranks, bound, order])
+
+
+def tree(folder, skip=()):
+    """{relative path: sha256} of every file under folder, {relative path/: "folder"} of every
+    folder and {relative path: "link -> target"} of every symbolic link (not followed), leaving out
+    the paths in skip (and what is under them)."""
+    out = {}
+    for root, dirs, files in os.walk(folder):
+        for name in list(dirs) + list(files):
+            p = os.path.join(root, name)
+            if p not in skip and os.path.islink(p):
+                out[os.path.relpath(p, folder)] = "link -> " + os.readlink(p)
+        dirs[:] = sorted(d for d in dirs if os.path.join(root, d) not in skip and not os.path.islink(os.path.join(root, d)))
+        for d in dirs:
+            out[os.path.relpath(os.path.join(root, d), folder) + "/"] = "folder"
+        for f in sorted(files):
+            p = os.path.join(root, f)
+            if p not in skip and not os.path.islink(p):
+                out[os.path.relpath(p, folder)] = hashlib.sha256(open(p, "rb").read()).hexdigest()
+    return out
+
+
+def changes(before, after):
+    """The paths created, removed or changed between two tree() results."""
+    return sorted(k for k in set(before) | set(after) if before.get(k) != after.get(k))
