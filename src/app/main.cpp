@@ -35,7 +35,10 @@ options:
                         (numbers as numbers, strings in quotes: --set fluid.collision='"bgk"';
                         a bare word is taken as a string). Repeatable.
   --out DIR             output folder (default: runs/<scene file stem>)
-  --overwrite           replace an existing lbdem output folder (one holding run.json)
+  --overwrite           replace an earlier lbdem run in DIR: removes only the files its
+                        lbdem_files.txt lists and keeps everything else; refuses a folder that
+                        is not an lbdem run, holds an input of this run or the current folder,
+                        or is a symbolic link
   --restart FILE|DIR    continue from a checkpoint (a folder: its newest checkpoint_STEP.h5), on
                         any rank count, with the same scene (and --set values; run.end_time and
                         output may change). Output continues in the checkpoint's folder unless
@@ -60,6 +63,8 @@ output (in DIR):
 exit codes: 0 done; 2 bad input or refused output folder (nothing written); 3 the run went
 unstable (the last good snapshot is kept); 4 output failed (disk full, HDF5 error); 5 stopped by
 SIGTERM/SIGINT/SIGUSR1 after writing a checkpoint (continue with --restart); 1 other.
+stopping: send SIGTERM or Ctrl-C to cluster/mpirun.sh (it forwards SIGUSR1 to mpirun), or
+SIGUSR1 to mpirun; Open MPI's mpirun aborts the job on SIGTERM/SIGINT and exits 1.
 
 scene keys: see README.md and the commented scenes in cases/.
 )";

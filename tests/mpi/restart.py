@@ -228,7 +228,7 @@ def main():
     for name, args, needle in [
         ("missing checkpoint", [scene, "--restart", os.path.join(a.work, "nope.h5")], "nope.h5"),
         ("truncated checkpoint", [scene, "--restart", truncated], "truncated.h5"),
-        ("checkpoint of another scene", [foreign_scene, "--restart", mid_ckpt], "ny"),
+        ("checkpoint of another scene", [foreign_scene, "--restart", mid_ckpt], "domain.height"),
         ("folder without checkpoints", [scene, "--restart", os.path.join(a.work, "bed")], "no checkpoint"),
     ]:
         out = os.path.join(a.work, "bad_" + name.replace(" ", "_"))

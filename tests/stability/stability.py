@@ -646,7 +646,7 @@ def main():
     poly = ["--set", "particles.generate.diameter_min=1.5e-3", "--set", "particles.generate.diameter_max=4.5e-3"]
     r = S.lbdem(bed_scene, "bed_poly3_dense", poly)
     S.refused("generate, D_max/D_min = 3, 190 grains", "D 1.5-4.5 mm in the 6 cm x 5 cm box", r,
-              ["particles.generate.count", "placed only", "lower the count"], bound="1000 attempts per disc")
+              ["particles.generate.count", "placed only", "lower the count"], bound="1000 x count attempts in all")
     r = settle("settle, D_max/D_min = 3", "170 grains, D 1.5-4.5 mm", "bed_poly3", poly + ["--set", "particles.generate.count=170"], 0.1)
     if r["code"] == 0:
         bed = os.path.join(r["out"], "bed.h5")

@@ -66,7 +66,7 @@ TEST(Scene, WrongTypeAndRange) {
     EXPECT_NE(e.find("--set"), std::string::npos) << e;
     const std::string r = errorOf(kChannel, {"fluid.density=-3"});
     EXPECT_NE(r.find("fluid.density"), std::string::npos) << r;
-    EXPECT_NE(r.find("(0, inf)"), std::string::npos) << r;
+    EXPECT_NE(r.find("[0.001, 100000]"), std::string::npos) << r;
     const std::string s = errorOf(kChannel, {"run.steps=1.5"});
     EXPECT_NE(s.find("expected an integer"), std::string::npos) << s;
 }
