@@ -597,6 +597,7 @@ void Simulation::checkHealth(double ulb) {
             s << "non-finite populations";
         else
             s << "lattice speed " << ulb << " above the lattice sound speed";
+        s << unstableCauses(true);
         if (firstBad < ranks_ && blockLayout_)
             s << " (first on rank " << firstBad << ")";
         else if (firstBad < ranks_)

@@ -178,7 +178,7 @@ void Simulation::checkParticles() {
           << "] m"
           << (periodicParticles_ ? " (with periodic x, particles must stay a ghost range away from x = 0 and x = L)"
                                  : "")
-          << "; the last snapshot written before this step is intact";
+          << unstableCauses(false) << "; the last snapshot written before this step is intact";
     throw UnstableRun(broadcastText(comm_, where, m.str()));
 }
 

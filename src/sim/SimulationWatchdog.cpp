@@ -13,6 +13,7 @@
 #include <cmath>
 #include <map>
 #include <limits>
+#include <iomanip>
 #include <sstream>
 
 #include "decomposition/Reduction.hpp"
@@ -73,6 +74,33 @@ void Simulation::refuseInitialOverlaps(const Scene& scene) const {
                               "such a spring would throw the grains apart)"));
 }
 
+std::string Simulation::unstableCauses(bool fluid) const {
+    // the scene keys that set the quantity that tripped, with their values: where no physical
+    // range can be stated up front, these are the ones to look at
+    std::ostringstream c;
+    c << std::setprecision(6) << "; the keys that set it: ";
+    if (fluid) {
+        c << "fluid.tau = " << setup_.tau << " (" << setup_.dtFrom << ", fluid.viscosity = " << setup_.viscosity
+          << " m^2/s), the largest boundary or initial speed " << setup_.maxBoundarySpeed << " m/s = Mach " << setup_.mach
+          << " (boundary.*.velocity, fluid.initial_velocity, against fluid.lattice_speed), fluid.body_force = ["
+          << setup_.collision.gx * setup_.dx / (setup_.dt * setup_.dt) << ", " << setup_.collision.gy * setup_.dx / (setup_.dt * setup_.dt)
+          << "] m/s^2, fluid.collision";
+    } else {
+        double vmax = 0.0, wmax = 0.0;
+        for (const auto& p : dem_.particles) {
+            vmax = std::max(vmax, std::hypot(p.vx, p.vy));
+            wmax = std::max(wmax, std::abs(p.w) * p.r);
+        }
+        c << "contact.kn = " << dem_.laws.kn << " N/m (k_max " << dem_.kMax << " from " << dem_.kMaxFrom
+          << "), the DEM step " << dem_.dt << " s = " << dem_.dt / dem_.dtCritical
+          << " dt_crit (dem.dt, dem.dt_fraction, coupling.substeps), the fastest given grain " << vmax
+          << " m/s and rim speed " << wmax << " m/s (particles.grain.*.velocity and omega, or particles.file), "
+          << "particles.gravity = [" << dem_.gravity[0] << ", " << dem_.gravity[1] << "] m/s^2";
+        if (coupled_) c << ", and the fluid's load (" << setup_.maxBoundarySpeed << " m/s at the boundaries)";
+    }
+    return c.str();
+}
+
 void Simulation::checkWatchdog() {
     ScopedStage timer(timers_, Stage::Diagnostics);
     struct {
@@ -106,7 +134,7 @@ void Simulation::checkWatchdog() {
             else
                 m << "local Mach number " << mach << " (speed " << u.velocityToSI(mach / std::sqrt(3.0))
                   << " m/s) in cell (" << fx << ", " << fy << ")";
-            m << " at (" << x << ", " << y << ") m, above watchdog.max_mach = " << maxMach_;
+            m << " at (" << x << ", " << y << ") m, above watchdog.max_mach = " << maxMach_ << unstableCauses(true);
         }
     } else if (all[2].value > maxOverlap_) {
         where = all[2].rank;
@@ -117,7 +145,7 @@ void Simulation::checkWatchdog() {
               << rank_ << ": particles " << q.lo << " at (" << s.x[q.a] << ", " << s.y[q.a] << ") m and " << q.hi
               << " at (" << s.x[q.b] << ", " << s.y[q.b] << ") m overlap by " << local[2].value
               << " of the smaller radius, above watchdog.max_overlap = " << maxOverlap_
-              << " (contact stiffness too low for the load, or a DEM step too long)";
+              << " (contact stiffness too low for the load, or a DEM step too long)" << unstableCauses(false);
         }
     }
     if (where < 0) return;

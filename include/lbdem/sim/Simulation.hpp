@@ -133,6 +133,8 @@ private:
     double estimatedBytesPerRank(double* cells = nullptr, double* grains = nullptr) const;
     /// Refuses a scene whose ranks on a node need more than 90 % of its available memory (collective).
     void checkMemory() const;
+    /// "; the keys that set it: ..." for a watchdog message (fluid or particle quantities).
+    std::string unstableCauses(bool fluid) const;
     void localFields();
     std::filesystem::path writeSnapshot(const std::string& tag = "");
     void writeSeriesRow();
