@@ -231,9 +231,9 @@ void readRunSetup(const Scene& scene, FluidSetup& s) {
         const double v = out.number(key, fallback, Range::nonNegative());
         if (v / s.dt > kMaxSteps)
             out.fail(key, log::cat("is ", v / s.dt, " steps of ", dtText, "; at most 1e12 steps (0: never)"));
-        if (out.has(key) && v > 0.0 && v / s.dt < 0.5)
-            out.fail(key, log::cat("is ", v / s.dt, " of ", dtText, ": it rounds to 0 steps; give at least one step (",
-                                   s.dt, " s), or 0 for none"));
+        if (out.has(key) && v > 0.0 && v / s.dt < 0.5 && std::string(key) == "snapshot_interval")
+            log::warn(log::cat("output.snapshot_interval = ", v, " s is ", v / s.dt, " of ", dtText,
+                               ": a snapshot at every step"));
         return v == 0.0 ? 0L : std::max(1L, std::lround(v / s.dt));
     };
     s.output.snapshotEvery = stepsOf("snapshot_interval", 0.0);

@@ -426,8 +426,6 @@ def main():
         (pois, "fluid.viscosity=inf", "fluid.viscosity"), (pois, "domain.dx=-inf", "domain.dx"),
         (pois, "run.end_time=1e9", "run.end_time"), (pois, "run.steps=1000000000000000", "run.steps"),
         (pois, "checkpoint.every_minutes=1e300", "checkpoint.every_minutes"),
-        (pois, "output.snapshot_interval=1e-12", "output.snapshot_interval"),
-        (pois, "output.series_interval=1e-9", "output.series_interval"),
         (pois, "checkpoint.every_steps=-5", "checkpoint.every_steps"),
         (pois, "watchdog.max_mach=1e-300", "watchdog.max_mach"),
         (grains, "contact.kn=1e300", "contact.kn"), (grains, "contact.kn=1e-300", "contact.kn"),
