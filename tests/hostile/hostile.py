@@ -24,39 +24,11 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "mpi"))
-from common import changes, check, tree  # noqa: E402
+from common import TWO_GRAINS, changes, check, readable, tree  # noqa: E402
 
-GRAINS = """[domain]
-length = 0.02
-height = 0.02
-dx = 5.0e-4
-[particles]
-density = 2230.0
-source = "grains"
-[[particles.grain]]
-x = 0.005
-y = 0.005
-r = 0.0015
-[[particles.grain]]
-x = 0.012
-y = 0.005
-r = 0.0015
-[run]
-steps = 20
-"""
-
-CSV_SCENE = """[domain]
-length = 0.02
-height = 0.02
-dx = 5.0e-4
-[particles]
-density = 2230.0
-source = "csv"
-file = "{file}"
-[run]
-steps = 10
-"""
-
+GRAINS = TWO_GRAINS.replace("steps = 10", "steps = 20")
+HEAD = TWO_GRAINS.split("[[particles.grain]]")[0]  # [domain] and [particles] up to the grains
+CSV_SCENE = HEAD.replace('"grains"', '"csv"') + 'file = "{file}"\n[run]\nsteps = 10\n'
 BED_SCENE = CSV_SCENE.replace('source = "csv"', 'source = "bed"')
 
 CAVITY = """[domain]
@@ -82,15 +54,6 @@ series_interval = 0.0001
 [checkpoint]
 every_steps = {ckpt}
 """
-
-
-def readable(path):
-    try:
-        with h5py.File(path, "r") as f:
-            f.visititems(lambda n, o: o[()] if isinstance(o, h5py.Dataset) else None)
-        return True
-    except Exception:  # noqa: BLE001
-        return False
 
 
 class Suite:
@@ -188,7 +151,7 @@ def main():
                  .replace("snapshot_interval = 0.5", "snapshot_interval = 0.005")
                  .replace("series_interval = 0.05", "series_interval = 0.001"))
     grains = write(os.path.join(inp, "grains.toml"), GRAINS)
-    gen = write(os.path.join(inp, "generate.toml"), GRAINS.split("[[particles.grain]]")[0].replace('"grains"', '"generate"') +
+    gen = write(os.path.join(inp, "generate.toml"), HEAD.replace('"grains"', '"generate"') +
                 "[run]\nsteps = 10\n")
     write(os.path.join(W, "sentinel.txt"), "a file of the user's\n")
 

@@ -12,7 +12,7 @@ import shutil
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import changes, check, run, tree  # noqa: E402
+from common import TWO_GRAINS, changes, check, run, tree  # noqa: E402
 
 
 def digest(folder):
@@ -53,24 +53,7 @@ def main():
     neg = scene("neg.toml", text.replace("dx = 3.125e-5", "dx = -3.125e-5"))
     broken = scene("broken.toml", text.replace("[fluid]", "[fluid"))
     missing_key = scene("missing.toml", text.replace("viscosity = 1.0e-6", ""))
-    grains = """[domain]
-length = 0.02
-height = 0.02
-dx = 5.0e-4
-[particles]
-density = 2230.0
-source = "grains"
-[[particles.grain]]
-x = 0.005
-y = 0.005
-r = 0.0015
-[[particles.grain]]
-x = 0.012
-y = 0.005
-r = 0.0015
-[run]
-steps = 10
-"""
+    grains = TWO_GRAINS
     dem_head = grains.split("[[particles.grain]]")[0]  # [domain] and [particles] up to the grains
 
     def dem_scene(name, source, body):

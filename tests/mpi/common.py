@@ -14,6 +14,37 @@ def run(mpirun, lbdem, np_, args, timeout=600):
     return p.returncode, p.stdout, p.stderr
 
 
+# Two grains of 1.5 mm radius resting apart in a 2 cm box: the smallest particle scene.
+TWO_GRAINS = """[domain]
+length = 0.02
+height = 0.02
+dx = 5.0e-4
+[particles]
+density = 2230.0
+source = "grains"
+[[particles.grain]]
+x = 0.005
+y = 0.005
+r = 0.0015
+[[particles.grain]]
+x = 0.012
+y = 0.005
+r = 0.0015
+[run]
+steps = 10
+"""
+
+
+def readable(path):
+    """Does every dataset of an HDF5 file read?"""
+    try:
+        with h5py.File(path, "r") as f:
+            f.visititems(lambda n, o: o[()] if isinstance(o, h5py.Dataset) else None)
+        return True
+    except Exception:  # noqa: BLE001
+        return False
+
+
 def snapshots(folder):
     return sorted(glob.glob(os.path.join(folder, "snapshot_*.h5")))
 

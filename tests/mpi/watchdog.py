@@ -17,7 +17,7 @@ import sys
 import h5py
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import check, run  # noqa: E402
+from common import check, readable, run  # noqa: E402
 
 CAVITY = """
 [domain]
@@ -70,15 +70,6 @@ steps = 4000
 snapshot_interval = 0.002
 series_interval = 0.0005
 """
-
-
-def readable(path):
-    try:
-        with h5py.File(path, "r") as f:
-            f.visititems(lambda n, o: o[()] if isinstance(o, h5py.Dataset) else None)
-        return True
-    except Exception:  # noqa: BLE001
-        return False
 
 
 def main():
