@@ -82,3 +82,10 @@ add_test(NAME hostile.suite
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/hostile
                  --cases ${PROJECT_SOURCE_DIR}/cases)
 set_tests_properties(hostile.suite PROPERTIES TIMEOUT 900)
+# reference/: every dataset of every snapshot and series.csv of six scenes at -np 2 bitwise the
+# stored reference of commit 10ac4e5 (issue 17: a restructuring changes no bit; about 20 s)
+add_test(NAME reference.bitwise
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/reference.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --cases ${PROJECT_SOURCE_DIR}/cases
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/reference)
+set_tests_properties(reference.bitwise PROPERTIES TIMEOUT 900)
