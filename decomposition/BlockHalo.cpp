@@ -41,7 +41,8 @@ BlockHalo::BlockHalo(MPI_Comm comm, const BlockLayout& layout, const std::vector
                 const int src = layout.blockAt(sx, sy), p = layout.owner(src);
                 if (q != rank && p != rank) continue;
                 const StripFrame fs = layout.frame(src);
-                const bool full = allNine || (X == sx && Y == sy && (X == 0 || X == NX - 1 || Y == 0 || Y == NY - 1));
+                const bool full =
+                    allNine || (X == sx && Y == sy && (X == 0 || X == NX - 1 || Y == 0 || Y == NY - 1));
                 for (int i = 0; i < d2q9::Q; ++i) {
                     const int tx = gx + d2q9::cx[static_cast<std::size_t>(i)],
                               ty = gy + d2q9::cy[static_cast<std::size_t>(i)];

@@ -14,12 +14,12 @@
 namespace lbdem {
 
 namespace {
-constexpr double kFaceBytes = 2.0 * 9 * 8;  // per face cell, both directions: nine populations
-constexpr double kCornerBytes = 2.0 * 8;    // a corner: one population each way
+constexpr double kFaceBytes = 2.0 * 9 * 8; // per face cell, both directions: nine populations
+constexpr double kCornerBytes = 2.0 * 8;   // a corner: one population each way
 } // namespace
 
-BlockGraph::BlockGraph(int nx, int ny, int block, double cellCost, const std::vector<std::pair<double, double>>& points,
-                       double pointCost)
+BlockGraph::BlockGraph(int nx, int ny, int block, double cellCost,
+                       const std::vector<std::pair<double, double>>& points, double pointCost)
     : nx_(nx), ny_(ny), block_(block), bx_((nx + block - 1) / block), by_((ny + block - 1) / block) {
     if (nx < 1 || ny < 1 || block < 1) throw std::invalid_argument("BlockGraph: sizes must be positive");
     cost_.assign(static_cast<std::size_t>(bx_) * by_, 0.0);
@@ -29,7 +29,8 @@ BlockGraph::BlockGraph(int nx, int ny, int block, double cellCost, const std::ve
         for (int j = 0; j < by_; ++j)
             cost_[static_cast<std::size_t>(i) * by_ + j] = cellCost * width(i, nx) * width(j, ny);
     for (const auto& [x, y] : points) {
-        const int cx = std::clamp(static_cast<int>(x), 0, nx - 1), cy = std::clamp(static_cast<int>(y), 0, ny - 1);
+        const int cx = std::clamp(static_cast<int>(x), 0, nx - 1),
+                  cy = std::clamp(static_cast<int>(y), 0, ny - 1);
         cost_[static_cast<std::size_t>(cx / block_) * by_ + cy / block_] += pointCost;
         columnCost_[static_cast<std::size_t>(cx)] += pointCost;
     }
@@ -42,8 +43,10 @@ BlockGraph::BlockGraph(int nx, int ny, int block, double cellCost, const std::ve
                     if ((di == 0 && dj == 0) || a < 0 || a >= bx_ || b < 0 || b >= by_) continue;
                     adjncy_.push_back(a * by_ + b);
                     double bytes = kCornerBytes;
-                    if (di == 0) bytes = kFaceBytes * width(i, nx);       // shared horizontal face
-                    else if (dj == 0) bytes = kFaceBytes * width(j, ny);  // shared vertical face
+                    if (di == 0)
+                        bytes = kFaceBytes * width(i, nx); // shared horizontal face
+                    else if (dj == 0)
+                        bytes = kFaceBytes * width(j, ny); // shared vertical face
                     edgeBytes_.push_back(bytes);
                 }
             xadj_.push_back(static_cast<int>(adjncy_.size()));
@@ -58,12 +61,14 @@ std::vector<int> BlockGraph::partition(int parts, const std::vector<double>& sha
     // METIS takes 32-bit integer weights whose sums must not overflow: costs scaled to 1..1000 per
     // block, bytes as they are
     const double top = *std::max_element(cost_.begin(), cost_.end());
-    std::vector<idx_t> xadj(xadj_.begin(), xadj_.end()), adjncy(adjncy_.begin(), adjncy_.end()), vwgt(cost_.size()),
-        adjwgt(edgeBytes_.size()), out(static_cast<std::size_t>(n));
-    for (std::size_t k = 0; k < cost_.size(); ++k) vwgt[k] = std::max<idx_t>(1, static_cast<idx_t>(std::lround(1000.0 * cost_[k] / top)));
-    for (std::size_t k = 0; k < edgeBytes_.size(); ++k) adjwgt[k] = static_cast<idx_t>(std::lround(edgeBytes_[k]));
+    std::vector<idx_t> xadj(xadj_.begin(), xadj_.end()), adjncy(adjncy_.begin(), adjncy_.end()),
+        vwgt(cost_.size()), adjwgt(edgeBytes_.size()), out(static_cast<std::size_t>(n));
+    for (std::size_t k = 0; k < cost_.size(); ++k)
+        vwgt[k] = std::max<idx_t>(1, static_cast<idx_t>(std::lround(1000.0 * cost_[k] / top)));
+    for (std::size_t k = 0; k < edgeBytes_.size(); ++k)
+        adjwgt[k] = static_cast<idx_t>(std::lround(edgeBytes_[k]));
     idx_t nv = n, ncon = 1, np = parts, cut = 0;
-    std::vector<real_t> tpwgts;  // the parts' target fractions of the total weight
+    std::vector<real_t> tpwgts; // the parts' target fractions of the total weight
     if (static_cast<int>(shares.size()) == parts) {
         double all = 0.0;
         for (double v : shares) all += v;
@@ -71,20 +76,23 @@ std::vector<int> BlockGraph::partition(int parts, const std::vector<double>& sha
     }
     idx_t options[METIS_NOPTIONS];
     METIS_SetDefaultOptions(options);
-    options[METIS_OPTION_SEED] = 1;  // the same partition every time
-    options[METIS_OPTION_UFACTOR] = 10;  // 1 % imbalance allowed
-    const int status = METIS_PartGraphKway(&nv, &ncon, xadj.data(), adjncy.data(), vwgt.data(), nullptr, adjwgt.data(),
-                                           &np, tpwgts.empty() ? nullptr : tpwgts.data(), nullptr, options, &cut,
-                                           out.data());
-    if (status != METIS_OK) throw std::runtime_error("METIS_PartGraphKway failed with status " + std::to_string(status));
-    for (int k = 0; k < n; ++k) part[static_cast<std::size_t>(k)] = static_cast<int>(out[static_cast<std::size_t>(k)]);
+    options[METIS_OPTION_SEED] = 1;     // the same partition every time
+    options[METIS_OPTION_UFACTOR] = 10; // 1 % imbalance allowed
+    const int status =
+        METIS_PartGraphKway(&nv, &ncon, xadj.data(), adjncy.data(), vwgt.data(), nullptr, adjwgt.data(), &np,
+                            tpwgts.empty() ? nullptr : tpwgts.data(), nullptr, options, &cut, out.data());
+    if (status != METIS_OK)
+        throw std::runtime_error("METIS_PartGraphKway failed with status " + std::to_string(status));
+    for (int k = 0; k < n; ++k)
+        part[static_cast<std::size_t>(k)] = static_cast<int>(out[static_cast<std::size_t>(k)]);
     return part;
 }
 
 PartitionMetrics BlockGraph::metrics(const std::vector<int>& part, int parts) const {
     PartitionMetrics m;
     m.parts = parts;
-    std::vector<double> load(static_cast<std::size_t>(parts), 0.0), halo(static_cast<std::size_t>(parts), 0.0);
+    std::vector<double> load(static_cast<std::size_t>(parts), 0.0),
+        halo(static_cast<std::size_t>(parts), 0.0);
     std::vector<std::set<int>> nb(static_cast<std::size_t>(parts));
     for (int v = 0; v < blocks(); ++v) {
         const int p = part[static_cast<std::size_t>(v)];
@@ -92,7 +100,8 @@ PartitionMetrics BlockGraph::metrics(const std::vector<int>& part, int parts) co
         for (int e = xadj_[static_cast<std::size_t>(v)]; e < xadj_[static_cast<std::size_t>(v) + 1]; ++e) {
             const int q = part[static_cast<std::size_t>(adjncy_[static_cast<std::size_t>(e)])];
             if (q == p) continue;
-            halo[static_cast<std::size_t>(p)] += 0.5 * edgeBytes_[static_cast<std::size_t>(e)];  // this part's sends
+            halo[static_cast<std::size_t>(p)] +=
+                0.5 * edgeBytes_[static_cast<std::size_t>(e)]; // this part's sends
             nb[static_cast<std::size_t>(p)].insert(q);
         }
     }
@@ -109,11 +118,11 @@ PartitionMetrics BlockGraph::strips(int parts, int minWidth) const {
     m.parts = parts;
     const int width = std::max(1, std::min(minWidth, nx_ / parts));
     m.feasible = nx_ >= parts * minWidth;
-    const double face = 0.5 * kFaceBytes * ny_;  // one direction of one strip edge
+    const double face = 0.5 * kFaceBytes * ny_; // one direction of one strip edge
     m.haloBytes = 2.0 * (parts - 1) * face;
     m.maxPartHalo = parts > 2 ? 2.0 * face : face;
     m.maxNeighbours = std::min(parts - 1, 2);
-    if (parts > nx_) {  // not even one column each
+    if (parts > nx_) { // not even one column each
         m.imbalance = std::numeric_limits<double>::infinity();
         return m;
     }
@@ -134,9 +143,10 @@ BlockLayout::BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, b
     : nx_(nx), ny_(ny), block_(block), bx_((nx + block - 1) / block), by_((ny + block - 1) / block),
       periodicX_(periodicX), periodicY_(periodicY), owned_(static_cast<std::size_t>(ranks)) {
     if (blocks() < ranks)
-        throw std::invalid_argument("blocks of " + std::to_string(block) + " cells cut the " + std::to_string(nx) +
-                                    " x " + std::to_string(ny) + " lattice into " + std::to_string(blocks()) +
-                                    " blocks, fewer than the " + std::to_string(ranks) + " ranks");
+        throw std::invalid_argument("blocks of " + std::to_string(block) + " cells cut the " +
+                                    std::to_string(nx) + " x " + std::to_string(ny) + " lattice into " +
+                                    std::to_string(blocks()) + " blocks, fewer than the " +
+                                    std::to_string(ranks) + " ranks");
     owner_ = BlockGraph(nx, ny, block, 1.0, points, pointCost).partition(ranks);
     for (int id = 0; id < blocks(); ++id) owned_[static_cast<std::size_t>(owner(id))].push_back(id);
 }
@@ -149,7 +159,8 @@ BlockLayout::BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, b
                                     std::to_string(blocks()) + " blocks");
     if (blocks() < ranks)
         throw std::invalid_argument("blocks of " + std::to_string(block) + " cells cut the lattice into " +
-                                    std::to_string(blocks()) + " blocks, fewer than the " + std::to_string(ranks) + " ranks");
+                                    std::to_string(blocks()) + " blocks, fewer than the " +
+                                    std::to_string(ranks) + " ranks");
     BlockGraph g(nx, ny, block, 1.0, {}, 0.0);
     g.setCosts(blockCost);
     owner_ = g.partition(ranks, shares);

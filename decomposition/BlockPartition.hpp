@@ -6,7 +6,8 @@
 // and METIS, no MPI: every rank can build the same partition from the same inputs.
 //
 // BlockLayout is the solver's use of it (decomposition.kind = "metis", fluid-only and particle-only
-// scenes): the blocks, their frames and owners; lbdem-partition (docs/scaling.md) compares partitions with strips.
+// scenes): the blocks, their frames and owners; lbdem-partition (docs/scaling.md) compares partitions with
+// strips.
 #pragma once
 
 #include <string>
@@ -18,19 +19,19 @@ namespace lbdem {
 
 struct PartitionMetrics {
     int parts = 0;
-    double imbalance = 0.0;     // largest part cost / mean part cost
-    double haloBytes = 0.0;     // per lattice step, all cuts, both directions
-    double maxPartHalo = 0.0;   // per lattice step, the part with the most
-    int maxNeighbours = 0;      // parts one part exchanges with (strips: 2)
-    bool feasible = true;       // strips: every strip at least `minWidth` columns
+    double imbalance = 0.0;   // largest part cost / mean part cost
+    double haloBytes = 0.0;   // per lattice step, all cuts, both directions
+    double maxPartHalo = 0.0; // per lattice step, the part with the most
+    int maxNeighbours = 0;    // parts one part exchanges with (strips: 2)
+    bool feasible = true;     // strips: every strip at least `minWidth` columns
 };
 
 class BlockGraph {
 public:
     /// nx x ny cells in blocks of `block` x `block` (the last row and column of blocks may be
     /// smaller); `cellCost` per cell, plus `pointCost` at each point (x, y in cells: the grains).
-    BlockGraph(int nx, int ny, int block, double cellCost, const std::vector<std::pair<double, double>>& points,
-               double pointCost);
+    BlockGraph(int nx, int ny, int block, double cellCost,
+               const std::vector<std::pair<double, double>>& points, double pointCost);
 
     int blocks() const { return bx_ * by_; }
     /// METIS k-way partition into `parts` (block -> part), each part's share of the total cost in
@@ -44,10 +45,10 @@ public:
 
 private:
     int nx_, ny_, block_, bx_, by_;
-    std::vector<double> cost_;        // per block
-    std::vector<double> columnCost_;  // per lattice column (for strips)
-    std::vector<int> xadj_, adjncy_;  // CSR block graph (8 neighbours)
-    std::vector<double> edgeBytes_;   // per adjncy entry
+    std::vector<double> cost_;       // per block
+    std::vector<double> columnCost_; // per lattice column (for strips)
+    std::vector<int> xadj_, adjncy_; // CSR block graph (8 neighbours)
+    std::vector<double> edgeBytes_;  // per adjncy entry
 };
 
 /// The lattice in blocks of `block` x `block` cells (id = i * blocksY + j, i the block column, the
@@ -63,8 +64,8 @@ public:
                 const std::vector<std::pair<double, double>>& points = {}, double pointCost = 0.0);
     /// The same with measured costs per block and the ranks' shares of the work (their speeds),
     /// as the load balance gives them.
-    BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY, const std::vector<double>& blockCost,
-                const std::vector<double>& shares);
+    BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY,
+                const std::vector<double>& blockCost, const std::vector<double>& shares);
 
     int nx() const { return nx_; }
     int ny() const { return ny_; }

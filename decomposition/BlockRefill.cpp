@@ -15,7 +15,8 @@ BlockRefill::BlockRefill(MPI_Comm comm, const BlockLayout& layout) : comm_(comm)
     MPI_Comm_size(comm, &ranks);
     local_.assign(static_cast<std::size_t>(layout.blocks()), -1);
     const std::vector<int>& mine = layout.owned(rank_);
-    for (std::size_t k = 0; k < mine.size(); ++k) local_[static_cast<std::size_t>(mine[k])] = static_cast<int>(k);
+    for (std::size_t k = 0; k < mine.size(); ++k)
+        local_[static_cast<std::size_t>(mine[k])] = static_cast<int>(k);
     // the peers: owners of the blocks around ours (the eight neighbours, periodic images included)
     std::set<int> near;
     const int bx = layout.blocksX(), by = layout.blocksY();
@@ -75,7 +76,7 @@ void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const st
             for (int ox = -1; ox <= 1; ++ox)
                 for (int oy = -1; oy <= 1; ++oy) {
                     const int ax = lx + ox, ay = ly + oy;
-                    if (ax >= 0 && ax < fa.nx && ay >= 0 && ay < fa.ny) continue;  // inside the block
+                    if (ax >= 0 && ax < fa.nx && ay >= 0 && ay < fa.ny) continue; // inside the block
                     int wx = gx + ox, wy = gy + oy;
                     if (!wrap(wx, wy)) continue;
                     const int b = layout_.blockAt(wx, wy), q = layout_.owner(b);
@@ -84,10 +85,10 @@ void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const st
                             gx * NY + gy);
                         continue;
                     }
-                    const StripFrame fb = layout_.frame(b);  // the ghost image of (gx, gy) in block b
+                    const StripFrame fb = layout_.frame(b); // the ghost image of (gx, gy) in block b
                     const int bx = gx + (wx - gx - ox) - fb.x0, by = gy + (wy - gy - oy) - fb.y0;
-                    copy(*fields[k], lx, ly, *fields[static_cast<std::size_t>(local_[static_cast<std::size_t>(b)])], bx,
-                         by);
+                    copy(*fields[k], lx, ly,
+                         *fields[static_cast<std::size_t>(local_[static_cast<std::size_t>(b)])], bx, by);
                 }
         }
     }
@@ -96,9 +97,9 @@ void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const st
         const StripFrame fb = layout_.frame(mine[k]);
         for (const auto& [lx, ly] : *ghost[k]) {
             int wx = fb.x0 + lx, wy = fb.y0 + ly;
-            if (!wrap(wx, wy)) continue;  // outside the domain: a boundary rule's cell
+            if (!wrap(wx, wy)) continue; // outside the domain: a boundary rule's cell
             const int p = layout_.owner(layout_.blockAt(wx, wy));
-            if (p == rank_) continue;  // copied above
+            if (p == rank_) continue; // copied above
             const std::size_t n = static_cast<std::size_t>(peerOf_[static_cast<std::size_t>(p)]);
             peers_[n].recv.push_back(wx * NY + wy);
             targets_.push_back({static_cast<int>(k), lx, ly, n, wx * NY + wy});
@@ -111,7 +112,8 @@ void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const st
         if (p.recv.empty()) continue;
         p.recvBuf.resize(p.recv.size() * d2q9::Q);
         req_.emplace_back();
-        MPI_Irecv(p.recvBuf.data(), static_cast<int>(p.recvBuf.size()), MPI_DOUBLE, p.rank, kTag, comm_, &req_.back());
+        MPI_Irecv(p.recvBuf.data(), static_cast<int>(p.recvBuf.size()), MPI_DOUBLE, p.rank, kTag, comm_,
+                  &req_.back());
     }
     for (Peer& p : peers_) {
         std::sort(p.send.begin(), p.send.end());
@@ -123,10 +125,12 @@ void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const st
             const int b = layout_.blockAt(gx, gy);
             const StripFrame fa = layout_.frame(b);
             const PopulationField& f = *fields[static_cast<std::size_t>(local_[static_cast<std::size_t>(b)])];
-            for (int i = 0; i < d2q9::Q; ++i) p.sendBuf[c * d2q9::Q + static_cast<std::size_t>(i)] = f.at(i, gx - fa.x0, gy - fa.y0);
+            for (int i = 0; i < d2q9::Q; ++i)
+                p.sendBuf[c * d2q9::Q + static_cast<std::size_t>(i)] = f.at(i, gx - fa.x0, gy - fa.y0);
         }
         req_.emplace_back();
-        MPI_Isend(p.sendBuf.data(), static_cast<int>(p.sendBuf.size()), MPI_DOUBLE, p.rank, kTag, comm_, &req_.back());
+        MPI_Isend(p.sendBuf.data(), static_cast<int>(p.sendBuf.size()), MPI_DOUBLE, p.rank, kTag, comm_,
+                  &req_.back());
     }
     if (req_.empty()) return;
     MPI_Waitall(static_cast<int>(req_.size()), req_.data(), MPI_STATUSES_IGNORE);
@@ -135,7 +139,8 @@ void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const st
         const std::size_t c =
             static_cast<std::size_t>(std::lower_bound(p.recv.begin(), p.recv.end(), t.key) - p.recv.begin());
         PopulationField& f = *fields[static_cast<std::size_t>(t.block)];
-        for (int i = 0; i < d2q9::Q; ++i) f.at(i, t.x, t.y) = p.recvBuf[c * d2q9::Q + static_cast<std::size_t>(i)];
+        for (int i = 0; i < d2q9::Q; ++i)
+            f.at(i, t.x, t.y) = p.recvBuf[c * d2q9::Q + static_cast<std::size_t>(i)];
     }
 }
 

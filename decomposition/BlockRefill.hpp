@@ -20,7 +20,7 @@ namespace lbdem {
 
 class BlockRefill {
 public:
-    using Cells = std::vector<std::array<int, 2>>;  // local (x, y) of one block
+    using Cells = std::vector<std::array<int, 2>>; // local (x, y) of one block
     BlockRefill(MPI_Comm comm, const BlockLayout& layout);
 
     /// `fields`, `edge`, `ghost`: per owned block (BlockLayout::owned order), its current
@@ -31,10 +31,10 @@ public:
 private:
     struct Peer {
         int rank;
-        std::vector<std::int64_t> send, recv;  // global cell keys x * ny + y, sorted, unique
+        std::vector<std::int64_t> send, recv; // global cell keys x * ny + y, sorted, unique
         std::vector<double> sendBuf, recvBuf;
     };
-    struct Target {  // a ghost cell of an owned block to fill from a received cell
+    struct Target { // a ghost cell of an owned block to fill from a received cell
         int block, x, y;
         std::size_t peer;
         std::int64_t key;
@@ -45,9 +45,9 @@ private:
     MPI_Comm comm_;
     const BlockLayout& layout_;
     int rank_ = 0;
-    std::vector<int> local_;      // block id -> index among this rank's blocks (-1: another rank's)
-    std::vector<Peer> peers_;     // the ranks owning a block next to one of ours, ascending
-    std::vector<int> peerOf_;     // rank -> index in peers_ (-1: none)
+    std::vector<int> local_;  // block id -> index among this rank's blocks (-1: another rank's)
+    std::vector<Peer> peers_; // the ranks owning a block next to one of ours, ascending
+    std::vector<int> peerOf_; // rank -> index in peers_ (-1: none)
     std::vector<Target> targets_;
     std::vector<MPI_Request> req_;
 };

@@ -9,7 +9,8 @@ constexpr int kTagToRight = 101; // eastward populations travelling to the right
 constexpr int kTagToLeft = 102;
 } // namespace
 
-LatticeHalo::LatticeHalo(MPI_Comm comm, const StripLayout& layout, bool periodicX, int ny, bool allPopulations)
+LatticeHalo::LatticeHalo(MPI_Comm comm, const StripLayout& layout, bool periodicX, int ny,
+                         bool allPopulations)
     : comm_(comm), ny_(ny), all_(allPopulations) {
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
@@ -22,7 +23,8 @@ LatticeHalo::LatticeHalo(MPI_Comm comm, const StripLayout& layout, bool periodic
         right_ = rank + 1;
     else if (periodicX)
         right_ = 0;
-    const std::size_t len = all_ ? d2q9::Q * static_cast<std::size_t>(ny) : 3 * static_cast<std::size_t>(ny) + 2 * d2q9::Q;
+    const std::size_t len =
+        all_ ? d2q9::Q * static_cast<std::size_t>(ny) : 3 * static_cast<std::size_t>(ny) + 2 * d2q9::Q;
     sendLeft_.resize(len);
     sendRight_.resize(len);
     recvLeft_.resize(len);
@@ -75,7 +77,8 @@ void LatticeHalo::finish(PopulationField& f) {
     if (all_) {
         for (int i = 0; i < d2q9::Q; ++i) {
             if (left_ != MPI_PROC_NULL)
-                std::copy(recvLeft_.begin() + i * ny_, recvLeft_.begin() + (i + 1) * ny_, f.dir(i) + f.index(-1, 0));
+                std::copy(recvLeft_.begin() + i * ny_, recvLeft_.begin() + (i + 1) * ny_,
+                          f.dir(i) + f.index(-1, 0));
             if (right_ != MPI_PROC_NULL)
                 std::copy(recvRight_.begin() + i * ny_, recvRight_.begin() + (i + 1) * ny_,
                           f.dir(i) + f.index(f.nx(), 0));
@@ -102,15 +105,18 @@ void LatticeHalo::finish(PopulationField& f) {
     }
 }
 
-void LatticeHalo::exchangeCells(PopulationField& f, const std::vector<int>& sendLeft, const std::vector<int>& sendRight,
-                                const std::vector<int>& recvLeft, const std::vector<int>& recvRight) {
+void LatticeHalo::exchangeCells(PopulationField& f, const std::vector<int>& sendLeft,
+                                const std::vector<int>& sendRight, const std::vector<int>& recvLeft,
+                                const std::vector<int>& recvRight) {
     auto pack = [&](const std::vector<int>& rows, int x, std::vector<double>& buf) {
         buf.clear();
         for (int y : rows)
             for (int i = 0; i < d2q9::Q; ++i) buf.push_back(f.at(i, x, y));
     };
-    const bool toLeft = left_ != MPI_PROC_NULL && !sendLeft.empty(), toRight = right_ != MPI_PROC_NULL && !sendRight.empty();
-    const bool fromLeft = left_ != MPI_PROC_NULL && !recvLeft.empty(), fromRight = right_ != MPI_PROC_NULL && !recvRight.empty();
+    const bool toLeft = left_ != MPI_PROC_NULL && !sendLeft.empty(),
+               toRight = right_ != MPI_PROC_NULL && !sendRight.empty();
+    const bool fromLeft = left_ != MPI_PROC_NULL && !recvLeft.empty(),
+               fromRight = right_ != MPI_PROC_NULL && !recvRight.empty();
     if (!toLeft && !toRight && !fromLeft && !fromRight) return;
     if (toLeft) pack(sendLeft, 0, cellSendL_);
     if (toRight) pack(sendRight, f.nx() - 1, cellSendR_);
@@ -118,11 +124,18 @@ void LatticeHalo::exchangeCells(PopulationField& f, const std::vector<int>& send
     cellRecvR_.resize(recvRight.size() * d2q9::Q);
     MPI_Request q[4];
     int n = 0;
-    if (fromLeft) MPI_Irecv(cellRecvL_.data(), static_cast<int>(cellRecvL_.size()), MPI_DOUBLE, left_, 111, comm_, &q[n++]);
+    if (fromLeft)
+        MPI_Irecv(cellRecvL_.data(), static_cast<int>(cellRecvL_.size()), MPI_DOUBLE, left_, 111, comm_,
+                  &q[n++]);
     if (fromRight)
-        MPI_Irecv(cellRecvR_.data(), static_cast<int>(cellRecvR_.size()), MPI_DOUBLE, right_, 112, comm_, &q[n++]);
-    if (toRight) MPI_Isend(cellSendR_.data(), static_cast<int>(cellSendR_.size()), MPI_DOUBLE, right_, 111, comm_, &q[n++]);
-    if (toLeft) MPI_Isend(cellSendL_.data(), static_cast<int>(cellSendL_.size()), MPI_DOUBLE, left_, 112, comm_, &q[n++]);
+        MPI_Irecv(cellRecvR_.data(), static_cast<int>(cellRecvR_.size()), MPI_DOUBLE, right_, 112, comm_,
+                  &q[n++]);
+    if (toRight)
+        MPI_Isend(cellSendR_.data(), static_cast<int>(cellSendR_.size()), MPI_DOUBLE, right_, 111, comm_,
+                  &q[n++]);
+    if (toLeft)
+        MPI_Isend(cellSendL_.data(), static_cast<int>(cellSendL_.size()), MPI_DOUBLE, left_, 112, comm_,
+                  &q[n++]);
     MPI_Waitall(n, q, MPI_STATUSES_IGNORE);
     for (std::size_t k = 0; fromLeft && k < recvLeft.size(); ++k)
         for (int i = 0; i < d2q9::Q; ++i) f.at(i, -1, recvLeft[k]) = cellRecvL_[k * d2q9::Q + i];

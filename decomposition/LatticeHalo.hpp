@@ -21,7 +21,8 @@ class LatticeHalo {
 public:
     /// `allPopulations`: send all nine populations of the edge columns (particles need the density
     /// of ghost cells to refill the cells they uncover), not just the three that cross.
-    LatticeHalo(MPI_Comm comm, const StripLayout& layout, bool periodicX, int ny, bool allPopulations = false);
+    LatticeHalo(MPI_Comm comm, const StripLayout& layout, bool periodicX, int ny,
+                bool allPopulations = false);
 
     /// Posts the receives, packs the edge columns of `f` and sends them (non-blocking).
     void start(const PopulationField& f);
@@ -34,8 +35,9 @@ public:
     bool rightIsDomainEdge() const { return right_ == MPI_PROC_NULL; }
     /// Sends the nine populations of the given rows of column 0 (left) and nx-1 (right) and receives
     /// those of the given rows of the ghost columns -1 and nx (blocking; both sides know the rows).
-    void exchangeCells(PopulationField& f, const std::vector<int>& sendLeft, const std::vector<int>& sendRight,
-                       const std::vector<int>& recvLeft, const std::vector<int>& recvRight);
+    void exchangeCells(PopulationField& f, const std::vector<int>& sendLeft,
+                       const std::vector<int>& sendRight, const std::vector<int>& recvLeft,
+                       const std::vector<int>& recvRight);
     /// Bytes sent per exchange by this rank.
     std::size_t bytesPerExchange() const;
 

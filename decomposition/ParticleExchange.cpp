@@ -288,7 +288,7 @@ void ParticleExchange::reduceHydroBlocks(ParticleSystem& sys, const std::vector<
         const std::vector<dem::PartialLoad>& parts = *b.partials;
         for (std::size_t k = 0; k < parts.size(); ++k) {
             const dem::PartialLoad& p = parts[k];
-            if (p.particle < 0) continue;  // a fixed ring
+            if (p.particle < 0) continue; // a fixed ring
             if (p.local < 0 || p.local >= s.size() || s.id[p.local] != p.particle)
                 throw std::runtime_error("hydrodynamic load for particle " + std::to_string(p.particle) +
                                          ", unknown on rank " + std::to_string(rank_));
@@ -299,7 +299,8 @@ void ParticleExchange::reduceHydroBlocks(ParticleSystem& sys, const std::vector<
                 pieces_.push_back({p.local, p.column, b.row0, n, v});
                 continue;
             }
-            std::vector<double>& out = to_[peerOf(s.rank[p.local], "the hydrodynamic load of ghost", p.particle)];
+            std::vector<double>& out =
+                to_[peerOf(s.rank[p.local], "the hydrodynamic load of ghost", p.particle)];
             const double head[4] = {static_cast<double>(p.particle), static_cast<double>(p.column),
                                     static_cast<double>(b.row0), static_cast<double>(n)};
             out.insert(out.end(), head, head + 4);
@@ -321,7 +322,8 @@ void ParticleExchange::reduceHydroBlocks(ParticleSystem& sys, const std::vector<
             if (it == index.end() || it->first != gid)
                 throw std::runtime_error("rank " + std::to_string(rank_) + " received the load of particle " +
                                          std::to_string(gid) + ", which it does not own");
-            pieces_.push_back({it->second, static_cast<int>(b[k + 1]), static_cast<int>(b[k + 2]), n, b.data() + k + 4});
+            pieces_.push_back(
+                {it->second, static_cast<int>(b[k + 1]), static_cast<int>(b[k + 2]), n, b.data() + k + 4});
             k += 4 + 3 * static_cast<std::size_t>(std::max(n, 1));
         }
     // by particle (a counting sort), then each particle's few pieces by column and row
@@ -330,11 +332,14 @@ void ParticleExchange::reduceHydroBlocks(ParticleSystem& sys, const std::vector<
     for (std::size_t i = 1; i < pieceStart_.size(); ++i) pieceStart_[i] += pieceStart_[i - 1];
     sorted_.resize(pieces_.size());
     pieceFill_.assign(pieceStart_.begin(), pieceStart_.end() - 1);
-    for (const Piece& p : pieces_) sorted_[static_cast<std::size_t>(pieceFill_[static_cast<std::size_t>(p.local)]++)] = p;
+    for (const Piece& p : pieces_)
+        sorted_[static_cast<std::size_t>(pieceFill_[static_cast<std::size_t>(p.local)]++)] = p;
     for (int i = 0; i < owned; ++i) {
         const auto a = sorted_.begin() + pieceStart_[static_cast<std::size_t>(i)],
                    e = sorted_.begin() + pieceStart_[static_cast<std::size_t>(i) + 1];
-        std::sort(a, e, [](const Piece& x, const Piece& y) { return x.column != y.column ? x.column < y.column : x.row < y.row; });
+        std::sort(a, e, [](const Piece& x, const Piece& y) {
+            return x.column != y.column ? x.column < y.column : x.row < y.row;
+        });
         // columns in order; a cut column's pieces by row, its links' terms in order
         double hx = 0.0, hy = 0.0, ht = 0.0;
         for (auto k = a; k != e;) {

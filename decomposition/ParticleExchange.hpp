@@ -94,12 +94,12 @@ private:
     std::vector<MPI_Request> requests_;
     std::vector<int> near_;
     std::vector<std::pair<std::int64_t, int>> idIndex_;
-    struct Piece {  // a block's part of one particle's column load (reduceHydroBlocks)
-        int local, column, row, terms;  // terms 0: a whole column's (fx, fy, t)
-        const double* v;                // its values (fx, fy, t per term), in place
+    struct Piece {                     // a block's part of one particle's column load (reduceHydroBlocks)
+        int local, column, row, terms; // terms 0: a whole column's (fx, fy, t)
+        const double* v;               // its values (fx, fy, t per term), in place
     };
     std::vector<Piece> pieces_, sorted_;
-    std::vector<int> pieceStart_, pieceFill_;  // per owned particle: its first entry in sorted_
+    std::vector<int> pieceStart_, pieceFill_; // per owned particle: its first entry in sorted_
 };
 
 } // namespace lbdem

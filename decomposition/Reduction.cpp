@@ -20,8 +20,9 @@ double columnOrderedSum(MPI_Comm comm, const StripLayout& layout, const std::vec
     return s;
 }
 
-std::vector<double> blockColumnSums(MPI_Comm comm, const BlockLayout& layout, int channels,
-                                    const std::function<void(std::size_t k, double* sums, int stride)>& continueBlock) {
+std::vector<double>
+blockColumnSums(MPI_Comm comm, const BlockLayout& layout, int channels,
+                const std::function<void(std::size_t k, double* sums, int stride)>& continueBlock) {
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
     const int nx = layout.nx();
@@ -42,10 +43,13 @@ std::vector<double> blockColumnSums(MPI_Comm comm, const BlockLayout& layout, in
     return sums;
 }
 
-double blockColumnMass(MPI_Comm comm, const BlockLayout& layout, const std::vector<const FluidLattice*>& blocks) {
+double blockColumnMass(MPI_Comm comm, const BlockLayout& layout,
+                       const std::vector<const FluidLattice*>& blocks) {
     const int nx = layout.nx();
-    const std::vector<double> sums = blockColumnSums(
-        comm, layout, d2q9::Q, [&](std::size_t k, double* s, int stride) { blocks[k]->continueColumnSums(s, stride); });
+    const std::vector<double> sums =
+        blockColumnSums(comm, layout, d2q9::Q, [&](std::size_t k, double* s, int stride) {
+            blocks[k]->continueColumnSums(s, stride);
+        });
     double s = 0.0;
     for (int x = 0; x < nx; ++x) {
         double m = 0.0;

@@ -20,12 +20,14 @@ double columnOrderedSum(MPI_Comm comm, const StripLayout& layout, const std::vec
 /// The same sum of FluidLattice::columnMass, bit for bit, from this rank's blocks (BlockLayout::owned
 /// order): each column's nine running sums pass up the block rows in order, one all-reduce per
 /// block row (exact: one rank contributes each entry, the others zero).
-double blockColumnMass(MPI_Comm comm, const BlockLayout& layout, const std::vector<const FluidLattice*>& blocks);
+double blockColumnMass(MPI_Comm comm, const BlockLayout& layout,
+                       const std::vector<const FluidLattice*>& blocks);
 /// The chained pass itself: `channels` running sums per global column (sums[c * nx + x]), which
 /// `continueBlock(k, sums + x0, nx)` continues over owned block k's rows; the blocks of one block
 /// row at a time, from the bottom. Every rank gets the column sums.
-std::vector<double> blockColumnSums(MPI_Comm comm, const BlockLayout& layout, int channels,
-                                    const std::function<void(std::size_t k, double* sums, int stride)>& continueBlock);
+std::vector<double>
+blockColumnSums(MPI_Comm comm, const BlockLayout& layout, int channels,
+                const std::function<void(std::size_t k, double* sums, int stride)>& continueBlock);
 double globalMax(MPI_Comm comm, double v);
 double globalSum(MPI_Comm comm, double v); // order-dependent in the last bits: timings only
 bool allRanks(MPI_Comm comm, bool v);

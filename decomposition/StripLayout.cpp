@@ -23,7 +23,8 @@ StripLayout::StripLayout(int nx, int ranks, const std::vector<double>& weights, 
     std::vector<double> cumShare(static_cast<std::size_t>(ranks) + 1, 0.0);
     for (int r = 0; r < ranks; ++r)
         cumShare[static_cast<std::size_t>(r) + 1] =
-            cumShare[static_cast<std::size_t>(r)] + (shares.empty() ? 1.0 : shares[static_cast<std::size_t>(r)]);
+            cumShare[static_cast<std::size_t>(r)] +
+            (shares.empty() ? 1.0 : shares[static_cast<std::size_t>(r)]);
     std::vector<double> cum(static_cast<std::size_t>(nx) + 1, 0.0);
     for (int x = 0; x < nx; ++x)
         cum[static_cast<std::size_t>(x) + 1] =

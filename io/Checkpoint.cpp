@@ -1,7 +1,7 @@
 #include "io/Checkpoint.hpp"
 #include "io/OutputFolder.hpp"
-#include <nlohmann/json.hpp>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include <hdf5.h>
 
@@ -31,11 +31,12 @@ CheckpointWriter::CheckpointWriter(MPI_Comm comm, fs::path file)
     Handle fapl{check(H5Pcreate(H5P_FILE_ACCESS), "creating a property list", tmp_), H5Pclose};
     H5Pset_fapl_mpio(fapl.id, comm_, MPI_INFO_NULL);
     fileId_ = check(H5Fcreate(tmp_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp_);
-    stateId_ = check(H5Gcreate2(fileId_, "state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "creating /state", tmp_);
+    stateId_ =
+        check(H5Gcreate2(fileId_, "state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "creating /state", tmp_);
 }
 
 CheckpointWriter::~CheckpointWriter() {
-    if (std::uncaught_exceptions() > 0) return;  // an error: collective closes could hang (Hdf5Util.hpp)
+    if (std::uncaught_exceptions() > 0) return; // an error: collective closes could hang (Hdf5Util.hpp)
     if (latticeId_ >= 0) H5Gclose(latticeId_);
     if (stateId_ >= 0) H5Gclose(stateId_);
     if (fileId_ >= 0) H5Fclose(fileId_);
@@ -54,27 +55,32 @@ void CheckpointWriter::attribute(const std::string& name, const std::string& val
 void CheckpointWriter::lattice(const std::string& name, const std::vector<double>& local, int ny, int nx,
                                const std::vector<FieldBox>& boxes) {
     if (latticeId_ < 0)
-        latticeId_ = check(H5Gcreate2(fileId_, "lattice", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "creating /lattice", tmp_);
+        latticeId_ = check(H5Gcreate2(fileId_, "lattice", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                           "creating /lattice", tmp_);
     const hsize_t dims[2] = {static_cast<hsize_t>(ny), static_cast<hsize_t>(nx)};
     Handle dxpl{check(H5Pcreate(H5P_DATASET_XFER), "creating a transfer list", tmp_), H5Pclose};
     H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
     Handle fileSpace{check(H5Screate_simple(2, dims, nullptr), "making a dataspace", tmp_), H5Sclose};
-    Handle set{check(H5Dcreate2(latticeId_, name.c_str(), H5T_IEEE_F64LE, fileSpace.id, H5P_DEFAULT, H5P_DEFAULT,
-                                H5P_DEFAULT),
+    Handle set{check(H5Dcreate2(latticeId_, name.c_str(), H5T_IEEE_F64LE, fileSpace.id, H5P_DEFAULT,
+                                H5P_DEFAULT, H5P_DEFAULT),
                      "creating /lattice/" + name, tmp_),
                H5Dclose};
     Handle memSpace{check(selectBoxes(fileSpace.id, boxes), "making a dataspace", tmp_), H5Sclose};
     const double none = 0.0;
-    if (H5Dwrite(set.id, H5T_NATIVE_DOUBLE, memSpace.id, fileSpace.id, dxpl.id, local.empty() ? &none : local.data()) < 0)
+    if (H5Dwrite(set.id, H5T_NATIVE_DOUBLE, memSpace.id, fileSpace.id, dxpl.id,
+                 local.empty() ? &none : local.data()) < 0)
         throw OutputError("HDF5 error writing /lattice/" + name + " to " + tmp_.string() + " (disk full?)");
 }
 
-void CheckpointWriter::table(const TableSlab& slab) { writeTable(fileId_, slab, tmp_); }
+void CheckpointWriter::table(const TableSlab& slab) {
+    writeTable(fileId_, slab, tmp_);
+}
 
 void CheckpointWriter::commit() {
     // the format tag last: a file without it was not finished
     stringAttribute(stateId_, "format", kFormat, tmp_);
-    if (H5Fflush(fileId_, H5F_SCOPE_GLOBAL) < 0) throw OutputError("HDF5 error flushing " + tmp_.string() + " (disk full?)");
+    if (H5Fflush(fileId_, H5F_SCOPE_GLOBAL) < 0)
+        throw OutputError("HDF5 error flushing " + tmp_.string() + " (disk full?)");
     if (latticeId_ >= 0) H5Gclose(latticeId_);
     H5Gclose(stateId_);
     const herr_t closed = H5Fclose(fileId_);
@@ -99,9 +105,11 @@ CheckpointReader::CheckpointReader(fs::path file) : file_(std::move(file)) {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     if (!fs::exists(file_)) throw std::runtime_error(file_.string() + ": no such checkpoint file");
     fileId_ = H5Fopen(file_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (fileId_ < 0) throw std::runtime_error(file_.string() + ": not a readable HDF5 file (truncated or corrupt?)");
+    if (fileId_ < 0)
+        throw std::runtime_error(file_.string() + ": not a readable HDF5 file (truncated or corrupt?)");
     if (!hasAttribute("format") || text("format") != kFormat)
-        throw std::runtime_error(file_.string() + ": not a complete lbdem checkpoint (no /state format tag '" +
+        throw std::runtime_error(file_.string() +
+                                 ": not a complete lbdem checkpoint (no /state format tag '" +
                                  std::string(kFormat) + "')");
 }
 
@@ -127,13 +135,15 @@ bool CheckpointReader::hasAttribute(const std::string& name) const {
 
 namespace {
 [[noreturn]] void missing(const fs::path& f, const std::string& what) {
-    throw std::runtime_error(f.string() + ": " + what + " is missing or unreadable (not a complete lbdem checkpoint)");
+    throw std::runtime_error(f.string() + ": " + what +
+                             " is missing or unreadable (not a complete lbdem checkpoint)");
 }
 } // namespace
 
 double CheckpointReader::number(const std::string& name) const {
     double v = 0;
-    Handle a{hasAttribute(name) ? H5Aopen_by_name(fileId_, "state", name.c_str(), H5P_DEFAULT, H5P_DEFAULT) : -1,
+    Handle a{hasAttribute(name) ? H5Aopen_by_name(fileId_, "state", name.c_str(), H5P_DEFAULT, H5P_DEFAULT)
+                                : -1,
              H5Aclose};
     if (a.id < 0 || H5Aread(a.id, H5T_NATIVE_DOUBLE, &v) < 0) missing(file_, "/state attribute " + name);
     return v;
@@ -141,14 +151,16 @@ double CheckpointReader::number(const std::string& name) const {
 
 std::int64_t CheckpointReader::integer(const std::string& name) const {
     std::int64_t v = 0;
-    Handle a{hasAttribute(name) ? H5Aopen_by_name(fileId_, "state", name.c_str(), H5P_DEFAULT, H5P_DEFAULT) : -1,
+    Handle a{hasAttribute(name) ? H5Aopen_by_name(fileId_, "state", name.c_str(), H5P_DEFAULT, H5P_DEFAULT)
+                                : -1,
              H5Aclose};
     if (a.id < 0 || H5Aread(a.id, H5T_NATIVE_INT64, &v) < 0) missing(file_, "/state attribute " + name);
     return v;
 }
 
 std::string CheckpointReader::text(const std::string& name) const {
-    Handle a{hasAttribute(name) ? H5Aopen_by_name(fileId_, "state", name.c_str(), H5P_DEFAULT, H5P_DEFAULT) : -1,
+    Handle a{hasAttribute(name) ? H5Aopen_by_name(fileId_, "state", name.c_str(), H5P_DEFAULT, H5P_DEFAULT)
+                                : -1,
              H5Aclose};
     if (a.id < 0) missing(file_, "/state attribute " + name);
     Handle type{H5Aget_type(a.id), H5Tclose};
@@ -166,8 +178,9 @@ std::vector<double> CheckpointReader::lattice(const std::string& name, int ny, i
     if (set.id < 0) missing(file_, "/" + path);
     Handle fileSpace{H5Dget_space(set.id), H5Sclose};
     hsize_t dims[2] = {0, 0};
-    if (H5Sget_simple_extent_ndims(fileSpace.id) != 2 || H5Sget_simple_extent_dims(fileSpace.id, dims, nullptr) != 2 ||
-        dims[0] != static_cast<hsize_t>(ny) || dims[1] != static_cast<hsize_t>(nx))
+    if (H5Sget_simple_extent_ndims(fileSpace.id) != 2 ||
+        H5Sget_simple_extent_dims(fileSpace.id, dims, nullptr) != 2 || dims[0] != static_cast<hsize_t>(ny) ||
+        dims[1] != static_cast<hsize_t>(nx))
         throw std::runtime_error(file_.string() + ": /" + path + " is not " + std::to_string(ny) + " x " +
                                  std::to_string(nx) + " (a checkpoint of another lattice)");
     Handle memSpace{selectBoxes(fileSpace.id, boxes), H5Sclose};
@@ -179,8 +192,9 @@ std::vector<double> CheckpointReader::lattice(const std::string& name, int ny, i
     out.resize(cells);
     for (std::size_t k = 0; k < out.size(); ++k)
         if (!std::isfinite(out[k]))
-            throw std::runtime_error(file_.string() + ": /" + path + " holds a non-finite value (" + std::to_string(out[k]) +
-                                     ", value " + std::to_string(k) + " of this rank's cells): the checkpoint of a run "
+            throw std::runtime_error(file_.string() + ": /" + path + " holds a non-finite value (" +
+                                     std::to_string(out[k]) + ", value " + std::to_string(k) +
+                                     " of this rank's cells): the checkpoint of a run "
                                      "that went unstable, or a damaged file; it cannot be continued");
     return out;
 }
@@ -203,7 +217,8 @@ herr_t scanDataset(hid_t obj, const char* name, const H5O_info_t* info, void* da
     if (H5Dread(set.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) return 0;
     for (std::size_t k = 0; k < v.size(); ++k)
         if (!std::isfinite(v[k])) {
-            scan->found = "/" + std::string(name) + " (value " + std::to_string(k) + " = " + std::to_string(v[k]) + ")";
+            scan->found =
+                "/" + std::string(name) + " (value " + std::to_string(k) + " = " + std::to_string(v[k]) + ")";
             return 1;
         }
     return 0;
@@ -244,17 +259,20 @@ std::vector<std::string> sceneDifferences(const std::string& written, const std:
             out.push_back(k + " (" + shown(v) + " in the checkpoint, " + shown(b[k]) + " now)");
     }
     for (const auto& [k, v] : b.items())
-        if (!free(k) && !a.contains(k)) out.push_back(k + " (" + shown(v) + " now, not in the checkpoint's scene)");
+        if (!free(k) && !a.contains(k))
+            out.push_back(k + " (" + shown(v) + " now, not in the checkpoint's scene)");
     return out;
 }
 
 namespace {
-template <class T> std::vector<T> readAll(hid_t file, const fs::path& name, const std::string& path, hid_t type, bool exists) {
+template <class T>
+std::vector<T> readAll(hid_t file, const fs::path& name, const std::string& path, hid_t type, bool exists) {
     Handle set{exists ? H5Dopen2(file, path.c_str(), H5P_DEFAULT) : -1, H5Dclose};
     if (set.id < 0) missing(name, "/" + path);
     Handle space{H5Dget_space(set.id), H5Sclose};
     std::vector<T> out(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.id)));
-    if (!out.empty() && H5Dread(set.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0) missing(name, "/" + path);
+    if (!out.empty() && H5Dread(set.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+        missing(name, "/" + path);
     return out;
 }
 } // namespace

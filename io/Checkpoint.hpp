@@ -63,7 +63,8 @@ public:
     std::string text(const std::string& name) const;
     bool has(const std::string& path) const; // e.g. "particles/x" or "lattice"
     /// The cells of `boxes` in /lattice/NAME, in the row-major order of the global field.
-    std::vector<double> lattice(const std::string& name, int ny, int nx, const std::vector<FieldBox>& boxes) const;
+    std::vector<double> lattice(const std::string& name, int ny, int nx,
+                                const std::vector<FieldBox>& boxes) const;
     /// A whole 1D (or [rows][width]) column, flattened.
     std::vector<double> f64(const std::string& path) const;
     std::vector<std::int64_t> i64(const std::string& path) const;

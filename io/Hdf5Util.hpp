@@ -87,7 +87,7 @@ inline void writeTable(hid_t file, const TableSlab& t, const fs::path& tmp) {
                          "creating /" + t.group + "/" + c.name, tmp),
                    H5Dclose};
         if (!c.units.empty()) stringAttribute(set.id, "units", c.units, tmp);
-        if (rows == 0) continue;  // an empty table: the dataset alone
+        if (rows == 0) continue; // an empty table: the dataset alone
         const hsize_t mdims[1] = {static_cast<hsize_t>(n * static_cast<std::size_t>(c.width))};
         Handle memSpace{check(H5Screate_simple(1, mdims, nullptr), "making a dataspace", tmp), H5Sclose};
         if (n == 0) {
@@ -104,8 +104,8 @@ inline void writeTable(hid_t file, const TableSlab& t, const fs::path& tmp) {
             H5Sselect_elements(fileSpace.id, H5S_SELECT_SET, n * static_cast<std::size_t>(c.width),
                                coords.data());
         }
-        static const std::int64_t none = 0;  // HDF5 wants a buffer even for an empty selection
-        const void* data = n == 0 ? static_cast<const void*>(&none)
+        static const std::int64_t none = 0; // HDF5 wants a buffer even for an empty selection
+        const void* data = n == 0  ? static_cast<const void*>(&none)
                            : c.f64 ? static_cast<const void*>(c.f64->data())
                                    : static_cast<const void*>(c.i64->data());
         if (H5Dwrite(set.id, type, memSpace.id, fileSpace.id, dxpl.id, data) < 0)
@@ -117,7 +117,8 @@ inline void writeTable(hid_t file, const TableSlab& t, const fs::path& tmp) {
 inline hid_t createCollective(MPI_Comm comm, const fs::path& tmp, const SnapshotMeta& m) {
     Handle fapl{check(H5Pcreate(H5P_FILE_ACCESS), "creating a property list", tmp), H5Pclose};
     H5Pset_fapl_mpio(fapl.id, comm, MPI_INFO_NULL);
-    const hid_t file = check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp);
+    const hid_t file =
+        check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp);
     attribute(file, "time", H5T_NATIVE_DOUBLE, &m.time, tmp);
     attribute(file, "step", H5T_NATIVE_LONG, &m.step, tmp);
     return file;

@@ -30,14 +30,15 @@ bool within(const fs::path& dir, const fs::path& p) {
     auto di = d.begin();
     auto qi = q.begin();
     for (; di != d.end(); ++di, ++qi) {
-        if (di->empty()) continue;  // a trailing separator
+        if (di->empty()) continue; // a trailing separator
         if (qi == q.end() || *qi != *di) return false;
     }
     return true;
 }
 
 bool plainName(const std::string& n) {
-    return !n.empty() && n != "." && n != ".." && n.find('/') == std::string::npos && n.find('\0') == std::string::npos;
+    return !n.empty() && n != "." && n != ".." && n.find('/') == std::string::npos &&
+           n.find('\0') == std::string::npos;
 }
 
 /// Why DIR/run.json is not the record of an lbdem run with a file list (empty: it is).
@@ -46,10 +47,12 @@ std::string recordProblem(const fs::path& dir) {
     std::error_code ec;
     const auto st = fs::symlink_status(rec, ec);
     const std::string where = "output folder " + dir.string() + ": ";
-    const std::string refuse = "; refusing to replace the folder even with --overwrite (remove what you do not need "
-                               "yourself, or choose another --out)";
+    const std::string refuse =
+        "; refusing to replace the folder even with --overwrite (remove what you do not need "
+        "yourself, or choose another --out)";
     if (!fs::exists(st)) return where + "not an lbdem output folder (it holds no run.json)" + refuse;
-    if (fs::is_symlink(st)) return where + rec.string() + " is a symbolic link, not a record lbdem wrote" + refuse;
+    if (fs::is_symlink(st))
+        return where + rec.string() + " is a symbolic link, not a record lbdem wrote" + refuse;
     if (!fs::is_regular_file(st)) return where + rec.string() + " is not a file" + refuse;
     std::ifstream in(rec);
     if (!in) return where + "cannot read " + rec.string() + refuse;
@@ -57,17 +60,19 @@ std::string recordProblem(const fs::path& dir) {
     try {
         j = nlohmann::json::parse(in);
     } catch (const std::exception& e) {
-        return where + rec.string() + " is not an lbdem run record (not JSON: " + std::string(e.what()) + ")" + refuse;
+        return where + rec.string() + " is not an lbdem run record (not JSON: " + std::string(e.what()) +
+               ")" + refuse;
     }
     if (!j.is_object() || !j.contains("program") || j["program"] != "lbdem")
         return where + rec.string() + " is not an lbdem run record (no \"program\": \"lbdem\")" + refuse;
     if (!j.contains("manifest") || j["manifest"] != kManifestName)
         return where + rec.string() +
-               " was written by an lbdem that kept no list of its files (no \"manifest\": \"" + kManifestName + "\")" +
-               refuse;
+               " was written by an lbdem that kept no list of its files (no \"manifest\": \"" +
+               kManifestName + "\")" + refuse;
     const auto ms = fs::symlink_status(dir / kManifestName, ec);
     if (!fs::is_regular_file(ms))
-        return where + "its file list " + (dir / kManifestName).string() + " is missing or not a file" + refuse;
+        return where + "its file list " + (dir / kManifestName).string() + " is missing or not a file" +
+               refuse;
     return {};
 }
 
@@ -135,7 +140,8 @@ FolderPlan planOutputFolder(const FolderRequest& req) {
         return plan;
     }
     if (!fs::is_directory(st)) {
-        plan.problem = "output folder " + dir.string() + " exists and is not a folder; choose another with --out";
+        plan.problem =
+            "output folder " + dir.string() + " exists and is not a folder; choose another with --out";
         return plan;
     }
     plan.exists = true;
@@ -147,7 +153,8 @@ FolderPlan planOutputFolder(const FolderRequest& req) {
         return plan;
     }
     if (!req.overwrite) {
-        plan.problem = "output folder " + dir.string() + " exists; pass --overwrite to replace it, or choose --out";
+        plan.problem =
+            "output folder " + dir.string() + " exists; pass --overwrite to replace it, or choose --out";
         return plan;
     }
     for (const auto& [what, p] : req.inputs)
@@ -164,8 +171,9 @@ FolderPlan planOutputFolder(const FolderRequest& req) {
     std::set<std::string> listed;
     for (const auto& n : readManifest(dir)) {
         if (!plainName(n)) {
-            plan.problem = "output folder " + dir.string() + ": its file list " + (dir / kManifestName).string() +
-                           " names '" + n + "', not a file of this folder; refusing to replace the folder";
+            plan.problem = "output folder " + dir.string() + ": its file list " +
+                           (dir / kManifestName).string() + " names '" + n +
+                           "', not a file of this folder; refusing to replace the folder";
             return plan;
         }
         listed.insert(n);
@@ -196,7 +204,7 @@ FolderPlan prepareOutputFolder(const FolderRequest& req) {
     FolderPlan plan = planOutputFolder(req);
     if (!plan.problem.empty()) throw std::invalid_argument(plan.problem);
     std::error_code ec;
-    for (const auto& f : plan.remove) {  // the file list last: an interrupted removal can be repeated
+    for (const auto& f : plan.remove) { // the file list last: an interrupted removal can be repeated
         if (f.filename() == kManifestName) continue;
         fs::remove(f, ec);
         if (ec) throw OutputError("cannot remove " + f.string() + " of the earlier run: " + ec.message());

@@ -36,13 +36,14 @@ std::vector<std::string> readSeriesRows(const fs::path& previous, const std::vec
     while (std::getline(in, line)) {
         ++lineNo;
         const std::size_t a = line.find(','), b = line.find(',', a + 1);
-        if (a == std::string::npos) break;  // a torn last line
+        if (a == std::string::npos) break; // a torn last line
         double step = 0;
         try {
             step = std::stod(line.substr(a + 1, b - a - 1));
         } catch (const std::exception&) {
             throw std::invalid_argument(source.string() + " line " + std::to_string(lineNo) + ": step '" +
-                                        line.substr(a + 1, b - a - 1) + "' is not a number: not the series of an lbdem run");
+                                        line.substr(a + 1, b - a - 1) +
+                                        "' is not a number: not the series of an lbdem run");
         }
         if (step > static_cast<double>(lastStep)) break;
         kept.push_back(line);

@@ -49,7 +49,7 @@ std::string jsonQuote(const std::string& s);
 /// The rows of the series `previous` (or of `previous`.part, the file of a run that did not end, if
 /// that exists) up to step `lastStep`, for a restart. No file: no rows. Throws
 /// std::invalid_argument naming the file (and line) if it is not a series with these columns.
-std::vector<std::string> readSeriesRows(const std::filesystem::path& previous, const std::vector<std::string>& columns,
-                                        long lastStep);
+std::vector<std::string> readSeriesRows(const std::filesystem::path& previous,
+                                        const std::vector<std::string>& columns, long lastStep);
 
 } // namespace lbdem::io

@@ -59,7 +59,8 @@ void SnapshotWriter::writeTables(const fs::path& target, const std::vector<Table
 }
 
 SnapshotWriter::Entry SnapshotWriter::entry(double time, const std::string& h5, const SnapshotMeta& m,
-                                            const std::vector<FieldSlab>& fields, const std::vector<TableSlab>& tables) {
+                                            const std::vector<FieldSlab>& fields,
+                                            const std::vector<TableSlab>& tables) {
     Entry e{time, h5, {}, m.nx, m.ny, m.dx, -1, -1, {}, {}};
     for (const auto& f : fields) e.fields.push_back(f.name);
     for (const auto& t : tables) {
@@ -71,15 +72,15 @@ SnapshotWriter::Entry SnapshotWriter::entry(double time, const std::string& h5, 
     return e;
 }
 
-void SnapshotWriter::adopt(long lastStep, double dt, const SnapshotMeta& m, const std::vector<FieldSlab>& fields,
-                           const std::vector<TableSlab>& tables) {
+void SnapshotWriter::adopt(long lastStep, double dt, const SnapshotMeta& m,
+                           const std::vector<FieldSlab>& fields, const std::vector<TableSlab>& tables) {
     if (rank_ != 0) return;
     std::vector<std::pair<long, std::string>> found;
     std::error_code ec;
     for (const auto& f : fs::directory_iterator(dir_, ec)) {
         const std::string name = f.path().filename().string();
         if (name.rfind("snapshot_", 0) != 0) continue;
-        const long step = stepOfFile(f.path());  // snapshot_STEP.h5 only (not .tmp, not _unstable)
+        const long step = stepOfFile(f.path()); // snapshot_STEP.h5 only (not .tmp, not _unstable)
         if (step >= 0 && step <= lastStep) found.emplace_back(step, name);
     }
     std::sort(found.begin(), found.end());
@@ -132,8 +133,9 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
                                  "creating /fields/" + f.name, tmp),
                            H5Dclose};
                 stringAttribute(set.id, "units", f.units, tmp);
-                Handle memSpace{check(selectBoxes(fileSpace.id, m.boxes), "making a dataspace", tmp), H5Sclose};
-                const double none = 0.0;  // a rank with no cells still takes part, with a valid buffer
+                Handle memSpace{check(selectBoxes(fileSpace.id, m.boxes), "making a dataspace", tmp),
+                                H5Sclose};
+                const double none = 0.0; // a rank with no cells still takes part, with a valid buffer
                 if (H5Dwrite(set.id, H5T_NATIVE_DOUBLE, memSpace.id, fileSpace.id, dxpl.id,
                              f.data->empty() ? &none : f.data->data()) < 0)
                     throw OutputError("HDF5 error writing /fields/" + f.name + " to " + tmp.string() +
@@ -160,12 +162,13 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
             if (e.particles >= 0) one += xdmfParticles(e, "    ");
             if (e.bonds >= 0) one += xdmfBonds(e, "    ");
             writeFileAtomically(dir_ / (name.str() + ".xmf"), one + "  </Domain>\n</Xdmf>\n");
-            if (tag.empty()) {  // a tagged file stays out of the time series
+            if (tag.empty()) { // a tagged file stays out of the time series
                 // one temporal collection per kind of grid (ParaView opens each as a time series)
                 auto collection = [&](const char* file, auto grid, auto has) {
                     if (!has(e)) return;
                     std::string series =
-                        head + "    <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+                        head +
+                        "    <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
                     for (const auto& w : written_)
                         if (has(w)) series += (this->*grid)(w, "      ");
                     series += "    </Grid>\n  </Domain>\n</Xdmf>\n";
@@ -175,7 +178,8 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
                            [](const Entry& x) { return !x.fields.empty(); });
                 collection("particles.xmf", &SnapshotWriter::xdmfParticles,
                            [](const Entry& x) { return x.particles >= 0; });
-                collection("bonds.xmf", &SnapshotWriter::xdmfBonds, [](const Entry& x) { return x.bonds >= 0; });
+                collection("bonds.xmf", &SnapshotWriter::xdmfBonds,
+                           [](const Entry& x) { return x.bonds >= 0; });
             }
         } catch (const std::exception& ex) {
             ok = 0;
@@ -234,9 +238,11 @@ std::string SnapshotWriter::xdmfParticles(const Entry& e, const std::string& in)
                n + "\">" + e.h5 + ":/particles/" + f + "</DataItem>\n";
     };
     s << in << "<Grid Name=\"particles\" GridType=\"Uniform\">\n"
-      << in << "  <Time Value=\"" << e.time << "\" />\n"
+      << in << "  <Time Value=\"" << e.time
+      << "\" />\n"
       // explicit connectivity: row k of the table is particle k, so /particles/id lists the nodes
-      << in << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\">\n"
+      << in << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
+      << "\" NodesPerElement=\"1\">\n"
       << "  " << item("id", "Int") << in << "  </Topology>\n"
       << in << "  <Geometry GeometryType=\"X_Y\">\n"
       << item("x", "Float") << item("y", "Float") << in << "  </Geometry>\n";

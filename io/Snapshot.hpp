@@ -54,7 +54,7 @@ struct SnapshotMeta {
     double time = 0.0; // s
     long step = 0;
     double dx = 0.0, dt = 0.0;
-    int nx = 0, ny = 0;      // global lattice
+    int nx = 0, ny = 0;          // global lattice
     std::vector<FieldBox> boxes; // this rank's part of the fields (disjoint; may be none)
 };
 
@@ -87,8 +87,8 @@ private:
         std::vector<std::string> particleColumns, bondColumns;
     };
     /// What the XDMF files need to know of one snapshot.
-    static Entry entry(double time, const std::string& h5, const SnapshotMeta& meta, const std::vector<FieldSlab>& fields,
-                       const std::vector<TableSlab>& tables);
+    static Entry entry(double time, const std::string& h5, const SnapshotMeta& meta,
+                       const std::vector<FieldSlab>& fields, const std::vector<TableSlab>& tables);
     std::string xdmfGrid(const Entry& e, const std::string& indent) const;
     std::string xdmfParticles(const Entry& e, const std::string& indent) const;
     std::string xdmfBonds(const Entry& e, const std::string& indent) const;

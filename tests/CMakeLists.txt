@@ -89,3 +89,14 @@ add_test(NAME reference.bitwise
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --cases ${PROJECT_SOURCE_DIR}/cases
                  --work ${CMAKE_CURRENT_BINARY_DIR}/reference)
 set_tests_properties(reference.bitwise PROPERTIES TIMEOUT 900)
+# style: every C++ file formatted as .clang-format says (Debian 12's clang-format 14)
+find_program(LBDEM_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(LBDEM_CLANG_FORMAT)
+  file(GLOB_RECURSE LBDEM_CXX_FILES CONFIGURE_DEPENDS
+       ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/src/*.hpp ${PROJECT_SOURCE_DIR}/include/*.hpp
+       ${PROJECT_SOURCE_DIR}/decomposition/*.cpp ${PROJECT_SOURCE_DIR}/decomposition/*.hpp
+       ${PROJECT_SOURCE_DIR}/io/*.cpp ${PROJECT_SOURCE_DIR}/io/*.hpp ${PROJECT_SOURCE_DIR}/tests/*.cpp)
+  add_test(NAME style.clang_format COMMAND ${LBDEM_CLANG_FORMAT} --dry-run --Werror ${LBDEM_CXX_FILES})
+else()
+  message(STATUS "clang-format not found: the style.clang_format test is left out (apt-get install clang-format)")
+endif()

@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "io/OutputFolder.hpp"
 #include "lbdem/core/Log.hpp"
 #include "lbdem/core/Scene.hpp"
 #include "lbdem/core/Signals.hpp"
-#include "io/OutputFolder.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 namespace {
@@ -114,9 +114,11 @@ Args parse(int argc, char** argv) {
     }
     if (!a.help && a.scene.empty()) throw lbdem::SceneError("no scene file given (see lbdem --help)");
     if (a.outGiven && a.out.empty())
-        throw lbdem::SceneError("--out '': the output folder name is empty; give a folder, e.g. --out runs/test");
+        throw lbdem::SceneError(
+            "--out '': the output folder name is empty; give a folder, e.g. --out runs/test");
     if (a.restartGiven && a.restart.empty())
-        throw lbdem::SceneError("--restart '': empty; give a checkpoint_STEP.h5 file or the run folder holding it");
+        throw lbdem::SceneError(
+            "--restart '': empty; give a checkpoint_STEP.h5 file or the run folder holding it");
     return a;
 }
 
@@ -126,22 +128,25 @@ void report(lbdem::Simulation& sim, const lbdem::RunStats& st, double wall, long
     const char* verb = st.stoppedBySignal ? "lbdem: stopped, " : "lbdem: done, ";
     if (sim.hasFluid())
         log::result(log::cat(verb, steps, " steps in ", wall, " s: ",
-                             wall > 0 ? static_cast<double>(sim.setup().nx) * sim.setup().ny * static_cast<double>(steps) / wall / 1e6 : 0.0,
-                             " MLUPS; mass ", st.massInitial, " -> ", st.massFinal,
-                             " kg/m (relative drift ", (st.massFinal - st.massInitial) / st.massInitial, ")"));
+                             wall > 0 ? static_cast<double>(sim.setup().nx) * sim.setup().ny *
+                                            static_cast<double>(steps) / wall / 1e6
+                                      : 0.0,
+                             " MLUPS; mass ", st.massInitial, " -> ", st.massFinal, " kg/m (relative drift ",
+                             (st.massFinal - st.massInitial) / st.massInitial, ")"));
     if (sim.hasParticles()) {
         const auto d = sim.particleDiagnostics();
         const double demSteps = static_cast<double>(steps) * static_cast<double>(sim.substeps());
-        log::result(log::cat(verb, demSteps, " DEM steps in ", wall, " s: ",
-                             wall > 0 ? demSteps * static_cast<double>(sim.demSetup().particles.size()) / wall : 0.0,
-                             " particle-steps/s, ", st.neighbourBuilds, " neighbour builds",
-                             st.stoppedEarly ? ", settled" : "", "; bonds intact ", d.intactBonds, " of ",
-                             sim.totalBonds(), " (bookkeeping checked), eroded ", d.eroded,
-                             ", kinetic energy ", d.kinetic, " J/m"));
+        log::result(log::cat(
+            verb, demSteps, " DEM steps in ", wall,
+            " s: ", wall > 0 ? demSteps * static_cast<double>(sim.demSetup().particles.size()) / wall : 0.0,
+            " particle-steps/s, ", st.neighbourBuilds, " neighbour builds",
+            st.stoppedEarly ? ", settled" : "", "; bonds intact ", d.intactBonds, " of ", sim.totalBonds(),
+            " (bookkeeping checked), eroded ", d.eroded, ", kinetic energy ", d.kinetic, " J/m"));
     }
     std::string split = "lbdem: time split (rank 0, since the last start or rebalance):";
     for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
-        split += log::cat(" ", kStageNames[static_cast<std::size_t>(s)], " ", st.timers.get(static_cast<Stage>(s)), " s;");
+        split += log::cat(" ", kStageNames[static_cast<std::size_t>(s)], " ",
+                          st.timers.get(static_cast<Stage>(s)), " s;");
     log::result(split);
 }
 
@@ -169,19 +174,22 @@ Outcome runMain(int argc, char** argv, int rank, std::filesystem::path& outDir) 
         if (!args.restart.empty()) {
             namespace fs = std::filesystem;
             opt.restart = args.restart;
-            if (fs::is_directory(opt.restart)) {  // a run folder: its newest checkpoint
+            if (fs::is_directory(opt.restart)) { // a run folder: its newest checkpoint
                 const auto all = io::listCheckpoints(opt.restart);
-                if (all.empty()) throw SceneError("--restart " + args.restart + ": the folder holds no checkpoint_STEP.h5");
+                if (all.empty())
+                    throw SceneError("--restart " + args.restart +
+                                     ": the folder holds no checkpoint_STEP.h5");
                 opt.restart = all.back();
             } else if (!fs::exists(opt.restart)) {
                 throw SceneError("--restart " + args.restart + ": no such checkpoint file or folder");
             }
         }
         if (!args.check)
-            opt.outDir = !args.out.empty()       ? std::filesystem::path(args.out)
-                         : !opt.restart.empty() ? (opt.restart.parent_path().empty() ? std::filesystem::path(".")
-                                                                                      : opt.restart.parent_path())
-                                                : std::filesystem::path("runs") / scene.stem();
+            opt.outDir = !args.out.empty() ? std::filesystem::path(args.out)
+                         : !opt.restart.empty()
+                             ? (opt.restart.parent_path().empty() ? std::filesystem::path(".")
+                                                                  : opt.restart.parent_path())
+                             : std::filesystem::path("runs") / scene.stem();
         opt.overwrite = args.overwrite;
         outDir = opt.outDir;
         for (int i = 0; i < argc; ++i) opt.commandLine.emplace_back(argv[i]);
@@ -202,10 +210,11 @@ Outcome runMain(int argc, char** argv, int rank, std::filesystem::path& outDir) 
             // fault injection for tests (tests/hostile): LBDEM_FAULT_RANK_ERROR=R makes rank R alone
             // fail here, while the other ranks go on into the run's collective calls
             if (const char* r = std::getenv("LBDEM_FAULT_RANK_ERROR"); r && std::atoi(r) == rank)
-                throw SceneError(log::cat("fault injection (LBDEM_FAULT_RANK_ERROR): an error on rank ", rank, " only"));
+                throw SceneError(
+                    log::cat("fault injection (LBDEM_FAULT_RANK_ERROR): an error on rank ", rank, " only"));
             if (opt.rebalances == 0)
-                log::info(log::cat("lbdem: ", scene.name(), " on ", sim.layout().ranks(), " rank(s)\n", sim.summary(),
-                                   "  output         ", opt.outDir.string()));
+                log::info(log::cat("lbdem: ", scene.name(), " on ", sim.layout().ranks(), " rank(s)\n",
+                                   sim.summary(), "  output         ", opt.outDir.string()));
             else
                 log::info("balance: continuing on\n" + sim.decompositionSummary());
             if (opt.restart.empty())
@@ -235,7 +244,8 @@ Outcome runMain(int argc, char** argv, int rank, std::filesystem::path& outDir) 
     } catch (const io::OutputError& e) {
         return {4, std::string("output failed: ") + e.what(), true};
     } catch (const std::bad_alloc&) {
-        return {1, "out of memory (std::bad_alloc): the scene needs more memory than this rank could get", true};
+        return {1, "out of memory (std::bad_alloc): the scene needs more memory than this rank could get",
+                true};
     } catch (const std::exception& e) {
         return {1, e.what(), true};
     }
@@ -267,7 +277,7 @@ int finish(MPI_Comm exitComm, const Outcome& o, const std::filesystem::path& out
         lbdem::log::error(msg);
         std::fflush(stdout);
         std::fflush(stderr);
-        if (code == 4) removePartialFiles(outDir);  // any rank: the first to fail may end the job
+        if (code == 4) removePartialFiles(outDir); // any rank: the first to fail may end the job
         MPI_Abort(MPI_COMM_WORLD, code);
         std::_Exit(code);
     };
@@ -280,7 +290,9 @@ int finish(MPI_Comm exitComm, const Outcome& o, const std::filesystem::path& out
     while (true) {
         MPI_Test(&req, &done, MPI_STATUS_IGNORE);
         if (done || MPI_Wtime() - t0 > kAgreeSeconds) break;
-        struct timespec pause{0, 2000000};
+        struct timespec pause {
+            0, 2000000
+        };
         nanosleep(&pause, nullptr);
     }
     if (!done) {
@@ -310,7 +322,7 @@ int main(int argc, char** argv) {
     int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     lbdem::log::setRank(rank);
-    MPI_Comm exitComm;  // its own communicator: the exit agreement never meets the run's collectives
+    MPI_Comm exitComm; // its own communicator: the exit agreement never meets the run's collectives
     MPI_Comm_dup(MPI_COMM_WORLD, &exitComm);
     std::filesystem::path outDir;
     const Outcome outcome = runMain(argc, argv, rank, outDir);

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "lbdem/core/Log.hpp"
 #include "TimedBlocks.hpp"
+#include "lbdem/core/Log.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 namespace {
@@ -34,7 +34,7 @@ std::string sceneText(const std::string& bed, double dx, bool particles) {
     s << "[run]\nsteps = 1\n[output]\nenabled = false\n";
     return s.str();
 }
-}  // namespace
+} // namespace
 
 int main(int argc, char** argv) {
     MPI_Init(&argc, &argv);
@@ -53,10 +53,14 @@ int main(int argc, char** argv) {
             if (i + 1 >= argc) MPI_Abort(MPI_COMM_WORLD, 2);
             return argv[++i];
         };
-        if (a == "--bed") bed = next();
-        else if (a == "--steps") steps = std::atol(next().c_str());
-        else if (a == "--repeat") repeat = std::max(1, std::atoi(next().c_str()));
-        else if (a == "--dx") dx = std::atof(next().c_str());
+        if (a == "--bed")
+            bed = next();
+        else if (a == "--steps")
+            steps = std::atol(next().c_str());
+        else if (a == "--repeat")
+            repeat = std::max(1, std::atoi(next().c_str()));
+        else if (a == "--dx")
+            dx = std::atof(next().c_str());
         else {
             if (rank == 0) std::fprintf(stderr, "lbdem-bench-coupled: unknown option %s\n", a.c_str());
             MPI_Abort(MPI_COMM_WORLD, 2);
@@ -71,10 +75,11 @@ int main(int argc, char** argv) {
     try {
         double fluidSeconds = 0.0;
         for (const bool particles : {false, true}) {
-            const lbdem::Scene scene = lbdem::Scene::fromString(sceneText(bed, dx, particles), "bench-coupled");
+            const lbdem::Scene scene =
+                lbdem::Scene::fromString(sceneText(bed, dx, particles), "bench-coupled");
             lbdem::Simulation sim(MPI_COMM_WORLD, scene, lbdem::RunOptions{});
             sim.initialise();
-            for (int k = 0; k < 20; ++k) sim.advance();  // warm-up
+            for (int k = 0; k < 20; ++k) sim.advance(); // warm-up
             const lbdem::bench::TimedBlocks blocks = lbdem::bench::timeBlocks(sim, steps, repeat);
             const double seconds = blocks.median.seconds;
             if (!particles) fluidSeconds = seconds;
@@ -90,13 +95,14 @@ int main(int argc, char** argv) {
                 std::printf("# case %s: %d x %d cells, %zu grains, %ld steps per block, median of %d\n",
                             particles ? "coupled" : "fluid", sim.setup().nx, sim.setup().ny,
                             particles ? sim.demSetup().particles.size() : std::size_t{0}, steps, repeat);
-                std::printf("RESULT case=%s ranks=%d cells=%.0f grains=%zu steps=%ld seconds=%.4f steps_per_s=%.2f "
-                            "mlups=%.2f collide_stream=%.4f boundaries=%.4f solid_links=%.4f solid_map=%.4f "
-                            "force_reduce=%.4f dem=%.4f communication=%.4f relative_cost=%.3f\n",
-                            particles ? "coupled" : "fluid", ranks, cells,
-                            particles ? sim.demSetup().particles.size() : std::size_t{0}, steps, seconds,
-                            steps / seconds, cells * steps / seconds / 1e6, collide, boundaries, links, map, reduce,
-                            dem, comm, particles ? seconds / fluidSeconds - 1.0 : 0.0);
+                std::printf(
+                    "RESULT case=%s ranks=%d cells=%.0f grains=%zu steps=%ld seconds=%.4f steps_per_s=%.2f "
+                    "mlups=%.2f collide_stream=%.4f boundaries=%.4f solid_links=%.4f solid_map=%.4f "
+                    "force_reduce=%.4f dem=%.4f communication=%.4f relative_cost=%.3f\n",
+                    particles ? "coupled" : "fluid", ranks, cells,
+                    particles ? sim.demSetup().particles.size() : std::size_t{0}, steps, seconds,
+                    steps / seconds, cells * steps / seconds / 1e6, collide, boundaries, links, map, reduce,
+                    dem, comm, particles ? seconds / fluidSeconds - 1.0 : 0.0);
                 std::fflush(stdout);
             }
         }

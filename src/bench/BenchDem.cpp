@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "lbdem/core/Log.hpp"
 #include "TimedBlocks.hpp"
+#include "lbdem/core/Log.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 namespace {

@@ -27,15 +27,24 @@ int main(int argc, char** argv) {
             if (i + 1 >= argc) std::exit(2);
             return argv[++i];
         };
-        if (a == "--bed") bed = next();
-        else if (a == "--dx") dx = std::atof(next().c_str());
-        else if (a == "--nx") nx = std::atoi(next().c_str());
-        else if (a == "--ny") ny = std::atoi(next().c_str());
-        else if (a == "--block") block = std::atoi(next().c_str());
-        else if (a == "--t-cell") tCell = std::atof(next().c_str());
-        else if (a == "--t-grain") tGrain = std::atof(next().c_str());
-        else if (a == "--ghost-columns") ghostColumns = std::atoi(next().c_str());
-        else if (a == "--metre") metre = true;
+        if (a == "--bed")
+            bed = next();
+        else if (a == "--dx")
+            dx = std::atof(next().c_str());
+        else if (a == "--nx")
+            nx = std::atoi(next().c_str());
+        else if (a == "--ny")
+            ny = std::atoi(next().c_str());
+        else if (a == "--block")
+            block = std::atoi(next().c_str());
+        else if (a == "--t-cell")
+            tCell = std::atof(next().c_str());
+        else if (a == "--t-grain")
+            tGrain = std::atof(next().c_str());
+        else if (a == "--ghost-columns")
+            ghostColumns = std::atoi(next().c_str());
+        else if (a == "--metre")
+            metre = true;
         else {
             std::fprintf(stderr, "lbdem-partition: unknown option %s\n", a.c_str());
             return 2;
@@ -59,23 +68,27 @@ int main(int argc, char** argv) {
         what = "JET scene";
     }
     const lbdem::BlockGraph g(nx, ny, block, tCell, grains, tGrain);
-    std::printf("# %s: %d x %d cells, %zu grains, blocks of %d x %d cells (%d blocks); t_cell %.3g s, t_grain %.3g s;"
-                " strips need %d columns (the ghost range)\n",
-                what, nx, ny, grains.size(), block, block, g.blocks(), tCell, tGrain, ghostColumns);
-    std::printf("| parts | strips: imbalance | strips: halo MB/step | strips: largest part kB/step | METIS: imbalance | "
-                "METIS: halo MB/step | METIS: largest part kB/step | METIS: most neighbours |\n|---|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "# %s: %d x %d cells, %zu grains, blocks of %d x %d cells (%d blocks); t_cell %.3g s, t_grain %.3g s;"
+        " strips need %d columns (the ghost range)\n",
+        what, nx, ny, grains.size(), block, block, g.blocks(), tCell, tGrain, ghostColumns);
+    std::printf("| parts | strips: imbalance | strips: halo MB/step | strips: largest part kB/step | METIS: "
+                "imbalance | "
+                "METIS: halo MB/step | METIS: largest part kB/step | METIS: most neighbours "
+                "|\n|---|---|---|---|---|---|---|---|\n");
     for (int n = 2; n <= 4096; n *= 2) {
         const auto s = g.strips(n, ghostColumns);
         std::string m = "| - | - | - | - |";
         if (n <= g.blocks() / 2) {
             const auto mm = g.metrics(g.partition(n), n);
             char buf[200];
-            std::snprintf(buf, sizeof buf, "| %.3f | %.2f | %.1f | %d |", mm.imbalance, mm.haloBytes / 1e6, mm.maxPartHalo / 1e3,
-                          mm.maxNeighbours);
+            std::snprintf(buf, sizeof buf, "| %.3f | %.2f | %.1f | %d |", mm.imbalance, mm.haloBytes / 1e6,
+                          mm.maxPartHalo / 1e3, mm.maxNeighbours);
             m = buf;
         }
         if (s.feasible)
-            std::printf("| %d | %.3f | %.2f | %.1f %s\n", n, s.imbalance, s.haloBytes / 1e6, s.maxPartHalo / 1e3, m.c_str());
+            std::printf("| %d | %.3f | %.2f | %.1f %s\n", n, s.imbalance, s.haloBytes / 1e6,
+                        s.maxPartHalo / 1e3, m.c_str());
         else
             std::printf("| %d | (strips < %d columns) | %.2f | %.1f %s\n", n, ghostColumns, s.haloBytes / 1e6,
                         s.maxPartHalo / 1e3, m.c_str());

@@ -13,8 +13,8 @@
 namespace lbdem::bench {
 
 struct TimedBlock {
-    double seconds = 0.0;           // rank 0's wall time, the same on every rank
-    StageTimers before, after;      // this rank's stage timers around the block
+    double seconds = 0.0;      // rank 0's wall time, the same on every rank
+    StageTimers before, after; // this rank's stage timers around the block
     double split(Stage s) const { return after.get(s) - before.get(s); }
 };
 
@@ -36,8 +36,9 @@ inline TimedBlocks timeBlocks(Simulation& sim, long steps, int repeat) {
         b.after = sim.timers();
         blocks.push_back(b);
     }
-    std::sort(blocks.begin(), blocks.end(), [](const TimedBlock& u, const TimedBlock& v) { return u.seconds < v.seconds; });
+    std::sort(blocks.begin(), blocks.end(),
+              [](const TimedBlock& u, const TimedBlock& v) { return u.seconds < v.seconds; });
     return {blocks[blocks.size() / 2], blocks.front(), blocks.back()};
 }
 
-}  // namespace lbdem::bench
+} // namespace lbdem::bench

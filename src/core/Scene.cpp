@@ -174,8 +174,8 @@ void SceneTable::fail(std::string_view key, const std::string& why) const {
             for (const auto& [name, value] : t->as_table()) {
                 if (name == want || data_->used.count(joinKey(path_, name))) continue;
                 if (editDistance(name, want) <= allowed)
-                    throw SceneError(data_->where(value) + ": unknown key '" + joinKey(path_, name) + "' (did you mean '" +
-                                     k + "'?); '" + k + "' " + why);
+                    throw SceneError(data_->where(value) + ": unknown key '" + joinKey(path_, name) +
+                                     "' (did you mean '" + k + "'?); '" + k + "' " + why);
             }
         }
     }
@@ -223,8 +223,8 @@ bool toDouble(const toml::value& v, double& out) {
 
 void SceneTable::checkMagnitude(std::string_view key, double x) const {
     if (std::isfinite(x) && x != 0.0 && (std::fabs(x) > kAbsurdlyLarge || std::fabs(x) < kAbsurdlySmall))
-        fail(key, "absurd magnitude: every scene number is in SI units and must be 0 or between " + num(kAbsurdlySmall) +
-                      " and " + num(kAbsurdlyLarge) + " in size");
+        fail(key, "absurd magnitude: every scene number is in SI units and must be 0 or between " +
+                      num(kAbsurdlySmall) + " and " + num(kAbsurdlyLarge) + " in size");
 }
 
 double SceneTable::number(std::string_view key, Range r) const {
@@ -402,10 +402,11 @@ constexpr long kMaxTables = 20000;
 /// scan (strings and comments skipped), not a parser: the TOML parser reads the text afterwards.
 void checkSceneSize(const std::string& text, const std::string& name, bool headers = true) {
     if (text.size() > kMaxSceneBytes)
-        throw SceneError(name + ": " + std::to_string(text.size()) + " bytes, more than the " +
-                         std::to_string(kMaxSceneBytes >> 20) +
-                         " MiB a scene file may have; give large grain sets as a file (particles.source = \"csv\" "
-                         "or \"bed\")");
+        throw SceneError(
+            name + ": " + std::to_string(text.size()) + " bytes, more than the " +
+            std::to_string(kMaxSceneBytes >> 20) +
+            " MiB a scene file may have; give large grain sets as a file (particles.source = \"csv\" "
+            "or \"bed\")");
     int depth = 0;
     long values = 0, tables = 0, line = 1;
     bool lineStart = true;
@@ -416,11 +417,11 @@ void checkSceneSize(const std::string& text, const std::string& name, bool heade
             lineStart = true;
             continue;
         }
-        if (c == '#') {  // a comment runs to the end of the line
+        if (c == '#') { // a comment runs to the end of the line
             while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
             continue;
         }
-        if (c == '"' || c == '\'') {  // a string: skip it (multi-line ones too)
+        if (c == '"' || c == '\'') { // a string: skip it (multi-line ones too)
             const bool multi = text.compare(i, 3, std::string(3, c)) == 0;
             const std::string close = multi ? std::string(3, c) : std::string(1, c);
             std::size_t j = i + close.size();
@@ -431,7 +432,7 @@ void checkSceneSize(const std::string& text, const std::string& name, bool heade
                 }
                 if (text.compare(j, close.size(), close) == 0) break;
                 if (text[j] == '\n') {
-                    if (!multi) break;  // an unclosed string: the parser says so
+                    if (!multi) break; // an unclosed string: the parser says so
                     ++line;
                 }
                 ++j;
@@ -441,28 +442,30 @@ void checkSceneSize(const std::string& text, const std::string& name, bool heade
             continue;
         }
         if (c == ' ' || c == '\t' || c == '\r') continue;
-        if (headers && lineStart && depth == 0 && c == '[') {  // a table header: [a.b] or [[a.b]]
+        if (headers && lineStart && depth == 0 && c == '[') { // a table header: [a.b] or [[a.b]]
             if (++tables > kMaxTables)
-                throw SceneError(name + ":" + std::to_string(line) + ": more than " + std::to_string(kMaxTables) +
-                                 " tables; give large grain sets as a file (particles.source = \"csv\" or \"bed\")");
+                throw SceneError(
+                    name + ":" + std::to_string(line) + ": more than " + std::to_string(kMaxTables) +
+                    " tables; give large grain sets as a file (particles.source = \"csv\" or \"bed\")");
             while (i + 1 < text.size() && text[i + 1] != '\n' && text[i + 1] != '#') ++i;
             continue;
         }
         lineStart = false;
         if (c == '[' || c == '{') {
             if (++depth > kMaxNesting)
-                throw SceneError(name + ":" + std::to_string(line) + ": arrays or inline tables nested more than " +
-                                 std::to_string(kMaxNesting) + " levels deep; no scene key needs that");
+                throw SceneError(name + ":" + std::to_string(line) +
+                                 ": arrays or inline tables nested more than " + std::to_string(kMaxNesting) +
+                                 " levels deep; no scene key needs that");
         } else if ((c == ']' || c == '}') && depth > 0) {
             --depth;
         } else if (c == ',' && depth > 0 && ++values > kMaxArrayValues) {
-            throw SceneError(name + ":" + std::to_string(line) + ": more than " + std::to_string(kMaxArrayValues) +
-                             " values in arrays; no scene key takes that many (give large grain sets as a file: "
-                             "particles.source = \"csv\" or \"bed\")");
+            throw SceneError(
+                name + ":" + std::to_string(line) + ": more than " + std::to_string(kMaxArrayValues) +
+                " values in arrays; no scene key takes that many (give large grain sets as a file: "
+                "particles.source = \"csv\" or \"bed\")");
         }
     }
 }
-
 
 void collectLeaves(const toml::value& v, const std::string& path, std::vector<std::string>& out) {
     if (v.is_table()) {
@@ -503,7 +506,9 @@ void applyOverride(SceneData& d, const std::string& spec) {
         if (c0 == '[' || c0 == '{' || c0 == '"' || c0 == '\'')
             throw SceneError("--set '" + spec + "': the value '" + valueText +
                              "' is not valid TOML (an unclosed " +
-                             (c0 == '[' ? "array" : c0 == '{' ? "inline table" : "string") +
+                             (c0 == '['   ? "array"
+                              : c0 == '{' ? "inline table"
+                                          : "string") +
                              "?); write e.g. --set 'fluid.body_force=[0.1, 0.0]' or "
                              "--set 'fluid.collision=\"bgk\"'");
         value = toml::value(valueText); // not TOML: kept as text; a getter that wants a number refuses it

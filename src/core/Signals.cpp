@@ -8,11 +8,11 @@ namespace lbdem::signals {
 
 namespace {
 volatile std::sig_atomic_t gStop = 0;
-volatile std::sig_atomic_t gFirstSecond = 0;  // CLOCK_MONOTONIC seconds of the first signal
+volatile std::sig_atomic_t gFirstSecond = 0; // CLOCK_MONOTONIC seconds of the first signal
 
 long monotonicSeconds() {
     timespec t{};
-    clock_gettime(CLOCK_MONOTONIC, &t);  // async-signal-safe
+    clock_gettime(CLOCK_MONOTONIC, &t); // async-signal-safe
     return static_cast<long>(t.tv_sec);
 }
 
@@ -23,8 +23,9 @@ extern "C" void onStop(int sig) {
         return;
     }
     // SIGUSR1 is the launcher's (cluster/mpirun.sh sends it again until the job ends): always a repeat
-    if (sig == SIGUSR1 || static_cast<double>(monotonicSeconds() - gFirstSecond) < kRepeatGraceSeconds) return;
-    struct sigaction dfl{};
+    if (sig == SIGUSR1 || static_cast<double>(monotonicSeconds() - gFirstSecond) < kRepeatGraceSeconds)
+        return;
+    struct sigaction dfl {};
     dfl.sa_handler = SIG_DFL;
     sigemptyset(&dfl.sa_mask);
     sigaction(sig, &dfl, nullptr);
@@ -33,10 +34,10 @@ extern "C" void onStop(int sig) {
 } // namespace
 
 void installStopHandlers() {
-    struct sigaction sa{};
+    struct sigaction sa {};
     sa.sa_handler = onStop;
     sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESTART;  // a system call the signal interrupts carries on (file writes, MPI)
+    sa.sa_flags = SA_RESTART; // a system call the signal interrupts carries on (file writes, MPI)
     for (int sig : {SIGTERM, SIGINT, SIGUSR1}) sigaction(sig, &sa, nullptr);
 }
 

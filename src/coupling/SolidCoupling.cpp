@@ -16,13 +16,13 @@ double density(const PopulationField& f, int c) {
     for (int i = 0; i < Q; ++i) r += f.dir(i)[c];
     return r;
 }
-}  // namespace
+} // namespace
 
-SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt, double remapTolerance,
-                             int domainRows, double margin)
-    : frame_(frame), ratio_(hydraulicRatio), dx_(dx), dt_(dt), tolerance_(remapTolerance), stride_(frame.ny + 2),
-      rows_(domainRows < 0 ? frame.ny : domainRows), margin_(margin), rowLo_(std::max(-1, -frame.y0)),
-      rowHi_(std::min(frame.ny, rows_ - 1 - frame.y0)) {
+SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt,
+                             double remapTolerance, int domainRows, double margin)
+    : frame_(frame), ratio_(hydraulicRatio), dx_(dx), dt_(dt), tolerance_(remapTolerance),
+      stride_(frame.ny + 2), rows_(domainRows < 0 ? frame.ny : domainRows), margin_(margin),
+      rowLo_(std::max(-1, -frame.y0)), rowHi_(std::min(frame.ny, rows_ - 1 - frame.y0)) {
     const std::size_t cells = static_cast<std::size_t>(frame.nx + 2) * static_cast<std::size_t>(stride_);
     const std::size_t columns = static_cast<std::size_t>(frame.nx) + 2;
     solid_.assign(cells, -1);
@@ -52,15 +52,18 @@ void SolidCoupling::addLink(int disc, int cell, int gx, int gy, int i, double q)
     l.gy = gy;
     l.i = static_cast<std::uint8_t>(i);
     l.q = q;
-    auto blocked = [&](int dx, int dy) {  // a particle's cell or the bottom/top domain edge
+    auto blocked = [&](int dx, int dy) { // a particle's cell or the bottom/top domain edge
         const int yy = gy + dy;
         if (yy < 0 || yy >= rows_) return true;
         return solid_[static_cast<std::size_t>(cell + dx * stride_ + dy)] >= 0;
     };
-    l.pinched = static_cast<std::uint8_t>((blocked(0, 1) && blocked(0, -1)) || (blocked(1, 0) && blocked(-1, 0)));
+    l.pinched =
+        static_cast<std::uint8_t>((blocked(0, 1) && blocked(0, -1)) || (blocked(1, 0) && blocked(-1, 0)));
     const int sx2 = lx - cx[i], sy2 = gy - cy[i];
     const int c2 = cell - cx[i] * stride_ - cy[i];
-    l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < rows_ && solid_[static_cast<std::size_t>(c2)] < 0) ? c2 : -1;
+    l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < rows_ && solid_[static_cast<std::size_t>(c2)] < 0)
+                   ? c2
+                   : -1;
     links_[static_cast<std::size_t>(lx)].push_back(l);
 }
 
@@ -73,7 +76,8 @@ void SolidCoupling::computeSpan(int k) {
     const int x1 = static_cast<int>(std::ceil(d.x + d.r)) + 1;
     // a circle whose span and dirty box (two more cells) miss this frame's map has no columns here
     // (a block sees every particle of its rank)
-    const int boxLo = static_cast<int>(std::floor(d.y - d.r)) - 2, boxHi = static_cast<int>(std::ceil(d.y + d.r)) + 2;
+    const int boxLo = static_cast<int>(std::floor(d.y - d.r)) - 2,
+              boxHi = static_cast<int>(std::ceil(d.y + d.r)) + 2;
     if (x1 + 1 < frame_.x0 - 1 || sp.x0 - 1 > frame_.x0 + frame_.nx || boxHi < frame_.y0 + rowLo_ ||
         boxLo > frame_.y0 + rowHi_) {
         sp.lo.clear();
@@ -81,7 +85,7 @@ void SolidCoupling::computeSpan(int k) {
         return;
     }
     sp.lo.assign(static_cast<std::size_t>(x1 - sp.x0 + 1), 1);
-    sp.hi.assign(sp.lo.size(), 0);  // empty: lo > hi
+    sp.hi.assign(sp.lo.size(), 0); // empty: lo > hi
     auto inside = [&](int gx, int gy) {
         const double ex = gx - d.x, ey = gy - d.y;
         return ex * ex + ey * ey < d.r * d.r;
@@ -102,7 +106,7 @@ void SolidCoupling::computeSpan(int k) {
 
 void SolidCoupling::dirtyRange(int gxa, int gxb, int ya, int yb) {
     const int a = std::max(gxa - frame_.x0, -1), b = std::min(gxb - frame_.x0, frame_.nx);
-    ya = std::max(ya - frame_.y0, rowLo_);  // local rows from here on
+    ya = std::max(ya - frame_.y0, rowLo_); // local rows from here on
     yb = std::min(yb - frame_.y0, rowHi_);
     if (ya > yb) return;
     for (int lx = a; lx <= b; ++lx) {
@@ -125,7 +129,8 @@ void SolidCoupling::dirtyRange(int gxa, int gxb, int ya, int yb) {
         }
         if (e > k) {
             rows[k] = add;
-            rows.erase(rows.begin() + static_cast<std::ptrdiff_t>(k + 1), rows.begin() + static_cast<std::ptrdiff_t>(e));
+            rows.erase(rows.begin() + static_cast<std::ptrdiff_t>(k + 1),
+                       rows.begin() + static_cast<std::ptrdiff_t>(e));
         } else {
             rows.insert(rows.begin() + static_cast<std::ptrdiff_t>(k), add);
         }
@@ -139,13 +144,13 @@ void SolidCoupling::dirtyDisc(const Disc& d, const Span& sp) {
 }
 
 void SolidCoupling::markColumn(int lx, const PopulationField& f) {
-    for (const Rows& r : dirtyRows_[slot(lx)]) markRows(lx, r.lo, r.hi, f);  // rows increasing
+    for (const Rows& r : dirtyRows_[slot(lx)]) markRows(lx, r.lo, r.hi, f); // rows increasing
 }
 
 void SolidCoupling::markRows(int lx, int y0, int y1, const PopulationField& f) {
     const int nx = frame_.nx, ny = frame_.ny, gx = frame_.x0 + lx, Y0 = frame_.y0;
     const int base = (lx + 1) * stride_ + 1;
-    int* col = solid_.data() + base;  // col[y], local row y in [-1, ny]
+    int* col = solid_.data() + base; // col[y], local row y in [-1, ny]
     for (int y = y0; y <= y1; ++y) {
         oldColumn_[static_cast<std::size_t>(y + 1)] = col[y];
         col[y] = -1;
@@ -185,20 +190,24 @@ void SolidCoupling::markRows(int lx, int y0, int y1, const PopulationField& f) {
             stats_.coveredMass[static_cast<std::size_t>(lx * ny + y)] += density(f, base + y);
         } else if (before >= 0 && now < 0) {
             const SolidCell s{base + y, lx, y, before};
-            if (!own) {  // a ghost cell: refilled by the strip or block owning it
+            if (!own) { // a ghost cell: refilled by the strip or block owning it
                 ghostCells_.push_back({lx, y});
-                if (lx == -1) ghostRefill_[0].push_back(y);
-                else if (lx == nx) ghostRefill_[1].push_back(y);
+                if (lx == -1)
+                    ghostRefill_[0].push_back(y);
+                else if (lx == nx)
+                    ghostRefill_[1].push_back(y);
                 continue;
             }
-            if (lx == 0 || lx == nx - 1) lateRefill_.push_back(s);
-            else earlyRefill_.push_back(s);
+            if (lx == 0 || lx == nx - 1)
+                lateRefill_.push_back(s);
+            else
+                earlyRefill_.push_back(s);
             if (lx == 0) edgeRefill_[0].push_back(y);
             if (lx == nx - 1) edgeRefill_[1].push_back(y);
             if (lx == 0 || lx == nx - 1 || y == 0 || y == ny - 1) edgeCells_.push_back({lx, y});
         }
     }
-    stats_.solidCells += change;  // this frame's cells (not the ghosts)
+    stats_.solidCells += change; // this frame's cells (not the ghosts)
 }
 
 void SolidCoupling::linkRows(int k, int gx, int& ylo, int& yhi) const {
@@ -218,9 +227,9 @@ void SolidCoupling::linkRows(int k, int gx, int& ylo, int& yhi) const {
 // Links from the column's fluid cells into the circles, disc by disc, then rows, then directions:
 // the order of each (particle, column) force sum.
 void SolidCoupling::linkColumn(int lx) {
-    const int gx = frame_.x0 + lx, Y0 = frame_.y0, rowA = Y0, rowB = Y0 + frame_.ny - 1;  // this frame's rows
+    const int gx = frame_.x0 + lx, Y0 = frame_.y0, rowA = Y0, rowB = Y0 + frame_.ny - 1; // this frame's rows
     const std::vector<Rows>& dirtyRows = dirtyRows_[slot(lx)];
-    auto touchesDirty = [&](int a, int b) {  // global rows [a, b] meet a changed interval
+    auto touchesDirty = [&](int a, int b) { // global rows [a, b] meet a changed interval
         for (const Rows& r : dirtyRows)
             if (r.lo + Y0 <= b && a <= r.hi + Y0) return true;
         return false;
@@ -233,7 +242,7 @@ void SolidCoupling::linkColumn(int lx) {
     oldPartials_.swap(parts);
     links.clear();
     parts.clear();
-    std::size_t op = 0, ol = 0;  // cursors into the old partials and links
+    std::size_t op = 0, ol = 0; // cursors into the old partials and links
     for (int e = columnDiscStart_[slot(lx)]; e < columnDiscStart_[slot(lx) + 1]; ++e) {
         const int k = columnDiscs_[static_cast<std::size_t>(e)];
         const Disc& d = discs_[static_cast<std::size_t>(k)];
@@ -247,12 +256,12 @@ void SolidCoupling::linkColumn(int lx) {
         linkRows(k, gx, ylo, yhi);
         ylo = std::max(ylo, rowA);
         yhi = std::min(yhi, rowB);
-        while (op < oldPartials_.size() && oldPartials_[op] < k) {  // discs without links now
+        while (op < oldPartials_.size() && oldPartials_[op] < k) { // discs without links now
             while (ol < oldLinks_.size() && oldLinks_[ol].partial == static_cast<int>(op)) ++ol;
             ++op;
         }
         const bool had = op < oldPartials_.size() && oldPartials_[op] == k;
-        if (ylo <= yhi && !touchesDirty(ylo - 1, yhi + 1)) {  // the links depend on rows [ylo - 1, yhi + 1]
+        if (ylo <= yhi && !touchesDirty(ylo - 1, yhi + 1)) { // the links depend on rows [ylo - 1, yhi + 1]
             if (had) {
                 parts.push_back(k);
                 for (; ol < oldLinks_.size() && oldLinks_[ol].partial == static_cast<int>(op); ++ol) {
@@ -310,7 +319,8 @@ void SolidCoupling::linkColumn(int lx) {
                 const double a = cx[i] * cx[i] + cy[i] * cy[i];
                 const double b = 2.0 * (cx[i] * px + cy[i] * py);
                 const double cc = r2 - d.r * d.r;
-                const double q = std::clamp((-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * cc))) / (2.0 * a), 1e-6, 1.0);
+                const double q =
+                    std::clamp((-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * cc))) / (2.0 * a), 1e-6, 1.0);
                 addLink(k, c, gx, gy, i, q);
             }
         }
@@ -342,7 +352,8 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
     if (!full) {
         bool same = static_cast<int>(mappedIds_.size()) == n;
         for (int k = 0; k < n && same; ++k) same = mappedIds_[static_cast<std::size_t>(k)] == p.id[k];
-        if (!same) throw std::logic_error("SolidCoupling::remap: the particle store changed without a new layout");
+        if (!same)
+            throw std::logic_error("SolidCoupling::remap: the particle store changed without a new layout");
     }
     mappedLayout_ = layout;
     // the discs in global lattice coordinates (cell centres at integers) and lattice units; a
@@ -351,7 +362,7 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
     previousDiscs_.swap(discs_);
     discs_.resize(static_cast<std::size_t>(n));
     const double toLattice = dt_ / dx_, tol2 = tolerance_ * tolerance_;
-    if (full) {  // every disc now; the candidates are chosen below
+    if (full) { // every disc now; the candidates are chosen below
         candidates_.resize(static_cast<std::size_t>(n));
         for (int k = 0; k < n; ++k) candidates_[static_cast<std::size_t>(k)] = k;
     }
@@ -382,8 +393,8 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
     }
     // fixed rings (solid outside a circle) as pseudo discs after the particles, ids -1, -2, ...
     for (std::size_t g = 0; g < rings_.size(); ++g)
-        discs_.push_back({rings_[g][0] / dx_ - 0.5, rings_[g][1] / dx_ - 0.5, rings_[g][2] / dx_, 0.0, 0.0, 0.0,
-                          -1 - static_cast<std::int64_t>(g)});
+        discs_.push_back({rings_[g][0] / dx_ - 0.5, rings_[g][1] / dx_ - 0.5, rings_[g][2] / dx_, 0.0, 0.0,
+                          0.0, -1 - static_cast<std::int64_t>(g)});
 
     // which columns to map again: all after a new layout, else those around the discs that moved
     // (old and new place, one more column for the links)
@@ -415,15 +426,16 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
             const Disc& o = previousDiscs_[static_cast<std::size_t>(k)];
             if (d.x == o.x && d.y == o.y && d.r == o.r) continue;
             ++stats_.discsMoved;
-            {  // the load balance counts the map's work where the circle is
+            { // the load balance counts the map's work where the circle is
                 const int lx = static_cast<int>(std::lround(d.x)) - frame_.x0;
                 const int ly = static_cast<int>(std::lround(d.y)) - frame_.y0;
                 if (lx >= 0 && lx < nx) movedPerColumn_[static_cast<std::size_t>(lx)] += 1.0;
                 if (lx >= 0 && lx < nx && ly >= 0 && ly < frame_.ny) movedInFrame_ += 1.0;
             }
-            dirtyDisc(o, spans_[static_cast<std::size_t>(k)]);  // its old place (the span is still the old one)
+            dirtyDisc(o,
+                      spans_[static_cast<std::size_t>(k)]); // its old place (the span is still the old one)
             computeSpan(k);
-            dirtyDisc(d, spans_[static_cast<std::size_t>(k)]);  // and the new one
+            dirtyDisc(d, spans_[static_cast<std::size_t>(k)]); // and the new one
         }
         std::sort(dirtyNow_.begin(), dirtyNow_.end());
     }
@@ -435,7 +447,8 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
         const std::size_t base = static_cast<std::size_t>(column) * static_cast<std::size_t>(stride_) + 1;
         for (const Rows& r : rows)
             for (int gy = r.lo; gy <= r.hi; ++gy)
-                wasSolid_[base + static_cast<std::size_t>(gy)] = solid_[base + static_cast<std::size_t>(gy)] >= 0;
+                wasSolid_[base + static_cast<std::size_t>(gy)] =
+                    solid_[base + static_cast<std::size_t>(gy)] >= 0;
     };
     for (int column : dirtyBefore_) remember(column, previousRows_[static_cast<std::size_t>(column)]);
     for (int column : dirtyNow_) remember(column, dirtyRows_[static_cast<std::size_t>(column)]);
@@ -454,26 +467,29 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
             a = std::max(sp.x0 - frame_.x0, -1) + 1;
             b = std::min(sp.x0 + static_cast<int>(sp.lo.size()) - 1 - frame_.x0, nx) + 1;
         };
-        for (int k : candidates_) {  // the others have no span here
+        for (int k : candidates_) { // the others have no span here
             int a, b;
             clip(spans_[static_cast<std::size_t>(k)], a, b);
             for (int c = a; c <= b; ++c) ++columnDiscStart_[static_cast<std::size_t>(c) + 1];
         }
-        for (std::size_t c = 1; c < columnDiscStart_.size(); ++c) columnDiscStart_[c] += columnDiscStart_[c - 1];
+        for (std::size_t c = 1; c < columnDiscStart_.size(); ++c)
+            columnDiscStart_[c] += columnDiscStart_[c - 1];
         columnDiscs_.resize(static_cast<std::size_t>(columnDiscStart_.back()));
         std::vector<int>& fill = scratch_;
         fill.assign(columnDiscStart_.begin(), columnDiscStart_.end() - 1);
-        for (int k : candidates_) {  // the others have no span here
+        for (int k : candidates_) { // the others have no span here
             int a, b;
             clip(spans_[static_cast<std::size_t>(k)], a, b);
-            for (int c = a; c <= b; ++c) columnDiscs_[static_cast<std::size_t>(fill[static_cast<std::size_t>(c)]++)] = k;
+            for (int c = a; c <= b; ++c)
+                columnDiscs_[static_cast<std::size_t>(fill[static_cast<std::size_t>(c)]++)] = k;
         }
         for (int column : dirtyNow_) markColumn(column - 1, f);
         for (int column : dirtyNow_)
             if (column >= 1 && column <= nx) linkColumn(column - 1);
         // refills in cell order (columns increasing: dirtyNow_ is sorted; rows increasing)
     }
-    for (int column : dirtyNow_) previousRows_[static_cast<std::size_t>(column)] = dirtyRows_[static_cast<std::size_t>(column)];
+    for (int column : dirtyNow_)
+        previousRows_[static_cast<std::size_t>(column)] = dirtyRows_[static_cast<std::size_t>(column)];
     dirtyBefore_.swap(dirtyNow_);
     // the step's partial forces, column by column; their discs; the split ones (a block's column
     // whose links for that disc may continue above or below it) and where their terms go
@@ -484,7 +500,7 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
     partialLoadCount_.clear();
     partialFirstLink_.clear();
     int terms = 0;
-    const bool cutsColumns = frame_.y0 > 0 || frame_.ny < rows_;  // a block (a strip holds whole columns)
+    const bool cutsColumns = frame_.y0 > 0 || frame_.ny < rows_; // a block (a strip holds whole columns)
     for (int lx = 0; lx < nx; ++lx) {
         partialOffset_[static_cast<std::size_t>(lx)] = static_cast<int>(forces_.size());
         const std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
@@ -495,12 +511,14 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
             const std::int64_t id = discs_[static_cast<std::size_t>(k)].id;
             forces_.push_back({id, gx, id < 0 ? -1 : k, 0.0, 0.0, 0.0});
             partialDisc_.push_back(k);
-            const int part = static_cast<int>(partialDisc_.size()) - 1 - partialOffset_[static_cast<std::size_t>(lx)];
+            const int part =
+                static_cast<int>(partialDisc_.size()) - 1 - partialOffset_[static_cast<std::size_t>(lx)];
             const std::size_t first = l;
-            while (cutsColumns && l < links.size() && links[l].partial == part) ++l;  // its links (blocks)
+            while (cutsColumns && l < links.size() && links[l].partial == part) ++l; // its links (blocks)
             int ylo = 0, yhi = -1;
             if (id >= 0 && cutsColumns) linkRows(k, gx, ylo, yhi);
-            const std::uint8_t split = id >= 0 && cutsColumns && (ylo < frame_.y0 || yhi >= frame_.y0 + frame_.ny);
+            const std::uint8_t split =
+                id >= 0 && cutsColumns && (ylo < frame_.y0 || yhi >= frame_.y0 + frame_.ny);
             anySplit |= split;
             partialSplit_.push_back(split);
             partialFirstLink_.push_back(static_cast<int>(first));
@@ -519,16 +537,18 @@ void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cel
         double rho = 0.0;
         int n = 0;
         const int lx = s.lx, gy = frame_.y0 + s.y;
-        const Disc& d = previousDiscs_[static_cast<std::size_t>(s.owner)];  // it covered the cell
+        const Disc& d = previousDiscs_[static_cast<std::size_t>(s.owner)]; // it covered the cell
         const double ux = d.ux - d.w * (gy - d.y), uy = d.uy + d.w * (frame_.x0 + lx - d.x);
         for (int i = 1; i < Q; ++i) {
             // fluid neighbours in the domain (a ghost cell of a wall, inlet or outlet holds only
             // the populations its rule writes); a ghost cell is [-1, nx] x [-1, ny] locally
             const int nbx = lx + cx[i], nby = gy + cy[i];
             if (nbx < -1 || nbx > frame_.nx || nby < 0 || nby >= rows_) continue;
-            if ((nbx == -1 && frame_.leftIsDomainEdge) || (nbx == frame_.nx && frame_.rightIsDomainEdge)) continue;
+            if ((nbx == -1 && frame_.leftIsDomainEdge) || (nbx == frame_.nx && frame_.rightIsDomainEdge))
+                continue;
             const int nb = s.cell + cx[i] * stride_ + cy[i];
-            if (solid_[static_cast<std::size_t>(nb)] >= 0 || wasSolid_[static_cast<std::size_t>(nb)]) continue;
+            if (solid_[static_cast<std::size_t>(nb)] >= 0 || wasSolid_[static_cast<std::size_t>(nb)])
+                continue;
             rho += density(f, nb);
             ++n;
         }
@@ -539,13 +559,12 @@ void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cel
     }
 }
 
-template <bool Record>
-void SolidCoupling::fillColumnT(PopulationField& f, int lx) {
+template <bool Record> void SolidCoupling::fillColumnT(PopulationField& f, int lx) {
     const int stride = stride_;
     const int offset = partialOffset_[static_cast<std::size_t>(lx)];
     const std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
     const std::size_t n = links.size();
-    constexpr std::size_t kAhead = 12;  // the populations a link reads are rarely in cache: prefetch
+    constexpr std::size_t kAhead = 12; // the populations a link reads are rarely in cache: prefetch
     for (std::size_t k = 0; k < n; ++k) {
         if (k + kAhead < n) {
             const Link& a = links[k + kAhead];
@@ -564,9 +583,12 @@ void SolidCoupling::fillColumnT(PopulationField& f, int lx) {
         // 2 w rho0 (c_o . u_w) / c_s^2; none from a pinched cell (see the header)
         const double cu = l.pinched ? 0.0 : -6.0 * w[i] * (cx[i] * uwx + cy[i] * uwy);
         double v;
-        if (l.q >= 0.5) v = (fi + (2.0 * l.q - 1.0) * f.dir(o)[l.cell] + cu) / (2.0 * l.q);
-        else if (l.second >= 0) v = 2.0 * l.q * fi + (1.0 - 2.0 * l.q) * f.dir(i)[l.second] + cu;
-        else v = fi + cu;  // no second fluid node (thin gap, touching discs): half-way bounce-back
+        if (l.q >= 0.5)
+            v = (fi + (2.0 * l.q - 1.0) * f.dir(o)[l.cell] + cu) / (2.0 * l.q);
+        else if (l.second >= 0)
+            v = 2.0 * l.q * fi + (1.0 - 2.0 * l.q) * f.dir(i)[l.second] + cu;
+        else
+            v = fi + cu; // no second fluid node (thin gap, touching discs): half-way bounce-back
         f.dir(o)[l.cell + cx[i] * stride + cy[i]] = v;
         // Wen et al. (2014): F = (c_i - u_w) f_i^out - (c_o - u_w) f_o^in, with c_o = -c_i, less the
         // 2 w_i rho0 c_i of fluid at rest at the reference density: the ambient pressure rho0 c_s^2
@@ -579,7 +601,7 @@ void SolidCoupling::fillColumnT(PopulationField& f, int lx) {
         out.fx += fx;
         out.fy += fy;
         out.t += t;
-        if constexpr (Record) {  // a split partial's terms, for the owner's sum in row order
+        if constexpr (Record) { // a split partial's terms, for the owner's sum in row order
             const std::size_t p = static_cast<std::size_t>(partial);
             if (partialSplit_[p])
                 linkLoads_[static_cast<std::size_t>(partialLoadStart_[p]) + k -
@@ -588,7 +610,9 @@ void SolidCoupling::fillColumnT(PopulationField& f, int lx) {
     }
 }
 
-void SolidCoupling::applyEarlyRefills(PopulationField& f) { refill(f, earlyRefill_); }
+void SolidCoupling::applyEarlyRefills(PopulationField& f) {
+    refill(f, earlyRefill_);
+}
 
 void SolidCoupling::fillEarlyColumns(PopulationField& f, int x0, int x1) {
     x0 = std::max(x0, kEdgeWidth);
@@ -596,24 +620,28 @@ void SolidCoupling::fillEarlyColumns(PopulationField& f, int x0, int x1) {
     for (int lx = x0; lx < x1; ++lx) fillColumn(f, lx);
 }
 
-void SolidCoupling::applyLateRefills(PopulationField& f) { refill(f, lateRefill_); }
+void SolidCoupling::applyLateRefills(PopulationField& f) {
+    refill(f, lateRefill_);
+}
 
 void SolidCoupling::applyLateLinks(PopulationField& f) {
     const int nx = frame_.nx;
     for (int lx = 0; lx < nx; ++lx) {
-        if (lx == kEdgeWidth && nx - kEdgeWidth > kEdgeWidth) lx = nx - kEdgeWidth;  // skip the early columns
+        if (lx == kEdgeWidth && nx - kEdgeWidth > kEdgeWidth) lx = nx - kEdgeWidth; // skip the early columns
         fillColumn(f, lx);
     }
 }
 
-void SolidCoupling::paintSolid(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const {
+void SolidCoupling::paintSolid(std::vector<double>& rho, std::vector<double>& ux,
+                               std::vector<double>& uy) const {
     for (int lx = 0; lx < frame_.nx; ++lx)
         for (int y = 0; y < frame_.ny; ++y) {
             const int owner = solid_[static_cast<std::size_t>((lx + 1) * stride_ + y + 1)];
             if (owner < 0) continue;
             const Disc& d = discs_[static_cast<std::size_t>(owner)];
             const int gy = frame_.y0 + y;
-            const std::size_t k = static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.nx) + static_cast<std::size_t>(lx);
+            const std::size_t k = static_cast<std::size_t>(y) * static_cast<std::size_t>(frame_.nx) +
+                                  static_cast<std::size_t>(lx);
             rho[k] = 1.0;
             ux[k] = d.ux - d.w * (gy - d.y);
             uy[k] = d.uy + d.w * (frame_.x0 + lx - d.x);
@@ -633,4 +661,4 @@ void SolidCoupling::settleSolid(PopulationField& f) const {
         }
 }
 
-}  // namespace lbdem::coupling
+} // namespace lbdem::coupling

@@ -44,10 +44,11 @@ void ParticleSystem::buildPairs() {
             yhi = std::max(yhi, s.y[i]);
         }
         // a particle gone to infinity (an unstable run) must stop the run here, not size the grid
-        if (!std::isfinite(xhi - xlo) || !std::isfinite(yhi - ylo) || (xhi - xlo) / cell > 1e7 || (yhi - ylo) / cell > 1e7)
+        if (!std::isfinite(xhi - xlo) || !std::isfinite(yhi - ylo) || (xhi - xlo) / cell > 1e7 ||
+            (yhi - ylo) / cell > 1e7)
             for (int i = 0; i < n; ++i)
-                if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || std::abs(s.x[i] - s.x[0]) > 1e7 * cell ||
-                    std::abs(s.y[i] - s.y[0]) > 1e7 * cell)
+                if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) ||
+                    std::abs(s.x[i] - s.x[0]) > 1e7 * cell || std::abs(s.y[i] - s.y[0]) > 1e7 * cell)
                     throw std::runtime_error("unstable: particle " + std::to_string(s.id[i]) + " at (" +
                                              std::to_string(s.x[i]) + ", " + std::to_string(s.y[i]) +
                                              ") m at the neighbour build");

@@ -104,7 +104,8 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
             double factor = 1.0;
             if (seg.kind == BoundaryKind::Velocity && seg.profile == Profile::Parabolic) {
                 // link midpoint along the side, in cells from the side's origin
-                const double along = vertical ? fr.y0 + ty + 0.5 - 0.5 * cy[i] : fr.x0 + tx + 0.5 - 0.5 * cx[i];
+                const double along =
+                    vertical ? fr.y0 + ty + 0.5 - 0.5 * cy[i] : fr.x0 + tx + 0.5 - 0.5 * cx[i];
                 const double s = (along - seg.profileBegin) / (seg.profileEnd - seg.profileBegin);
                 factor = 6.0 * s * (1.0 - s); // mean 1, peak 1.5
             }
@@ -130,7 +131,7 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
             bool afterHalo = false;
             if (vertical) {
                 bx = bx < 0 ? 0 : fr.nx - 1;
-                by = std::clamp(by, -fr.y0, spec.ny - 1 - fr.y0);  // the domain's rows
+                by = std::clamp(by, -fr.y0, spec.ny - 1 - fr.y0); // the domain's rows
                 afterHalo = by < 0 || by >= fr.ny;
             } else {
                 by = by < 0 ? 0 : fr.ny - 1;
@@ -167,7 +168,7 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, dou
                     if (xEdge) apply(spec.segmentAt(xSide, fr.y0 + ty), xSide, g, t, i, tx, ty);
                     // else: filled by the halo
                 } else if (!outX && outY) {
-                    if (yHalo) continue;  // filled by the halo
+                    if (yHalo) continue; // filled by the halo
                     const BoundarySegment& seg = spec.segmentAt(ySide, fr.x0 + tx);
                     if (seg.kind == BoundaryKind::Periodic)
                         copyLocal_.push(g, idx(gxl, wrapY), i);

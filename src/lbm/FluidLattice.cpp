@@ -47,7 +47,7 @@ void FluidLattice::columnMass(std::vector<double>& mass) const {
     mass.assign(static_cast<std::size_t>(frame_.nx), 0.0);
     for (int x = 0; x < frame_.nx; ++x) {
         double m = 0;
-        if (mask_) {  // fluid cells only (particles present)
+        if (mask_) { // fluid cells only (particles present)
             const int c0 = src_->index(x, 0);
             double s = 0;
             for (int y = 0; y < frame_.ny; ++y) {
@@ -97,7 +97,7 @@ double FluidLattice::maxSpeed(int& xAt, int& yAt) const {
         const int c0 = f.index(x, 0);
         for (int y = 0; y < frame_.ny; ++y) {
             const int c = c0 + y;
-            if (mask_ && (*mask_)[static_cast<std::size_t>(c)] >= 0) continue;  // inside a particle
+            if (mask_ && (*mask_)[static_cast<std::size_t>(c)] >= 0) continue; // inside a particle
             double r, jx, jy;
             f.moments(c, r, jx, jy);
             const double ux = jx / r - 0.5 * params_.gx, uy = jy / r - 0.5 * params_.gy;

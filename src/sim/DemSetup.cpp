@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <numbers>
 #include <sstream>
-#include <filesystem>
 #include <tuple>
 #include <utility>
 
@@ -34,8 +34,8 @@ dem::Motion motionOf(const std::string& k) {
 }
 
 // Physical bounds of a grain's given motion (SI): far above any jet test, far below overflow.
-constexpr double kMaxGrainSpeed = 1e3;  // m/s
-constexpr double kMaxGrainSpin = 1e6;   // rad/s
+constexpr double kMaxGrainSpeed = 1e3; // m/s
+constexpr double kMaxGrainSpin = 1e6;  // rad/s
 
 /// A grain CSV: an optional header naming the columns (x, y, r required; kind, vx, vy, omega
 /// optional; any order), else the columns x, y, r[, kind, vx, vy, omega] in that order; '#'
@@ -44,18 +44,19 @@ std::vector<dem::ParticleSpec> readCsv(const SceneTable& t, const std::string& f
     static const std::vector<std::string> kColumns{"x", "y", "r", "kind", "vx", "vy", "omega"};
     std::error_code ec;
     if (file.empty()) t.fail("file", "is required with particles.source = \"csv\" (a file of x, y, r rows)");
-    if (std::filesystem::is_directory(file, ec)) t.fail("file", "'" + file + "' is a folder, not a grain CSV file");
+    if (std::filesystem::is_directory(file, ec))
+        t.fail("file", "'" + file + "' is a folder, not a grain CSV file");
     std::ifstream in(file);
     if (!in) t.fail("file", "cannot open '" + file + "'");
     std::vector<dem::ParticleSpec> out;
-    std::vector<int> column;  // column[k]: which of kColumns the k-th cell is
+    std::vector<int> column; // column[k]: which of kColumns the k-th cell is
     std::string line;
     int lineNo = 0;
     bool first = true;
     auto at = [&](int n) { return file + " line " + std::to_string(n) + ": "; };
     while (std::getline(in, line)) {
         ++lineNo;
-        if (lineNo == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // UTF-8 BOM
+        if (lineNo == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3); // UTF-8 BOM
         if (!line.empty() && line.back() == '\r') line.pop_back();
         if (line.empty() || line[0] == '#') continue;
         std::vector<std::string> cells;
@@ -70,13 +71,15 @@ std::vector<dem::ParticleSpec> readCsv(const SceneTable& t, const std::string& f
         if (cells.empty()) continue;
         if (first) {
             first = false;
-            const bool header = !cells[0].empty() && (std::isalpha(static_cast<unsigned char>(cells[0][0])) != 0) &&
+            const bool header = !cells[0].empty() &&
+                                (std::isalpha(static_cast<unsigned char>(cells[0][0])) != 0) &&
                                 cells[0] != "nan" && cells[0] != "inf";
             if (header) {
                 for (const auto& c : cells) {
                     const auto it = std::find(kColumns.begin(), kColumns.end(), c);
                     if (it == kColumns.end())
-                        t.fail("file", at(lineNo) + "unknown column '" + c + "' in the header (allowed: x, y, r, kind, vx, vy, omega)");
+                        t.fail("file", at(lineNo) + "unknown column '" + c +
+                                           "' in the header (allowed: x, y, r, kind, vx, vy, omega)");
                     const int k = static_cast<int>(it - kColumns.begin());
                     if (std::find(column.begin(), column.end(), k) != column.end())
                         t.fail("file", at(lineNo) + "column '" + c + "' appears twice in the header");
@@ -84,15 +87,17 @@ std::vector<dem::ParticleSpec> readCsv(const SceneTable& t, const std::string& f
                 }
                 for (int k = 0; k < 3; ++k)
                     if (std::find(column.begin(), column.end(), k) == column.end())
-                        t.fail("file", at(lineNo) + "the header has no column '" + kColumns[static_cast<std::size_t>(k)] +
+                        t.fail("file", at(lineNo) + "the header has no column '" +
+                                           kColumns[static_cast<std::size_t>(k)] +
                                            "' (x, y and r are required)");
                 continue;
             }
         }
-        if (column.empty()) {  // no header: x, y, r[, kind, vx, vy, omega]
+        if (column.empty()) { // no header: x, y, r[, kind, vx, vy, omega]
             if (cells.size() < 3 || cells.size() > kColumns.size())
                 t.fail("file", at(lineNo) + std::to_string(cells.size()) +
-                                   " values; expected x, y, r[, kind, vx, vy, omega] (3 to 7, or a header naming the columns)");
+                                   " values; expected x, y, r[, kind, vx, vy, omega] (3 to 7, or a header "
+                                   "naming the columns)");
         } else if (cells.size() > column.size() ||
                    std::any_of(column.begin() + static_cast<std::ptrdiff_t>(cells.size()), column.end(),
                                [](int c) { return c < 3; })) {
@@ -112,8 +117,8 @@ std::vector<dem::ParticleSpec> readCsv(const SceneTable& t, const std::string& f
                 t.fail("file", at(lineNo) + what + " '" + cells[k] + "' is not a number");
             }
             if (!std::isfinite(v) || std::fabs(v) > bound)
-                t.fail("file", at(lineNo) + what + " = " + cells[k] + " is not a finite number of size up to " +
-                                   shortNum(bound));
+                t.fail("file", at(lineNo) + what + " = " + cells[k] +
+                                   " is not a finite number of size up to " + shortNum(bound));
             return v;
         };
         dem::ParticleSpec p;
@@ -121,8 +126,12 @@ std::vector<dem::ParticleSpec> readCsv(const SceneTable& t, const std::string& f
             const int c = column.empty() ? static_cast<int>(k) : column[k];
             const std::string& name = kColumns[static_cast<std::size_t>(c)];
             switch (c) {
-            case 0: p.x = num(k, name, kAbsurdlyLarge); break;
-            case 1: p.y = num(k, name, kAbsurdlyLarge); break;
+            case 0:
+                p.x = num(k, name, kAbsurdlyLarge);
+                break;
+            case 1:
+                p.y = num(k, name, kAbsurdlyLarge);
+                break;
             case 2:
                 p.r = num(k, name, kAbsurdlyLarge);
                 if (!(p.r > 0.0))
@@ -133,17 +142,26 @@ std::vector<dem::ParticleSpec> readCsv(const SceneTable& t, const std::string& f
                     t.fail("file", at(lineNo) + "kind '" + cells[k] + "' is not one of free, fixed, driven");
                 p.motion = motionOf(cells[k]);
                 break;
-            case 4: p.vx = num(k, name, kMaxGrainSpeed); break;
-            case 5: p.vy = num(k, name, kMaxGrainSpeed); break;
-            default: p.w = num(k, name, kMaxGrainSpin); break;
+            case 4:
+                p.vx = num(k, name, kMaxGrainSpeed);
+                break;
+            case 5:
+                p.vy = num(k, name, kMaxGrainSpeed);
+                break;
+            default:
+                p.w = num(k, name, kMaxGrainSpin);
+                break;
             }
         }
         p.id = static_cast<std::int64_t>(out.size());
         out.push_back(p);
     }
     if (out.empty())
-        t.fail("file", file + (lineNo == 0 ? " is empty" : " holds no grain rows (" + std::to_string(lineNo) + " lines read)") +
-                           ": expected rows of x, y, r");
+        t.fail("file",
+               file +
+                   (lineNo == 0 ? " is empty"
+                                : " holds no grain rows (" + std::to_string(lineNo) + " lines read)") +
+                   ": expected rows of x, y, r");
     return out;
 }
 
@@ -187,7 +205,8 @@ void refuseOverlaps(const SceneTable& pt, const std::vector<dem::ParticleSpec>& 
     std::string why = "grain " + ib + " at " + at(b) + " overlaps grain " + ia + " (particles.grain." + ia +
                       ") at " + at(a) + " by " + shortNum(a.r + b.r - dist) + " m: centre distance " +
                       shortNum(dist) + " m < r" + ia + " + r" + ib + " = " + shortNum(a.r + b.r) +
-                      " m; explicit grains must not overlap (allowed: centre distance >= r" + ia + " + r" + ib + ")";
+                      " m; explicit grains must not overlap (allowed: centre distance >= r" + ia + " + r" +
+                      ib + ")";
     if (pairs > 1) why += "; " + std::to_string(pairs) + " overlapping pairs in all";
     pt.fail("grain." + ib, why);
 }
@@ -199,12 +218,12 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     if (!root.has("particles")) return d;
     const SceneTable pt = scene["particles"];
     d.enabled = true;
-    d.density = pt.number("density", Range::closed(1.0, 1e5));  // kg/m^3: cork to tungsten, with room
+    d.density = pt.number("density", Range::closed(1.0, 1e5)); // kg/m^3: cork to tungsten, with room
     d.fluidDensity = pt.number("fluid_density", fluidDensity, Range::nonNegative());
     if (d.fluidDensity >= d.density)
         pt.fail("fluid_density", "must be below particles.density = " + std::to_string(d.density) +
                                      " (the grains would float)");
-    d.gravity = pt.vec2("gravity", {0.0, -9.81}, Range::closed(-1e4, 1e4));  // m/s^2, up to 1000 g
+    d.gravity = pt.vec2("gravity", {0.0, -9.81}, Range::closed(-1e4, 1e4)); // m/s^2, up to 1000 g
     const double reduce = 1.0 - d.fluidDensity / d.density;
     d.reducedGravity = {d.gravity[0] * reduce, d.gravity[1] * reduce};
     d.erosionThreshold = pt.number("erosion_threshold", 2e-5, Range::positive());
@@ -256,19 +275,20 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
             p.y = t.y[k];
             p.r = t.r[k];
             if (t.kind[k] < 0 || t.kind[k] > 2)
-                pt.fail("file", file + ": particle " + std::to_string(t.id[k]) + " has kind " + std::to_string(t.kind[k]) +
-                                    " (allowed 0 free, 1 fixed, 2 driven)");
+                pt.fail("file", file + ": particle " + std::to_string(t.id[k]) + " has kind " +
+                                    std::to_string(t.kind[k]) + " (allowed 0 free, 1 fixed, 2 driven)");
             p.motion = static_cast<dem::Motion>(t.kind[k]);
             p.vx = t.vx[k];
             p.vy = t.vy[k];
             p.w = t.omega[k];
-            for (const auto& [what, v, bound] : {std::tuple{"x", p.x, kAbsurdlyLarge}, std::tuple{"y", p.y, kAbsurdlyLarge},
-                                                 std::tuple{"r", p.r, kAbsurdlyLarge}, std::tuple{"vx", p.vx, kMaxGrainSpeed},
-                                                 std::tuple{"vy", p.vy, kMaxGrainSpeed},
-                                                 std::tuple{"omega", p.w, kMaxGrainSpin}})
+            for (const auto& [what, v, bound] :
+                 {std::tuple{"x", p.x, kAbsurdlyLarge}, std::tuple{"y", p.y, kAbsurdlyLarge},
+                  std::tuple{"r", p.r, kAbsurdlyLarge}, std::tuple{"vx", p.vx, kMaxGrainSpeed},
+                  std::tuple{"vy", p.vy, kMaxGrainSpeed}, std::tuple{"omega", p.w, kMaxGrainSpin}})
                 if (!std::isfinite(v) || std::fabs(v) > bound)
-                    pt.fail("file", file + ": particle " + std::to_string(t.id[k]) + " has " + what + " = " + shortNum(v) +
-                                        " (allowed: finite, of size up to " + shortNum(bound) + ")");
+                    pt.fail("file", file + ": particle " + std::to_string(t.id[k]) + " has " + what + " = " +
+                                        shortNum(v) + " (allowed: finite, of size up to " + shortNum(bound) +
+                                        ")");
             d.particles.push_back(p);
         }
         std::sort(d.particles.begin(), d.particles.end(),
@@ -287,7 +307,8 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
         q.dmax = g.number("diameter_max", Range::positive());
         if (q.dmax < q.dmin)
             g.fail("diameter_max", "is below particles.generate.diameter_min = " + shortNum(q.dmin) +
-                                       " m (allowed [diameter_min, inf) = [" + shortNum(q.dmin) + ", inf) m)");
+                                       " m (allowed [diameter_min, inf) = [" + shortNum(q.dmin) +
+                                       ", inf) m)");
         const auto lo = g.vec2("box_min", {0.0, 0.0}), hi = g.vec2("box_max", {length, height});
         q.box = {lo[0], lo[1], hi[0], hi[1]};
         if (lo[0] < 0 || lo[1] < 0 || hi[0] > length || hi[1] > height || hi[0] - lo[0] < q.dmax ||
@@ -299,10 +320,12 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
         const double need = static_cast<double>(q.count) * std::numbers::pi * 0.25 * q.dmin * q.dmin;
         const double room = 0.9069 * (hi[0] - lo[0]) * (hi[1] - lo[1]);
         if (need > room)
-            g.fail("count", log::cat("discs of diameter >= ", shortNum(q.dmin), " m cover at least ", shortNum(need),
-                                     " m^2, more than the densest packing leaves in the box (", shortNum(room),
-                                     " m^2): at most ", static_cast<long>(room / (std::numbers::pi * 0.25 * q.dmin * q.dmin)),
-                                     " fit; a random packing places far fewer"));
+            g.fail("count",
+                   log::cat("discs of diameter >= ", shortNum(q.dmin), " m cover at least ", shortNum(need),
+                            " m^2, more than the densest packing leaves in the box (", shortNum(room),
+                            " m^2): at most ",
+                            static_cast<long>(room / (std::numbers::pi * 0.25 * q.dmin * q.dmin)),
+                            " fit; a random packing places far fewer"));
         try {
             d.particles = dem::randomPacking(q);
         } catch (const std::exception& e) {
@@ -317,8 +340,9 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     d.rmax = d.rmin;
     // a bad grain is named by the key it came from: its [[particles.grain]] table, the file, or the source
     auto where = [&](const dem::ParticleSpec& p) {
-        return d.source == "grains" ? "grain." + std::to_string(p.id)
-                                    : d.source == "generate" ? std::string("source") : std::string("file");
+        return d.source == "grains"     ? "grain." + std::to_string(p.id)
+               : d.source == "generate" ? std::string("source")
+                                        : std::string("file");
     };
     for (const auto& p : d.particles) {
         if (!(p.r > 0.0))
@@ -326,11 +350,12 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
                                   " m (allowed (0, inf))");
         const double in = 0.9 * p.r; // allowed: wall overlaps up to 10 % of the radius
         if (!(p.x - in >= 0 && p.x + in <= length && p.y - in >= 0 && p.y + in <= height))
-            pt.fail(where(p), "particle " + std::to_string(p.id) + " at (" + shortNum(p.x) + ", " + shortNum(p.y) +
-                                  ") m with r = " + shortNum(p.r) + " m is not inside the domain [0, " +
-                                  shortNum(length) + "] x [0, " + shortNum(height) +
-                                  "] m (particles.source = \"" + d.source +
-                                  "\"; allowed: centre within 0.9 r of the box, wall overlaps up to 10 % of r)");
+            pt.fail(where(p),
+                    "particle " + std::to_string(p.id) + " at (" + shortNum(p.x) + ", " + shortNum(p.y) +
+                        ") m with r = " + shortNum(p.r) + " m is not inside the domain [0, " +
+                        shortNum(length) + "] x [0, " + shortNum(height) + "] m (particles.source = \"" +
+                        d.source +
+                        "\"; allowed: centre within 0.9 r of the box, wall overlaps up to 10 % of r)");
         d.rmin = std::min(d.rmin, p.r);
         d.rmax = std::max(d.rmax, p.r);
     }
@@ -409,10 +434,13 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     d.bedOutput = scene["output"].text("bed", "");
     if (!d.bedOutput.empty() &&
         (d.bedOutput.find('/') != std::string::npos || d.bedOutput == "." || d.bedOutput == ".." ||
-         io::isOutputName(d.bedOutput) || d.bedOutput.size() < 4 || d.bedOutput.substr(d.bedOutput.size() - 3) != ".h5"))
-        scene["output"].fail("bed", "must be a plain file name ending in .h5, other than the names of lbdem's own output "
-                                    "(it is written in the output folder), e.g. \"bed.h5\"");
-    for (long id : scene["output"].integerList("track", {}, Range::closed(0, static_cast<double>(d.particles.size()) - 1)))
+         io::isOutputName(d.bedOutput) || d.bedOutput.size() < 4 ||
+         d.bedOutput.substr(d.bedOutput.size() - 3) != ".h5"))
+        scene["output"].fail(
+            "bed", "must be a plain file name ending in .h5, other than the names of lbdem's own output "
+                   "(it is written in the output folder), e.g. \"bed.h5\"");
+    for (long id : scene["output"].integerList("track", {},
+                                               Range::closed(0, static_cast<double>(d.particles.size()) - 1)))
         d.track.push_back(static_cast<std::int64_t>(id));
     return d;
 }

@@ -125,8 +125,10 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
     const double cellsY = domain.number("height", Range::positive()) / s.dx;
     for (const auto& [key, cells] : {std::pair{"length", cellsX}, std::pair{"height", cellsY}})
         if (cells > 1.0e8)
-            domain.fail("dx", log::cat("gives ", cells, " cells along domain.", key,
-                                       "; lbdem takes at most 1e8 cells a side (and 4e9 in all): use a larger domain.dx"));
+            domain.fail(
+                "dx",
+                log::cat("gives ", cells, " cells along domain.", key,
+                         "; lbdem takes at most 1e8 cells a side (and 4e9 in all): use a larger domain.dx"));
     s.nx = static_cast<int>(std::lround(cellsX));
     s.ny = static_cast<int>(std::lround(cellsY));
     if (s.nx < 2) domain.fail("length", "gives fewer than 2 cells at dx = " + std::to_string(s.dx));
@@ -134,7 +136,8 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
     if (static_cast<double>(s.nx) * s.ny > 4.0e9)
         domain.fail("dx", log::cat("gives ", s.nx, " x ", s.ny, " = ", static_cast<double>(s.nx) * s.ny,
                                    " cells, more than the 4e9 lbdem takes (they would need about ",
-                                   static_cast<double>(s.nx) * s.ny * 176.0 / 1e9, " GB in all): use a larger domain.dx"));
+                                   static_cast<double>(s.nx) * s.ny * 176.0 / 1e9,
+                                   " GB in all): use a larger domain.dx"));
     s.length = s.nx * s.dx;
     s.height = s.ny * s.dx;
 
@@ -180,7 +183,7 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
         s.collision.sQ = mrt.number("s_q", 1.9, Range::open(0.0, 2.0));
     }
     const UnitConverter u = s.units();
-    const auto g = fluid.vec2("body_force", {0.0, 0.0}, Range::closed(-1e4, 1e4));  // m/s^2, up to 1000 g
+    const auto g = fluid.vec2("body_force", {0.0, 0.0}, Range::closed(-1e4, 1e4)); // m/s^2, up to 1000 g
     s.collision.gx = u.accelerationToLattice(g[0]);
     s.collision.gy = u.accelerationToLattice(g[1]);
     s.initialVelocity = fluid.vec2("initial_velocity", {0.0, 0.0});
@@ -211,16 +214,18 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
 
 void readRunSetup(const Scene& scene, FluidSetup& s) {
     const SceneTable run = scene["run"];
-    if (run.has("steps") == run.has("end_time"))  // (a misspelt end_time is named as such)
-        run.fail(run.has("steps") ? "steps" : "end_time", "give exactly one of run.steps or run.end_time (s)");
-    constexpr double kMaxSteps = 1e12;  // far beyond any run, and well inside a long
+    if (run.has("steps") == run.has("end_time")) // (a misspelt end_time is named as such)
+        run.fail(run.has("steps") ? "steps" : "end_time",
+                 "give exactly one of run.steps or run.end_time (s)");
+    constexpr double kMaxSteps = 1e12; // far beyond any run, and well inside a long
     const std::string dtText = log::cat("the time step dt = ", s.dt, " s (", s.dtFrom, ")");
     if (run.has("steps")) {
         s.steps = run.integer("steps", Range::closed(0, kMaxSteps));
     } else {
         const double t = run.number("end_time", Range::nonNegative());
         if (t / s.dt > kMaxSteps)
-            run.fail("end_time", log::cat("is ", t / s.dt, " steps of ", dtText, "; at most 1e12 steps: a shorter run or a larger dt"));
+            run.fail("end_time", log::cat("is ", t / s.dt, " steps of ", dtText,
+                                          "; at most 1e12 steps: a shorter run or a larger dt"));
         s.steps = std::lround(t / s.dt);
     }
     s.endTime = static_cast<double>(s.steps) * s.dt;

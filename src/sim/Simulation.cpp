@@ -1,17 +1,17 @@
 #include "lbdem/sim/Simulation.hpp"
 
 #include <cmath>
-#include <fstream>
-#include <cstdlib>
 #include <csignal>
+#include <cstdlib>
+#include <fstream>
 #include <iomanip>
 #include <sstream>
 
 #include "decomposition/Reduction.hpp"
+#include "io/OutputFolder.hpp"
 #include "lbdem/core/Log.hpp"
 #include "lbdem/core/Signals.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
-#include "io/OutputFolder.hpp"
 
 namespace lbdem {
 
@@ -43,10 +43,10 @@ double availableMemoryBytes() {
         return true;
     };
     double limit = 0, used = 0;
-    if (readNumber("/sys/fs/cgroup/memory.max", limit)) {  // cgroup v2
+    if (readNumber("/sys/fs/cgroup/memory.max", limit)) { // cgroup v2
         readNumber("/sys/fs/cgroup/memory.current", used);
         if (have <= 0 || limit - used < have) have = limit - used;
-    } else if (readNumber("/sys/fs/cgroup/memory/memory.limit_in_bytes", limit) && limit < 1e18) {  // v1
+    } else if (readNumber("/sys/fs/cgroup/memory/memory.limit_in_bytes", limit) && limit < 1e18) { // v1
         readNumber("/sys/fs/cgroup/memory/memory.usage_in_bytes", used);
         if (have <= 0 || limit - used < have) have = limit - used;
     }
@@ -112,11 +112,12 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         if (c.has("substeps")) {
             substeps_ = c.integer("substeps", Range::closed(1, 100000));
             if (substeps_ < minimum)
-                c.fail("substeps", log::cat("= ", substeps_, " gives a DEM step of ", setup_.dt / substeps_,
-                                            " s, above dem.max_dt_fraction x dt_crit = ", dem_.dtLimit,
-                                            " s (dt_crit = ", dem_.dtCritical, " s from m_min = ", dem_.mMin,
-                                            " kg/m and k_max = ", dem_.kMax, " N/m, ", dem_.kMaxFrom,
-                                            "); the lattice step ", setup_.dt, " s needs at least ", minimum));
+                c.fail("substeps",
+                       log::cat("= ", substeps_, " gives a DEM step of ", setup_.dt / substeps_,
+                                " s, above dem.max_dt_fraction x dt_crit = ", dem_.dtLimit,
+                                " s (dt_crit = ", dem_.dtCritical, " s from m_min = ", dem_.mMin,
+                                " kg/m and k_max = ", dem_.kMax, " N/m, ", dem_.kMaxFrom,
+                                "); the lattice step ", setup_.dt, " s needs at least ", minimum));
         } else {
             substeps_ = std::max(1L, static_cast<long>(std::ceil(setup_.dt / dem_.dt * (1.0 - 1e-12))));
         }
@@ -134,13 +135,14 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     readDecompositionSetup(scene);
     scene.checkAllKeysUsed();
     resolvedScene_ = scene.resolvedJson(2);
-    checkMemory();  // before anything large is allocated
+    checkMemory(); // before anything large is allocated
     if (options_.checkOnly) {
         // --check: the lattice is not allocated (the particles are, to check their overlaps)
     } else if (setup_.fluid && blockLayout_) {
         buildBlocks();
     } else if (setup_.fluid) {
-        halo_ = std::make_unique<LatticeHalo>(comm_, layout_, setup_.boundaries.periodicX(), setup_.ny, coupled);
+        halo_ =
+            std::make_unique<LatticeHalo>(comm_, layout_, setup_.boundaries.periodicX(), setup_.ny, coupled);
         StripFrame frame;
         frame.x0 = layout_.begin(rank_);
         frame.nx = layout_.width(rank_);
@@ -149,14 +151,16 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         frame.rightIsDomainEdge = halo_->rightIsDomainEdge();
         fluid_ = std::make_unique<FluidLattice>(frame, setup_.collision, setup_.boundaries);
         if (coupled) {
-            coupling_ = std::make_unique<coupling::SolidCoupling>(frame, hydraulicRatio_, setup_.dx, setup_.dt, remapTolerance_);
+            coupling_ = std::make_unique<coupling::SolidCoupling>(frame, hydraulicRatio_, setup_.dx,
+                                                                  setup_.dt, remapTolerance_);
             for (const auto& r : rings_) coupling_->addRing(r[0], r[1], r[2]);
             fluid_->setEdgeWidth(coupling::SolidCoupling::kEdgeWidth);
             fluid_->setSolidMask(&coupling_->solid());
         }
     }
-    if (setup_.fluid && !options_.checkOnly) {  // for the log: what each rank sends per step
-        double mine = static_cast<double>(blockHalo_ ? blockHalo_->bytesPerExchange() : halo_->bytesPerExchange());
+    if (setup_.fluid && !options_.checkOnly) { // for the log: what each rank sends per step
+        double mine =
+            static_cast<double>(blockHalo_ ? blockHalo_->bytesPerExchange() : halo_->bytesPerExchange());
         haloBytes_.resize(static_cast<std::size_t>(ranks_));
         MPI_Allgather(&mine, 1, MPI_DOUBLE, haloBytes_.data(), 1, MPI_DOUBLE, comm_);
     }
@@ -169,7 +173,8 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
                         std::to_string(layout_.width(r) * setup_.dx) +
                         " m wide, narrower than the particle ghost range " + std::to_string(dem_.ghostRange) +
                         (dem_.ghostRange > 2.0 * dem_.rmax + dem_.skin * (1.0 + 1e-12)
-                             ? " m (2 r_max + the reach of an intact bond: bonds.gap x D_min + bonds.strength / "
+                             ? " m (2 r_max + the reach of an intact bond: bonds.gap x D_min + "
+                               "bonds.strength / "
                                "k_nb + skin/2; a weaker bonds.strength or a stiffer bonds.normal_stiffness "
                                "shortens it)"
                              : " m (2 r_max + dem.skin)") +
@@ -179,19 +184,21 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         particles_ = std::make_unique<dem::ParticleSystem>(dem_.laws, dem_.walls, dem_.density,
                                                            dem_.reducedGravity, dem_.erosionThreshold, rank_);
         particles_->setGeometry(dem_.rmax, dem_.skin);
-        exchange_ = std::make_unique<ParticleExchange>(
-            comm_,
-            blockLayout_ ? ParticleDomain::blocks(*blockLayout_, setup_.dx) : ParticleDomain::strips(layout_, setup_.dx),
-            dem_.ghostRange, dem_.skin);
+        exchange_ =
+            std::make_unique<ParticleExchange>(comm_,
+                                               blockLayout_ ? ParticleDomain::blocks(*blockLayout_, setup_.dx)
+                                                            : ParticleDomain::strips(layout_, setup_.dx),
+                                               dem_.ghostRange, dem_.skin);
     }
 
     if (coupled && hydraulicRatio_ * dem_.rmin < 0.75 * setup_.dx * (1.0 - 1e-9))
-        throw SceneError(log::cat(scene.name(), ": the smallest grain (r_min = ", dem_.rmin,
-                                  " m) has a hydraulic circle of radius coupling.hydraulic_radius x r_min = ",
-                                  hydraulicRatio_ * dem_.rmin, " m = ", hydraulicRatio_ * dem_.rmin / setup_.dx,
-                                  " domain.dx; the lattice needs at least 0.75 dx (a circle below dx / sqrt(2) covers no "
-                                  "cell centre at some positions and its force is noise): use domain.dx <= ",
-                                  hydraulicRatio_ * dem_.rmin / 0.75, " m or larger grains"));
+        throw SceneError(
+            log::cat(scene.name(), ": the smallest grain (r_min = ", dem_.rmin,
+                     " m) has a hydraulic circle of radius coupling.hydraulic_radius x r_min = ",
+                     hydraulicRatio_ * dem_.rmin, " m = ", hydraulicRatio_ * dem_.rmin / setup_.dx,
+                     " domain.dx; the lattice needs at least 0.75 dx (a circle below dx / sqrt(2) covers no "
+                     "cell centre at some positions and its force is noise): use domain.dx <= ",
+                     hydraulicRatio_ * dem_.rmin / 0.75, " m or larger grains"));
     if (dem_.enabled) refuseInitialOverlaps(scene);
     if (setup_.fluid && setup_.mach > setup_.machWarn)
         log::warn(log::cat("boundary Mach number ", setup_.mach,
@@ -212,9 +219,10 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
             failure = bad.empty() ? 0 : 1;
             shareOutcome(comm_, failure, bad);
             if (failure)
-                throw SceneError("--restart: " + options_.restart.string() + ": " + bad +
-                                 " is not finite: the checkpoint of a run that went unstable, or a damaged file; it "
-                                 "cannot be continued");
+                throw SceneError(
+                    "--restart: " + options_.restart.string() + ": " + bad +
+                    " is not finite: the checkpoint of a run that went unstable, or a damaged file; it "
+                    "cannot be continued");
         } catch (const SceneError&) {
             throw;
         } catch (const std::runtime_error& e) {
@@ -226,14 +234,15 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         // Rank 0 checks everything (the earlier series, the folder) before it writes anything, and
         // every rank learns the outcome, so a refusal ends all ranks alike
         std::error_code ec;
-        const fs::path restartDir =
-            options_.restart.empty() ? fs::path() : options_.restart.parent_path().empty() ? fs::path(".") : options_.restart.parent_path();
+        const fs::path restartDir = options_.restart.empty()                 ? fs::path()
+                                    : options_.restart.parent_path().empty() ? fs::path(".")
+                                                                             : options_.restart.parent_path();
         const bool continuing = restartStep >= 0 && fs::exists(options_.outDir, ec) &&
                                 fs::equivalent(restartDir, options_.outDir, ec);
         const std::vector<std::string> cols = seriesColumns();
         std::vector<std::string> keptRows;
         std::string problem;
-        int failure = 0;  // 1 bad input, 2 output failure
+        int failure = 0; // 1 bad input, 2 output failure
         if (rank_ == 0) {
             try {
                 if (restartStep >= 0) {
@@ -244,17 +253,20 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
                     }
                 }
                 if (!continuing) {
-                    io::FolderRequest req{options_.outDir, options_.overwrite, {{"the scene file", sceneName_}}};
+                    io::FolderRequest req{
+                        options_.outDir, options_.overwrite, {{"the scene file", sceneName_}}};
                     if (!dem_.inputFile.empty()) req.inputs.emplace_back("the particle file", dem_.inputFile);
-                    if (!options_.restart.empty()) req.inputs.emplace_back("the restart checkpoint", options_.restart);
+                    if (!options_.restart.empty())
+                        req.inputs.emplace_back("the restart checkpoint", options_.restart);
                     const io::FolderPlan plan = io::prepareOutputFolder(req);
                     if (!plan.remove.empty())
-                        log::info(log::cat("--overwrite: removed the ", plan.remove.size(), " files of the earlier run in ",
-                                           options_.outDir.string(),
-                                           plan.kept.empty() ? std::string()
-                                                             : log::cat("; kept ", plan.kept.size(),
-                                                                        " entries lbdem did not write (", plan.kept.front(),
-                                                                        plan.kept.size() > 1 ? ", ..." : "", ")")));
+                        log::info(log::cat("--overwrite: removed the ", plan.remove.size(),
+                                           " files of the earlier run in ", options_.outDir.string(),
+                                           plan.kept.empty()
+                                               ? std::string()
+                                               : log::cat("; kept ", plan.kept.size(),
+                                                          " entries lbdem did not write (", plan.kept.front(),
+                                                          plan.kept.size() > 1 ? ", ..." : "", ")")));
                 }
             } catch (const io::OutputError& e) {
                 failure = 2;
@@ -269,7 +281,8 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         if (failure) throw SceneError(problem);
         snapshots_ = std::make_unique<io::SnapshotWriter>(comm_, options_.outDir);
         if (rank_ == 0) {
-            io::recordOutput(options_.outDir, {io::kManifestName, "run.json", "run.json.tmp", "series.csv", "series.csv.part"});
+            io::recordOutput(options_.outDir, {io::kManifestName, "run.json", "run.json.tmp", "series.csv",
+                                               "series.csv.part"});
             series_ = io::SeriesWriter(options_.outDir / "series.csv", cols, keptRows);
         }
         continuing_ = continuing;
@@ -285,8 +298,10 @@ double Simulation::estimatedBytesPerRank(double* cells, double* grains) const {
     // grain and its own share with contacts, bonds and history (about 1 kB a grain in all)
     double c = 0.0;
     if (setup_.fluid) {
-        for (int r = 0; r < ranks_; ++r) c = std::max(c, static_cast<double>(layout_.width(r) + 2) * (setup_.ny + 2));
-        if (blockLayout_) c = 1.5 * static_cast<double>(setup_.nx) * setup_.ny / ranks_;  // blocks: imbalance bound
+        for (int r = 0; r < ranks_; ++r)
+            c = std::max(c, static_cast<double>(layout_.width(r) + 2) * (setup_.ny + 2));
+        if (blockLayout_)
+            c = 1.5 * static_cast<double>(setup_.nx) * setup_.ny / ranks_; // blocks: imbalance bound
     }
     const double perCell = 144.0 + 32.0 + (coupled_ ? 20.0 : 0.0);
     const double g = dem_.enabled ? static_cast<double>(dem_.particles.size()) : 0.0;
@@ -312,13 +327,18 @@ void Simulation::checkMemory() const {
     MPI_Allreduce(MPI_IN_PLACE, &ratio, 1, MPI_DOUBLE, MPI_MAX, comm_);
     if (ratio <= 0.9) return;
     const std::string what =
-        setup_.fluid ? log::cat("domain.dx = ", setup_.dx, " m gives ", setup_.nx, " x ", setup_.ny, " cells, ", cells,
-                                " on the largest rank at about ", static_cast<int>(std::lround((need - grains * 1024.0) / std::max(cells, 1.0))),
-                                " bytes each")
-                     : std::string();
-    const std::string who = grains > 0 ? log::cat(setup_.fluid ? ", and " : "", grains, " grains (particles) at about 1 kB each") : "";
-    throw SceneError(log::cat(sceneName_, ": ", what, who, ": about ", need / 1e9, " GB per rank, ", needNode / 1e9, " GB for the ",
-                              onNode, " rank(s) on this node, more than 90 % of the memory available there (",
+        setup_.fluid
+            ? log::cat("domain.dx = ", setup_.dx, " m gives ", setup_.nx, " x ", setup_.ny, " cells, ", cells,
+                       " on the largest rank at about ",
+                       static_cast<int>(std::lround((need - grains * 1024.0) / std::max(cells, 1.0))),
+                       " bytes each")
+            : std::string();
+    const std::string who =
+        grains > 0 ? log::cat(setup_.fluid ? ", and " : "", grains, " grains (particles) at about 1 kB each")
+                   : "";
+    throw SceneError(log::cat(sceneName_, ": ", what, who, ": about ", need / 1e9, " GB per rank, ",
+                              needNode / 1e9, " GB for the ", onNode,
+                              " rank(s) on this node, more than 90 % of the memory available there (",
                               have / 1e9, " GB): use a larger domain.dx, fewer grains, or more nodes"));
 }
 
@@ -343,7 +363,7 @@ const coupling::CouplingStats* Simulation::couplingStats() const {
     if (coupling_) return &coupling_->stats();
     if (blockCouplings_.empty()) return nullptr;
     if (!blockStats_) blockStats_ = std::make_unique<coupling::CouplingStats>();
-    coupling::CouplingStats& t = *blockStats_;  // the counters of this rank's blocks, summed
+    coupling::CouplingStats& t = *blockStats_; // the counters of this rank's blocks, summed
     t = coupling::CouplingStats{};
     for (const auto& c : blockCouplings_) {
         const coupling::CouplingStats& b = c->stats();
@@ -351,7 +371,7 @@ const coupling::CouplingStats* Simulation::couplingStats() const {
         t.solidCells += b.solidCells;
         t.refilled += b.refilled;
         t.covered += b.covered;
-        t.remaps = b.remaps;  // every block maps at every step
+        t.remaps = b.remaps; // every block maps at every step
         t.fullRemaps = b.fullRemaps;
         t.columnsRemapped += b.columnsRemapped;
         t.discsMoved += b.discsMoved;
@@ -362,7 +382,9 @@ const coupling::CouplingStats* Simulation::couplingStats() const {
 std::string Simulation::summary() const {
     std::string s;
     if (setup_.fluid)
-        s += setup_.summary(ranks_, fluid_ || !blocks_.empty() ? fluidBytes() : static_cast<std::size_t>(estimatedBytesPerRank()));
+        s += setup_.summary(ranks_, fluid_ || !blocks_.empty()
+                                        ? fluidBytes()
+                                        : static_cast<std::size_t>(estimatedBytesPerRank()));
     else
         s += log::cat("  domain         ", setup_.length, " m x ", setup_.height,
                       " m, cells of dx = ", setup_.dx, " m\n  run            ", setup_.steps, " steps, ",
@@ -370,7 +392,8 @@ std::string Simulation::summary() const {
     if (dem_.enabled) s += dem_.summary();
     if (coupled_)
         s += log::cat("  coupling       hydraulic radius ", hydraulicRatio_, " r, ", substeps_,
-                      " DEM sub-steps per lattice step (DEM dt = ", dem_.dt, " s), ", rings_.size(), " fixed ring(s)\n");
+                      " DEM sub-steps per lattice step (DEM dt = ", dem_.dt, " s), ", rings_.size(),
+                      " fixed ring(s)\n");
     return s + decompositionSummary();
 }
 
@@ -391,10 +414,10 @@ void Simulation::initialise(const InitialState& state) {
     if (fluid_) fluid_->initialise(cell);
     for (auto& b : blocks_) b->initialise(cell);
     step_ = 0;
-    if (coupling_) {  // the particles' cells are solid from the start (mass bookkeeping, output)
+    if (coupling_) { // the particles' cells are solid from the start (mass bookkeeping, output)
         coupling_->remap(particles_->store(), fluid_->current(), neighbourBuilds_);
         coupling_->settleSolid(fluid_->current());
-        coupling_->clearMassBookkeeping();  // the initial cover is not a change of the fluid
+        coupling_->clearMassBookkeeping(); // the initial cover is not a change of the fluid
     }
     for (std::size_t k = 0; k < blockCouplings_.size(); ++k) {
         blockCouplings_[k]->remap(particles_->store(), blocks_[k]->current(), neighbourBuilds_);
@@ -509,10 +532,10 @@ void Simulation::advanceCoupled() {
 
 double Simulation::totalMass() {
     if (!setup_.fluid) return 0.0;
-    if (blockLayout_ && coupled_) {  // fluid cells only, one running sum per column (as columnMass)
-        const std::vector<double> sums = blockColumnSums(comm_, *blockLayout_, 1, [&](std::size_t k, double* s, int) {
-            blocks_[k]->continueMaskedColumnSums(s);
-        });
+    if (blockLayout_ && coupled_) { // fluid cells only, one running sum per column (as columnMass)
+        const std::vector<double> sums =
+            blockColumnSums(comm_, *blockLayout_, 1,
+                            [&](std::size_t k, double* s, int) { blocks_[k]->continueMaskedColumnSums(s); });
         double m = 0.0;
         for (double v : sums) m += v;
         return setup_.units().cellMass(m);
@@ -555,7 +578,8 @@ void Simulation::writeUnstableSnapshot() {
     try {
         const fs::path f = writeSnapshot("_unstable");
         if (rank_ == 0)
-            log::warn("the state at the trip is in " + f.string() + " (marked unstable, left out of the XDMF series)");
+            log::warn("the state at the trip is in " + f.string() +
+                      " (marked unstable, left out of the XDMF series)");
     } catch (const std::exception& e) {
         log::error(std::string("could not write the unstable snapshot: ") + e.what());
     }
@@ -611,7 +635,7 @@ void Simulation::checkHealth(double ulb) {
 void Simulation::writeSeriesRow() {
     ScopedStage t(timers_, Stage::Diagnostics);
     std::vector<double> row{time(), static_cast<double>(step_)};
-    if (watchdogSteps_ > 0 && step_ % watchdogSteps_ != 0) checkWatchdog();  // where and what, if it trips
+    if (watchdogSteps_ > 0 && step_ % watchdogSteps_ != 0) checkWatchdog(); // where and what, if it trips
     if (setup_.fluid) {
         const double mass = totalMass();
         int gx = 0, gy = 0;
@@ -627,9 +651,11 @@ void Simulation::writeSeriesRow() {
             couplingMass(covered, refilled);
             covered = u.cellMass(covered);
             refilled = u.cellMass(refilled);
-            row.insert(row.end(), {covered, refilled, (mass + covered - refilled - massInitial_) / massInitial_});
-            checkMassDrift((mass + covered - refilled - massInitial_) / massInitial_,
-                           "the relative mass drift with covered and refilled cells booked (mass_balance_drift)");
+            row.insert(row.end(),
+                       {covered, refilled, (mass + covered - refilled - massInitial_) / massInitial_});
+            checkMassDrift(
+                (mass + covered - refilled - massInitial_) / massInitial_,
+                "the relative mass drift with covered and refilled cells booked (mass_balance_drift)");
         }
     }
     if (particles_) {
@@ -651,9 +677,11 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     if (rank_ != 0 || options_.outDir.empty() || !setup_.output.enabled) return;
     io::JsonObject j;
     j.addString("program", "lbdem");
-    j.addString("manifest", io::kManifestName);  // the files lbdem wrote here (--overwrite removes those only)
+    j.addString("manifest", io::kManifestName); // the files lbdem wrote here (--overwrite removes those only)
     j.addString("status", status);
-    if (restarted_) j.addString("restarted_from", restartedFrom_.string()).addNumber("restarted_at_step", static_cast<double>(restartStep_));
+    if (restarted_)
+        j.addString("restarted_from", restartedFrom_.string())
+            .addNumber("restarted_at_step", static_cast<double>(restartStep_));
     if (options_.rebalances > 0) j.addNumber("rebalances", options_.rebalances);
     j.addString("scene_file", sceneName_);
     std::string cmd = "[";
@@ -671,10 +699,11 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
         for (int r = 0; r < ranks_; ++r)
             per += (r ? ", " : "") + std::to_string(blockLayout_->owned(r).size());
         std::string owners = "[";
-        for (int id = 0; id < blockLayout_->blocks(); ++id) owners += (id ? ", " : "") + std::to_string(blockLayout_->owner(id));
+        for (int id = 0; id < blockLayout_->blocks(); ++id)
+            owners += (id ? ", " : "") + std::to_string(blockLayout_->owner(id));
         j.addString("decomposition", "metis").addNumber("block", block_).add("blocks_per_rank", per + "]");
         j.addNumber("blocks_x", blockLayout_->blocksX()).addNumber("blocks_y", blockLayout_->blocksY());
-        j.add("block_owners", owners + "]");  // by block id = i * blocks_y + j
+        j.add("block_owners", owners + "]"); // by block id = i * blocks_y + j
     } else {
         j.addString("decomposition", "strips").add("strips", strips + "]");
     }
@@ -702,12 +731,18 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
         d.addNumber("skin", dem_.skin).addNumber("ghost_range", dem_.ghostRange);
         d.addNumber("reduced_gravity_y", dem_.reducedGravity[1]);
         if (coupled_) {
-            const auto& c = *couplingStats();  // this rank's, at the end of the run
-            d.addNumber("coupling_substeps", static_cast<double>(substeps_)).addNumber("hydraulic_radius", hydraulicRatio_).addNumber("remap_tolerance", remapTolerance_);
-            d.addNumber("rank0_remaps", static_cast<double>(c.remaps)).addNumber("rank0_full_remaps", static_cast<double>(c.fullRemaps));
-            d.addNumber("rank0_columns_remapped", static_cast<double>(c.columnsRemapped)).addNumber("rank0_discs_moved", static_cast<double>(c.discsMoved));
-            d.addNumber("rank0_links", static_cast<double>(c.links)).addNumber("rank0_solid_cells", static_cast<double>(c.solidCells));
-            d.addNumber("rank0_cells_refilled", static_cast<double>(c.refilled)).addNumber("rank0_cells_covered", static_cast<double>(c.covered));
+            const auto& c = *couplingStats(); // this rank's, at the end of the run
+            d.addNumber("coupling_substeps", static_cast<double>(substeps_))
+                .addNumber("hydraulic_radius", hydraulicRatio_)
+                .addNumber("remap_tolerance", remapTolerance_);
+            d.addNumber("rank0_remaps", static_cast<double>(c.remaps))
+                .addNumber("rank0_full_remaps", static_cast<double>(c.fullRemaps));
+            d.addNumber("rank0_columns_remapped", static_cast<double>(c.columnsRemapped))
+                .addNumber("rank0_discs_moved", static_cast<double>(c.discsMoved));
+            d.addNumber("rank0_links", static_cast<double>(c.links))
+                .addNumber("rank0_solid_cells", static_cast<double>(c.solidCells));
+            d.addNumber("rank0_cells_refilled", static_cast<double>(c.refilled))
+                .addNumber("rank0_cells_covered", static_cast<double>(c.covered));
         }
     }
     j.add("derived", d.str(2));
@@ -742,7 +777,7 @@ RunStats Simulation::run() {
     RunStats stats;
     stats.massInitial = massInitial_;
     if (!restarted_) {
-        if (watchdogSteps_ > 0) checkWatchdog();  // the initial state too
+        if (watchdogSteps_ > 0) checkWatchdog(); // the initial state too
         writeSnapshot();
         writeSeriesRow();
     }
@@ -755,25 +790,28 @@ RunStats Simulation::run() {
     const double start = wallSeconds();
     double lastReport = start, lastCheckpoint = start;
     auto poll = [&](double now, bool last, bool& timeForCheckpoint) {
-        int flags[2] = {signals::stopRequested(),
-                        checkpoints && rank_ == 0 && checkpointMinutes_ > 0 && now - lastCheckpoint >= 60.0 * checkpointMinutes_};
+        int flags[2] = {signals::stopRequested(), checkpoints && rank_ == 0 && checkpointMinutes_ > 0 &&
+                                                      now - lastCheckpoint >= 60.0 * checkpointMinutes_};
         MPI_Allreduce(MPI_IN_PLACE, flags, 2, MPI_INT, MPI_MAX, comm_);
         timeForCheckpoint = flags[1] != 0 && !last;
         if (last && flags[0] != 0)
-            log::result(log::cat("lbdem: ", signals::name(flags[0]), " received at the last step: the run is complete"));
+            log::result(log::cat("lbdem: ", signals::name(flags[0]),
+                                 " received at the last step: the run is complete"));
         return last ? 0 : flags[0];
     };
     auto stopBySignal = [&](int signal) {
         stats.stoppedBySignal = signal;
         if (checkpoints) stats.lastCheckpoint = writeCheckpoint();
-        log::result(log::cat("lbdem: ", signals::name(signal), " received: stopped at step ", step_, " (t = ", time(), " s)",
-                             checkpoints ? log::cat(" after writing ", stats.lastCheckpoint.string(), "; continue with --restart ",
-                                                    stats.lastCheckpoint.string())
-                                         : std::string(" (no output folder: no checkpoint)")));
+        log::result(log::cat(
+            "lbdem: ", signals::name(signal), " received: stopped at step ", step_, " (t = ", time(), " s)",
+            checkpoints ? log::cat(" after writing ", stats.lastCheckpoint.string(),
+                                   "; continue with --restart ", stats.lastCheckpoint.string())
+                        : std::string(" (no output folder: no checkpoint)")));
     };
     try {
         bool unusedDue = false;
-        if (const int signal = step_ < total ? poll(start, false, unusedDue) : 0; signal != 0) stopBySignal(signal);
+        if (const int signal = step_ < total ? poll(start, false, unusedDue) : 0; signal != 0)
+            stopBySignal(signal);
         while (step_ < total && !stats.stoppedBySignal) {
             advance();
             if (particles_ && dem_.checkBondsEvery > 0 && step_ % dem_.checkBondsEvery == 0) checkBonds();
@@ -787,7 +825,8 @@ RunStats Simulation::run() {
             if (step_ % seriesEvery == 0 || last) writeSeriesRow();
             if ((snapEvery > 0 && step_ % snapEvery == 0) || last) writeSnapshot();
             const double now = wallSeconds();
-            bool due = checkpoints && ((checkpointSteps_ > 0 && step_ % checkpointSteps_ == 0) || (last && checkpointAtEnd_));
+            bool due = checkpoints && ((checkpointSteps_ > 0 && step_ % checkpointSteps_ == 0) ||
+                                       (last && checkpointAtEnd_));
             int signal = 0;
             if (step_ % kPoll == 0 || last) {
                 bool timeForCheckpoint = false;
@@ -812,11 +851,13 @@ RunStats Simulation::run() {
                 lastReport = now;
                 const double rate = static_cast<double>(step_ - firstStep) / (now - start);
                 // the particle figures are those of the last series row (collective there)
-                log::info(log::cat("step ", step_, "/", total, "  t = ", time(), " s  wall ", std::setprecision(3),
-                                   now - start, " s  ", rate, " steps/s  ETA ", static_cast<double>(total - step_) / rate, " s",
-                                   particles_ ? log::cat("  eroded ", lastEroded_, "  intact bonds ", lastIntactBonds_,
-                                                         "  kinetic energy ", lastKinetic_, " J/m")
-                                              : std::string()));
+                log::info(log::cat("step ", step_, "/", total, "  t = ", time(), " s  wall ",
+                                   std::setprecision(3), now - start, " s  ", rate, " steps/s  ETA ",
+                                   static_cast<double>(total - step_) / rate, " s",
+                                   particles_
+                                       ? log::cat("  eroded ", lastEroded_, "  intact bonds ",
+                                                  lastIntactBonds_, "  kinetic energy ", lastKinetic_, " J/m")
+                                       : std::string()));
             }
             if (last) break;
         }
@@ -829,17 +870,22 @@ RunStats Simulation::run() {
     stats.wallSeconds = wallSeconds() - start;
     stats.steps = step_ - firstStep;
     stats.mlups = setup_.fluid && stats.wallSeconds > 0
-                      ? static_cast<double>(setup_.nx) * setup_.ny * static_cast<double>(stats.steps) / stats.wallSeconds / 1e6
+                      ? static_cast<double>(setup_.nx) * setup_.ny * static_cast<double>(stats.steps) /
+                            stats.wallSeconds / 1e6
                       : 0;
     stats.demSteps = stats.steps * substeps_;
     stats.particleSteps = static_cast<double>(totalParticles_) * static_cast<double>(stats.demSteps);
     stats.neighbourBuilds = neighbourBuilds_;
     if (particles_) checkBonds();
-    if (particles_ && !dem_.bedOutput.empty() && snapshots_ && !stats.stoppedBySignal && !stats.rebalance) writeBed();
+    if (particles_ && !dem_.bedOutput.empty() && snapshots_ && !stats.stoppedBySignal && !stats.rebalance)
+        writeBed();
     stats.massFinal = totalMass();
     stats.timers = timers_;
     series_.close();
-    writeRunJson(stats.stoppedBySignal ? "interrupted" : stats.rebalance ? "rebalancing" : "completed", &stats);
+    writeRunJson(stats.stoppedBySignal ? "interrupted"
+                 : stats.rebalance     ? "rebalancing"
+                                       : "completed",
+                 &stats);
     return stats;
 }
 

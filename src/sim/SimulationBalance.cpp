@@ -2,15 +2,14 @@
 // since the last check (the stages that are not exchanges, waits or output). If the largest
 // exceeds the mean by more than balance.threshold, the column costs are measured from the work
 // actually done: per column, cells x t_cell + solid links x t_link + circles mapped again x t_map +
-// grains x t_grain, the unit costs being the ranks' stage times over the work they did. If the strips these weights
-// give (each rank's share in proportion to its measured speed: work per compute second) are
-// predicted better by 2 %, the run writes a checkpoint and stops with RunStats::rebalance; the
-// caller (src/app/main.cpp) continues it from that checkpoint on the new strips. Lattice columns
-// and grains thus move between ranks through the restart path, which is bitwise exact at any
-// layout: the results are those of the unbalanced run (tests/mpi/balance.py). On METIS blocks the
-// same measurement gives each block its cost, METIS partitions the blocks on those costs (equal
-// shares: the ranks' speeds enter the prediction only), and the run continues on the new partition
-// the same way.
+// grains x t_grain, the unit costs being the ranks' stage times over the work they did. If the strips these
+// weights give (each rank's share in proportion to its measured speed: work per compute second) are predicted
+// better by 2 %, the run writes a checkpoint and stops with RunStats::rebalance; the caller
+// (src/app/main.cpp) continues it from that checkpoint on the new strips. Lattice columns and grains thus
+// move between ranks through the restart path, which is bitwise exact at any layout: the results are those of
+// the unbalanced run (tests/mpi/balance.py). On METIS blocks the same measurement gives each block its cost,
+// METIS partitions the blocks on those costs (equal shares: the ranks' speeds enter the prediction only), and
+// the run continues on the new partition the same way.
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -34,8 +33,7 @@ std::vector<double> rankSpeeds(double given, double compute, int rank, int ranks
 }
 
 // the largest over the mean of the ranks' predicted compute times, costOf(r) / speed[r]
-template <class CostOf>
-double predictedImbalance(const std::vector<double>& speed, CostOf costOf) {
+template <class CostOf> double predictedImbalance(const std::vector<double>& speed, CostOf costOf) {
     double worst = 0.0, all = 0.0;
     const int ranks = static_cast<int>(speed.size());
     for (int r = 0; r < ranks; ++r) {
@@ -74,11 +72,13 @@ bool Simulation::checkBalance(RunStats& stats) {
     // threshold 1: rebalance at every check whose strips would differ (tests)
     const bool always = balanceThreshold_ <= 1.0;
     if (!always && imbalance <= balanceThreshold_) {
-        log::info(log::cat("balance: step ", step_, ": measured imbalance ", imbalance, " (largest / mean compute time)"));
+        log::info(log::cat("balance: step ", step_, ": measured imbalance ", imbalance,
+                           " (largest / mean compute time)"));
         return false;
     }
-    if (blockLayout_) {  // the frames' boundary passes and copies apart: a cost per block
-        const double times[5] = {since({Stage::Interior, Stage::Edges}), linkT, mapT, demT, since({Stage::Boundaries})};
+    if (blockLayout_) { // the frames' boundary passes and copies apart: a cost per block
+        const double times[5] = {since({Stage::Interior, Stage::Edges}), linkT, mapT, demT,
+                                 since({Stage::Boundaries})};
         return checkBlockBalance(stats, times, compute, imbalance, always);
     }
 
@@ -104,9 +104,10 @@ bool Simulation::checkBalance(RunStats& stats) {
     if (particles_) {
         const dem::ParticleStore& s = particles_->store();
         for (int i = 0; i < s.owned(); ++i)
-            grains[std::clamp(static_cast<int>(s.x[i] / setup_.dx), 0, nx - 1)] += static_cast<double>(substeps_);
+            grains[std::clamp(static_cast<int>(s.x[i] / setup_.dx), 0, nx - 1)] +=
+                static_cast<double>(substeps_);
     }
-    double* totals = grains + nx;  // this rank's times and work, summed over the ranks below
+    double* totals = grains + nx; // this rank's times and work, summed over the ranks below
     totals[0] = fluidT;
     totals[1] = linkT;
     totals[2] = mapT;
@@ -126,7 +127,8 @@ bool Simulation::checkBalance(RunStats& stats) {
                  tMap = unit(totals[2], totals[6]), tGrain = unit(totals[3], totals[7]);
     std::vector<double> weights(static_cast<std::size_t>(nx));
     for (int x = 0; x < nx; ++x)
-        weights[static_cast<std::size_t>(x)] = tCell * cells[x] + tLink * links[x] + tMap * moved[x] + tGrain * grains[x];
+        weights[static_cast<std::size_t>(x)] =
+            tCell * cells[x] + tLink * links[x] + tMap * moved[x] + tGrain * grains[x];
 
     auto strip = [&](const StripLayout& l, int r) {
         double c = 0.0;
@@ -141,8 +143,10 @@ bool Simulation::checkBalance(RunStats& stats) {
     if (particles_) minWidth = std::max(minWidth, static_cast<int>(std::ceil(dem_.ghostRange / setup_.dx)));
     StripLayout better(nx, ranks_, weights, std::min(minWidth, nx / ranks_), speed);
     const double before = predicted(layout_), after = predicted(better);
-    log::info(log::cat("balance: step ", step_, ": measured imbalance ", imbalance, " (largest / mean compute time), "
-                       "predicted ", before, " now and ", after, " on strips ", better.describe()));
+    log::info(log::cat("balance: step ", step_, ": measured imbalance ", imbalance,
+                       " (largest / mean compute time), "
+                       "predicted ",
+                       before, " now and ", after, " on strips ", better.describe()));
     if (better.starts() == layout_.starts() || (!always && after > 0.98 * before)) return false;
     stats.columnWeights = std::move(weights);
     stats.rankShares = speed;
@@ -178,7 +182,7 @@ bool Simulation::checkBlockBalance(RunStats& stats, const double* times, double 
             grains[blockLayout_->blockAt(x, y)] += static_cast<double>(substeps_);
         }
     }
-    double* totals = grains + nb;  // the ranks' times and work, summed
+    double* totals = grains + nb; // the ranks' times and work, summed
     for (int q = 0; q < 4; ++q) totals[q] = times[q];
     totals[8] = times[4];
     for (int id : mine) {
@@ -191,7 +195,8 @@ bool Simulation::checkBlockBalance(RunStats& stats, const double* times, double 
     MPI_Allreduce(MPI_IN_PLACE, work.data(), static_cast<int>(work.size()), MPI_DOUBLE, MPI_SUM, comm_);
     auto unit = [](double t, double n) { return n > 0 ? t / n : 0.0; };
     const double tCell = unit(totals[0], totals[4]), tLink = unit(totals[1], totals[5]),
-                 tMap = unit(totals[2], totals[6]), tGrain = unit(totals[3], totals[7]), tFrame = unit(totals[8], totals[9]);
+                 tMap = unit(totals[2], totals[6]), tGrain = unit(totals[3], totals[7]),
+                 tFrame = unit(totals[8], totals[9]);
     std::vector<double> weights(static_cast<std::size_t>(nb));
     for (int b = 0; b < nb; ++b)
         weights[static_cast<std::size_t>(b)] =
@@ -206,18 +211,20 @@ bool Simulation::checkBlockBalance(RunStats& stats, const double* times, double 
         return predictedImbalance(speed, [&](int r) { return blocks(l, r); });
     };
     // the ranks' speeds enter the prediction, not the partition: METIS gives every rank an equal share
-    const BlockLayout better(setup_.nx, setup_.ny, block_, ranks_, blockLayout_->periodicX(), blockLayout_->periodicY(),
-                             weights, {});
+    const BlockLayout better(setup_.nx, setup_.ny, block_, ranks_, blockLayout_->periodicX(),
+                             blockLayout_->periodicY(), weights, {});
     const double before = predicted(*blockLayout_), after = predicted(better);
     bool same = true;
     for (int b = 0; b < nb && same; ++b) same = better.owner(b) == blockLayout_->owner(b);
     std::string counts;
     for (int r = 0; r < ranks_; ++r) counts += log::cat(r ? " " : "", better.owned(r).size());
-    log::info(log::cat("balance: step ", step_, ": measured imbalance ", imbalance, " (largest / mean compute time), "
-                       "predicted ", before, " now and ", after, " on METIS blocks by rank ", counts));
+    log::info(log::cat("balance: step ", step_, ": measured imbalance ", imbalance,
+                       " (largest / mean compute time), "
+                       "predicted ",
+                       before, " now and ", after, " on METIS blocks by rank ", counts));
     if (same || (!always && after > 0.98 * before)) return false;
     stats.blockWeights = std::move(weights);
-    stats.rankShares.clear();  // equal shares (speeds made the partitions oscillate: docs/scaling.md)
+    stats.rankShares.clear(); // equal shares (speeds made the partitions oscillate: docs/scaling.md)
     stats.imbalance = imbalance;
     stats.predictedImbalance = after;
     return true;

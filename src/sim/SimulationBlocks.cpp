@@ -28,17 +28,18 @@ void Simulation::readDecompositionSetup(const Scene& scene) {
     const double grainCost = d.number("grain_cost", 400.0, Range::closed(0.0, 1e7));
     if (kind != "metis") return;
     try {
-        std::vector<std::pair<double, double>> grains;  // coupled: the initial grain centres, in cells
+        std::vector<std::pair<double, double>> grains; // coupled: the initial grain centres, in cells
         if (coupled_)
-            for (const dem::ParticleSpec& p : dem_.particles) grains.push_back({p.x / setup_.dx, p.y / setup_.dx});
-        if (!options_.blockWeights.empty())  // a rebalance: the costs measured so far
-            blockLayout_ = std::make_unique<BlockLayout>(setup_.nx, setup_.ny, block_, ranks_,
-                                                         setup_.boundaries.periodicX(), setup_.boundaries.periodicY(),
-                                                         options_.blockWeights, options_.rankShares);
+            for (const dem::ParticleSpec& p : dem_.particles)
+                grains.push_back({p.x / setup_.dx, p.y / setup_.dx});
+        if (!options_.blockWeights.empty()) // a rebalance: the costs measured so far
+            blockLayout_ = std::make_unique<BlockLayout>(
+                setup_.nx, setup_.ny, block_, ranks_, setup_.boundaries.periodicX(),
+                setup_.boundaries.periodicY(), options_.blockWeights, options_.rankShares);
         else
-            blockLayout_ =
-                std::make_unique<BlockLayout>(setup_.nx, setup_.ny, block_, ranks_, setup_.boundaries.periodicX(),
-                                              setup_.boundaries.periodicY(), grains, grainCost);
+            blockLayout_ = std::make_unique<BlockLayout>(setup_.nx, setup_.ny, block_, ranks_,
+                                                         setup_.boundaries.periodicX(),
+                                                         setup_.boundaries.periodicY(), grains, grainCost);
     } catch (const std::invalid_argument& e) {
         d.fail("block", std::string(e.what()) + ": use a smaller block or fewer ranks");
     }
@@ -113,7 +114,8 @@ void Simulation::advanceCoupledBlocks() {
     const std::size_t n = blocks_.size();
     for (std::size_t k = 0; k < n; ++k) blockFields_[k] = &blocks_[k]->current();
     const double t0 = wallSeconds();
-    for (std::size_t k = 0; k < n; ++k) blockCouplings_[k]->remap(store, blocks_[k]->current(), neighbourBuilds_);
+    for (std::size_t k = 0; k < n; ++k)
+        blockCouplings_[k]->remap(store, blocks_[k]->current(), neighbourBuilds_);
     const double t1 = wallSeconds();
     timers_.add(Stage::SolidMap, t1 - t0);
     blockHalo_->start(blockFields_);
@@ -145,7 +147,8 @@ void Simulation::advanceCoupledBlocks() {
     timers_.add(Stage::Interior, t5 - t4);
     blockLoads_.clear();
     for (const auto& c : blockCouplings_)
-        blockLoads_.push_back({&c->forces(), &c->split(), &c->splitFirst(), &c->splitCount(), &c->linkLoads(), c->frame().y0});
+        blockLoads_.push_back(
+            {&c->forces(), &c->split(), &c->splitFirst(), &c->splitCount(), &c->linkLoads(), c->frame().y0});
     const UnitConverter u = setup_.units();
     exchange_->reduceHydroBlocks(*particles_, blockLoads_, u.forceToSI(1.0), u.forceToSI(1.0) * setup_.dx);
     timers_.add(Stage::ForceReduce, wallSeconds() - t5);
@@ -165,9 +168,10 @@ void Simulation::couplingMass(double& covered, double& refilled) {
         return;
     }
     const int nx = setup_.nx;
-    const std::vector<double> sums = blockColumnSums(comm_, *blockLayout_, 2, [&](std::size_t k, double* s, int stride) {
-        blockCouplings_[k]->continueMassColumns(s, s + stride);
-    });
+    const std::vector<double> sums =
+        blockColumnSums(comm_, *blockLayout_, 2, [&](std::size_t k, double* s, int stride) {
+            blockCouplings_[k]->continueMassColumns(s, s + stride);
+        });
     for (int x = 0; x < nx; ++x) {
         covered += sums[static_cast<std::size_t>(x)];
         refilled += sums[static_cast<std::size_t>(nx + x)];
@@ -178,7 +182,8 @@ void Simulation::couplingMassPlane(bool refilled, std::vector<double>& plane) co
     plane.clear();
     auto take = [&](const coupling::SolidCoupling& c, int row) {
         const std::vector<double>& m = refilled ? c.stats().refilledMass : c.stats().coveredMass;
-        const std::size_t nx = static_cast<std::size_t>(c.frame().nx), ny = static_cast<std::size_t>(c.frame().ny);
+        const std::size_t nx = static_cast<std::size_t>(c.frame().nx),
+                          ny = static_cast<std::size_t>(c.frame().ny);
         for (std::size_t x = 0; x < nx; ++x) plane.push_back(m[x * ny + static_cast<std::size_t>(row)]);
     };
     if (coupling_)
@@ -188,7 +193,8 @@ void Simulation::couplingMassPlane(bool refilled, std::vector<double>& plane) co
 
 std::vector<double> Simulation::couplingMassCells(std::size_t block, const std::vector<double>& plane) const {
     const coupling::SolidCoupling& c = coupling_ ? *coupling_ : *blockCouplings_[block];
-    const std::size_t nx = static_cast<std::size_t>(c.frame().nx), ny = static_cast<std::size_t>(c.frame().ny);
+    const std::size_t nx = static_cast<std::size_t>(c.frame().nx),
+                      ny = static_cast<std::size_t>(c.frame().ny);
     std::vector<double> cells(nx * ny);
     std::size_t k = 0;
     if (coupling_) {
@@ -196,10 +202,12 @@ std::vector<double> Simulation::couplingMassCells(std::size_t block, const std::
             for (std::size_t x = 0; x < nx; ++x) cells[x * ny + y] = plane[k++];
         return cells;
     }
-    for (const RowRun& run : rowRuns_) {  // the plane's runs in order; block `block`'s rows among them
-        const std::size_t w = static_cast<std::size_t>(blocks_[static_cast<std::size_t>(run.block)]->frame().nx);
+    for (const RowRun& run : rowRuns_) { // the plane's runs in order; block `block`'s rows among them
+        const std::size_t w =
+            static_cast<std::size_t>(blocks_[static_cast<std::size_t>(run.block)]->frame().nx);
         if (static_cast<std::size_t>(run.block) == block)
-            for (std::size_t x = 0; x < w; ++x) cells[x * ny + static_cast<std::size_t>(run.row)] = plane[k + x];
+            for (std::size_t x = 0; x < w; ++x)
+                cells[x * ny + static_cast<std::size_t>(run.row)] = plane[k + x];
         k += w;
     }
     return cells;

@@ -18,13 +18,13 @@
 // the next remap makes the same choices. This holds at any rank count.
 #include <algorithm>
 #include <cmath>
-#include <deque>
-#include <map>
-#include <type_traits>
 #include <csignal>
 #include <cstring>
+#include <deque>
 #include <iomanip>
+#include <map>
 #include <sstream>
+#include <type_traits>
 
 #include "decomposition/Reduction.hpp"
 #include "lbdem/core/Log.hpp"
@@ -57,10 +57,10 @@ constexpr const char* kPopulation[9] = {"f0", "f1", "f2", "f3", "f4", "f5", "f6"
 // writer and the reader use this one list).
 template <class Store> auto stateArrays(Store& s) {
     using Array = std::conditional_t<std::is_const_v<Store>, const std::vector<double>, std::vector<double>>;
-    return std::vector<std::pair<const char*, Array*>>{{"x", &s.x},   {"y", &s.y},   {"vx", &s.vx},   {"vy", &s.vy},   {"omega", &s.w},
-            {"r", &s.r},   {"fx", &s.fx}, {"fy", &s.fy},   {"torque", &s.t}, {"hx", &s.hx},
-            {"hy", &s.hy}, {"ht", &s.ht}, {"dvx", &s.dvx}, {"dvy", &s.dvy}, {"dw", &s.dw},
-            {"x0", &s.x0}, {"y0", &s.y0}};
+    return std::vector<std::pair<const char*, Array*>>{
+        {"x", &s.x},     {"y", &s.y},     {"vx", &s.vx},    {"vy", &s.vy}, {"omega", &s.w}, {"r", &s.r},
+        {"fx", &s.fx},   {"fy", &s.fy},   {"torque", &s.t}, {"hx", &s.hx}, {"hy", &s.hy},   {"ht", &s.ht},
+        {"dvx", &s.dvx}, {"dvy", &s.dvy}, {"dw", &s.dw},    {"x0", &s.x0}, {"y0", &s.y0}};
 }
 std::int64_t asInt(std::uint64_t v) {
     std::int64_t r;
@@ -99,11 +99,12 @@ fs::path Simulation::writeCheckpoint() {
                 populationPlane(i, plane);
                 w.lattice(kPopulation[i], plane, setup_.ny, setup_.nx, boxes);
             }
-            if (coupled_) {  // the map's layout, and the cumulative mass bookkeeping per cell
-                w.attribute("map_layout", static_cast<std::int64_t>(
-                                              coupling_ ? coupling_->mappedLayout()
-                                                        : (blockCouplings_.empty() ? neighbourBuilds_
-                                                                                   : blockCouplings_[0]->mappedLayout())));
+            if (coupled_) { // the map's layout, and the cumulative mass bookkeeping per cell
+                w.attribute("map_layout",
+                            static_cast<std::int64_t>(
+                                coupling_ ? coupling_->mappedLayout()
+                                          : (blockCouplings_.empty() ? neighbourBuilds_
+                                                                     : blockCouplings_[0]->mappedLayout())));
                 couplingMassPlane(false, plane);
                 w.lattice("covered_mass", plane, setup_.ny, setup_.nx, boxes);
                 couplingMassPlane(true, plane);
@@ -119,7 +120,7 @@ fs::path Simulation::writeCheckpoint() {
                 motion[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(s.motion[i]);
                 eroded[static_cast<std::size_t>(i)] = s.eroded[i];
             }
-            std::deque<std::vector<double>> cols;  // stable addresses for the table columns
+            std::deque<std::vector<double>> cols; // stable addresses for the table columns
             std::vector<io::TableColumn> tc{{"id", nullptr, &ids, "", 1},
                                             {"kind", nullptr, &motion, "", 1},
                                             {"eroded", nullptr, &eroded, "", 1}};
@@ -141,18 +142,22 @@ fs::path Simulation::writeCheckpoint() {
             if (coupled_) {
                 for (int q = 0; q < 5; ++q) cols.emplace_back(nn);
                 const std::size_t b = cols.size() - 5;
-                for (int i = 0; i < n; ++i) {  // blocks: one that follows the particle (all map it alike)
+                for (int i = 0; i < n; ++i) { // blocks: one that follows the particle (all map it alike)
                     const coupling::SolidCoupling* c = coupling_.get();
                     for (std::size_t k = 0; !c && k < blockCouplings_.size(); ++k)
                         if (blockCouplings_[k]->sees(i)) c = blockCouplings_[k].get();
-                    if (!c) throw std::logic_error("checkpoint: no block of this rank follows its particle " +
-                                                   std::to_string(s.id[i]));
+                    if (!c)
+                        throw std::logic_error("checkpoint: no block of this rank follows its particle " +
+                                               std::to_string(s.id[i]));
                     const auto m = c->mapped(i);
                     const double v[5] = {m.x, m.y, m.ux, m.uy, m.w};
-                    for (int q = 0; q < 5; ++q) cols[b + static_cast<std::size_t>(q)][static_cast<std::size_t>(i)] = v[q];
+                    for (int q = 0; q < 5; ++q)
+                        cols[b + static_cast<std::size_t>(q)][static_cast<std::size_t>(i)] = v[q];
                 }
                 const char* names[5] = {"map_x", "map_y", "map_ux", "map_uy", "map_omega"};
-                for (int q = 0; q < 5; ++q) tc.push_back({names[q], &cols[b + static_cast<std::size_t>(q)], nullptr, "lattice units", 1});
+                for (int q = 0; q < 5; ++q)
+                    tc.push_back(
+                        {names[q], &cols[b + static_cast<std::size_t>(q)], nullptr, "lattice units", 1});
             }
             w.table({"particles", totalParticles_, &ids, tc});
 
@@ -183,7 +188,9 @@ fs::path Simulation::writeCheckpoint() {
                 tension.push_back(q.tension);
                 shear.push_back(q.shear);
             }
-            w.table({"pairs", total, &rows,
+            w.table({"pairs",
+                     total,
+                     &rows,
                      {{"lo", nullptr, &lo, "", 1},
                       {"hi", nullptr, &hi, "", 1},
                       {"bond_id", nullptr, &bondId, "", 1},
@@ -198,7 +205,8 @@ fs::path Simulation::writeCheckpoint() {
             const auto& broken = particles_->brokenBonds();
             std::vector<int> isBroken(static_cast<std::size_t>(totalBonds_) + 1, 0);
             for (const auto& b : broken) isBroken[static_cast<std::size_t>(b.bondId) + 1] = 1;
-            MPI_Allreduce(MPI_IN_PLACE, isBroken.data(), static_cast<int>(isBroken.size()), MPI_INT, MPI_SUM, comm_);
+            MPI_Allreduce(MPI_IN_PLACE, isBroken.data(), static_cast<int>(isBroken.size()), MPI_INT, MPI_SUM,
+                          comm_);
             for (std::size_t k = 1; k < isBroken.size(); ++k) isBroken[k] += isBroken[k - 1];
             total = isBroken.back();
             std::vector<std::int64_t> bRows, bId, bLo, bHi;
@@ -212,7 +220,9 @@ fs::path Simulation::writeCheckpoint() {
                 bS.push_back(broken[k].shear);
                 bTime.push_back(broken[k].time);
             }
-            w.table({"broken_bonds", total, &bRows,
+            w.table({"broken_bonds",
+                     total,
+                     &bRows,
                      {{"bond_id", nullptr, &bId, "", 1},
                       {"lo", nullptr, &bLo, "", 1},
                       {"hi", nullptr, &bHi, "", 1},
@@ -227,7 +237,8 @@ fs::path Simulation::writeCheckpoint() {
         const auto all = io::listCheckpoints(options_.outDir);
         for (std::size_t k = 0; k + static_cast<std::size_t>(checkpointKeep_) < all.size(); ++k) {
             std::error_code ec;
-            if (io::isRecorded(options_.outDir, all[k].filename().string()))  // never a file lbdem did not write
+            if (io::isRecorded(options_.outDir,
+                               all[k].filename().string())) // never a file lbdem did not write
                 fs::remove(all[k], ec);
         }
     }
@@ -239,25 +250,27 @@ void Simulation::checkRestart(const io::CheckpointReader& r) const {
     const fs::path& file = r.file();
     auto same = [&](const char* what, double have, double want) {
         if (have != want)
-            throw SceneError(log::cat("--restart: ", file.string(), " was written for ", what, " = ", have,
-                                      ", this scene gives ", want,
-                                      ": restart with the scene (and --set values) the checkpoint was written with"));
+            throw SceneError(log::cat(
+                "--restart: ", file.string(), " was written for ", what, " = ", have, ", this scene gives ",
+                want, ": restart with the scene (and --set values) the checkpoint was written with"));
     };
     // every other key of the scene must be the one the checkpoint was written with; the run's
     // length, output, checkpoints, balance, decomposition and watchdog may change
-    const auto differ = io::sceneDifferences(
-        r.text("scene"), resolvedScene_,
-        {"run.end_time", "run.steps", "output.", "checkpoint.", "balance.", "decomposition.", "watchdog.", "scene."});
+    const auto differ = io::sceneDifferences(r.text("scene"), resolvedScene_,
+                                             {"run.end_time", "run.steps", "output.", "checkpoint.",
+                                              "balance.", "decomposition.", "watchdog.", "scene."});
     if (!differ.empty()) {
         std::string list;
         for (std::size_t k = 0; k < differ.size() && k < 8; ++k) list += "\n  " + differ[k];
         if (differ.size() > 8) list += log::cat("\n  ... and ", differ.size() - 8, " more");
-        throw SceneError("--restart: " + file.string() + " was written with another scene; these keys differ:" + list +
-                         "\nrestart with the scene (and --set values) the checkpoint was written with (only run.end_time, "
-                         "output.*, checkpoint.*, balance.*, decomposition.* and watchdog.* may change)");
+        throw SceneError(
+            "--restart: " + file.string() + " was written with another scene; these keys differ:" + list +
+            "\nrestart with the scene (and --set values) the checkpoint was written with (only run.end_time, "
+            "output.*, checkpoint.*, balance.*, decomposition.* and watchdog.* may change)");
     }
     same("a fluid (has_fluid)", static_cast<double>(r.integer("has_fluid")), setup_.fluid ? 1.0 : 0.0);
-    same("particles (has_particles)", static_cast<double>(r.integer("has_particles")), particles_ ? 1.0 : 0.0);
+    same("particles (has_particles)", static_cast<double>(r.integer("has_particles")),
+         particles_ ? 1.0 : 0.0);
     same("the lattice width nx", static_cast<double>(r.integer("nx")), setup_.nx);
     same("the lattice height ny", static_cast<double>(r.integer("ny")), setup_.ny);
     same("dx", r.number("dx"), setup_.dx);
@@ -267,7 +280,8 @@ void Simulation::checkRestart(const io::CheckpointReader& r) const {
     if (step < 0 || step > setup_.steps)
         throw SceneError(log::cat("--restart: ", file.string(), " says it was written at step ", step,
                                   ", outside this run's steps [0, ", setup_.steps, "]",
-                                  step > setup_.steps ? " (its end: raise run.end_time to continue)" : " (a damaged file)"));
+                                  step > setup_.steps ? " (its end: raise run.end_time to continue)"
+                                                      : " (a damaged file)"));
 
     if (particles_) {
         same("the particle count", static_cast<double>(r.integer("particles")),
@@ -287,23 +301,25 @@ void Simulation::restore(const fs::path& file) {
     try {
         checkRestart(r);
         if (r.text("scene") != resolvedScene_)
-            log::warn("--restart: the scene differs from the one " + file.string() +
-                      " was written with (e.g. run.end_time or output); the lattice, the particles and the bond "
-                      "strength are the same");
+            log::warn(
+                "--restart: the scene differs from the one " + file.string() +
+                " was written with (e.g. run.end_time or output); the lattice, the particles and the bond "
+                "strength are the same");
         step_ = static_cast<long>(r.integer("step"));
         massInitial_ = r.number("mass_initial");
         neighbourBuilds_ = static_cast<long>(r.integer("neighbour_builds"));
         if (particles_) restoreParticles(r);
         if (setup_.fluid) {
             const std::vector<io::FieldBox> boxes = fieldBoxes();
-            for (int i = 0; i < d2q9::Q; ++i) setPopulationPlane(i, r.lattice(kPopulation[i], setup_.ny, setup_.nx, boxes));
+            for (int i = 0; i < d2q9::Q; ++i)
+                setPopulationPlane(i, r.lattice(kPopulation[i], setup_.ny, setup_.nx, boxes));
             if (coupled_) {
                 const dem::ParticleStore& s = particles_->store();
                 std::vector<coupling::SolidCoupling::MappedDisc> discs(static_cast<std::size_t>(s.size()));
                 const auto ids = r.i64("particles/id");
                 std::vector<std::vector<double>> m;
-                for (const char* name : {"particles/map_x", "particles/map_y", "particles/map_ux", "particles/map_uy",
-                                         "particles/map_omega"})
+                for (const char* name : {"particles/map_x", "particles/map_y", "particles/map_ux",
+                                         "particles/map_uy", "particles/map_omega"})
                     m.push_back(r.f64(name));
                 std::vector<std::size_t> row(ids.size());
                 for (std::size_t k = 0; k < ids.size(); ++k) row[static_cast<std::size_t>(ids[k])] = k;
@@ -318,7 +334,8 @@ void Simulation::restore(const fs::path& file) {
                     coupling_->restore(s, fluid_->current(), mapLayout, discs, couplingMassCells(0, covered),
                                        couplingMassCells(0, refilled));
                 for (std::size_t k = 0; k < blockCouplings_.size(); ++k)
-                    blockCouplings_[k]->restore(s, blocks_[k]->current(), mapLayout, discs, couplingMassCells(k, covered),
+                    blockCouplings_[k]->restore(s, blocks_[k]->current(), mapLayout, discs,
+                                                couplingMassCells(k, covered),
                                                 couplingMassCells(k, refilled));
             }
         }
@@ -360,20 +377,24 @@ void Simulation::restoreParticles(const io::CheckpointReader& r) {
         col[name] = r.f64(std::string("particles/") + name);
         for (std::size_t k = 0; k < col[name].size(); ++k)
             if (!std::isfinite(col[name][k]))
-                throw SceneError(log::cat("--restart: ", r.file().string(), ": /particles/", name, " of particle row ", k,
-                                          " is ", col[name][k], ": the checkpoint of a run that went unstable, or a damaged "
+                throw SceneError(log::cat("--restart: ", r.file().string(), ": /particles/", name,
+                                          " of particle row ", k, " is ", col[name][k],
+                                          ": the checkpoint of a run that went unstable, or a damaged "
                                           "file; it cannot be continued"));
     }
     const auto wxi = r.f64("particles/wall_xi"), wth = r.f64("particles/wall_theta");
     const std::size_t n = ids.size();
     for (const auto& [name, c] : col)
-        if (c.size() != n) throw std::runtime_error(r.file().string() + ": /particles/" + name + " differs in length");
-    if (static_cast<long>(n) != totalParticles_ || wxi.size() != n * dem::kWalls || wth.size() != n * dem::kWalls)
-        throw std::runtime_error(r.file().string() + ": /particles does not hold " + std::to_string(totalParticles_) +
-                                 " particles");
+        if (c.size() != n)
+            throw std::runtime_error(r.file().string() + ": /particles/" + name + " differs in length");
+    if (static_cast<long>(n) != totalParticles_ || wxi.size() != n * dem::kWalls ||
+        wth.size() != n * dem::kWalls)
+        throw std::runtime_error(r.file().string() + ": /particles does not hold " +
+                                 std::to_string(totalParticles_) + " particles");
     const auto& x0 = col.at("x0");
     const auto& y0 = col.at("y0");
-    // owners as of the last neighbour build; the build's positions first (ghosts and pair list as it made them)
+    // owners as of the last neighbour build; the build's positions first (ghosts and pair list as it made
+    // them)
     std::vector<int> owner(n, -1);
     for (std::size_t k = 0; k < n; ++k) {
         if (ids[k] < 0 || ids[k] >= static_cast<std::int64_t>(n))
@@ -397,7 +418,8 @@ void Simulation::restoreParticles(const io::CheckpointReader& r) {
         for (const auto& [name, a] : stateArrays(s))
             if (std::string(name) != "x" && std::string(name) != "y") (*a)[i] = col.at(name)[k];
         for (int w = 0; w < dem::kWalls; ++w)
-            s.wallHistory[i * dem::kWalls + static_cast<std::size_t>(w)] = {wxi[k * dem::kWalls + w], wth[k * dem::kWalls + w]};
+            s.wallHistory[i * dem::kWalls + static_cast<std::size_t>(w)] = {wxi[k * dem::kWalls + w],
+                                                                            wth[k * dem::kWalls + w]};
     }
     // the pair records of the pairs this rank owns: min(owner of lo, owner of hi)
     {
@@ -408,9 +430,12 @@ void Simulation::restoreParticles(const io::CheckpointReader& r) {
         auto& pairs = p.pairs();
         pairs.clear();
         for (std::size_t k = 0; k < lo.size(); ++k) {
-            if (lo[k] < 0 || hi[k] < 0 || lo[k] >= static_cast<std::int64_t>(n) || hi[k] >= static_cast<std::int64_t>(n))
+            if (lo[k] < 0 || hi[k] < 0 || lo[k] >= static_cast<std::int64_t>(n) ||
+                hi[k] >= static_cast<std::int64_t>(n))
                 throw std::runtime_error(r.file().string() + ": /pairs holds a particle id out of range");
-            if (std::min(owner[static_cast<std::size_t>(lo[k])], owner[static_cast<std::size_t>(hi[k])]) != rank_) continue;
+            if (std::min(owner[static_cast<std::size_t>(lo[k])], owner[static_cast<std::size_t>(hi[k])]) !=
+                rank_)
+                continue;
             Pair q;
             q.lo = lo[k];
             q.hi = hi[k];
@@ -422,8 +447,10 @@ void Simulation::restoreParticles(const io::CheckpointReader& r) {
             q.shear = shear[k];
             pairs.push_back(q);
         }
-        const auto bId = r.i64("broken_bonds/bond_id"), bLo = r.i64("broken_bonds/lo"), bHi = r.i64("broken_bonds/hi");
-        const auto bT = r.f64("broken_bonds/tension"), bS = r.f64("broken_bonds/shear"), bTime = r.f64("broken_bonds/time");
+        const auto bId = r.i64("broken_bonds/bond_id"), bLo = r.i64("broken_bonds/lo"),
+                   bHi = r.i64("broken_bonds/hi");
+        const auto bT = r.f64("broken_bonds/tension"), bS = r.f64("broken_bonds/shear"),
+                   bTime = r.f64("broken_bonds/time");
         std::vector<dem::BrokenBond> broken;
         for (std::size_t k = 0; k < bId.size(); ++k) {
             if (bLo[k] < 0 || bLo[k] >= static_cast<std::int64_t>(n)) continue;

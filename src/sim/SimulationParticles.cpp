@@ -121,8 +121,8 @@ std::vector<double> Simulation::trackedState() {
         for (std::size_t k = 0; k < dem_.track.size(); ++k) {
             if (s.id[i] != dem_.track[k]) continue;
             double* v = local.data() + k * static_cast<std::size_t>(per);
-            const double q[11] = {s.x[i], s.y[i], s.vx[i], s.vy[i], s.w[i], s.fx[i], s.fy[i], s.t[i],
-                                  s.hx[i], s.hy[i], s.ht[i]};
+            const double q[11] = {s.x[i],  s.y[i], s.vx[i], s.vy[i], s.w[i], s.fx[i],
+                                  s.fy[i], s.t[i], s.hx[i], s.hy[i], s.ht[i]};
             std::copy(q, q + per, v);
         }
     // one rank holds each value, the others add zeros: exact
@@ -155,7 +155,7 @@ void Simulation::checkBonds() {
 
 int Simulation::findBadParticle() const {
     const dem::ParticleStore& s = particles_->store();
-    const double margin = periodicParticles_ ? -dem_.ghostRange : 0.0;  // periodic x: stay clear of the wrap
+    const double margin = periodicParticles_ ? -dem_.ghostRange : 0.0; // periodic x: stay clear of the wrap
     for (int i = 0; i < s.owned(); ++i)
         if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.vx[i]) ||
             !std::isfinite(s.vy[i]) || !std::isfinite(s.w[i]) || s.x[i] < -s.r[i] - margin ||
@@ -176,8 +176,9 @@ void Simulation::checkParticles() {
           << ") m with velocity (" << s.vx[bad] << ", " << s.vy[bad]
           << ") m/s is non-finite or outside the domain [0, " << setup_.length << "] x [0, " << setup_.height
           << "] m"
-          << (periodicParticles_ ? " (with periodic x, particles must stay a ghost range away from x = 0 and x = L)"
-                                 : "")
+          << (periodicParticles_
+                  ? " (with periodic x, particles must stay a ghost range away from x = 0 and x = L)"
+                  : "")
           << unstableCauses(false) << "; the last snapshot written before this step is intact";
     throw UnstableRun(broadcastText(comm_, where, m.str()));
 }
@@ -225,7 +226,7 @@ std::vector<io::TableSlab> Simulation::particleTables() {
                   {"eroded", nullptr, &pEroded_, "", 1},
                   {"rank", nullptr, &pRank_, "", 1},
                   {"kind", nullptr, &pKind_, "0 free, 1 fixed, 2 driven", 1}};
-    if (coupled_) {  // the held hydrodynamic load of the last lattice step
+    if (coupled_) { // the held hydrodynamic load of the last lattice step
         pt.columns.push_back({"hfx", &pHx_, nullptr, "N/m", 1});
         pt.columns.push_back({"hfy", &pHy_, nullptr, "N/m", 1});
     }

@@ -11,9 +11,9 @@
 // its value; run() then writes snapshot_STEP_unstable.h5 beside the last good snapshot.
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <limits>
 #include <iomanip>
+#include <limits>
+#include <map>
 #include <sstream>
 
 #include "decomposition/Reduction.hpp"
@@ -31,7 +31,8 @@ void Simulation::readWatchdogSetup(const Scene& scene) {
     closedDomain_ = true;
     for (const auto& side : setup_.boundaries.sides)
         for (const auto& seg : side)
-            if (seg.kind == BoundaryKind::Velocity || seg.kind == BoundaryKind::Pressure) closedDomain_ = false;
+            if (seg.kind == BoundaryKind::Velocity || seg.kind == BoundaryKind::Pressure)
+                closedDomain_ = false;
 }
 
 void Simulation::refuseInitialOverlaps(const Scene& scene) const {
@@ -46,7 +47,8 @@ void Simulation::refuseInitialOverlaps(const Scene& scene) const {
     }
     std::map<std::pair<long, long>, std::vector<std::size_t>> cells;
     for (std::size_t k = 0; k < g.size(); ++k)
-        cells[{static_cast<long>((g[k].x - xlo) / cell), static_cast<long>((g[k].y - ylo) / cell)}].push_back(k);
+        cells[{static_cast<long>((g[k].x - xlo) / cell), static_cast<long>((g[k].y - ylo) / cell)}].push_back(
+            k);
     double worst = 0.0;
     std::size_t wi = 0, wj = 0;
     for (const auto& [key, items] : cells)
@@ -67,10 +69,13 @@ void Simulation::refuseInitialOverlaps(const Scene& scene) const {
                     }
             }
     if (worst <= maxOverlap_) return;
-    throw SceneError(log::cat(scene.name(), ": particles.source = \"", dem_.source, "\": grains ", g[wi].id, " at (",
-                              g[wi].x, ", ", g[wi].y, ") m and ", g[wj].id, " at (", g[wj].x, ", ", g[wj].y,
-                              ") m overlap by ", worst, " of the smaller radius before the first step, above "
-                              "watchdog.max_overlap = ", maxOverlap_, " (a settled bed overlaps by a few percent; "
+    throw SceneError(log::cat(scene.name(), ": particles.source = \"", dem_.source, "\": grains ", g[wi].id,
+                              " at (", g[wi].x, ", ", g[wi].y, ") m and ", g[wj].id, " at (", g[wj].x, ", ",
+                              g[wj].y, ") m overlap by ", worst,
+                              " of the smaller radius before the first step, above "
+                              "watchdog.max_overlap = ",
+                              maxOverlap_,
+                              " (a settled bed overlaps by a few percent; "
                               "such a spring would throw the grains apart)"));
 }
 
@@ -80,11 +85,13 @@ std::string Simulation::unstableCauses(bool fluid) const {
     std::ostringstream c;
     c << std::setprecision(6) << "; the keys that set it: ";
     if (fluid) {
-        c << "fluid.tau = " << setup_.tau << " (" << setup_.dtFrom << ", fluid.viscosity = " << setup_.viscosity
-          << " m^2/s), the largest boundary or initial speed " << setup_.maxBoundarySpeed << " m/s = Mach " << setup_.mach
-          << " (boundary.*.velocity, fluid.initial_velocity, against fluid.lattice_speed), fluid.body_force = ["
-          << setup_.collision.gx * setup_.dx / (setup_.dt * setup_.dt) << ", " << setup_.collision.gy * setup_.dx / (setup_.dt * setup_.dt)
-          << "] m/s^2, fluid.collision";
+        c << "fluid.tau = " << setup_.tau << " (" << setup_.dtFrom
+          << ", fluid.viscosity = " << setup_.viscosity << " m^2/s), the largest boundary or initial speed "
+          << setup_.maxBoundarySpeed << " m/s = Mach " << setup_.mach
+          << " (boundary.*.velocity, fluid.initial_velocity, against fluid.lattice_speed), fluid.body_force "
+             "= ["
+          << setup_.collision.gx * setup_.dx / (setup_.dt * setup_.dt) << ", "
+          << setup_.collision.gy * setup_.dx / (setup_.dt * setup_.dt) << "] m/s^2, fluid.collision";
     } else {
         double vmax = 0.0, wmax = 0.0;
         for (const auto& p : dem_.particles) {
@@ -94,7 +101,8 @@ std::string Simulation::unstableCauses(bool fluid) const {
         c << "contact.kn = " << dem_.laws.kn << " N/m (k_max " << dem_.kMax << " from " << dem_.kMaxFrom
           << "), the DEM step " << dem_.dt << " s = " << dem_.dt / dem_.dtCritical
           << " dt_crit (dem.dt, dem.dt_fraction, coupling.substeps), the fastest given grain " << vmax
-          << " m/s and rim speed " << wmax << " m/s (particles.grain.*.velocity and omega, or particles.file), "
+          << " m/s and rim speed " << wmax
+          << " m/s (particles.grain.*.velocity and omega, or particles.file), "
           << "particles.gravity = [" << dem_.gravity[0] << ", " << dem_.gravity[1] << "] m/s^2";
         if (coupled_) c << ", and the fluid's load (" << setup_.maxBoundarySpeed << " m/s at the boundaries)";
     }
@@ -119,7 +127,7 @@ void Simulation::checkWatchdog() {
         local[2].value = std::isfinite(o) ? o : std::numeric_limits<double>::max();
     }
     MPI_Allreduce(local, all, 3, MPI_DOUBLE_INT, MPI_MAXLOC, comm_);
-    if (all[1].value > 0.0) checkParticles();  // throws, with the particle
+    if (all[1].value > 0.0) checkParticles(); // throws, with the particle
     const UnitConverter u = setup_.units();
     std::ostringstream m;
     int where = -1;
@@ -127,24 +135,25 @@ void Simulation::checkWatchdog() {
         where = all[0].rank;
         if (rank_ == where) {
             const double x = (fx + 0.5) * setup_.dx, y = (fy + 0.5) * setup_.dx;
-            m << "watchdog: the fluid went unstable at step " << step_ << " (t = " << time() << " s) on rank " << rank_
-              << ": ";
+            m << "watchdog: the fluid went unstable at step " << step_ << " (t = " << time() << " s) on rank "
+              << rank_ << ": ";
             if (!std::isfinite(mach))
                 m << "non-finite populations in cell (" << fx << ", " << fy << ")";
             else
                 m << "local Mach number " << mach << " (speed " << u.velocityToSI(mach / std::sqrt(3.0))
                   << " m/s) in cell (" << fx << ", " << fy << ")";
-            m << " at (" << x << ", " << y << ") m, above watchdog.max_mach = " << maxMach_ << unstableCauses(true);
+            m << " at (" << x << ", " << y << ") m, above watchdog.max_mach = " << maxMach_
+              << unstableCauses(true);
         }
     } else if (all[2].value > maxOverlap_) {
         where = all[2].rank;
         if (rank_ == where) {
             const dem::ParticleStore& s = particles_->store();
             const dem::Pair& q = particles_->pairs()[static_cast<std::size_t>(pair)];
-            m << "watchdog: the particles went unstable at step " << step_ << " (t = " << time() << " s) on rank "
-              << rank_ << ": particles " << q.lo << " at (" << s.x[q.a] << ", " << s.y[q.a] << ") m and " << q.hi
-              << " at (" << s.x[q.b] << ", " << s.y[q.b] << ") m overlap by " << local[2].value
-              << " of the smaller radius, above watchdog.max_overlap = " << maxOverlap_
+            m << "watchdog: the particles went unstable at step " << step_ << " (t = " << time()
+              << " s) on rank " << rank_ << ": particles " << q.lo << " at (" << s.x[q.a] << ", " << s.y[q.a]
+              << ") m and " << q.hi << " at (" << s.x[q.b] << ", " << s.y[q.b] << ") m overlap by "
+              << local[2].value << " of the smaller radius, above watchdog.max_overlap = " << maxOverlap_
               << " (contact stiffness too low for the load, or a DEM step too long)" << unstableCauses(false);
         }
     }
@@ -156,8 +165,8 @@ void Simulation::checkWatchdog() {
 void Simulation::checkMassDrift(double drift, const char* what) {
     if (!closedDomain_ || (!(std::abs(drift) > maxMassDrift_) && std::isfinite(drift))) return;
     std::ostringstream m;
-    m << "watchdog: the fluid mass went wrong at step " << step_ << " (t = " << time() << " s): " << what << " = "
-      << drift << ", above watchdog.max_mass_drift = " << maxMassDrift_
+    m << "watchdog: the fluid mass went wrong at step " << step_ << " (t = " << time() << " s): " << what
+      << " = " << drift << ", above watchdog.max_mass_drift = " << maxMassDrift_
       << "; the last snapshot written before this step is intact";
     throw UnstableRun(m.str());
 }

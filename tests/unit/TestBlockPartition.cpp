@@ -8,7 +8,7 @@
 namespace {
 
 TEST(BlockPartition, MetisPartsCoverTheLatticeAndBalanceIt) {
-    const lbdem::BlockGraph g(128, 64, 8, 1.0, {}, 0.0);  // 16 x 8 blocks, uniform cost
+    const lbdem::BlockGraph g(128, 64, 8, 1.0, {}, 0.0); // 16 x 8 blocks, uniform cost
     ASSERT_EQ(g.blocks(), 128);
     for (int parts : {2, 4, 8, 16}) {
         const auto part = g.partition(parts);
@@ -38,7 +38,7 @@ TEST(BlockPartition, GrainsWeighTheirBlocksAndColumns) {
     EXPECT_LT(s.imbalance, 1.2);
     const auto m = g.metrics(g.partition(4), 4);
     EXPECT_LT(m.imbalance, 1.2);
-    EXPECT_FALSE(g.strips(64, 4).feasible);  // 2 columns each: narrower than 4
+    EXPECT_FALSE(g.strips(64, 4).feasible); // 2 columns each: narrower than 4
 }
 
 } // namespace

@@ -108,10 +108,10 @@ TEST(Boundary, BlockedBackflowStopsInflowOnlyAtTheOutlet) {
         f.macroscopic(rho, ux, uy);
         return std::vector<double>(uy.begin() + static_cast<long>(ny - 1) * nx, uy.end());
     };
-    EXPECT_EQ(topRowUy(true, 0.04), topRowUy(false, 0.04));  // outflow: unchanged
+    EXPECT_EQ(topRowUy(true, 0.04), topRowUy(false, 0.04)); // outflow: unchanged
     const auto free = topRowUy(false, -0.04), blocked = topRowUy(true, -0.04);
     for (int x = 2; x < nx - 2; ++x) {
-        EXPECT_LT(free[static_cast<std::size_t>(x)], -0.03);  // a free outlet lets it in
+        EXPECT_LT(free[static_cast<std::size_t>(x)], -0.03); // a free outlet lets it in
         EXPECT_GT(blocked[static_cast<std::size_t>(x)], 0.7 * free[static_cast<std::size_t>(x)]);
     }
 }

@@ -38,19 +38,21 @@ Fill fillAll(SolidCoupling& c, const PopulationField& base, int nx) {
     c.fillEarlyColumns(f, 0, nx);
     c.applyLateLinks(f);
     Fill out;
-    for (int i = 0; i < lbdem::d2q9::Q; ++i) out.populations.insert(out.populations.end(), f.dir(i), f.dir(i) + f.cellsWithGhosts());
+    for (int i = 0; i < lbdem::d2q9::Q; ++i)
+        out.populations.insert(out.populations.end(), f.dir(i), f.dir(i) + f.cellsWithGhosts());
     out.forces = c.forces();
     return out;
 }
 
 TEST(SolidCoupling, IncrementalMapEqualsFreshMap) {
-    const StripFrame frame{3, 60, 50, false, false};  // a strip with ghost columns on both sides
+    const StripFrame frame{3, 60, 50, false, false}; // a strip with ghost columns on both sides
     PopulationField f(frame.nx, frame.ny);
     fillField(f);
     ParticleStore store;
     std::mt19937_64 rng(7);
-    std::uniform_real_distribution<double> ux(0.0, 66.0 * kDx), uy(4 * kDx, 46.0 * kDx), ur(2.0 * kDx, 6.0 * kDx);
-    for (int k = 0; k < 25; ++k) {  // overlapping discs, some crossing the strip's edges
+    std::uniform_real_distribution<double> ux(0.0, 66.0 * kDx), uy(4 * kDx, 46.0 * kDx),
+        ur(2.0 * kDx, 6.0 * kDx);
+    for (int k = 0; k < 25; ++k) { // overlapping discs, some crossing the strip's edges
         ParticleSpec s;
         s.id = 100 - 3 * k;
         s.x = ux(rng);
@@ -64,7 +66,7 @@ TEST(SolidCoupling, IncrementalMapEqualsFreshMap) {
         inc.remap(store, f, 0);
         std::normal_distribution<double> step(0.0, 0.3 * kDx);
         for (int n = 0; n < 40; ++n) {
-            for (int k = 0; k < store.size(); k += 1 + n % 3) {  // a changing subset moves
+            for (int k = 0; k < store.size(); k += 1 + n % 3) { // a changing subset moves
                 store.x[k] += step(rng);
                 store.y[k] += step(rng);
             }
@@ -102,13 +104,14 @@ TEST(SolidCoupling, IncrementalMapEqualsFreshMap) {
     }
 }
 
-}  // namespace
+} // namespace
 
 namespace {
 
 // The populations of global cell (x, y), the same on a strip and on every block that holds it.
 double population(int i, int x, int y) {
-    return lbdem::d2q9::w[i] * (1.0 + 1e-3 * std::sin(0.37 * x + 0.11 * y + i) + 1e-4 * std::cos(0.05 * x * y));
+    return lbdem::d2q9::w[i] *
+           (1.0 + 1e-3 * std::sin(0.37 * x + 0.11 * y + i) + 1e-4 * std::cos(0.05 * x * y));
 }
 
 void fillGlobal(PopulationField& f, const StripFrame& fr) {
@@ -117,7 +120,7 @@ void fillGlobal(PopulationField& f, const StripFrame& fr) {
             for (int y = -1; y <= fr.ny; ++y) f.at(i, x, y) = population(i, fr.x0 + x, fr.y0 + y);
 }
 
-}  // namespace
+} // namespace
 
 // A lattice cut into blocks: each block's map (its ghost cells included) is the strip's, and each
 // (particle, column) load, whole from one block or summed from the split blocks' link terms in row
@@ -127,7 +130,8 @@ TEST(SolidCoupling, BlocksCutAStripLikeItsColumns) {
     const StripFrame strip{0, NX, NY, true, true};
     ParticleStore store;
     std::mt19937_64 rng(11);
-    std::uniform_real_distribution<double> ux(3 * kDx, 37.0 * kDx), uy(0.5 * kDx, 35.5 * kDx), ur(1.5 * kDx, 5.0 * kDx);
+    std::uniform_real_distribution<double> ux(3 * kDx, 37.0 * kDx), uy(0.5 * kDx, 35.5 * kDx),
+        ur(1.5 * kDx, 5.0 * kDx);
     for (int k = 0; k < 30; ++k) {
         ParticleSpec s;
         s.id = k;

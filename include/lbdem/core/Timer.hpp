@@ -35,8 +35,8 @@ enum class Stage : int {
 };
 
 inline constexpr std::array<std::string_view, static_cast<int>(Stage::Count)> kStageNames = {
-    "boundaries", "interior",  "halo_wait",     "edges",       "solid_map", "links", "force_reduce",
-    "dem_pairs",  "dem_comm",  "dem_integrate", "diagnostics", "output"};
+    "boundaries",   "interior",  "halo_wait", "edges",         "solid_map",   "links",
+    "force_reduce", "dem_pairs", "dem_comm",  "dem_integrate", "diagnostics", "output"};
 
 class StageTimers {
 public:

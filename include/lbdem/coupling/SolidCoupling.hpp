@@ -10,8 +10,9 @@
 // than `remap_tolerance` cells (0: every move), then it is mapped at its exact position. Only the
 // rows around the circles that moved (their box plus two cells, in their columns; a column keeps a
 // list of such intervals) are marked again,
-// and only the links of circles near those rows rebuilt: a bed at rest costs the link fills alone. After a neighbour build (migration, new ghosts: the same steps at
-// every rank count, so every rank makes the same choices) the whole strip is mapped afresh.
+// and only the links of circles near those rows rebuilt: a bed at rest costs the link fills alone. After a
+// neighbour build (migration, new ghosts: the same steps at every rank count, so every rank makes the same
+// choices) the whole strip is mapped afresh.
 //
 // Pinched cells. A fluid cell with no fluid neighbour on both sides along x or along y (a one-cell
 // gap between a grain and the floor or another grain) gets its links without the moving-wall
@@ -47,8 +48,8 @@ using ColumnForce = dem::PartialLoad;
 
 struct CouplingStats {
     long links = 0, solidCells = 0, refilled = 0, covered = 0;
-    long remaps = 0, fullRemaps = 0, columnsRemapped = 0, discsMoved = 0;  // cumulative
-    std::vector<double> refilledMass, coveredMass;  // per local cell (x * ny + y), lattice units, cumulative
+    long remaps = 0, fullRemaps = 0, columnsRemapped = 0, discsMoved = 0; // cumulative
+    std::vector<double> refilledMass, coveredMass; // per local cell (x * ny + y), lattice units, cumulative
 };
 using LinkLoad = dem::LinkLoad;
 
@@ -58,8 +59,8 @@ public:
     /// `domainRows`: the lattice's rows (a block has fewer; -1: the frame's, a strip). `margin`
     /// (cells, blocks): how far a particle may move between two layouts; between them the block
     /// looks only at the particles that can come within reach (-1: at every particle, a strip).
-    SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt, double remapTolerance = 0.0,
-                  int domainRows = -1, double margin = -1.0);
+    SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt,
+                  double remapTolerance = 0.0, int domainRows = -1, double margin = -1.0);
 
     /// A fixed ring: the cells outside the circle of centre (x, y) and radius r (m) are wall, with
     /// the same interpolated bounce-back (circular Couette validation). Its force partials carry
@@ -135,7 +136,7 @@ public:
         std::fill(stats_.refilledMass.begin(), stats_.refilledMass.end(), 0.0);
         stats_.covered = stats_.refilled = 0;
     }
-    static constexpr int kEdgeWidth = 2;  // the kernel's edge columns on each side
+    static constexpr int kEdgeWidth = 2; // the kernel's edge columns on each side
 
     // --- checkpoints ---
     /// A particle's circle as the last map placed it: centre (global lattice coordinates) and
@@ -151,11 +152,13 @@ public:
         moved = movedPerColumn_;
         std::fill(movedPerColumn_.begin(), movedPerColumn_.end(), 0.0);
         for (int lx = 0; lx < frame_.nx; ++lx) {
-            const int* col = solid_.data() + static_cast<std::size_t>(lx + 1) * static_cast<std::size_t>(stride_) + 1;
+            const int* col =
+                solid_.data() + static_cast<std::size_t>(lx + 1) * static_cast<std::size_t>(stride_) + 1;
             int fluid = 0;
             for (int y = 0; y < frame_.ny; ++y) fluid += col[y] < 0;
             fluidCells[static_cast<std::size_t>(lx)] = fluid;
-            links[static_cast<std::size_t>(lx)] = static_cast<double>(links_[static_cast<std::size_t>(lx)].size());
+            links[static_cast<std::size_t>(lx)] =
+                static_cast<double>(links_[static_cast<std::size_t>(lx)].size());
         }
     }
     /// Blocks: circles mapped again since the last call whose centre lies in this frame (resets).
@@ -175,97 +178,99 @@ public:
     /// After a restart: the map of the last remap, rebuilt afresh from the circles of the
     /// checkpoint (`discs`, per store index) and the cumulative mass bookkeeping per local cell.
     /// The next remap then makes the choices the uninterrupted run made.
-    void restore(const dem::ParticleStore& p, const PopulationField& f, long layout, const std::vector<MappedDisc>& discs,
-                 const std::vector<double>& coveredMass, const std::vector<double>& refilledMass);
+    void restore(const dem::ParticleStore& p, const PopulationField& f, long layout,
+                 const std::vector<MappedDisc>& discs, const std::vector<double>& coveredMass,
+                 const std::vector<double>& refilledMass);
 
 private:
-    struct Link {        // 32 bytes: the wall point and its velocity are recomputed in the fill
-        int cell;        // fluid cell x_f
-        int second;      // x_f - c_i, or -1 if not a fluid cell (fallback: half-way bounce-back)
-        int partial;     // this link's (particle, column): index into its column's partials
-        int gx, gy;      // global column and row of x_f
-        std::uint8_t i;  // direction from x_f into the solid
-        std::uint8_t pinched;  // x_f has no fluid neighbour on both sides along x or along y
-        double q;        // wall distance along the link, (0, 1]
+    struct Link {             // 32 bytes: the wall point and its velocity are recomputed in the fill
+        int cell;             // fluid cell x_f
+        int second;           // x_f - c_i, or -1 if not a fluid cell (fallback: half-way bounce-back)
+        int partial;          // this link's (particle, column): index into its column's partials
+        int gx, gy;           // global column and row of x_f
+        std::uint8_t i;       // direction from x_f into the solid
+        std::uint8_t pinched; // x_f has no fluid neighbour on both sides along x or along y
+        double q;             // wall distance along the link, (0, 1]
     };
     struct SolidCell {
         int cell;
-        int lx, y;       // local column, row
-        int owner;       // disc index in the map that made it solid
+        int lx, y; // local column, row
+        int owner; // disc index in the map that made it solid
     };
     struct Disc {
-        double x, y, r, ux, uy, w;  // global lattice coordinates (x, y rounded) and lattice units
+        double x, y, r, ux, uy, w; // global lattice coordinates (x, y rounded) and lattice units
         std::int64_t id;
     };
-    struct Span {  // covered rows [lo, hi] per column x0 + j of one disc (lo > hi: none)
+    struct Span { // covered rows [lo, hi] per column x0 + j of one disc (lo > hi: none)
         int x0 = 0;
         std::vector<int> lo, hi;
     };
-    static std::size_t slot(int lx) { return static_cast<std::size_t>(lx + 1); }  // column lx in [-1, nx]
+    static std::size_t slot(int lx) { return static_cast<std::size_t>(lx + 1); } // column lx in [-1, nx]
     void fillColumn(PopulationField& f, int lx) {
-        if (columnSplit_[static_cast<std::size_t>(lx)]) fillColumnT<true>(f, lx);
-        else fillColumnT<false>(f, lx);
+        if (columnSplit_[static_cast<std::size_t>(lx)])
+            fillColumnT<true>(f, lx);
+        else
+            fillColumnT<false>(f, lx);
     }
-    template <bool Record>
-    void fillColumnT(PopulationField& f, int lx);
+    template <bool Record> void fillColumnT(PopulationField& f, int lx);
     /// Global rows [ylo, yhi] (clipped to the domain) of the links of disc k in global column gx.
     void linkRows(int k, int gx, int& ylo, int& yhi) const;
     void refill(PopulationField& f, const std::vector<SolidCell>& cells);
     void computeSpan(int k);
     /// Marks the column lx in [-1, nx] afresh, books its covered cells and schedules its refills.
     void markColumn(int lx, const PopulationField& f);
-    void markRows(int lx, int y0, int y1, const PopulationField& f);  // one interval of it (local rows)
+    void markRows(int lx, int y0, int y1, const PopulationField& f); // one interval of it (local rows)
     /// Rebuilds the links that start in local column lx in [0, nx).
     void linkColumn(int lx);
     void addLink(int disc, int cell, int gx, int gy, int i, double q);
     /// Global columns [gxa, gxb] (clipped to [-1, nx]) and global rows [ya, yb] (clipped to the
     /// frame's rows and ghost rows within the domain) to map again.
     void dirtyRange(int gxa, int gxb, int ya, int yb);
-    void dirtyDisc(const Disc& d, const Span& sp);  // around a circle, placed by d and its span sp
+    void dirtyDisc(const Disc& d, const Span& sp); // around a circle, placed by d and its span sp
 
     StripFrame frame_;
     double ratio_, dx_, dt_, tolerance_;
     int stride_;
-    int rows_;  // the domain's rows (global)
-    double margin_;  // cells a particle may move between layouts (blocks; -1: strips)
-    std::vector<int> candidates_;       // the discs this frame looks at, ascending
-    std::vector<std::uint8_t> seen_;    // per disc: among them
-    int rowLo_, rowHi_;  // the local rows the map covers: [-1, ny] within the domain
+    int rows_;                       // the domain's rows (global)
+    double margin_;                  // cells a particle may move between layouts (blocks; -1: strips)
+    std::vector<int> candidates_;    // the discs this frame looks at, ascending
+    std::vector<std::uint8_t> seen_; // per disc: among them
+    int rowLo_, rowHi_;              // the local rows the map covers: [-1, ny] within the domain
     std::vector<int> solid_;
     std::vector<std::uint8_t> wasSolid_;
     std::vector<Disc> discs_, previousDiscs_;
-    std::vector<std::int64_t> mappedIds_;  // the store's ids at the last map (layout check)
+    std::vector<std::int64_t> mappedIds_; // the store's ids at the last map (layout check)
     long mappedLayout_ = -1;
     std::vector<Span> spans_;
     std::vector<std::array<double, 3>> rings_;
     std::vector<SolidCell> earlyRefill_, lateRefill_;
     std::vector<int> edgeRefill_[2], ghostRefill_[2];
     std::vector<std::array<int, 2>> edgeCells_, ghostCells_;
-    std::vector<std::uint8_t> dirty_;            // per column [-1, nx] (index lx + 1)
-    std::vector<int> dirtyNow_, dirtyBefore_;    // dirty columns (lx + 1) of this and the last map
+    std::vector<std::uint8_t> dirty_;         // per column [-1, nx] (index lx + 1)
+    std::vector<int> dirtyNow_, dirtyBefore_; // dirty columns (lx + 1) of this and the last map
     struct Rows {
         int lo, hi;
     };
     std::vector<std::vector<Rows>> dirtyRows_;    // per column: the rows to map again now (sorted, disjoint)
     std::vector<std::vector<Rows>> previousRows_; // and those of the last map
-    std::vector<Link> oldLinks_;                 // scratch: a column's last links
+    std::vector<Link> oldLinks_;                  // scratch: a column's last links
     std::vector<int> oldPartials_;
-    std::vector<int> columnDiscStart_, columnDiscs_;  // CSR: discs whose span meets column lx + 1
-    std::vector<std::vector<Link>> links_;       // per local column, order: disc, row, direction
-    std::vector<std::vector<int>> partials_;     // per local column: the disc of each partial
-    std::vector<int> partialOffset_;             // per local column: its first entry in forces_
-    std::vector<int> partialDisc_;               // disc of each entry of forces_
-    std::vector<int> oldColumn_;                 // scratch: a column's owners before re-marking
+    std::vector<int> columnDiscStart_, columnDiscs_; // CSR: discs whose span meets column lx + 1
+    std::vector<std::vector<Link>> links_;           // per local column, order: disc, row, direction
+    std::vector<std::vector<int>> partials_;         // per local column: the disc of each partial
+    std::vector<int> partialOffset_;                 // per local column: its first entry in forces_
+    std::vector<int> partialDisc_;                   // disc of each entry of forces_
+    std::vector<int> oldColumn_;                     // scratch: a column's owners before re-marking
     std::vector<int> scratch_;
-    std::vector<ColumnForce> forces_;            // column-major: per column, its partials
-    std::vector<std::uint8_t> partialSplit_;     // per entry of forces_ (blocks)
-    std::vector<int> partialLoadStart_, partialLoadCount_, partialFirstLink_;  // per entry of forces_
-    std::vector<std::uint8_t> columnSplit_;      // per local column: has a split partial
-    std::vector<LinkLoad> linkLoads_;            // the terms of the split partials' links
+    std::vector<ColumnForce> forces_;        // column-major: per column, its partials
+    std::vector<std::uint8_t> partialSplit_; // per entry of forces_ (blocks)
+    std::vector<int> partialLoadStart_, partialLoadCount_, partialFirstLink_; // per entry of forces_
+    std::vector<std::uint8_t> columnSplit_; // per local column: has a split partial
+    std::vector<LinkLoad> linkLoads_;       // the terms of the split partials' links
     CouplingStats stats_;
-    const std::vector<MappedDisc>* restoring_ = nullptr;  // set during restore()
-    std::vector<double> movedPerColumn_;  // circles mapped again, by centre column (load balance)
-    double movedInFrame_ = 0.0;           // and those whose centre lies in the frame
+    const std::vector<MappedDisc>* restoring_ = nullptr; // set during restore()
+    std::vector<double> movedPerColumn_; // circles mapped again, by centre column (load balance)
+    double movedInFrame_ = 0.0;          // and those whose centre lies in the frame
 };
 
-}  // namespace lbdem::coupling
+} // namespace lbdem::coupling

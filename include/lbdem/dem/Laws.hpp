@@ -36,7 +36,7 @@ struct LawParams {
     // "contact force reaches the yield surface"): the normal force of the yield test is the pair's,
     // bond spring plus the contact's elastic compression where the discs overlap
     bool yieldOnPairForce = false;
-    double dt = 0.0;                   // s, DEM step (for the viscous cap and the incremental springs)
+    double dt = 0.0; // s, DEM step (for the viscous cap and the incremental springs)
 
     double etaUnit = 0.0; // eta_n = etaUnit sqrt(m_eff k_n), set by finalise()
 

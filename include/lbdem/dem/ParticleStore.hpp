@@ -28,9 +28,9 @@ struct ParticleSpec {
 /// Part of a particle's hydrodynamic load: force and torque about its centre from the lattice
 /// links of one column (lattice units), summed by the owner in column order.
 struct PartialLoad {
-    std::int64_t particle;  // global id (negative: not a particle, e.g. a fixed ring)
-    int column;             // global lattice column
-    int local;              // the particle's index in this rank's store (-1: none)
+    std::int64_t particle; // global id (negative: not a particle, e.g. a fixed ring)
+    int column;            // global lattice column
+    int local;             // the particle's index in this rank's store (-1: none)
     double fx, fy, t;
 };
 

@@ -110,7 +110,7 @@ public:
     double kineticEnergy() const;
     double elasticEnergy() const; // springs of contacts, bonds and rolling (exact for linear springs)
     /// Largest overlap relative to the smaller radius, over owned pairs.
-    double maxRelativeOverlap(int* which = nullptr) const;  // `which`: the pair (-1: none)
+    double maxRelativeOverlap(int* which = nullptr) const; // `which`: the pair (-1: none)
     /// Serial step for a single rank without ghosts (tests): kick-drift, rebuild when needed, forces, kick.
     void stepSerial(double dt, double time);
 

@@ -51,14 +51,14 @@ struct BoundarySpec {
 
 /// Where one strip or block sits in the global lattice (a strip spans all rows: y0 = 0).
 struct StripFrame {
-    int x0 = 0; // global x of local column 0
-    int nx = 0; // local columns
-    int ny = 0; // local rows
+    int x0 = 0;                   // global x of local column 0
+    int nx = 0;                   // local columns
+    int ny = 0;                   // local rows
     bool leftIsDomainEdge = true; // a physical (non-periodic) boundary is on this frame's left
     bool rightIsDomainEdge = true;
-    int y0 = 0;                   // global y of local row 0
-    bool haloBelow = false;       // the ghost row below (above) is filled by the halo: a block
-    bool haloAbove = false;       // under (over) it or the periodic image; strips: never
+    int y0 = 0;             // global y of local row 0
+    bool haloBelow = false; // the ghost row below (above) is filled by the halo: a block
+    bool haloAbove = false; // under (over) it or the periodic image; strips: never
 };
 
 class BoundaryLinks {
@@ -94,8 +94,8 @@ private:
         Links links;     // target holds the inward node whose state is extrapolated
         Links afterHalo; // the same, where that node is a ghost cell (filled by the halo)
         double rho = 1.0;
-        double nx = 0.0, ny = 0.0;  // outward normal of the side
-        bool block = false;         // backflow blocked: the inflow part of the velocity is dropped
+        double nx = 0.0, ny = 0.0; // outward normal of the side
+        bool block = false;        // backflow blocked: the inflow part of the velocity is dropped
     };
     void fillPressure(PopulationField& f, const Links& links, const PressureSegment& seg) const;
     Links wall_;

@@ -31,11 +31,11 @@ struct DemSetup {
     double dt = 0, dtCritical = 0, dtLimit = 0; // s
     double kMax = 0, mMin = 0;
     std::string kMaxFrom;
-    double trimHeight = -1;        // m, bed trimming at the end of a preparation run (< 0: none)
-    long checkBondsEvery = 0;      // steps (0: never; Debug builds: every step)
-    double stopKineticEnergy = -1; // J/m: end the run early below this (settling), < 0: never
-    double stopAfter = 0;          // s: not before this time
-    std::string bedOutput;         // file name in the output folder for the prepared bed ("" none)
+    double trimHeight = -1;          // m, bed trimming at the end of a preparation run (< 0: none)
+    long checkBondsEvery = 0;        // steps (0: never; Debug builds: every step)
+    double stopKineticEnergy = -1;   // J/m: end the run early below this (settling), < 0: never
+    double stopAfter = 0;            // s: not before this time
+    std::string bedOutput;           // file name in the output folder for the prepared bed ("" none)
     std::vector<std::int64_t> track; // output.track: particles whose state goes to series.csv
 
     std::string summary() const;

@@ -29,20 +29,21 @@
 namespace lbdem::coupling {
 class SolidCoupling;
 struct CouplingStats;
-}
+} // namespace lbdem::coupling
 
 namespace lbdem {
 
 struct RunOptions {
     std::filesystem::path outDir; // empty: no files at all (tests)
     bool overwrite = false;
-    std::filesystem::path restart; // a checkpoint file to continue from (empty: start afresh)
+    std::filesystem::path restart;     // a checkpoint file to continue from (empty: start afresh)
     std::vector<double> columnWeights; // strip layout balanced by these column costs (empty: uniform)
     std::vector<double> rankShares;    // and these shares per rank (measured speeds; empty: equal)
-    std::vector<double> blockWeights;  // METIS blocks weighted by these measured costs (empty: cells and grains)
-    int rebalances = 0;                // how many times this run has been rebalanced so far
+    std::vector<double>
+        blockWeights;   // METIS blocks weighted by these measured costs (empty: cells and grains)
+    int rebalances = 0; // how many times this run has been rebalanced so far
     std::vector<std::string> commandLine;
-    bool checkOnly = false;            // --check: validate and summarise, allocate no lattice
+    bool checkOnly = false; // --check: validate and summarise, allocate no lattice
 };
 
 /// A run that went unstable (non-finite or out-of-range values): exit code 3.
@@ -57,7 +58,7 @@ struct RunStats {
     double mlups = 0; // million lattice updates per second over the whole run, output included
     double massInitial = 0, massFinal = 0; // kg per metre of thickness
     double particleSteps = 0;              // particles x DEM steps
-    long demSteps = 0;        // lattice steps x sub-steps (or the steps of a particle-only run)
+    long demSteps = 0;                     // lattice steps x sub-steps (or the steps of a particle-only run)
     long neighbourBuilds = 0;
     bool stoppedEarly = false; // the settling criterion ended the run
     int stoppedBySignal = 0;   // SIGTERM, SIGINT or SIGUSR1 stopped the run after a checkpoint
@@ -65,8 +66,8 @@ struct RunStats {
     // the strips should be rebalanced: continue from lastCheckpoint with these column weights
     bool rebalance = false;
     std::vector<double> columnWeights, rankShares, blockWeights;
-    double imbalance = 0.0, predictedImbalance = 0.0;  // measured now; expected with the new strips
-    StageTimers timers;        // this rank
+    double imbalance = 0.0, predictedImbalance = 0.0; // measured now; expected with the new strips
+    StageTimers timers;                               // this rank
 };
 
 class Simulation {
@@ -128,7 +129,7 @@ public:
     double totalMass();
 
 private:
-    std::vector<std::string> seriesColumns() const;  // series.csv header
+    std::vector<std::string> seriesColumns() const; // series.csv header
     /// The memory a rank will need (an estimate from the cells and grains, before allocating).
     double estimatedBytesPerRank(double* cells = nullptr, double* grains = nullptr) const;
     /// Refuses a scene whose ranks on a node need more than 90 % of its available memory (collective).
@@ -181,7 +182,8 @@ private:
     /// time and, if above balance.threshold, the column weights of a better layout (true).
     bool checkBalance(RunStats& stats);
     /// The same on METIS blocks: the blocks' measured costs, and METIS's partition of them.
-    bool checkBlockBalance(RunStats& stats, const double* times, double compute, double imbalance, bool always);
+    bool checkBlockBalance(RunStats& stats, const double* times, double compute, double imbalance,
+                           bool always);
     /// The watchdog's reduction (every watchdog.every_steps steps): throws UnstableRun on a trip.
     void checkWatchdog();
     void checkMassDrift(double drift, const char* what);
@@ -208,28 +210,28 @@ private:
     std::unique_ptr<BlockLayout> blockLayout_;          // null: strips
     std::vector<std::unique_ptr<FluidLattice>> blocks_; // this rank's, in BlockLayout::owned order
     std::vector<const FluidLattice*> constBlocks_;
-    std::vector<PopulationField*> blockFields_;         // their current populations (each step)
+    std::vector<PopulationField*> blockFields_; // their current populations (each step)
     std::unique_ptr<BlockHalo> blockHalo_;
-    struct RowRun {                                      // one row of one block, in global row-major order
+    struct RowRun { // one row of one block, in global row-major order
         int block, row;
     };
     std::vector<RowRun> rowRuns_;
-    std::vector<double> haloBytes_;                      // sent per step, by rank
+    std::vector<double> haloBytes_; // sent per step, by rank
     std::vector<double> blockRho_, blockUx_, blockUy_;
     std::unique_ptr<dem::ParticleSystem> particles_;
     std::unique_ptr<ParticleExchange> exchange_;
-    std::unique_ptr<coupling::SolidCoupling> coupling_;  // strips
-    std::vector<std::unique_ptr<coupling::SolidCoupling>> blockCouplings_;  // METIS blocks: one per block
+    std::unique_ptr<coupling::SolidCoupling> coupling_;                    // strips
+    std::vector<std::unique_ptr<coupling::SolidCoupling>> blockCouplings_; // METIS blocks: one per block
     std::unique_ptr<BlockRefill> blockRefill_;
     std::vector<BlockLoads> blockLoads_;
     std::vector<const BlockRefill::Cells*> refillEdge_, refillGhost_;
-    mutable std::unique_ptr<coupling::CouplingStats> blockStats_;  // the blocks' counters, summed
-    bool coupled_ = false;  // fluid and particles
+    mutable std::unique_ptr<coupling::CouplingStats> blockStats_; // the blocks' counters, summed
+    bool coupled_ = false;                                        // fluid and particles
     double hydraulicRatio_ = 0.8;
-    double remapTolerance_ = 1e-2;  // coupling.remap_tolerance, lattice cells
+    double remapTolerance_ = 1e-2; // coupling.remap_tolerance, lattice cells
     long substeps_ = 1;
     bool periodicParticles_ = false;
-    std::vector<std::array<double, 3>> rings_;  // coupling.ring: x, y, r (m)
+    std::vector<std::array<double, 3>> rings_; // coupling.ring: x, y, r (m)
     long totalParticles_ = 0, totalBonds_ = 0, neighbourBuilds_ = 0;
     double particleMass_ = 0, lastKinetic_ = 0, lastEroded_ = 0;
     long lastIntactBonds_ = 0;
@@ -237,7 +239,7 @@ private:
     // output scratch for the particle and bond tables
     std::vector<std::int64_t> pId_, pRank_, pEroded_, pKind_, bRows_, bI_, bJ_, bIntact_, bNodes_;
     std::vector<double> pX_, pY_, pR_, pVx_, pVy_, pW_, pFx_, pFy_, pT_, bFn_, bFs_;
-    std::vector<double> pHx_, pHy_;  // hydrodynamic force in snapshots (coupled runs)
+    std::vector<double> pHx_, pHy_; // hydrodynamic force in snapshots (coupled runs)
     std::unique_ptr<io::SnapshotWriter> snapshots_;
     io::SeriesWriter series_;
     StageTimers timers_;
@@ -251,13 +253,13 @@ private:
     // load balance: column costs from the work done, strips moved through a checkpoint
     long balanceSteps_ = 0;
     double balanceThreshold_ = 1.1;
-    StageTimers balanceTimers_;  // at the last check
+    StageTimers balanceTimers_; // at the last check
     // the watchdog
     long watchdogSteps_ = 50;
     double maxMach_ = 0.7, maxOverlap_ = 0.5, maxMassDrift_ = 0.05;
-    bool closedDomain_ = true;  // no inlet or outlet: the mass-drift check applies
+    bool closedDomain_ = true; // no inlet or outlet: the mass-drift check applies
     bool restarted_ = false;
-    bool continuing_ = false;  // restarted into the checkpoint's own folder
+    bool continuing_ = false; // restarted into the checkpoint's own folder
     std::filesystem::path restartedFrom_;
     long restartStep_ = -1;
     std::vector<double> rho_, ux_, uy_, p_, columnScratch_;
