@@ -34,7 +34,6 @@ if(NOT HDF5_IS_PARALLEL)
 endif()
 find_library(METIS_LIBRARY metis REQUIRED)
 find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
-find_package(GTest REQUIRED)
 find_program(LBDEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT LBDEM_PYTHON)
   find_program(LBDEM_PYTHON python3 REQUIRED)
@@ -53,5 +52,6 @@ add_subdirectory(src/bench)           # benchmark programs (print numbers, never
 
 include(CTest)
 if(BUILD_TESTING)
+  find_package(GTest REQUIRED)  # only for the tests
   add_subdirectory(tests)
 endif()

@@ -1,5 +1,6 @@
 #include "io/Checkpoint.hpp"
 #include "io/OutputFolder.hpp"
+#include "lbdem/core/Version.hpp"
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -33,6 +34,7 @@ CheckpointWriter::CheckpointWriter(MPI_Comm comm, fs::path file)
     fileId_ = check(H5Fcreate(tmp_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp_);
     stateId_ =
         check(H5Gcreate2(fileId_, "state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "creating /state", tmp_);
+    stringAttribute(fileId_, "lbdem_version", versionText(), tmp_);
 }
 
 CheckpointWriter::~CheckpointWriter() {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "io/Snapshot.hpp"
+#include "lbdem/core/Version.hpp"
 
 namespace lbdem::io::h5 {
 
@@ -121,6 +122,7 @@ inline hid_t createCollective(MPI_Comm comm, const fs::path& tmp, const Snapshot
         check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), "creating the file", tmp);
     attribute(file, "time", H5T_NATIVE_DOUBLE, &m.time, tmp);
     attribute(file, "step", H5T_NATIVE_LONG, &m.step, tmp);
+    stringAttribute(file, "lbdem_version", versionText(), tmp);
     return file;
 }
 

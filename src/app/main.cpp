@@ -17,6 +17,7 @@
 #include "lbdem/core/Log.hpp"
 #include "lbdem/core/Scene.hpp"
 #include "lbdem/core/Signals.hpp"
+#include "lbdem/core/Version.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 namespace {
@@ -28,7 +29,7 @@ usage:
   mpirun -np N lbdem SCENE.toml [--set key.path=value]... [--out DIR] [--overwrite] [--quiet]
   mpirun -np N lbdem SCENE.toml --restart CHECKPOINT.h5|DIR [--set ...] [--out DIR]
   lbdem --check SCENE.toml [--set key.path=value]...
-  lbdem --help
+  lbdem --help | --version
 
 options:
   --set key.path=value  override any scene key; the value is read with TOML's rules
@@ -48,6 +49,7 @@ options:
                         lattice inlet velocity, Mach, memory per rank) and exit without running
   --quiet               no progress lines (results and warnings still print)
   --help                this text
+  --version             the version and the git commit of this build
 
 output (in DIR):
   snapshot_STEP.h5      /fields/{rho,ux,uy} [ny][nx] in kg/m^3 and m/s; attributes time, step, dx, dt
@@ -74,7 +76,7 @@ struct Args {
     std::vector<std::string> sets;
     std::string out, restart;
     bool overwrite = false, check = false, quiet = false, help = false;
-    bool outGiven = false, restartGiven = false;
+    bool outGiven = false, restartGiven = false, version = false;
 };
 
 Args parse(int argc, char** argv) {
@@ -87,6 +89,8 @@ Args parse(int argc, char** argv) {
         };
         if (s == "--help" || s == "-h")
             a.help = true;
+        else if (s == "--version")
+            a.version = true;
         else if (s == "--check")
             a.check = true;
         else if (s == "--overwrite")
@@ -112,7 +116,8 @@ Args parse(int argc, char** argv) {
         else
             throw lbdem::SceneError("more than one scene file given: '" + a.scene + "' and '" + s + "'");
     }
-    if (!a.help && a.scene.empty()) throw lbdem::SceneError("no scene file given (see lbdem --help)");
+    if (!a.help && !a.version && a.scene.empty())
+        throw lbdem::SceneError("no scene file given (see lbdem --help)");
     if (a.outGiven && a.out.empty())
         throw lbdem::SceneError(
             "--out '': the output folder name is empty; give a folder, e.g. --out runs/test");
@@ -164,6 +169,10 @@ Outcome runMain(int argc, char** argv, int rank, std::filesystem::path& outDir) 
     Args args;
     try {
         args = parse(argc, argv);
+        if (args.version) {
+            if (rank == 0) std::cout << versionText() << "\n";
+            return {};
+        }
         if (args.help) {
             if (rank == 0) std::cout << kHelp;
             return {};

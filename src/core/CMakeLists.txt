@@ -1,3 +1,10 @@
-add_library(lbdem_core Scene.cpp Log.cpp Signals.cpp)
+set(LBDEM_VERSION_FILE ${CMAKE_CURRENT_BINARY_DIR}/Version.cpp)
+add_custom_target(lbdem_version_file
+                  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${LBDEM_VERSION_FILE}
+                          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
+                  BYPRODUCTS ${LBDEM_VERSION_FILE}
+                  COMMENT "lbdem version and git commit")
+add_library(lbdem_core Scene.cpp Log.cpp Signals.cpp ${LBDEM_VERSION_FILE})
+add_dependencies(lbdem_core lbdem_version_file)
 target_include_directories(lbdem_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(lbdem_core PUBLIC Eigen3::Eigen PRIVATE toml11::toml11)

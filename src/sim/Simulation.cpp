@@ -11,6 +11,7 @@
 #include "io/OutputFolder.hpp"
 #include "lbdem/core/Log.hpp"
 #include "lbdem/core/Signals.hpp"
+#include "lbdem/core/Version.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
 
 namespace lbdem {
@@ -677,6 +678,7 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     if (rank_ != 0 || options_.outDir.empty() || !setup_.output.enabled) return;
     io::JsonObject j;
     j.addString("program", "lbdem");
+    j.addString("version", kVersion).addString("git_commit", kGitCommit);
     j.addString("manifest", io::kManifestName); // the files lbdem wrote here (--overwrite removes those only)
     j.addString("status", status);
     if (restarted_)

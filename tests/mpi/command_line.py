@@ -6,10 +6,14 @@ created or changed, by sha256 before and after each case; an existing output fol
 replaced without --overwrite; --check prints the derived quantities and writes nothing; --help
 documents the options."""
 import argparse
+import glob
+import json
 import hashlib
 import os
 import shutil
 import sys
+
+import h5py
 
 sys.path.insert(0, os.path.dirname(__file__))
 from common import TWO_GRAINS, changes, check, run, tree  # noqa: E402
@@ -225,6 +229,15 @@ def main():
     code, so, se = run(a.mpirun, a.lbdem, 1, ["--check", good])
     for n in ["lattice", "64 x 32", "dt =", "tau = 0.8", "Mach", "memory/rank"]:
         check(code == 0 and n in so, f"--check prints '{n}'", fails)
+    code, so, se = run(a.mpirun, a.lbdem, 1, ["--version"])
+    check(code == 0 and so.startswith("lbdem ") and "(commit " in so, f"--version prints the version and commit ({so.strip()})", fails)
+    record = json.load(open(os.path.join(a.work, "existing", "run.json")))
+    check(record.get("version") and record.get("git_commit") and record.get("manifest") == "lbdem_files.txt",
+          "run.json records the version, the git commit and the file list", fails)
+    with h5py.File(sorted(glob.glob(os.path.join(a.work, "existing", "snapshot_*.h5")))[0], "r") as f:
+        v = f.attrs.get("lbdem_version")
+        v = v.decode() if isinstance(v, bytes) else str(v)
+    check(v.startswith("lbdem ") and "commit" in v, f"snapshots carry the root attribute lbdem_version ({v})", fails)
     code, so, se = run(a.mpirun, a.lbdem, 1, ["--help"])
     for n in ["--set", "--out", "--check", "--overwrite", "exit codes"]:
         check(code == 0 and n in so, f"--help documents '{n}'", fails)
