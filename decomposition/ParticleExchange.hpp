@@ -58,7 +58,7 @@ public:
     /// scale factors from lattice units) from per-column partials: partials of ghosts go to their
     /// owners, and every particle adds the partials of lower-rank peers, its own, then those of
     /// higher-rank peers: on strips that is global column order, so the load is the same bit for
-    /// bit at any rank count (coupled scenes run on strips only).
+    /// bit at any rank count (blocks use reduceHydroBlocks, which keeps the same order).
     void reduceHydro(dem::ParticleSystem& sys, const std::vector<dem::PartialLoad>& partials,
                      double forceScale, double torqueScale);
 

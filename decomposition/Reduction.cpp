@@ -69,18 +69,6 @@ double globalMax(MPI_Comm comm, double v) {
     return out;
 }
 
-double globalSum(MPI_Comm comm, double v) {
-    double out = v;
-    MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_SUM, comm);
-    return out;
-}
-
-bool allRanks(MPI_Comm comm, bool v) {
-    int in = v ? 1 : 0, out = 0;
-    MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_MIN, comm);
-    return out == 1;
-}
-
 } // namespace lbdem
 
 namespace lbdem {

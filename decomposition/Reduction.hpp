@@ -29,8 +29,6 @@ std::vector<double>
 blockColumnSums(MPI_Comm comm, const BlockLayout& layout, int channels,
                 const std::function<void(std::size_t k, double* sums, int stride)>& continueBlock);
 double globalMax(MPI_Comm comm, double v);
-double globalSum(MPI_Comm comm, double v); // order-dependent in the last bits: timings only
-bool allRanks(MPI_Comm comm, bool v);
 long globalSumLong(MPI_Comm comm, long v); // exact
 /// The lowest rank where v holds (-1: none).
 int firstRankWhere(MPI_Comm comm, bool v);

@@ -51,10 +51,6 @@ int StripLayout::owner(int x) const {
     return static_cast<int>(it - starts_.begin()) - 1;
 }
 
-bool StripLayout::touches(int rank, double xlo, double xhi) const {
-    return xhi >= begin(rank) && xlo < end(rank);
-}
-
 std::string StripLayout::describe() const {
     std::ostringstream s;
     for (int r = 0; r < ranks(); ++r) s << (r ? " " : "") << "[" << begin(r) << "," << end(r) << ")";

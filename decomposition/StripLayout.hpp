@@ -24,8 +24,6 @@ public:
     int width(int rank) const { return end(rank) - begin(rank); }
     /// The rank whose strip holds global column x (x in [0, nx)).
     int owner(int x) const;
-    /// Does the strip of `rank` overlap the column interval [xlo, xhi]? (for particles later)
-    bool touches(int rank, double xlo, double xhi) const;
     const std::vector<int>& starts() const { return starts_; }
     std::string describe() const;
 

@@ -12,14 +12,8 @@ bool gQuiet = false;
 void setRank(int r) {
     gRank = r;
 }
-int rank() {
-    return gRank;
-}
 void setQuiet(bool q) {
     gQuiet = q;
-}
-bool quiet() {
-    return gQuiet;
 }
 
 void info(const std::string& msg) {

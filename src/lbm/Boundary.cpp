@@ -10,20 +10,6 @@ namespace lbdem {
 
 using namespace d2q9;
 
-std::string toString(BoundaryKind k) {
-    switch (k) {
-    case BoundaryKind::Periodic:
-        return "periodic";
-    case BoundaryKind::Wall:
-        return "wall";
-    case BoundaryKind::Velocity:
-        return "velocity";
-    case BoundaryKind::Pressure:
-        return "pressure";
-    }
-    return "?";
-}
-
 static const char* sideName(Side s) {
     constexpr const char* names[] = {"left", "right", "bottom", "top"};
     return names[static_cast<int>(s)];

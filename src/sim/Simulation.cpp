@@ -788,6 +788,9 @@ RunStats Simulation::run() {
     // the set-up), in one small reduction, so every rank stops at the same step
     const bool checkpoints = static_cast<bool>(snapshots_);
     constexpr long kPoll = 10;
+    if (!checkpoints && balanceSteps_ > 0 && ranks_ > 1)
+        log::warn("balance.every_steps is set, but the run has no output folder (output.enabled = false): a "
+                  "rebalance continues from a checkpoint, so the run keeps its first partition");
     const long firstStep = step_;
     const double start = wallSeconds();
     double lastReport = start, lastCheckpoint = start;

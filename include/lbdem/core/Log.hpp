@@ -8,9 +8,7 @@
 namespace lbdem::log {
 
 void setRank(int rank);
-int rank();
 void setQuiet(bool quiet);
-bool quiet();
 
 void info(const std::string& msg);   // rank 0, suppressed by --quiet
 void result(const std::string& msg); // rank 0, always (figures of merit, self-checks)

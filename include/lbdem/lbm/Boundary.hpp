@@ -25,8 +25,6 @@ enum class BoundaryKind { Periodic, Wall, Velocity, Pressure };
 enum class Side { Left = 0, Right = 1, Bottom = 2, Top = 3 };
 enum class Profile { Uniform, Parabolic };
 
-std::string toString(BoundaryKind k);
-
 struct BoundarySegment {
     BoundaryKind kind = BoundaryKind::Wall;
     int begin = 0, end = 0;    // cells along the side, [begin, end), x for bottom/top, y for left/right
