@@ -166,8 +166,8 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
         s.dt = (fluid.number("tau", Range{0.5, 100.0, true, false}) - 0.5) / 3.0 * s.dx * s.dx / s.viscosity;
         s.dtFrom = "dt = (fluid.tau - 1/2) dx^2 / (3 fluid.viscosity)";
     }
-    s.nuLattice = s.viscosity * s.dt / (s.dx * s.dx);
-    s.tau = 3.0 * s.nuLattice + 0.5;
+    s.nuLattice = s.units().viscosityToLattice(s.viscosity);
+    s.tau = s.units().tauFor(s.viscosity);
     if (s.tau <= 0.5 + 1e-12) {
         const char* key = fluid.has("lattice_speed") ? "lattice_speed" : fluid.has("dt") ? "dt" : "tau";
         fluid.fail(key, "gives tau = " + std::to_string(s.tau) + "; tau must exceed 0.5 (nu_lb = " +

@@ -104,8 +104,7 @@ bool Simulation::checkBalance(RunStats& stats) {
     if (particles_) {
         const dem::ParticleStore& s = particles_->store();
         for (int i = 0; i < s.owned(); ++i)
-            grains[std::clamp(static_cast<int>(s.x[i] / setup_.dx), 0, nx - 1)] +=
-                static_cast<double>(substeps_);
+            grains[std::clamp(setup_.units().cellOf(s.x[i]), 0, nx - 1)] += static_cast<double>(substeps_);
     }
     double* totals = grains + nx; // this rank's times and work, summed over the ranks below
     totals[0] = fluidT;
@@ -177,8 +176,8 @@ bool Simulation::checkBlockBalance(RunStats& stats, const double* times, double 
     if (particles_) {
         const dem::ParticleStore& s = particles_->store();
         for (int i = 0; i < s.owned(); ++i) {
-            const int x = std::clamp(static_cast<int>(s.x[i] / setup_.dx), 0, setup_.nx - 1),
-                      y = std::clamp(static_cast<int>(s.y[i] / setup_.dx), 0, setup_.ny - 1);
+            const int x = std::clamp(setup_.units().cellOf(s.x[i]), 0, setup_.nx - 1),
+                      y = std::clamp(setup_.units().cellOf(s.y[i]), 0, setup_.ny - 1);
             grains[blockLayout_->blockAt(x, y)] += static_cast<double>(substeps_);
         }
     }

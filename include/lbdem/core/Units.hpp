@@ -12,6 +12,9 @@ public:
     double dt() const { return dt_; }
     double rhoRef() const { return rho_; }
     double latticeSpeed() const { return dx_ / dt_; } // c = dx/dt, m/s
+    /// The cell column (or row) holding position x (m), counted from 0 at the domain's edge; not
+    /// clamped (x < 0 or beyond the domain give indices outside it).
+    int cellOf(double x) const { return static_cast<int>(x / dx_); }
 
     double velocityToLattice(double u) const { return u * dt_ / dx_; }
     double velocityToSI(double u) const { return u * dx_ / dt_; }
