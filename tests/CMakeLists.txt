@@ -5,7 +5,7 @@ set(LBDEM_MPIRUN ${PROJECT_SOURCE_DIR}/cluster/mpirun.sh)
 
 add_executable(lbdem_unit unit/TestScene.cpp unit/TestCollision.cpp unit/TestStripLayout.cpp unit/TestBoundary.cpp
                           unit/TestContactLaw.cpp unit/TestDem.cpp unit/TestSolidCoupling.cpp unit/TestBlockPartition.cpp
-                          unit/TestParticleDomain.cpp)
+                          unit/TestParticleDomain.cpp unit/TestPieces.cpp)
 target_link_libraries(lbdem_unit PRIVATE lbdem_sim lbdem_dem GTest::gtest GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(lbdem_unit DISCOVERY_TIMEOUT 30)
