@@ -121,6 +121,21 @@ class Suite:
         print(f"skip  {name}: {why}")
 
 
+def pids_matching(text, start=""):
+    """The processes whose command line starts with `start` and holds `text` (from /proc: no procps
+    needed): with start = the lbdem binary, the ranks and not mpirun or the launcher."""
+    out = []
+    for d in os.listdir("/proc"):
+        if d.isdigit() and int(d) != os.getpid():
+            try:
+                cmd = open(f"/proc/{d}/cmdline", "rb").read().replace(b"\0", b" ").decode(errors="replace")
+            except OSError:
+                continue
+            if cmd.startswith(start) and text in cmd:
+                out.append(int(d))
+    return sorted(out)
+
+
 def write(path, text, mode="w"):
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, mode) as f:
@@ -556,7 +571,7 @@ def main():
         S.ok(len(ckpts) == 1 and readable(os.path.join(out, ckpts[0])), f"stop ({name}): one checkpoint, readable ({ckpts})")
         S.ok(not [n for n in names if n.endswith(".tmp")], f"stop ({name}): no .tmp file left")
         time.sleep(0.5)
-        left = subprocess.run(["pgrep", "-f", out], stdout=subprocess.PIPE, text=True).stdout.split()
+        left = pids_matching(out, start=S.lbdem)
         S.ok(not left, f"stop ({name}): no rank left running")
         rec = json.load(open(os.path.join(out, "run.json"))) if os.path.exists(os.path.join(out, "run.json")) else {}
         S.ok(rec.get("status") == "interrupted", f"stop ({name}): run.json says interrupted")
@@ -580,8 +595,7 @@ def main():
     ranks = []
     for _ in range(100):
         time.sleep(0.1)
-        ranks = [int(x) for x in subprocess.run(["pgrep", "-f", f"{S.lbdem} {kill_cav}"], stdout=subprocess.PIPE,
-                                                text=True).stdout.split()]
+        ranks = pids_matching(kill_cav, start=S.lbdem)
         if len(ranks) >= 2 and glob.glob(os.path.join(out, "checkpoint_*.h5")):
             break
     time.sleep(0.3)
