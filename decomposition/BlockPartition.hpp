@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "lbdem/lbm/Boundary.hpp"
+#include "lbdem/lbm/Frame.hpp"
 
 namespace lbdem {
 

@@ -206,7 +206,7 @@ def main():
     S.case("--overwrite, run.json of another program", [pois, "--overwrite", "--out", f], needles=["not an lbdem run record"], out=None)
     f = copy_run("legacy")
     rec = json.load(open(os.path.join(f, "run.json")))
-    rec.pop("manifest")
+    rec.pop("manifest", None)
     write(os.path.join(f, "run.json"), json.dumps(rec))
     S.case("--overwrite, a record without a file list", [pois, "--overwrite", "--out", f], needles=["kept no list of its files"], out=None)
     f = copy_run("nomanifest")

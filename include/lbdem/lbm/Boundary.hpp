@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "lbdem/lbm/Frame.hpp"
 #include "lbdem/lbm/PopulationField.hpp"
 
 namespace lbdem {
@@ -45,18 +46,6 @@ struct BoundarySpec {
     const BoundarySegment& segmentAt(Side s, int cell) const;
     /// Empty when consistent; otherwise a description of what is wrong.
     std::string validate() const;
-};
-
-/// Where one strip or block sits in the global lattice (a strip spans all rows: y0 = 0).
-struct StripFrame {
-    int x0 = 0;                   // global x of local column 0
-    int nx = 0;                   // local columns
-    int ny = 0;                   // local rows
-    bool leftIsDomainEdge = true; // a physical (non-periodic) boundary is on this frame's left
-    bool rightIsDomainEdge = true;
-    int y0 = 0;             // global y of local row 0
-    bool haloBelow = false; // the ghost row below (above) is filled by the halo: a block
-    bool haloAbove = false; // under (over) it or the periodic image; strips: never
 };
 
 class BoundaryLinks {
