@@ -216,13 +216,13 @@ ParticleExchange::allKeys(const std::vector<std::pair<std::int64_t, std::int64_t
     return keys;
 }
 
-void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<dem::PartialLoad>& partials,
+void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<coupling::PartialLoad>& partials,
                                    double forceScale, double torqueScale) {
     ParticleStore& s = sys.store();
     const int owned = s.owned();
     for (int i = 0; i < owned; ++i) s.hx[i] = s.hy[i] = s.ht[i] = 0.0;
     for (auto& b : to_) b.clear();
-    auto pack = [](std::vector<double>& b, const dem::PartialLoad& p) {
+    auto pack = [](std::vector<double>& b, const coupling::PartialLoad& p) {
         const double v[5] = {static_cast<double>(p.particle), static_cast<double>(p.column), p.fx, p.fy, p.t};
         b.insert(b.end(), v, v + 5);
     };
@@ -231,7 +231,7 @@ void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<dem::P
         s.hy[i] += fy;
         s.ht[i] += t;
     };
-    auto checked = [&](const dem::PartialLoad& p) {
+    auto checked = [&](const coupling::PartialLoad& p) {
         if (p.local < 0 || p.local >= s.size() || s.id[p.local] != p.particle)
             throw std::runtime_error("hydrodynamic load for particle " + std::to_string(p.particle) +
                                      ", unknown on rank " + std::to_string(rank_));
@@ -285,9 +285,9 @@ void ParticleExchange::reduceHydroBlocks(ParticleSystem& sys, const std::vector<
     // ghosts' partials go to their owners as records: id, column, first row, terms, then
     // (fx, fy, t) or the terms; the owned ones are used in place
     for (const BlockLoads& b : blocks) {
-        const std::vector<dem::PartialLoad>& parts = *b.partials;
+        const std::vector<coupling::PartialLoad>& parts = *b.partials;
         for (std::size_t k = 0; k < parts.size(); ++k) {
-            const dem::PartialLoad& p = parts[k];
+            const coupling::PartialLoad& p = parts[k];
             if (p.particle < 0) continue; // a fixed ring
             if (p.local < 0 || p.local >= s.size() || s.id[p.local] != p.particle)
                 throw std::runtime_error("hydrodynamic load for particle " + std::to_string(p.particle) +

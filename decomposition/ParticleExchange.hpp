@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "decomposition/ParticleDomain.hpp"
+#include "lbdem/coupling/Loads.hpp"
 #include "lbdem/dem/ParticleSystem.hpp"
 
 namespace lbdem {
@@ -30,11 +31,11 @@ namespace lbdem {
 /// unless split[k]; then its terms[first[k] ...] (count[k] links, in row order) continue in the
 /// blocks above or below, which start at other rows than `row0`.
 struct BlockLoads {
-    const std::vector<dem::PartialLoad>* partials;
+    const std::vector<coupling::PartialLoad>* partials;
     const std::vector<std::uint8_t>* split;
     const std::vector<int>* first;
     const std::vector<int>* count;
-    const std::vector<dem::LinkLoad>* terms;
+    const std::vector<coupling::LinkLoad>* terms;
     int row0;
 };
 
@@ -59,7 +60,7 @@ public:
     /// owners, and every particle adds the partials of lower-rank peers, its own, then those of
     /// higher-rank peers: on strips that is global column order, so the load is the same bit for
     /// bit at any rank count (blocks use reduceHydroBlocks, which keeps the same order).
-    void reduceHydro(dem::ParticleSystem& sys, const std::vector<dem::PartialLoad>& partials,
+    void reduceHydro(dem::ParticleSystem& sys, const std::vector<coupling::PartialLoad>& partials,
                      double forceScale, double torqueScale);
 
     /// The same load from METIS blocks, bit for bit that of strips: every particle adds its column

@@ -28,7 +28,7 @@ void fillField(PopulationField& f) {
 
 struct Fill {
     std::vector<double> populations;
-    std::vector<lbdem::dem::PartialLoad> forces;
+    std::vector<lbdem::coupling::PartialLoad> forces;
 };
 
 Fill fillAll(SolidCoupling& c, const PopulationField& base, int nx) {
@@ -151,7 +151,7 @@ TEST(SolidCoupling, BlocksCutAStripLikeItsColumns) {
     for (const auto& p : cs.forces())
         if (p.particle >= 0) want[{p.particle, p.column}] = {p.fx, p.fy, p.t};
     // the blocks' pieces, by (particle, column) and first row
-    std::map<std::pair<std::int64_t, int>, std::map<int, std::vector<lbdem::dem::LinkLoad>>> pieces;
+    std::map<std::pair<std::int64_t, int>, std::map<int, std::vector<lbdem::coupling::LinkLoad>>> pieces;
     std::map<std::pair<std::int64_t, int>, std::array<double, 3>> whole;
     int splits = 0, ghostSolid = 0;
     for (int x0 = 0; x0 < NX; x0 += B)

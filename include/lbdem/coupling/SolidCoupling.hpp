@@ -38,20 +38,20 @@
 #include <cstdint>
 #include <vector>
 
+#include "lbdem/coupling/Loads.hpp"
 #include "lbdem/dem/ParticleStore.hpp"
 #include "lbdem/lbm/Boundary.hpp"
 #include "lbdem/lbm/PopulationField.hpp"
 
 namespace lbdem::coupling {
 
-using ColumnForce = dem::PartialLoad;
+using ColumnForce = PartialLoad;
 
 struct CouplingStats {
     long links = 0, solidCells = 0, refilled = 0, covered = 0;
     long remaps = 0, fullRemaps = 0, columnsRemapped = 0, discsMoved = 0; // cumulative
     std::vector<double> refilledMass, coveredMass; // per local cell (x * ny + y), lattice units, cumulative
 };
-using LinkLoad = dem::LinkLoad;
 
 class SolidCoupling {
 public:

@@ -25,20 +25,6 @@ struct ParticleSpec {
     double vx = 0, vy = 0, w = 0; // initial, or prescribed for Driven
 };
 
-/// Part of a particle's hydrodynamic load: force and torque about its centre from the lattice
-/// links of one column (lattice units), summed by the owner in column order.
-struct PartialLoad {
-    std::int64_t particle; // global id (negative: not a particle, e.g. a fixed ring)
-    int column;            // global lattice column
-    int local;             // the particle's index in this rank's store (-1: none)
-    double fx, fy, t;
-};
-
-/// The hydrodynamic term of one lattice link (lattice units): force and torque about the centre.
-struct LinkLoad {
-    double fx, fy, t;
-};
-
 class ParticleStore {
 public:
     // Records exchanged between ranks, packed as doubles (ids are exact below 2^53).
