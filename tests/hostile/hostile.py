@@ -210,7 +210,8 @@ def main():
     write(os.path.join(f, "run.json"), json.dumps(rec))
     S.case("--overwrite, a record without a file list", [pois, "--overwrite", "--out", f], needles=["kept no list of its files"], out=None)
     f = copy_run("nomanifest")
-    os.remove(os.path.join(f, "lbdem_files.txt"))
+    if os.path.exists(os.path.join(f, "lbdem_files.txt")):
+        os.remove(os.path.join(f, "lbdem_files.txt"))
     S.case("--overwrite, file list missing", [pois, "--overwrite", "--out", f], needles=["lbdem_files.txt", "missing"], out=None)
     f = copy_run("badmanifest")
     write(os.path.join(f, "lbdem_files.txt"), "../sentinel.txt\n", "a")
@@ -276,7 +277,8 @@ def main():
     old_snaps = set(os.path.basename(p) for p in glob.glob(os.path.join(f, "snapshot_*")))
 
     def replaced(msg):
-        S.ok(open(notes).read() == "my notes on this run\n" and open(fig).read() == "png\n",
+        S.ok(os.path.exists(notes) and os.path.exists(fig) and open(notes).read() == "my notes on this run\n" and
+             open(fig).read() == "png\n",
              "--overwrite: the user's notes and figures folder kept unchanged")
         now = set(os.path.basename(p) for p in glob.glob(os.path.join(f, "snapshot_*")))
         S.ok(len(now) < len(old_snaps), f"--overwrite: the earlier run's snapshots removed ({len(old_snaps)} -> {len(now)})")
