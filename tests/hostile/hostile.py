@@ -68,15 +68,20 @@ class Suite:
         return ([self.lbdem] if np_ == 0 else [self.mpirun, "-np", str(np_), self.lbdem]) + list(args)
 
     def run(self, args, np_=0, timeout=120, env=None, cwd=None):
+        """Runs lbdem in a session of its own; a run past `timeout` (a hang) is killed with every
+        process it started (the launcher, mpirun and the ranks), so none is left behind."""
         t = time.time()
+        p = subprocess.Popen(self.cmd(args, np_), cwd=cwd or self.work, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True, env=dict(os.environ, **(env or {})), start_new_session=True)
         try:
-            p = subprocess.run(self.cmd(args, np_), cwd=cwd or self.work, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, timeout=timeout,
-                               env=dict(os.environ, **(env or {})))
-            return p.returncode, p.stdout + p.stderr, time.time() - t
-        except subprocess.TimeoutExpired as e:
-            out = (e.stdout or b"").decode() if isinstance(e.stdout, bytes) else (e.stdout or "")
-            return "timeout", out, time.time() - t
+            out, err = p.communicate(timeout=timeout)
+            return p.returncode, out + err, time.time() - t
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, signal.SIGKILL)
+            # mpirun and the ranks run in process groups of their own (cluster/mpirun.sh, Open MPI)
+            kill_all(pids_matching(" ".join(args[:1]), start="mpirun") + pids_matching(" ".join(args[:1]), start=self.lbdem))
+            out, err = p.communicate()
+            return "timeout", out + err, time.time() - t
 
     def ok(self, cond, msg):
         check(cond, msg, self.fails)
@@ -134,6 +139,14 @@ def pids_matching(text, start=""):
             if cmd.startswith(start) and text in cmd:
                 out.append(int(d))
     return sorted(out)
+
+
+def kill_all(pids):
+    for q in pids:
+        try:
+            os.kill(q, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
 
 
 def write(path, text, mode="w"):
@@ -567,14 +580,15 @@ def main():
             os.killpg(p.pid, signal.SIGKILL)
             msg, _ = p.communicate()
         seconds = time.time() - t
+        time.sleep(0.5)
+        left = pids_matching(out, start=S.lbdem)
+        S.ok(not left, f"stop ({name}): no rank left running")
+        kill_all(left + pids_matching(out, start="mpirun"))
         names = os.listdir(out) if os.path.isdir(out) else []
         ckpts = sorted(n for n in names if n.startswith("checkpoint_") and n.endswith(".h5"))
         S.ok(p.returncode == 5, f"stop ({name}): exit status 5 from the launcher (got {p.returncode}, {seconds:.1f} s after the signal)")
         S.ok(len(ckpts) == 1 and readable(os.path.join(out, ckpts[0])), f"stop ({name}): one checkpoint, readable ({ckpts})")
         S.ok(not [n for n in names if n.endswith(".tmp")], f"stop ({name}): no .tmp file left")
-        time.sleep(0.5)
-        left = pids_matching(out, start=S.lbdem)
-        S.ok(not left, f"stop ({name}): no rank left running")
         rec = json.load(open(os.path.join(out, "run.json"))) if os.path.exists(os.path.join(out, "run.json")) else {}
         S.ok(rec.get("status") == "interrupted", f"stop ({name}): run.json says interrupted")
         changed = changes(before, tree(W, skip={out, full}))
@@ -610,6 +624,7 @@ def main():
         os.killpg(p.pid, signal.SIGKILL)
         msg, _ = p.communicate()
     seconds = time.time() - t
+    kill_all(pids_matching(kill_cav, start=S.lbdem) + pids_matching(kill_cav, start="mpirun"))
     ckpts = sorted(glob.glob(os.path.join(out, "checkpoint_*.h5")))
     S.ok(p.returncode not in (0, 5) and seconds < 20, f"a rank killed: the job ends at once, failed (status {p.returncode}, {seconds:.1f} s)")
     S.ok(ckpts and readable(ckpts[-1]), f"a rank killed: the last complete checkpoint reads ({[os.path.basename(c) for c in ckpts[-1:]]})")
