@@ -1,7 +1,6 @@
 #include "lbdem/sim/Simulation.hpp"
 
 #include <cmath>
-#include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <iomanip>

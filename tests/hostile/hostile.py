@@ -98,7 +98,7 @@ class Suite:
             out = os.path.join(self.work, f"out_{self.n}")
             args += ["--out", out]
         skip = set(may_change) | {os.path.join(self.work, "full")}
-        if code not in (2, "refused") and out:
+        if code != 2 and out:
             skip.add(out)
         before = tree(self.work, skip=skip)
         got, msg, seconds = self.run(args, np_=np_, timeout=max(max_seconds * 3, 60), env=env, cwd=cwd)

@@ -7,24 +7,16 @@
 #include <numbers>
 #include <random>
 
+#include "DemTestSupport.hpp"
 #include "lbdem/dem/ParticleSystem.hpp"
 
 using namespace lbdem::dem;
 
 namespace {
-constexpr double kRho = 2230.0, kR = 1.5e-3, kKn = 1.1e5;
+using namespace lbdem::dem::testing;
 
-double discMass(double r) {
-    return kRho * std::numbers::pi * r * r;
-}
 double criticalDt(double r, double k) {
     return 2.0 * std::sqrt(discMass(r) / k);
-}
-
-WallSpec noWalls() {
-    WallSpec w;
-    w.on = {false, false, false, false};
-    return w;
 }
 
 /// Only the floor, at y = 0, far from any side.
@@ -38,20 +30,6 @@ WallSpec floorOnly() {
     return w;
 }
 
-ParticleSystem makeSystem(const LawParams& p, const WallSpec& w, std::array<double, 2> g, double dt) {
-    LawParams q = p;
-    q.dt = dt;
-    ParticleSystem s(q, w, kRho, g, 1e30, 0);
-    s.setGeometry(kR * 1.2, 0.3 * kR);
-    return s;
-}
-
-void start(ParticleSystem& s) {
-    s.buildPairs();
-    s.setIncoming({});
-    s.computePairForces(0.0);
-    s.sumForces();
-}
 } // namespace
 
 TEST(Dem, HeadOnCollisionThroughTheEngineRebouncesWithRestitution) {
@@ -59,7 +37,7 @@ TEST(Dem, HeadOnCollisionThroughTheEngineRebouncesWithRestitution) {
         LawParams p;
         p.restitution = en;
         const double dt = criticalDt(kR, kKn) / 100.0;
-        ParticleSystem s = makeSystem(p, noWalls(), {0.0, 0.0}, dt);
+        ParticleSystem s = makeSystem(p, dt, noWalls(), {0.0, 0.0});
         s.store().addOwned({0, 0.0, 0.0, kR, Motion::Free, 0.05, 0.0, 0.0});
         s.store().addOwned({1, 2.0 * kR + 1e-5, 0.0, kR, Motion::Free, -0.05, 0.0, 0.0});
         start(s);
@@ -88,7 +66,7 @@ SlopeRun slope(double angleDeg, bool rollingBlocked, double time) {
     const double a = angleDeg * std::numbers::pi / 180.0, g = 9.81;
     const WallSpec w = floorOnly();
     const double dt = criticalDt(kR, kKn) / 50.0;
-    ParticleSystem s = makeSystem(p, w, {g * std::sin(a), -g * std::cos(a)}, dt);
+    ParticleSystem s = makeSystem(p, dt, w, {g * std::sin(a), -g * std::cos(a)});
     const double m = discMass(kR);
     s.store().addOwned({0, 0.0, kR - m * g * std::cos(a) / kKn, kR, Motion::Free, 0, 0, 0});
     start(s);
@@ -135,7 +113,7 @@ BrokenBond pullBond(double dirDeg, double C, double gap = 1e-5, bool pairYield =
     p.ksb = 0.2 * kKn;
     p.bondGap = 0.05 * 2 * kR;
     const double dt = criticalDt(kR, kKn) / 50.0;
-    ParticleSystem s = makeSystem(p, noWalls(), {0.0, 0.0}, dt);
+    ParticleSystem s = makeSystem(p, dt, noWalls(), {0.0, 0.0});
     const double a = dirDeg * std::numbers::pi / 180.0,
                  v = 2e-4; // m/s: the force grows by < 0.1 % C per step
     s.store().addOwned({0, 0.0, 0.0, kR, Motion::Fixed, 0, 0, 0});
@@ -196,7 +174,7 @@ TEST(Dem, UndampedBondedClusterConservesEnergy) {
     // The shear spring makes the system non-holonomic, so velocity Verlet has a secular drift of
     // order dt^2 (measured: 2.4e-5 at dt_crit/20, 3.4e-7 at dt_crit/160 over the same time).
     const double dt = criticalDt(kR, kKn) / 100.0;
-    ParticleSystem s = makeSystem(p, noWalls(), {0.0, 0.0}, dt);
+    ParticleSystem s = makeSystem(p, dt, noWalls(), {0.0, 0.0});
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const double gap = 0.01 * 2 * kR, pitch = 2 * kR + gap;
@@ -238,7 +216,7 @@ double rollOutSpeed(TangentialLaw law, double gammaS) {
     p.gammaS = gammaS;
     const WallSpec w = floorOnly();
     const double dt = criticalDt(kR, kKn) / 50.0, g = 9.81, m = discMass(kR);
-    ParticleSystem s = makeSystem(p, w, {0.0, -g}, dt);
+    ParticleSystem s = makeSystem(p, dt, w, {0.0, -g});
     s.store().addOwned({0, 0.0, kR - m * g / kKn, kR, Motion::Free, 0.1, 0, 0});
     start(s);
     for (int k = 0; k < static_cast<int>(0.1 / dt); ++k) {

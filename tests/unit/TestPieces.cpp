@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "DemTestSupport.hpp"
 #include "lbdem/core/Units.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
 #include "lbdem/dem/ParticleSystem.hpp"
@@ -22,32 +23,8 @@
 using namespace lbdem::dem;
 
 namespace {
-constexpr double kRho = 2230.0, kR = 1.5e-3, kKn = 1.1e5;
+using namespace lbdem::dem::testing;
 
-double discMass(double r) {
-    return kRho * std::numbers::pi * r * r;
-}
-
-WallSpec noWalls() {
-    WallSpec w;
-    w.on = {false, false, false, false};
-    return w;
-}
-
-ParticleSystem makeSystem(const LawParams& p, double dt, double erosionThreshold = 1e30, int rank = 0) {
-    LawParams q = p;
-    q.dt = dt;
-    ParticleSystem s(q, noWalls(), kRho, {0.0, 0.0}, erosionThreshold, rank);
-    s.setGeometry(kR * 1.2, 0.3 * kR);
-    return s;
-}
-
-void start(ParticleSystem& s) {
-    s.buildPairs();
-    s.setIncoming({});
-    s.computePairForces(0.0);
-    s.sumForces();
-}
 } // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -93,7 +70,7 @@ namespace {
 /// whether it is flagged eroded.
 bool erodedAfterKick(double vx, double vy, double w, double threshold) {
     LawParams p;
-    ParticleSystem s = makeSystem(p, 1e-6, threshold);
+    ParticleSystem s = makeSystem(p, 1e-6, noWalls(), {0.0, 0.0}, threshold);
     s.store().addOwned({0, 0.0, 0.0, kR, Motion::Free, vx, vy, w});
     start(s);
     s.kick(1e-6);
@@ -132,7 +109,7 @@ TEST(PiecesErosion, FlaggedJustAboveTheKineticEnergyThreshold) {
 TEST(PiecesErosion, FlagIsForGood) {
     LawParams p;
     const double k = handEnergy(0.1, 0.0, 0.0);
-    ParticleSystem s = makeSystem(p, 1e-6, 0.5 * k);
+    ParticleSystem s = makeSystem(p, 1e-6, noWalls(), {0.0, 0.0}, 0.5 * k);
     s.store().addOwned({0, 0.0, 0.0, kR, Motion::Free, 0.1, 0.0, 0.0});
     start(s);
     s.kick(1e-6);
@@ -321,7 +298,7 @@ TEST(PiecesNeighbours, GhostPairsFollowTheOwnershipRule) {
     const double rMax = 1.5e-3, skin = 0.3e-3;
     std::uniform_real_distribution<double> uy(0.0, 0.02), ur(0.4e-3, rMax);
     LawParams p;
-    ParticleSystem sys = makeSystem(p, 1e-6, 1e30, 1);
+    ParticleSystem sys = makeSystem(p, 1e-6, noWalls(), {0.0, 0.0}, 1e30, 1);
     sys.setGeometry(rMax, skin);
     std::uniform_real_distribution<double> own(0.0, 0.03);
     std::int64_t id = 0;
