@@ -39,16 +39,53 @@ if(NOT LBDEM_PYTHON)
   find_program(LBDEM_PYTHON python3 REQUIRED)
 endif()
 
-# Layers, each one library; a lower layer never links a higher one.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# Layers, each one library; a lower layer never links a higher one, and CMake enforces it: a
+# module's public headers (include/lbdem/<module>/) are visible only to the targets that link the
+# module. Its include root in the build tree holds a link to that one folder, so a wrong-way include
+# (lbm or dem including decomposition/, coupling/, io/ or <mpi.h>) fails to compile. Installed, the
+# headers sit together under include/lbdem/.
+function(lbdem_module target module)
+  set(root ${PROJECT_BINARY_DIR}/module_include/${module})
+  file(MAKE_DIRECTORY ${root}/lbdem)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/include/lbdem/${module} ${root}/lbdem/${module} SYMBOLIC)
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${root}>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${module})
+  install(TARGETS ${target} EXPORT lbdemTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endfunction()
+
 add_subdirectory(src/core)            # lbdem_core: config, units, logging, timers
 add_subdirectory(src/lbm)             # lbdem_lbm: D2Q9, populations, collision, boundary links
 add_subdirectory(src/dem)             # lbdem_dem: particles, contact and bond laws, neighbour build, integrator
 add_subdirectory(src/coupling)        # lbdem_coupling: solid links, Bouzidi bounce-back, momentum exchange, refill
-add_subdirectory(decomposition)       # lbdem_decomposition: strips, halo exchange, reductions (MPI)
+add_subdirectory(decomposition)       # lbdem_decomposition: blocks (strips or METIS), halo, ghosts, reductions (MPI)
 add_subdirectory(io)                  # lbdem_io: HDF5 snapshots, XDMF, CSV, JSON (MPI, HDF5)
 add_subdirectory(src/sim)             # lbdem_sim: scene -> simulation, the step in order
 add_subdirectory(src/app)             # lbdem executable
 add_subdirectory(src/bench)           # benchmark programs (print numbers, never pass/fail)
+
+# The package: another CMake project does find_package(lbdem) and links lbdem::lbdem (every layer);
+# the modules are lbdem::core, lbdem::lbm, lbdem::dem, lbdem::coupling, lbdem::decomposition,
+# lbdem::io and lbdem::sim.
+add_library(lbdem_package INTERFACE)
+target_link_libraries(lbdem_package INTERFACE lbdem_sim)
+set_target_properties(lbdem_package PROPERTIES EXPORT_NAME lbdem)
+add_library(lbdem::lbdem ALIAS lbdem_package)
+install(TARGETS lbdem_package EXPORT lbdemTargets)
+install(TARGETS lbdem lbdem-bench-lbm lbdem-bench-dem lbdem-bench-coupled lbdem-bench-scaling lbdem-partition
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/lbdem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(LBDEM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/lbdem)
+install(EXPORT lbdemTargets NAMESPACE lbdem:: DESTINATION ${LBDEM_CMAKE_DIR})
+configure_package_config_file(cmake/lbdemConfig.cmake.in ${PROJECT_BINARY_DIR}/lbdemConfig.cmake
+                              INSTALL_DESTINATION ${LBDEM_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/lbdemConfigVersion.cmake VERSION ${PROJECT_VERSION}
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/lbdemConfig.cmake ${PROJECT_BINARY_DIR}/lbdemConfigVersion.cmake
+        DESTINATION ${LBDEM_CMAKE_DIR})
 
 include(CTest)
 if(BUILD_TESTING)

@@ -1,5 +1,6 @@
-#include "decomposition/BlockHalo.hpp"
+#include "lbdem/decomposition/BlockHalo.hpp"
 
+#include <algorithm>
 #include <map>
 
 namespace lbdem {
@@ -46,7 +47,10 @@ BlockHalo::BlockHalo(MPI_Comm comm, const BlockLayout& layout, const std::vector
                 for (int i = 0; i < d2q9::Q; ++i) {
                     const int tx = gx + d2q9::cx[static_cast<std::size_t>(i)],
                               ty = gy + d2q9::cy[static_cast<std::size_t>(i)];
-                    const bool enters = tx >= 0 && tx < fr.nx && ty >= 0 && ty < fr.ny;
+                    // into the block, or into a ghost row its own boundary rules fill (a strip's
+                    // periodic y wraps that row into the block)
+                    const bool enters = tx >= 0 && tx < fr.nx && ty >= (fr.haloBelow ? 0 : -1) &&
+                                        ty < (fr.haloAbove ? fr.ny : fr.ny + 1);
                     if (!full && !enters) continue;
                     if (q == rank && p == rank) {
                         copyTo_.push_back(ref(id, gx, gy, i));
@@ -54,7 +58,8 @@ BlockHalo::BlockHalo(MPI_Comm comm, const BlockLayout& layout, const std::vector
                     } else if (q == rank) {
                         Peer& peer = peers[p];
                         peer.recv.push_back(ref(id, gx, gy, i));
-                        remote_[local.at(id)] = 1;
+                        char& c = remote_[local.at(id)];
+                        c = std::max(c, static_cast<char>(outY ? kRemote : kRemoteSides));
                     } else {
                         peers[q].send.push_back(ref(src, sx - fs.x0, sy - fs.y0, i));
                     }

@@ -1,4 +1,4 @@
-#include "decomposition/BlockPartition.hpp"
+#include "lbdem/decomposition/BlockPartition.hpp"
 
 #include <metis.h>
 
@@ -9,7 +9,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "decomposition/StripLayout.hpp"
+#include "lbdem/decomposition/StripLayout.hpp"
 
 namespace lbdem {
 
@@ -138,10 +138,34 @@ PartitionMetrics BlockGraph::strips(int parts, int minWidth) const {
     return m;
 }
 
+void BlockLayout::setCuts(std::vector<int> xs, std::vector<int> ys) {
+    xs_ = std::move(xs);
+    ys_ = std::move(ys);
+    bx_ = static_cast<int>(xs_.size()) - 1;
+    by_ = static_cast<int>(ys_.size()) - 1;
+    nx_ = xs_.back();
+    ny_ = ys_.back();
+    columnOf_.resize(static_cast<std::size_t>(nx_));
+    rowOf_.resize(static_cast<std::size_t>(ny_));
+    for (int i = 0; i < bx_; ++i)
+        for (int x = columnStart(i); x < columnStart(i + 1); ++x) columnOf_[static_cast<std::size_t>(x)] = i;
+    for (int j = 0; j < by_; ++j)
+        for (int y = rowStart(j); y < rowStart(j + 1); ++y) rowOf_[static_cast<std::size_t>(y)] = j;
+}
+
+namespace {
+std::vector<int> uniformCuts(int n, int block) {
+    std::vector<int> cuts;
+    for (int c = 0; c < n; c += block) cuts.push_back(c);
+    cuts.push_back(n);
+    return cuts;
+}
+} // namespace
+
 BlockLayout::BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY,
                          const std::vector<std::pair<double, double>>& points, double pointCost)
-    : nx_(nx), ny_(ny), block_(block), bx_((nx + block - 1) / block), by_((ny + block - 1) / block),
-      periodicX_(periodicX), periodicY_(periodicY), owned_(static_cast<std::size_t>(ranks)) {
+    : block_(block), periodicX_(periodicX), periodicY_(periodicY), owned_(static_cast<std::size_t>(ranks)) {
+    setCuts(uniformCuts(nx, block), uniformCuts(ny, block));
     if (blocks() < ranks)
         throw std::invalid_argument("blocks of " + std::to_string(block) + " cells cut the " +
                                     std::to_string(nx) + " x " + std::to_string(ny) + " lattice into " +
@@ -168,13 +192,27 @@ BlockLayout::BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, b
     for (int id = 0; id < blocks(); ++id) owned_[static_cast<std::size_t>(owner(id))].push_back(id);
 }
 
+BlockLayout BlockLayout::strips(const StripLayout& strips, int ny, bool periodicX) {
+    BlockLayout l;
+    l.periodicX_ = periodicX;
+    l.setCuts(strips.starts(), {0, ny});
+    const int ranks = strips.ranks();
+    l.owner_.resize(static_cast<std::size_t>(ranks));
+    l.owned_.resize(static_cast<std::size_t>(ranks));
+    for (int r = 0; r < ranks; ++r) {
+        l.owner_[static_cast<std::size_t>(r)] = r;
+        l.owned_[static_cast<std::size_t>(r)] = {r};
+    }
+    return l;
+}
+
 StripFrame BlockLayout::frame(int id) const {
     const int i = id / by_, j = id % by_;
     StripFrame f;
-    f.x0 = i * block_;
-    f.y0 = j * block_;
-    f.nx = std::min(block_, nx_ - f.x0);
-    f.ny = std::min(block_, ny_ - f.y0);
+    f.x0 = columnStart(i);
+    f.y0 = rowStart(j);
+    f.nx = columnStart(i + 1) - f.x0;
+    f.ny = rowStart(j + 1) - f.y0;
     f.leftIsDomainEdge = f.x0 == 0 && !periodicX_;
     f.rightIsDomainEdge = f.x0 + f.nx == nx_ && !periodicX_;
     f.haloBelow = f.y0 > 0 || periodicY_;

@@ -1,4 +1,4 @@
-#include "decomposition/BlockRefill.hpp"
+#include "lbdem/decomposition/BlockRefill.hpp"
 
 #include <algorithm>
 #include <set>

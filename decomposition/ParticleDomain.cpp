@@ -1,4 +1,4 @@
-#include "decomposition/ParticleDomain.hpp"
+#include "lbdem/decomposition/ParticleDomain.hpp"
 
 #include <algorithm>
 #include <limits>
@@ -17,20 +17,10 @@ ParticleDomain::ParticleDomain(std::vector<double> xEdges, std::vector<double> y
     : xe_(std::move(xEdges)), ye_(std::move(yEdges)), owner_(std::move(owner)),
       rows_(static_cast<int>(ye_.size()) - 1), ranks_(ranks) {}
 
-ParticleDomain ParticleDomain::strips(const StripLayout& layout, double dx) {
-    std::vector<double> xe;
-    for (int s : layout.starts()) xe.push_back(s * dx);
-    std::vector<int> owner(static_cast<std::size_t>(layout.ranks()));
-    for (int r = 0; r < layout.ranks(); ++r) owner[static_cast<std::size_t>(r)] = r;
-    return ParticleDomain(std::move(xe), {0.0, 1.0}, std::move(owner), layout.ranks());
-}
-
 ParticleDomain ParticleDomain::blocks(const BlockLayout& layout, double dx) {
     std::vector<double> xe, ye;
-    for (int i = 0; i < layout.blocksX(); ++i) xe.push_back(i * layout.block() * dx);
-    xe.push_back(layout.nx() * dx);
-    for (int j = 0; j < layout.blocksY(); ++j) ye.push_back(j * layout.block() * dx);
-    ye.push_back(layout.ny() * dx);
+    for (int i = 0; i <= layout.blocksX(); ++i) xe.push_back(layout.columnStart(i) * dx);
+    for (int j = 0; j <= layout.blocksY(); ++j) ye.push_back(layout.rowStart(j) * dx);
     std::vector<int> owner(static_cast<std::size_t>(layout.blocks()));
     for (int id = 0; id < layout.blocks(); ++id) owner[static_cast<std::size_t>(id)] = layout.owner(id);
     return ParticleDomain(std::move(xe), std::move(ye), std::move(owner), layout.ranks());

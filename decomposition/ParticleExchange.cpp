@@ -1,4 +1,4 @@
-#include "decomposition/ParticleExchange.hpp"
+#include "lbdem/decomposition/ParticleExchange.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -216,68 +216,8 @@ ParticleExchange::allKeys(const std::vector<std::pair<std::int64_t, std::int64_t
     return keys;
 }
 
-void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<coupling::PartialLoad>& partials,
+void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<BlockLoads>& blocks,
                                    double forceScale, double torqueScale) {
-    ParticleStore& s = sys.store();
-    const int owned = s.owned();
-    for (int i = 0; i < owned; ++i) s.hx[i] = s.hy[i] = s.ht[i] = 0.0;
-    for (auto& b : to_) b.clear();
-    auto pack = [](std::vector<double>& b, const coupling::PartialLoad& p) {
-        const double v[5] = {static_cast<double>(p.particle), static_cast<double>(p.column), p.fx, p.fy, p.t};
-        b.insert(b.end(), v, v + 5);
-    };
-    auto add = [&](int i, double fx, double fy, double t) {
-        s.hx[i] += fx;
-        s.hy[i] += fy;
-        s.ht[i] += t;
-    };
-    auto checked = [&](const coupling::PartialLoad& p) {
-        if (p.local < 0 || p.local >= s.size() || s.id[p.local] != p.particle)
-            throw std::runtime_error("hydrodynamic load for particle " + std::to_string(p.particle) +
-                                     ", unknown on rank " + std::to_string(rank_));
-        return p.local;
-    };
-    for (const auto& p : partials) {
-        if (p.particle < 0) continue; // a fixed ring of the lattice, not a particle
-        const int i = checked(p);
-        if (i >= owned) pack(to_[peerOf(s.rank[i], "the hydrodynamic load of ghost", p.particle)], p);
-    }
-    swap(false);
-    // the owned particles by id, for the loads that arrive (only when some do)
-    std::vector<std::pair<std::int64_t, int>>& index = idIndex_; // kept: no allocation per step
-    if (std::any_of(from_.begin(), from_.end(), [](const auto& b) { return !b.empty(); })) {
-        index.resize(static_cast<std::size_t>(owned));
-        for (int i = 0; i < owned; ++i) index[static_cast<std::size_t>(i)] = {s.id[i], i};
-        std::sort(index.begin(), index.end());
-    }
-    // lower-rank peers' partials, ours, higher-rank peers' (on strips: global column order)
-    auto addBuffer = [&](const std::vector<double>& b) {
-        for (std::size_t k = 0; k + 4 < b.size(); k += 5) {
-            const auto gid = static_cast<std::int64_t>(b[k]);
-            auto it = std::lower_bound(index.begin(), index.end(), std::make_pair(gid, -1));
-            if (it == index.end() || it->first != gid)
-                throw std::runtime_error("rank " + std::to_string(rank_) + " received the load of particle " +
-                                         std::to_string(gid) + ", which it does not own");
-            add(it->second, b[k + 2], b[k + 3], b[k + 4]);
-        }
-    };
-    std::size_t k = 0;
-    for (; k < peers_.size() && peers_[k] < rank_; ++k) addBuffer(from_[k]);
-    for (const auto& p : partials) {
-        if (p.particle < 0) continue;
-        const int i = p.local;
-        if (i < owned) add(i, p.fx, p.fy, p.t);
-    }
-    for (; k < peers_.size(); ++k) addBuffer(from_[k]);
-    for (int i = 0; i < owned; ++i) {
-        s.hx[i] *= forceScale;
-        s.hy[i] *= forceScale;
-        s.ht[i] *= torqueScale;
-    }
-}
-
-void ParticleExchange::reduceHydroBlocks(ParticleSystem& sys, const std::vector<BlockLoads>& blocks,
-                                         double forceScale, double torqueScale) {
     ParticleStore& s = sys.store();
     const int owned = s.owned();
     for (auto& b : to_) b.clear();

@@ -1,24 +1,9 @@
-#include "decomposition/Reduction.hpp"
+#include "lbdem/decomposition/Reduction.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 namespace lbdem {
-
-double columnOrderedSum(MPI_Comm comm, const StripLayout& layout, const std::vector<double>& local) {
-    const int n = layout.ranks();
-    std::vector<int> counts(static_cast<std::size_t>(n)), displs(static_cast<std::size_t>(n));
-    for (int r = 0; r < n; ++r) {
-        counts[static_cast<std::size_t>(r)] = layout.width(r);
-        displs[static_cast<std::size_t>(r)] = layout.begin(r);
-    }
-    std::vector<double> all(static_cast<std::size_t>(layout.nx()));
-    MPI_Allgatherv(local.data(), static_cast<int>(local.size()), MPI_DOUBLE, all.data(), counts.data(),
-                   displs.data(), MPI_DOUBLE, comm);
-    double s = 0.0;
-    for (double v : all) s += v;
-    return s;
-}
 
 std::vector<double>
 blockColumnSums(MPI_Comm comm, const BlockLayout& layout, int channels,
@@ -72,27 +57,45 @@ double globalMax(MPI_Comm comm, double v) {
 } // namespace lbdem
 
 namespace lbdem {
-std::vector<double> gatherRowMajor(MPI_Comm comm, const StripLayout& layout, int ny,
+std::vector<double> gatherRowMajor(MPI_Comm comm, const BlockLayout& layout,
                                    const std::vector<double>& local) {
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
     const int n = layout.ranks();
+    // each rank's cells in the global row-major order over its blocks: rows by global y, then x0
+    struct Run {
+        int y, x0, w;
+    };
+    auto runs = [&](int r) {
+        std::vector<Run> out;
+        for (int id : layout.owned(r)) {
+            const StripFrame f = layout.frame(id);
+            for (int y = 0; y < f.ny; ++y) out.push_back({f.y0 + y, f.x0, f.nx});
+        }
+        std::sort(out.begin(), out.end(),
+                  [](const Run& a, const Run& b) { return a.y != b.y ? a.y < b.y : a.x0 < b.x0; });
+        return out;
+    };
     std::vector<int> counts(static_cast<std::size_t>(n)), displs(static_cast<std::size_t>(n));
+    int total = 0;
     for (int r = 0; r < n; ++r) {
-        counts[static_cast<std::size_t>(r)] = layout.width(r) * ny;
-        displs[static_cast<std::size_t>(r)] = layout.begin(r) * ny;
+        int c = 0;
+        for (int id : layout.owned(r)) c += layout.frame(id).nx * layout.frame(id).ny;
+        counts[static_cast<std::size_t>(r)] = c;
+        displs[static_cast<std::size_t>(r)] = total;
+        total += c;
     }
-    std::vector<double> blocks(rank == 0 ? static_cast<std::size_t>(layout.nx()) * ny : 0);
-    MPI_Gatherv(local.data(), static_cast<int>(local.size()), MPI_DOUBLE, blocks.data(), counts.data(),
+    std::vector<double> all(rank == 0 ? static_cast<std::size_t>(total) : 0);
+    MPI_Gatherv(local.data(), static_cast<int>(local.size()), MPI_DOUBLE, all.data(), counts.data(),
                 displs.data(), MPI_DOUBLE, 0, comm);
     if (rank != 0) return {};
-    std::vector<double> global(blocks.size());
+    std::vector<double> global(static_cast<std::size_t>(layout.nx()) * static_cast<std::size_t>(layout.ny()));
     for (int r = 0; r < n; ++r) {
-        const int w = layout.width(r), x0 = layout.begin(r);
-        for (int y = 0; y < ny; ++y)
-            for (int x = 0; x < w; ++x)
-                global[static_cast<std::size_t>(y) * layout.nx() + x0 + x] =
-                    blocks[static_cast<std::size_t>(x0) * ny + static_cast<std::size_t>(y) * w + x];
+        std::size_t k = static_cast<std::size_t>(displs[static_cast<std::size_t>(r)]);
+        for (const Run& run : runs(r))
+            for (int x = 0; x < run.w; ++x)
+                global[static_cast<std::size_t>(run.y) * static_cast<std::size_t>(layout.nx()) +
+                       static_cast<std::size_t>(run.x0 + x)] = all[k++];
     }
     return global;
 }

@@ -1,4 +1,4 @@
-#include "decomposition/StripLayout.hpp"
+#include "lbdem/decomposition/StripLayout.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
-#include "io/Checkpoint.hpp"
-#include "io/OutputFolder.hpp"
+#include "lbdem/io/Checkpoint.hpp"
 #include "lbdem/core/Version.hpp"
+#include "lbdem/io/OutputFolder.hpp"
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "io/Hdf5Util.hpp"
+#include "Hdf5Util.hpp"
 
 namespace lbdem::io {
 

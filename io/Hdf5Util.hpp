@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "io/Snapshot.hpp"
 #include "lbdem/core/Version.hpp"
+#include "lbdem/io/Snapshot.hpp"
 
 namespace lbdem::io::h5 {
 

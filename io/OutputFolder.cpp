@@ -1,4 +1,4 @@
-#include "io/OutputFolder.hpp"
+#include "lbdem/io/OutputFolder.hpp"
 
 #include <unistd.h>
 
@@ -10,7 +10,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "io/Snapshot.hpp"
+#include "lbdem/io/Snapshot.hpp"
 
 namespace lbdem::io {
 

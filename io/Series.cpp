@@ -1,4 +1,4 @@
-#include "io/Series.hpp"
+#include "lbdem/io/Series.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <unistd.h>
 
-#include "io/Snapshot.hpp"
+#include "lbdem/io/Snapshot.hpp"
 
 namespace lbdem::io {
 

@@ -1,8 +1,8 @@
-#include "io/Snapshot.hpp"
+#include "lbdem/io/Snapshot.hpp"
 
-#include "io/Checkpoint.hpp"
-#include "io/Hdf5Util.hpp"
-#include "io/OutputFolder.hpp"
+#include "Hdf5Util.hpp"
+#include "lbdem/io/Checkpoint.hpp"
+#include "lbdem/io/OutputFolder.hpp"
 
 #include <hdf5.h>
 

@@ -100,3 +100,23 @@ if(LBDEM_CLANG_FORMAT)
 else()
   message(STATUS "clang-format not found: the style.clang_format test is left out (apt-get install clang-format)")
 endif()
+
+# The layers: a wrong-way include does not compile (each probe is built on its own, on demand).
+foreach(probe LbmIncludesIo:lbdem_lbm:lbdem/io/Snapshot.hpp DemIncludesMpi:lbdem_dem:mpi.h
+              CouplingIncludesDecomposition:lbdem_coupling:lbdem/decomposition/BlockHalo.hpp)
+  string(REPLACE ":" ";" parts ${probe})
+  list(GET parts 0 name)
+  list(GET parts 1 lib)
+  list(GET parts 2 header)
+  add_library(layer_probe_${name} OBJECT EXCLUDE_FROM_ALL layers/${name}.cpp)
+  target_link_libraries(layer_probe_${name} PRIVATE ${lib})
+  add_test(NAME layers.${name}
+           COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layer_probe_${name})
+  string(REPLACE "." "\\." header_re ${header})
+  set_tests_properties(layers.${name} PROPERTIES PASS_REGULAR_EXPRESSION "${header_re}: No such file or directory")
+endforeach()
+
+# The installed package: find_package(lbdem) and lbdem::lbdem from another CMake project.
+add_test(NAME install.find_package
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/install.sh ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/install ${LBDEM_MPIRUN})

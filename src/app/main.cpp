@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "io/OutputFolder.hpp"
 #include "lbdem/core/Log.hpp"
 #include "lbdem/core/Scene.hpp"
 #include "lbdem/core/Signals.hpp"
 #include "lbdem/core/Version.hpp"
+#include "lbdem/io/OutputFolder.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 namespace {
@@ -222,7 +222,7 @@ Outcome runMain(int argc, char** argv, int rank, std::filesystem::path& outDir) 
                 throw SceneError(
                     log::cat("fault injection (LBDEM_FAULT_RANK_ERROR): an error on rank ", rank, " only"));
             if (opt.rebalances == 0)
-                log::info(log::cat("lbdem: ", scene.name(), " on ", sim.layout().ranks(), " rank(s)\n",
+                log::info(log::cat("lbdem: ", scene.name(), " on ", sim.blocks().ranks(), " rank(s)\n",
                                    sim.summary(), "  output         ", opt.outDir.string()));
             else
                 log::info("balance: continuing on\n" + sim.decompositionSummary());

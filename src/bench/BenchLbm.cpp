@@ -28,10 +28,10 @@
 #include <string>
 #include <vector>
 
-#include "decomposition/LatticeHalo.hpp"
-#include "decomposition/Reduction.hpp"
-#include "decomposition/StripLayout.hpp"
 #include "lbdem/core/Timer.hpp"
+#include "lbdem/decomposition/LatticeBlocks.hpp"
+#include "lbdem/decomposition/Reduction.hpp"
+#include "lbdem/decomposition/StripLayout.hpp"
 #include "lbdem/lbm/Boundary.hpp"
 #include "lbdem/lbm/Collision.hpp"
 #include "lbdem/lbm/FluidLattice.hpp"
@@ -268,7 +268,7 @@ Bandwidth measureBandwidth(MPI_Comm comm, const Options& o) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The fluid step on a fully periodic N x N lattice, in the order of Simulation::advance().
+// The fluid step on a fully periodic N x N lattice: Simulation's (LatticeBlocks::step) on strips.
 
 BoundarySpec periodicBox(int n) {
     BoundarySpec spec;
@@ -299,17 +299,9 @@ struct LbmResult {
 class PeriodicLattice {
 public:
     PeriodicLattice(MPI_Comm comm, int n, const CollisionParams& collision)
-        : comm_(comm), n_(n), layout_(n, commSize(comm)), spec_(periodicBox(n)) {
-        int rank = 0;
-        MPI_Comm_rank(comm, &rank);
-        halo_ = std::make_unique<LatticeHalo>(comm, layout_, spec_.periodicX(), n);
-        StripFrame frame;
-        frame.x0 = layout_.begin(rank);
-        frame.nx = layout_.width(rank);
-        frame.ny = n;
-        frame.leftIsDomainEdge = halo_->leftIsDomainEdge();
-        frame.rightIsDomainEdge = halo_->rightIsDomainEdge();
-        fluid_ = std::make_unique<FluidLattice>(frame, collision, spec_);
+        : comm_(comm), n_(n), layout_(n, commSize(comm)), spec_(periodicBox(n)),
+          blocks_(BlockLayout::strips(layout_, n, spec_.periodicX())),
+          fluid_(std::make_unique<LatticeBlocks>(comm, blocks_, collision, spec_)) {
         // A shear wave ux(y) so the arithmetic is that of a real flow (no constant-state shortcuts).
         const double k = 2.0 * std::numbers::pi / n;
         fluid_->initialise([k](int, int y, double& rho, double& ux, double& uy) {
@@ -319,30 +311,26 @@ public:
         });
     }
 
-    /// One step, exactly as Simulation::advance() orders it (without its stage timers).
+    /// One step, Simulation::advance()'s for a fluid-only scene.
     void advance() {
-        FluidLattice& f = *fluid_;
-        halo_->start(f.current());
-        f.fillLocalGhosts(step_);
-        f.updateInterior();
-        halo_->finish(f.current());
-        f.fillAfterHalo();
-        f.updateEdges();
-        f.swap();
+        fluid_->step(step_, timers_);
         ++step_;
     }
 
     long step() const { return step_; }
     const StripLayout& layout() const { return layout_; }
     std::size_t bytes() const { return fluid_->bytes(); }
-    double maxSpeed() const { return globalMax(comm_, fluid_->maxSpeed()); }
+    double maxSpeed() const {
+        int x = 0, y = 0;
+        return globalMax(comm_, fluid_->maxSpeed(x, y));
+    }
 
     /// The largest |ux| the decaying shear wave should show now: u0 max|sin(k y)| exp(-nu k^2 t).
     double expectedMaxSpeed() const {
         const double k = 2.0 * std::numbers::pi / n_;
         double s = 0;
         for (int y = 0; y < n_; ++y) s = std::max(s, std::abs(std::sin(k * y)));
-        const double nu = (1.0 / fluid_->collision().sNu - 0.5) / 3.0;
+        const double nu = (1.0 / (*fluid_)[0].collision().sNu - 0.5) / 3.0;
         return kWaveAmplitude * s * std::exp(-nu * k * k * static_cast<double>(step_));
     }
 
@@ -356,8 +344,9 @@ private:
     int n_;
     StripLayout layout_;
     BoundarySpec spec_;
-    std::unique_ptr<LatticeHalo> halo_;
-    std::unique_ptr<FluidLattice> fluid_; // held by pointer: it keeps pointers into itself
+    BlockLayout blocks_;
+    std::unique_ptr<LatticeBlocks> fluid_;
+    StageTimers timers_;
     long step_ = 0;
 };
 

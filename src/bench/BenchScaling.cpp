@@ -68,8 +68,7 @@ int main(int argc, char** argv) {
         // work done (all ranks, per lattice step): fluid cells, links, circles moved, grains
         // (the kernel updates every cell, solid or not: the cells are those of the strip)
         double work[4] = {
-            static_cast<double>(sim.layout().width(rank)) * sim.setup().ny,
-            cs ? static_cast<double>(cs->links) : 0.0,
+            sim.localCells(), cs ? static_cast<double>(cs->links) : 0.0,
             cs ? (static_cast<double>(cs->discsMoved) - moved0) / static_cast<double>(steps * repeat) : 0.0,
             static_cast<double>(sim.demSetup().particles.size()) / ranks};
         MPI_Allreduce(MPI_IN_PLACE, work, 4, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "decomposition/BlockPartition.hpp"
-#include "io/Snapshot.hpp"
+#include "lbdem/decomposition/BlockPartition.hpp"
+#include "lbdem/io/Snapshot.hpp"
 
 int main(int argc, char** argv) {
     std::string bed;

@@ -6,5 +6,6 @@ add_custom_target(lbdem_version_file
                   COMMENT "lbdem version and git commit")
 add_library(lbdem_core Scene.cpp Log.cpp Signals.cpp ${LBDEM_VERSION_FILE})
 add_dependencies(lbdem_core lbdem_version_file)
-target_include_directories(lbdem_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+lbdem_module(lbdem_core core)
 target_link_libraries(lbdem_core PUBLIC Eigen3::Eigen PRIVATE toml11::toml11)
+target_compile_features(lbdem_core PUBLIC cxx_std_20) # the headers are C++20: so are its users

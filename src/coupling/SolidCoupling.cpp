@@ -192,18 +192,12 @@ void SolidCoupling::markRows(int lx, int y0, int y1, const PopulationField& f) {
             const SolidCell s{base + y, lx, y, before};
             if (!own) { // a ghost cell: refilled by the strip or block owning it
                 ghostCells_.push_back({lx, y});
-                if (lx == -1)
-                    ghostRefill_[0].push_back(y);
-                else if (lx == nx)
-                    ghostRefill_[1].push_back(y);
                 continue;
             }
             if (lx == 0 || lx == nx - 1)
                 lateRefill_.push_back(s);
             else
                 earlyRefill_.push_back(s);
-            if (lx == 0) edgeRefill_[0].push_back(y);
-            if (lx == nx - 1) edgeRefill_[1].push_back(y);
             if (lx == 0 || lx == nx - 1 || y == 0 || y == ny - 1) edgeCells_.push_back({lx, y});
         }
     }
@@ -454,10 +448,6 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
     for (int column : dirtyNow_) remember(column, dirtyRows_[static_cast<std::size_t>(column)]);
     earlyRefill_.clear();
     lateRefill_.clear();
-    for (int s = 0; s < 2; ++s) {
-        edgeRefill_[s].clear();
-        ghostRefill_[s].clear();
-    }
     edgeCells_.clear();
     ghostCells_.clear();
     if (!dirtyNow_.empty()) {

@@ -10,10 +10,10 @@
 #include <tuple>
 #include <utility>
 
-#include "io/OutputFolder.hpp"
-#include "io/Snapshot.hpp"
 #include "lbdem/core/Log.hpp"
 #include "lbdem/dem/BedGenerator.hpp"
+#include "lbdem/io/OutputFolder.hpp"
+#include "lbdem/io/Snapshot.hpp"
 
 namespace lbdem {
 

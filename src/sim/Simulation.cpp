@@ -6,12 +6,12 @@
 #include <iomanip>
 #include <sstream>
 
-#include "decomposition/Reduction.hpp"
-#include "io/OutputFolder.hpp"
 #include "lbdem/core/Log.hpp"
 #include "lbdem/core/Signals.hpp"
 #include "lbdem/core/Version.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
+#include "lbdem/decomposition/Reduction.hpp"
+#include "lbdem/io/OutputFolder.hpp"
 
 namespace lbdem {
 
@@ -136,36 +136,15 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     scene.checkAllKeysUsed();
     resolvedScene_ = scene.resolvedJson(2);
     checkMemory(); // before anything large is allocated
-    if (options_.checkOnly) {
-        // --check: the lattice is not allocated (the particles are, to check their overlaps)
-    } else if (setup_.fluid && blockLayout_) {
-        buildBlocks();
-    } else if (setup_.fluid) {
-        halo_ =
-            std::make_unique<LatticeHalo>(comm_, layout_, setup_.boundaries.periodicX(), setup_.ny, coupled);
-        StripFrame frame;
-        frame.x0 = layout_.begin(rank_);
-        frame.nx = layout_.width(rank_);
-        frame.ny = setup_.ny;
-        frame.leftIsDomainEdge = halo_->leftIsDomainEdge();
-        frame.rightIsDomainEdge = halo_->rightIsDomainEdge();
-        fluid_ = std::make_unique<FluidLattice>(frame, setup_.collision, setup_.boundaries);
-        if (coupled) {
-            coupling_ = std::make_unique<coupling::SolidCoupling>(frame, hydraulicRatio_, setup_.dx,
-                                                                  setup_.dt, remapTolerance_);
-            for (const auto& r : rings_) coupling_->addRing(r[0], r[1], r[2]);
-            fluid_->setEdgeWidth(coupling::SolidCoupling::kEdgeWidth);
-            fluid_->setSolidMask(&coupling_->solid());
-        }
-    }
-    if (setup_.fluid && !options_.checkOnly) { // for the log: what each rank sends per step
-        double mine =
-            static_cast<double>(blockHalo_ ? blockHalo_->bytesPerExchange() : halo_->bytesPerExchange());
+    // --check: the lattice is not allocated (the particles are, to check their overlaps)
+    if (setup_.fluid && !options_.checkOnly) buildLattice();
+    if (lattice_) { // for the log: what each rank sends per step
+        double mine = static_cast<double>(lattice_->halo().bytesPerExchange());
         haloBytes_.resize(static_cast<std::size_t>(ranks_));
         MPI_Allgather(&mine, 1, MPI_DOUBLE, haloBytes_.data(), 1, MPI_DOUBLE, comm_);
     }
     if (dem_.enabled) {
-        if (ranks_ > 1 && !blockLayout_)
+        if (ranks_ > 1 && !metis_)
             for (int r = 0; r < ranks_; ++r)
                 if (layout_.width(r) * setup_.dx < dem_.ghostRange)
                     throw SceneError(
@@ -184,11 +163,8 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         particles_ = std::make_unique<dem::ParticleSystem>(dem_.laws, dem_.walls, dem_.density,
                                                            dem_.reducedGravity, dem_.erosionThreshold, rank_);
         particles_->setGeometry(dem_.rmax, dem_.skin);
-        exchange_ =
-            std::make_unique<ParticleExchange>(comm_,
-                                               blockLayout_ ? ParticleDomain::blocks(*blockLayout_, setup_.dx)
-                                                            : ParticleDomain::strips(layout_, setup_.dx),
-                                               dem_.ghostRange, dem_.skin);
+        exchange_ = std::make_unique<ParticleExchange>(
+            comm_, ParticleDomain::blocks(*blockLayout_, setup_.dx), dem_.ghostRange, dem_.skin);
     }
 
     if (coupled && hydraulicRatio_ * dem_.rmin < 0.75 * setup_.dx * (1.0 - 1e-9))
@@ -300,8 +276,7 @@ double Simulation::estimatedBytesPerRank(double* cells, double* grains) const {
     if (setup_.fluid) {
         for (int r = 0; r < ranks_; ++r)
             c = std::max(c, static_cast<double>(layout_.width(r) + 2) * (setup_.ny + 2));
-        if (blockLayout_)
-            c = 1.5 * static_cast<double>(setup_.nx) * setup_.ny / ranks_; // blocks: imbalance bound
+        if (metis_) c = 1.5 * static_cast<double>(setup_.nx) * setup_.ny / ranks_; // blocks: imbalance bound
     }
     const double perCell = 144.0 + 32.0 + (coupled_ ? 20.0 : 0.0);
     const double g = dem_.enabled ? static_cast<double>(dem_.particles.size()) : 0.0;
@@ -360,8 +335,8 @@ std::vector<std::string> Simulation::seriesColumns() const {
 }
 
 const coupling::CouplingStats* Simulation::couplingStats() const {
-    if (coupling_) return &coupling_->stats();
     if (blockCouplings_.empty()) return nullptr;
+    if (blockCouplings_.size() == 1) return &blockCouplings_[0]->stats();
     if (!blockStats_) blockStats_ = std::make_unique<coupling::CouplingStats>();
     coupling::CouplingStats& t = *blockStats_; // the counters of this rank's blocks, summed
     t = coupling::CouplingStats{};
@@ -382,9 +357,8 @@ const coupling::CouplingStats* Simulation::couplingStats() const {
 std::string Simulation::summary() const {
     std::string s;
     if (setup_.fluid)
-        s += setup_.summary(ranks_, fluid_ || !blocks_.empty()
-                                        ? fluidBytes()
-                                        : static_cast<std::size_t>(estimatedBytesPerRank()));
+        s += setup_.summary(ranks_,
+                            lattice_ ? fluidBytes() : static_cast<std::size_t>(estimatedBytesPerRank()));
     else
         s += log::cat("  domain         ", setup_.length, " m x ", setup_.height,
                       " m, cells of dx = ", setup_.dx, " m\n  run            ", setup_.steps, " steps, ",
@@ -400,7 +374,7 @@ std::string Simulation::summary() const {
 void Simulation::initialise(const InitialState& state) {
     step_ = 0;
     if (particles_) initialiseParticles();
-    if (!setup_.fluid) return;
+    if (!lattice_) return;
     const UnitConverter u = setup_.units();
     const double dx = setup_.dx;
     const auto u0 = setup_.initialVelocity;
@@ -411,18 +385,14 @@ void Simulation::initialise(const InitialState& state) {
         ux = u.velocityToLattice(vx);
         uy = u.velocityToLattice(vy);
     };
-    if (fluid_) fluid_->initialise(cell);
-    for (auto& b : blocks_) b->initialise(cell);
+    lattice_->initialise(cell);
     step_ = 0;
-    if (coupling_) { // the particles' cells are solid from the start (mass bookkeeping, output)
-        coupling_->remap(particles_->store(), fluid_->current(), neighbourBuilds_);
-        coupling_->settleSolid(fluid_->current());
-        coupling_->clearMassBookkeeping(); // the initial cover is not a change of the fluid
-    }
+    // the particles' cells are solid from the start (mass bookkeeping, output)
     for (std::size_t k = 0; k < blockCouplings_.size(); ++k) {
-        blockCouplings_[k]->remap(particles_->store(), blocks_[k]->current(), neighbourBuilds_);
-        blockCouplings_[k]->settleSolid(blocks_[k]->current());
-        blockCouplings_[k]->clearMassBookkeeping();
+        PopulationField& f = (*lattice_)[k].current();
+        blockCouplings_[k]->remap(particles_->store(), f, neighbourBuilds_);
+        blockCouplings_[k]->settleSolid(f);
+        blockCouplings_[k]->clearMassBookkeeping(); // the initial cover is not a change of the fluid
     }
     massInitial_ = totalMass();
 }
@@ -433,126 +403,36 @@ void Simulation::advance() {
         ++step_;
         return;
     }
-    if (coupling_) {
+    if (coupled_) {
         advanceCoupled();
         return;
     }
-    if (coupled_ && blockLayout_) {
-        advanceCoupledBlocks();
-        return;
-    }
-    if (blockLayout_) {
-        advanceBlocks();
-        return;
-    }
-    FluidLattice& f = *fluid_;
-    double t0 = wallSeconds();
-    halo_->start(f.current());
-    f.fillLocalGhosts(step_);
-    double t1 = wallSeconds();
-    timers_.add(Stage::Boundaries, t1 - t0);
-    f.updateInterior();
-    double t2 = wallSeconds();
-    timers_.add(Stage::Interior, t2 - t1);
-    halo_->finish(f.current());
-    f.fillAfterHalo();
-    double t3 = wallSeconds();
-    timers_.add(Stage::HaloWait, t3 - t2);
-    f.updateEdges();
-    f.swap();
-    timers_.add(Stage::Edges, wallSeconds() - t3);
-    ++step_;
-}
-
-// The coupled step, in order (STYLE "the step, in one place"):
-//  1. map the particles onto the lattice: solid cells, refills scheduled, links;
-//  2. start the halo (all nine populations); domain boundaries; refills and link fills that need no
-//     halo data; collide-stream the interior columns;
-//  3. finish the halo; late refills (edge columns) and their exchange; late link fills; the edge
-//     columns; swap (cells inside particles hold passive "internal fluid": never read by the fluid,
-//     left out of the diagnostics, shown with the particle's velocity in the output);
-//  4. reduce the per-column partial forces to the particles' owners (column order);
-//  5. n_sub DEM sub-steps with that load held (each with its ghost update and reactions), then
-//     the ghosts' full-step velocities for the next map.
-void Simulation::advanceCoupled() {
-    FluidLattice& f = *fluid_;
-    coupling::SolidCoupling& c = *coupling_;
-    double t0 = wallSeconds();
-    c.remap(particles_->store(), f.current(), neighbourBuilds_);
-    double t1 = wallSeconds();
-    timers_.add(Stage::SolidMap, t1 - t0);
-    halo_->start(f.current());
-    f.fillLocalGhosts(step_);
-    double t2 = wallSeconds();
-    timers_.add(Stage::Boundaries, t2 - t1);
-    c.applyEarlyRefills(f.current());
-    double t3 = wallSeconds();
-    timers_.add(Stage::Links, t3 - t2);
-    // the interior in blocks of columns, each just after the link fills that start in it (their
-    // reads and writes leave the block's populations in cache for the kernel)
-    {
-        const int w = f.edgeWidth(), nx = f.frame().nx;
-        constexpr int kBlock = 2;
-        double links = 0.0, ta = t3;
-        for (int a = w; a < nx - w; a += kBlock) {
-            const int b = std::min(a + kBlock, nx - w);
-            c.fillEarlyColumns(f.current(), a, b);
-            const double tb = wallSeconds();
-            links += tb - ta;
-            f.updateColumns(a, b);
-            ta = wallSeconds();
-        }
-        timers_.add(Stage::Links, links);
-        timers_.add(Stage::Interior, ta - t3 - links);
-        t3 = ta;
-    }
-    halo_->finish(f.current());
-    f.fillAfterHalo();
-    double t4 = wallSeconds();
-    timers_.add(Stage::HaloWait, t4 - t3);
-    c.applyLateRefills(f.current());
-    halo_->exchangeCells(f.current(), c.refilledEdgeRows(0), c.refilledEdgeRows(1), c.refilledGhostRows(0),
-                         c.refilledGhostRows(1));
-    c.applyLateLinks(f.current());
-    double t5 = wallSeconds();
-    timers_.add(Stage::Links, t5 - t4);
-    f.updateEdges();
-    f.swap();
-    double t6 = wallSeconds();
-    timers_.add(Stage::Edges, t6 - t5);
-    const UnitConverter u = setup_.units();
-    exchange_->reduceHydro(*particles_, c.forces(), u.forceToSI(1.0), u.forceToSI(1.0) * setup_.dx);
-    timers_.add(Stage::ForceReduce, wallSeconds() - t6);
-    const double t = time();
-    for (long k = 0; k < substeps_; ++k) advanceParticles(t + static_cast<double>(k) * dem_.dt);
-    // ghosts carry half-step velocities after a DEM step; the lattice needs the full-step ones
-    exchange_->forward(*particles_);
+    lattice_->step(step_, timers_);
     ++step_;
 }
 
 double Simulation::totalMass() {
     if (!setup_.fluid) return 0.0;
-    if (blockLayout_ && coupled_) { // fluid cells only, one running sum per column (as columnMass)
+    if (coupled_) { // fluid cells only, one running sum per column (as FluidLattice::columnMass)
         const std::vector<double> sums =
-            blockColumnSums(comm_, *blockLayout_, 1,
-                            [&](std::size_t k, double* s, int) { blocks_[k]->continueMaskedColumnSums(s); });
+            blockColumnSums(comm_, *blockLayout_, 1, [&](std::size_t k, double* s, int) {
+                (*lattice_)[k].continueMaskedColumnSums(s);
+            });
         double m = 0.0;
         for (double v : sums) m += v;
         return setup_.units().cellMass(m);
     }
-    if (blockLayout_) return setup_.units().cellMass(blockColumnMass(comm_, *blockLayout_, constBlocks_));
-    fluid_->columnMass(columnScratch_);
-    const double lattice = columnOrderedSum(comm_, layout_, columnScratch_);
-    return setup_.units().cellMass(lattice);
+    return setup_.units().cellMass(blockColumnMass(comm_, *blockLayout_, lattice_->all()));
 }
 
 void Simulation::localFields() {
     if (!setup_.fluid) return;
-    if (blockLayout_)
-        blockMacroscopic();
-    else
-        fluid_->macroscopic(rho_, ux_, uy_);
-    if (coupling_) coupling_->paintSolid(rho_, ux_, uy_);
+    LatticeBlocks::Paint paint;
+    if (coupled_)
+        paint = [&](std::size_t k, std::vector<double>& r, std::vector<double>& x, std::vector<double>& y) {
+            blockCouplings_[k]->paintSolid(r, x, y);
+        };
+    lattice_->macroscopic(rho_, ux_, uy_, paint);
     const UnitConverter u = setup_.units();
     p_.resize(rho_.size());
     for (std::size_t k = 0; k < rho_.size(); ++k) {
@@ -564,13 +444,12 @@ void Simulation::localFields() {
 }
 
 std::vector<double> Simulation::gather(const std::string& field) {
-    if (blockLayout_) throw std::logic_error("Simulation::gather: strips only");
     localFields();
     const std::vector<double>* src = field == "rho"  ? &rho_
                                      : field == "ux" ? &ux_
                                      : field == "uy" ? &uy_
                                                      : &p_;
-    return gatherRowMajor(comm_, layout_, setup_.ny, *src);
+    return gatherRowMajor(comm_, *blockLayout_, *src);
 }
 
 void Simulation::writeUnstableSnapshot() {
@@ -622,7 +501,7 @@ void Simulation::checkHealth(double ulb) {
         else
             s << "lattice speed " << ulb << " above the lattice sound speed";
         s << unstableCauses(true);
-        if (firstBad < ranks_ && blockLayout_)
+        if (firstBad < ranks_ && metis_)
             s << " (first on rank " << firstBad << ")";
         else if (firstBad < ranks_)
             s << " (first on rank " << firstBad << ", columns " << layout_.begin(firstBad) << "-"
@@ -695,7 +574,7 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     for (int r = 0; r < ranks_; ++r)
         strips += (r ? ", " : "") + std::string("[") + std::to_string(layout_.begin(r)) + ", " +
                   std::to_string(layout_.end(r)) + "]";
-    if (blockLayout_) {
+    if (metis_) {
         std::string per = "[";
         for (int r = 0; r < ranks_; ++r)
             per += (r ? ", " : "") + std::to_string(blockLayout_->owned(r).size());

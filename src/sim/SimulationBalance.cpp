@@ -76,7 +76,7 @@ bool Simulation::checkBalance(RunStats& stats) {
                            " (largest / mean compute time)"));
         return false;
     }
-    if (blockLayout_) { // the frames' boundary passes and copies apart: a cost per block
+    if (metis_) { // the frames' boundary passes and copies apart: a cost per block
         const double times[5] = {since({Stage::Interior, Stage::Edges}), linkT, mapT, demT,
                                  since({Stage::Boundaries})};
         return checkBlockBalance(stats, times, compute, imbalance, always);
@@ -90,15 +90,15 @@ bool Simulation::checkBalance(RunStats& stats) {
     double* links = cells + nx;
     double* moved = links + nx;
     double* grains = moved + nx;
-    if (coupling_) {
+    if (!blockCouplings_.empty()) { // one block per rank: its strip
         std::vector<double> fc, lk, mv;
-        coupling_->columnWork(fc, lk, mv);
+        blockCouplings_[0]->columnWork(fc, lk, mv);
         for (int lx = 0; lx < nxl; ++lx) {
             cells[x0 + lx] = setup_.ny;
             links[x0 + lx] = lk[static_cast<std::size_t>(lx)];
             moved[x0 + lx] = mv[static_cast<std::size_t>(lx)];
         }
-    } else if (fluid_) {
+    } else if (lattice_) {
         for (int lx = 0; lx < nxl; ++lx) cells[x0 + lx] = setup_.ny;
     }
     if (particles_) {

@@ -26,12 +26,12 @@
 #include <sstream>
 #include <type_traits>
 
-#include "decomposition/Reduction.hpp"
 #include "lbdem/core/Log.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
+#include "lbdem/decomposition/Reduction.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
-#include "io/OutputFolder.hpp"
+#include "lbdem/io/OutputFolder.hpp"
 
 namespace lbdem {
 
@@ -100,11 +100,9 @@ fs::path Simulation::writeCheckpoint() {
                 w.lattice(kPopulation[i], plane, setup_.ny, setup_.nx, boxes);
             }
             if (coupled_) { // the map's layout, and the cumulative mass bookkeeping per cell
-                w.attribute("map_layout",
-                            static_cast<std::int64_t>(
-                                coupling_ ? coupling_->mappedLayout()
-                                          : (blockCouplings_.empty() ? neighbourBuilds_
-                                                                     : blockCouplings_[0]->mappedLayout())));
+                w.attribute("map_layout", static_cast<std::int64_t>(
+                                              blockCouplings_.empty() ? neighbourBuilds_
+                                                                      : blockCouplings_[0]->mappedLayout()));
                 couplingMassPlane(false, plane);
                 w.lattice("covered_mass", plane, setup_.ny, setup_.nx, boxes);
                 couplingMassPlane(true, plane);
@@ -143,7 +141,7 @@ fs::path Simulation::writeCheckpoint() {
                 for (int q = 0; q < 5; ++q) cols.emplace_back(nn);
                 const std::size_t b = cols.size() - 5;
                 for (int i = 0; i < n; ++i) { // blocks: one that follows the particle (all map it alike)
-                    const coupling::SolidCoupling* c = coupling_.get();
+                    const coupling::SolidCoupling* c = nullptr;
                     for (std::size_t k = 0; !c && k < blockCouplings_.size(); ++k)
                         if (blockCouplings_[k]->sees(i)) c = blockCouplings_[k].get();
                     if (!c)
@@ -330,11 +328,8 @@ void Simulation::restore(const fs::path& file) {
                 const long mapLayout = static_cast<long>(r.integer("map_layout"));
                 const std::vector<double> covered = r.lattice("covered_mass", setup_.ny, setup_.nx, boxes),
                                           refilled = r.lattice("refilled_mass", setup_.ny, setup_.nx, boxes);
-                if (coupling_)
-                    coupling_->restore(s, fluid_->current(), mapLayout, discs, couplingMassCells(0, covered),
-                                       couplingMassCells(0, refilled));
                 for (std::size_t k = 0; k < blockCouplings_.size(); ++k)
-                    blockCouplings_[k]->restore(s, blocks_[k]->current(), mapLayout, discs,
+                    blockCouplings_[k]->restore(s, (*lattice_)[k].current(), mapLayout, discs,
                                                 couplingMassCells(k, covered),
                                                 couplingMassCells(k, refilled));
             }

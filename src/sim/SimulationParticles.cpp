@@ -6,8 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "decomposition/Reduction.hpp"
 #include "lbdem/core/Log.hpp"
+#include "lbdem/decomposition/Reduction.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 namespace lbdem {

@@ -16,8 +16,8 @@
 #include <map>
 #include <sstream>
 
-#include "decomposition/Reduction.hpp"
 #include "lbdem/core/Log.hpp"
+#include "lbdem/decomposition/Reduction.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 namespace lbdem {

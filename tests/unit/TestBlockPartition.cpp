@@ -3,7 +3,7 @@
 
 #include <set>
 
-#include "decomposition/BlockPartition.hpp"
+#include "lbdem/decomposition/BlockPartition.hpp"
 
 namespace {
 

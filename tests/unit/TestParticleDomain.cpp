@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "decomposition/ParticleDomain.hpp"
+#include "lbdem/decomposition/ParticleDomain.hpp"
 
 namespace {
 
@@ -27,7 +27,7 @@ double gapTo(const lbdem::BlockLayout& l, int id, double x, double y) {
 
 TEST(ParticleDomain, StripsOwnAndGhostAsTheirEdgesSay) {
     const lbdem::StripLayout strips(40, 4); // [0,10) [10,20) [20,30) [30,40) cells of 0.5 m
-    const auto d = lbdem::ParticleDomain::strips(strips, kDx);
+    const auto d = lbdem::ParticleDomain::blocks(lbdem::BlockLayout::strips(strips, 10, false), kDx);
     EXPECT_EQ(d.ownerOf(-3.0, 100.0), 0); // outside: the nearest strip
     EXPECT_EQ(d.ownerOf(4.99, 0.0), 0);
     EXPECT_EQ(d.ownerOf(5.0, 0.0), 1); // an edge belongs to the strip to its right

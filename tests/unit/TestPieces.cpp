@@ -399,7 +399,7 @@ TEST(PiecesCoupling, EveryLinkFillAndTheForceOfOneDiscMatchTheFormulas) {
     store.addOwned({7, 15.3e-3, 14.8e-3, 4.6e-3, Motion::Free, vx, vy, omega});
     lbdem::coupling::SolidCoupling c(frame, 1.0, kDx, kDt, 0.0);
     c.remap(store, f, 0);
-    c.fillAllLinks(f);
+    c.fillColumns(f, 0, frame.nx);
 
     const double X = 14.8, Y = 14.3, R = 4.6;
     const double ux = vx * kDt / kDx, uy = vy * kDt / kDx, w = omega * kDt; // lattice units

@@ -146,7 +146,7 @@ TEST(SolidCoupling, BlocksCutAStripLikeItsColumns) {
     fillGlobal(fs, strip);
     SolidCoupling cs(strip, 0.8, kDx, kDt, 0.0);
     cs.remap(store, fs, 0);
-    cs.fillAllLinks(fs);
+    cs.fillColumns(fs, 0, strip.nx);
     std::map<std::pair<std::int64_t, int>, std::array<double, 3>> want;
     for (const auto& p : cs.forces())
         if (p.particle >= 0) want[{p.particle, p.column}] = {p.fx, p.fy, p.t};
@@ -164,7 +164,7 @@ TEST(SolidCoupling, BlocksCutAStripLikeItsColumns) {
             fillGlobal(fb, fr);
             SolidCoupling cb(fr, 0.8, kDx, kDt, 0.0, NY);
             cb.remap(store, fb, 0);
-            cb.fillAllLinks(fb);
+            cb.fillColumns(fb, 0, fr.nx);
             for (int x = -1; x <= fr.nx; ++x)
                 for (int y = -1; y <= fr.ny; ++y) {
                     const int gy = y0 + y;

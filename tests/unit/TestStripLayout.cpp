@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "decomposition/StripLayout.hpp"
+#include "lbdem/decomposition/StripLayout.hpp"
 
 using lbdem::StripLayout;
 

@@ -82,10 +82,6 @@ public:
     void fillEarlyColumns(PopulationField& f, int x0, int x1);
     /// After the halo: refills of cells in the edge columns (their neighbours include ghost cells).
     void applyLateRefills(PopulationField& f);
-    /// Rows of this strip's column 0 (side 0) or nx-1 (side 1) refilled late: the neighbour's ghost
-    /// copies must receive them before the link fills. And the ghost rows to expect in return.
-    const std::vector<int>& refilledEdgeRows(int side) const { return edgeRefill_[side]; }
-    const std::vector<int>& refilledGhostRows(int side) const { return ghostRefill_[side]; }
     /// The link fills of the edge columns (after the refilled ghost cells have arrived); then the
     /// partial forces of the step are ready.
     void applyLateLinks(PopulationField& f);
@@ -106,12 +102,14 @@ public:
     const std::vector<int>& splitCount() const { return partialLoadCount_; }
     const std::vector<LinkLoad>& linkLoads() const { return linkLoads_; }
     const StripFrame& frame() const { return frame_; }
-    /// All link fills in one pass (blocks: after the halo and the exchange of refilled cells).
-    void fillAllLinks(PopulationField& f) {
-        for (int lx = 0; lx < frame_.nx; ++lx) fillColumn(f, lx);
+    /// The link fills of the links starting in local columns [x0, x1), after the halo and the
+    /// exchange of refilled cells.
+    void fillColumns(PopulationField& f, int x0, int x1) {
+        for (int lx = x0; lx < x1; ++lx) fillColumn(f, lx);
     }
-    /// Blocks: the refilled cells (local x, y) of the outer ring, which neighbour blocks hold as
-    /// ghosts, and the ghost cells refilled by the blocks owning them, of the last remap.
+    /// The refilled cells (local x, y) of the outer ring, which neighbour blocks hold as ghosts, and
+    /// the ghost cells refilled by the blocks owning them, of the last remap (for BlockRefill: the
+    /// link fills read them).
     const std::vector<std::array<int, 2>>& refilledEdgeCells() const { return edgeCells_; }
     const std::vector<std::array<int, 2>>& refilledGhostCells() const { return ghostCells_; }
     /// The running column sums of the covered and refilled mass continued over this frame's rows
@@ -244,7 +242,6 @@ private:
     std::vector<Span> spans_;
     std::vector<std::array<double, 3>> rings_;
     std::vector<SolidCell> earlyRefill_, lateRefill_;
-    std::vector<int> edgeRefill_[2], ghostRefill_[2];
     std::vector<std::array<int, 2>> edgeCells_, ghostCells_;
     std::vector<std::uint8_t> dirty_;         // per column [-1, nx] (index lx + 1)
     std::vector<int> dirtyNow_, dirtyBefore_; // dirty columns (lx + 1) of this and the last map

@@ -1,5 +1,6 @@
-// Simulation: a scene assembled into a running solver on this rank's strip (or its METIS blocks:
-// decomposition.kind = "metis"), and the step written out in order.
+// Simulation: a scene assembled into a running solver on this rank's blocks (a strip is one
+// full-height block; decomposition.kind = "metis" gives METIS blocks), and the step written out in
+// order: one step function per scene kind (fluid, particles, coupled), whatever the decomposition.
 #pragma once
 
 #include <mpi.h>
@@ -11,17 +12,16 @@
 #include <string>
 #include <vector>
 
-#include "decomposition/BlockHalo.hpp"
-#include "decomposition/BlockPartition.hpp"
-#include "decomposition/BlockRefill.hpp"
-#include "decomposition/LatticeHalo.hpp"
-#include "decomposition/ParticleExchange.hpp"
-#include "decomposition/StripLayout.hpp"
-#include "io/Checkpoint.hpp"
-#include "io/Series.hpp"
-#include "io/Snapshot.hpp"
 #include "lbdem/core/Scene.hpp"
 #include "lbdem/core/Timer.hpp"
+#include "lbdem/decomposition/BlockPartition.hpp"
+#include "lbdem/decomposition/BlockRefill.hpp"
+#include "lbdem/decomposition/LatticeBlocks.hpp"
+#include "lbdem/decomposition/ParticleExchange.hpp"
+#include "lbdem/decomposition/StripLayout.hpp"
+#include "lbdem/io/Checkpoint.hpp"
+#include "lbdem/io/Series.hpp"
+#include "lbdem/io/Snapshot.hpp"
 #include "lbdem/lbm/FluidLattice.hpp"
 #include "lbdem/sim/DemSetup.hpp"
 #include "lbdem/sim/FluidSetup.hpp"
@@ -84,8 +84,12 @@ public:
     std::string summary() const;
     /// The log's line on the decomposition: strips or blocks per rank, halo bytes per step.
     std::string decompositionSummary() const;
+    /// The strips' cuts (decomposition.kind = "strips"; METIS blocks: the uniform strips unused).
     const StripLayout& layout() const { return layout_; }
-    FluidLattice& fluid() { return *fluid_; } // strips only
+    /// The decomposition: this rank's blocks and their owners.
+    const BlockLayout& blocks() const { return *blockLayout_; }
+    /// Lattice cells this rank updates per step.
+    double localCells() const;
     long step() const { return step_; }
     double time() const { return step_ * setup_.dt; }
 
@@ -142,25 +146,21 @@ private:
     void writeRunJson(const std::string& status, const RunStats* stats);
     void checkHealth(double maxLatticeSpeed);
     void advanceParticles(double time);
-    void advanceCoupled();
-    // METIS blocks (SimulationBlocks.cpp)
+    // the decomposition and the lattice's steps (SimulationBlocks.cpp)
     void readDecompositionSetup(const Scene& scene);
-    void buildBlocks();
-    void advanceBlocks();
-    void advanceCoupledBlocks();
+    void buildLattice();
+    void advanceCoupled();
     /// The covered and refilled mass so far (lattice units), summed in the strips' order.
     void couplingMass(double& covered, double& refilled);
     /// The cumulative covered (or refilled) mass per cell, row-major over fieldBoxes(), and back.
     void couplingMassPlane(bool refilled, std::vector<double>& plane) const;
     std::vector<double> couplingMassCells(std::size_t block, const std::vector<double>& plane) const;
-    /// rho_, ux_, uy_ (lattice units) of this rank's blocks, in the row-major order of the global field.
-    void blockMacroscopic();
     /// The largest lattice speed of this rank's cells and the global cell where it is reached
     /// (NaN at the first non-finite one).
     double localMaxSpeed(int& gx, int& gy) const;
     bool localFinite() const;
     std::size_t fluidBytes() const;
-    /// This rank's part of the global fields: its strip or its blocks.
+    /// This rank's part of the global fields: its blocks.
     std::vector<io::FieldBox> fieldBoxes() const;
     /// Direction i of this rank's populations, in the row-major order of the global field over
     /// fieldBoxes() (checkpoints), and back.
@@ -204,24 +204,14 @@ private:
     DemSetup dem_;
     StripLayout layout_;
     RunOptions options_;
-    std::unique_ptr<FluidLattice> fluid_;
-    std::unique_ptr<LatticeHalo> halo_;
-    int block_ = 32;                                    // decomposition.block (cells)
-    std::unique_ptr<BlockLayout> blockLayout_;          // null: strips
-    std::vector<std::unique_ptr<FluidLattice>> blocks_; // this rank's, in BlockLayout::owned order
-    std::vector<const FluidLattice*> constBlocks_;
-    std::vector<PopulationField*> blockFields_; // their current populations (each step)
-    std::unique_ptr<BlockHalo> blockHalo_;
-    struct RowRun { // one row of one block, in global row-major order
-        int block, row;
-    };
-    std::vector<RowRun> rowRuns_;
-    std::vector<double> haloBytes_; // sent per step, by rank
-    std::vector<double> blockRho_, blockUx_, blockUy_;
+    int block_ = 32;                           // decomposition.block (cells)
+    bool metis_ = false;                       // decomposition.kind = "metis"
+    std::unique_ptr<BlockLayout> blockLayout_; // strips or METIS blocks
+    std::unique_ptr<LatticeBlocks> lattice_;   // this rank's blocks of the fluid (null: no fluid)
+    std::vector<double> haloBytes_;            // sent per step, by rank
     std::unique_ptr<dem::ParticleSystem> particles_;
     std::unique_ptr<ParticleExchange> exchange_;
-    std::unique_ptr<coupling::SolidCoupling> coupling_;                    // strips
-    std::vector<std::unique_ptr<coupling::SolidCoupling>> blockCouplings_; // METIS blocks: one per block
+    std::vector<std::unique_ptr<coupling::SolidCoupling>> blockCouplings_; // one per block
     std::unique_ptr<BlockRefill> blockRefill_;
     std::vector<BlockLoads> blockLoads_;
     std::vector<const BlockRefill::Cells*> refillEdge_, refillGhost_;

@@ -5,14 +5,14 @@
 // of a face cell, as the coupled halo sends; one population through a corner). Pure arithmetic
 // and METIS, no MPI: every rank can build the same partition from the same inputs.
 //
-// BlockLayout is the solver's use of it (decomposition.kind = "metis", fluid-only and particle-only
-// scenes): the blocks, their frames and owners; lbdem-partition (docs/scaling.md) compares partitions with
-// strips.
+// BlockLayout is the solver's decomposition, strips and METIS blocks alike: the blocks, their frames
+// and owners; lbdem-partition (docs/scaling.md) compares partitions with strips.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "lbdem/decomposition/StripLayout.hpp"
 #include "lbdem/lbm/Frame.hpp"
 
 namespace lbdem {
@@ -51,42 +51,63 @@ private:
     std::vector<double> edgeBytes_;  // per adjncy entry
 };
 
-/// The lattice in blocks of `block` x `block` cells (id = i * blocksY + j, i the block column, the
-/// last row and column of blocks may be smaller), each owned by the rank METIS gives it (vertex
-/// weight: the block's cells, plus `pointCost` cells' worth for each point (x, y in cells: the
-/// grains of a coupled scene) in it). Deterministic: every rank computes the same layout from the
-/// same inputs.
+/// This rank's part of the lattice and the particle domain, whatever the decomposition: a grid of
+/// rectangular blocks (block column i spans global columns [columnStart(i), columnStart(i + 1)),
+/// block row j rows [rowStart(j), rowStart(j + 1)); id = i * blocksY + j), each owned by one rank.
+/// Two ways to cut it (decomposition.kind):
+///  - strips(): one full-height block per rank, block r the StripLayout's strip r. A strip holds
+///    whole columns, so the halo never wraps y: a periodic y is the frame's own boundary rule;
+///  - METIS: blocks of `block` x `block` cells (the last row and column of blocks may be smaller),
+///    owned as METIS partitions them (vertex weight: the block's cells, plus `pointCost` cells'
+///    worth for each point (x, y in cells: the grains of a coupled scene) in it).
+/// Deterministic: every rank computes the same layout from the same inputs.
 class BlockLayout {
 public:
-    /// Throws std::invalid_argument when there are fewer blocks than ranks, std::runtime_error if
-    /// METIS fails.
+    /// METIS blocks. Throws std::invalid_argument when there are fewer blocks than ranks,
+    /// std::runtime_error if METIS fails.
     BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY,
                 const std::vector<std::pair<double, double>>& points = {}, double pointCost = 0.0);
     /// The same with measured costs per block and the ranks' shares of the work (their speeds),
     /// as the load balance gives them.
     BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY,
                 const std::vector<double>& blockCost, const std::vector<double>& shares);
+    /// Strips: the strips of `strips` over `ny` rows, strip r owned by rank r.
+    static BlockLayout strips(const StripLayout& strips, int ny, bool periodicX);
 
     int nx() const { return nx_; }
     int ny() const { return ny_; }
+    /// decomposition.block of METIS blocks (0: strips).
     int block() const { return block_; }
+    bool isStrips() const { return block_ == 0; }
     int blocksX() const { return bx_; }
     int blocksY() const { return by_; }
     int blocks() const { return bx_ * by_; }
+    /// The first global column of block column i (row of block row j); i = blocksX() gives nx.
+    int columnStart(int i) const { return xs_[static_cast<std::size_t>(i)]; }
+    int rowStart(int j) const { return ys_[static_cast<std::size_t>(j)]; }
     int ranks() const { return static_cast<int>(owned_.size()); }
     int owner(int id) const { return owner_[static_cast<std::size_t>(id)]; }
     /// The block holding global cell (x, y) of the domain.
-    int blockAt(int x, int y) const { return (x / block_) * by_ + y / block_; }
+    int blockAt(int x, int y) const {
+        return columnOf_[static_cast<std::size_t>(x)] * by_ + rowOf_[static_cast<std::size_t>(y)];
+    }
     /// Where block `id` sits, with the sides the halo fills (a neighbour block or the periodic image).
     StripFrame frame(int id) const;
     /// The blocks of `rank`, ascending ids.
     const std::vector<int>& owned(int rank) const { return owned_[static_cast<std::size_t>(rank)]; }
     bool periodicX() const { return periodicX_; }
+    /// Does the halo wrap y (a periodic y cut into block rows; never on strips)?
     bool periodicY() const { return periodicY_; }
 
 private:
-    int nx_, ny_, block_, bx_, by_;
-    bool periodicX_, periodicY_;
+    BlockLayout() = default;
+    /// Block column and row cuts (first 0, last nx or ny) and the lookup tables from them.
+    void setCuts(std::vector<int> xs, std::vector<int> ys);
+
+    int nx_ = 0, ny_ = 0, block_ = 0, bx_ = 0, by_ = 0;
+    bool periodicX_ = false, periodicY_ = false;
+    std::vector<int> xs_, ys_;          // cuts: bx_ + 1 and by_ + 1 entries
+    std::vector<int> columnOf_, rowOf_; // global column (row) -> block column (row)
     std::vector<int> owner_;
     std::vector<std::vector<int>> owned_;
 };

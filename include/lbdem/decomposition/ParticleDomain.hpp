@@ -1,19 +1,17 @@
 // ParticleDomain: who owns a particle and who must see it, for strips and METIS blocks alike. The
-// domain is a grid of rectangles (strips: one row of ranks' strips; blocks: the BlockLayout's
-// blocks), each owned by one rank; the grid's outer edges reach to infinity, so a particle outside
+// domain is a grid of rectangles (the BlockLayout's blocks: a strip is one full-height block),
+// each owned by one rank; the grid's outer edges reach to infinity, so a particle outside
 // the domain belongs to the nearest rectangle. Pure arithmetic, no MPI: every rank builds the same.
 #pragma once
 
 #include <vector>
 
-#include "decomposition/BlockPartition.hpp"
-#include "decomposition/StripLayout.hpp"
+#include "lbdem/decomposition/BlockPartition.hpp"
 
 namespace lbdem {
 
 class ParticleDomain {
 public:
-    static ParticleDomain strips(const StripLayout& layout, double dx);
     static ParticleDomain blocks(const BlockLayout& layout, double dx);
 
     int ranks() const { return ranks_; }

@@ -1,11 +1,12 @@
-// BlockHalo: the halo exchange of METIS blocks through a neighbour list, in the steps of a halo
-// copy (post receives, pack and send, local copies, [interior work], wait, unpack). Each ghost cell
+// BlockHalo: the halo exchange of the blocks (strips or METIS blocks) through a neighbour list, in the steps
+// of a halo copy (post receives, pack and send, local copies, [interior work], wait, unpack). Each ghost cell
 // of an owned block that lies in the domain, or is the periodic image of a domain cell, is filled
 // from the block owning that cell: a copy when it is on this rank, else part of the one message
 // per neighbour rank and exchange, whose (cell, direction) order both sides derive from the
-// global layout. What travels: the populations entering the block (three through a face cell, one
-// through a corner), all nine for the domain's first and last rows and columns (pressure
-// boundaries extrapolate from those cells). Index lists, buffers and requests are made once.
+// global layout. What travels: the populations entering the block or a ghost row its own boundary
+// rules fill (a strip's periodic y; three through a face cell, one through a corner), all nine for the
+// domain's first and last rows and columns (pressure boundaries extrapolate from those cells). Index lists,
+// buffers and requests are made once.
 #pragma once
 
 #include <mpi.h>
@@ -13,7 +14,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "decomposition/BlockPartition.hpp"
+#include "lbdem/decomposition/BlockPartition.hpp"
 #include "lbdem/lbm/PopulationField.hpp"
 
 namespace lbdem {
@@ -32,8 +33,15 @@ public:
     /// Waits for the messages and writes them into the ghost cells.
     void finish(const std::vector<PopulationField*>& fields);
 
-    /// Does owned block k take ghost values from another rank? (false: it may be updated before finish)
-    bool remote(std::size_t k) const { return remote_[k] != 0; }
+    /// What owned block k may do while the messages travel: everything (all its ghosts come from
+    /// this rank: Local), its columns away from the sides (only its ghost columns -1 and nx come from
+    /// another rank, as a strip's: Sides), or nothing (Remote).
+    enum class Overlap { Local, Sides, Remote };
+    Overlap overlap(std::size_t k) const {
+        return remote_[k] == 0              ? Overlap::Local
+               : remote_[k] == kRemoteSides ? Overlap::Sides
+                                            : Overlap::Remote;
+    }
     std::size_t bytesPerExchange() const; // sent by this rank
     int neighbourRanks() const { return static_cast<int>(peers_.size()); }
 
@@ -48,6 +56,7 @@ private:
         std::vector<double> sendBuf, recvBuf;
     };
     void bind(const std::vector<PopulationField*>& fields);
+    static constexpr char kRemoteSides = 1, kRemote = 2;
 
     MPI_Comm comm_;
     std::vector<Peer> peers_;

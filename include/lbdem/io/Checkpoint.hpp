@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "io/Snapshot.hpp"
+#include "lbdem/io/Snapshot.hpp"
 
 namespace lbdem::io {
 

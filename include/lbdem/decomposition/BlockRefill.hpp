@@ -1,10 +1,9 @@
 // BlockRefill: the cells a particle uncovered this step (refilled by SolidCoupling) on the outer
-// ring of a METIS block, sent to the blocks that hold them as ghosts, before the link fills read
-// them (a link's second node, the kernel's pull). The coupled-strip counterpart is
-// LatticeHalo::exchangeCells. Each side derives the list from its own solid map (the maps agree on
-// every cell both see): the owner from its refilled edge cells, the holder from its refilled ghost
-// cells. Per peer rank, one message of the nine populations of each cell, cells in global
-// (x, y) order; copies between a rank's own blocks; no message where neither side has a cell.
+// ring of a block (a strip's or a METIS block's), sent to the blocks that hold them as ghosts,
+// before the link fills read them (a link's second node, the kernel's pull). Each side derives the list from
+// its own solid map (the maps agree on every cell both see): the owner from its refilled edge cells, the
+// holder from its refilled ghost cells. Per peer rank, one message of the nine populations of each cell,
+// cells in global (x, y) order; copies between a rank's own blocks; no message where neither side has a cell.
 #pragma once
 
 #include <mpi.h>
@@ -13,7 +12,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "decomposition/BlockPartition.hpp"
+#include "lbdem/decomposition/BlockPartition.hpp"
 #include "lbdem/lbm/PopulationField.hpp"
 
 namespace lbdem {

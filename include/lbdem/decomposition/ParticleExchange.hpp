@@ -21,8 +21,8 @@
 #include <utility>
 #include <vector>
 
-#include "decomposition/ParticleDomain.hpp"
 #include "lbdem/coupling/Loads.hpp"
+#include "lbdem/decomposition/ParticleDomain.hpp"
 #include "lbdem/dem/ParticleSystem.hpp"
 
 namespace lbdem {
@@ -56,18 +56,12 @@ public:
     void announceReactions(dem::ParticleSystem& sys);
     void reverse(dem::ParticleSystem& sys);
     /// The held hydrodynamic load of the owned particles (store hx, hy, ht in SI: force and torque
-    /// scale factors from lattice units) from per-column partials: partials of ghosts go to their
-    /// owners, and every particle adds the partials of lower-rank peers, its own, then those of
-    /// higher-rank peers: on strips that is global column order, so the load is the same bit for
-    /// bit at any rank count (blocks use reduceHydroBlocks, which keeps the same order).
-    void reduceHydro(dem::ParticleSystem& sys, const std::vector<coupling::PartialLoad>& partials,
-                     double forceScale, double torqueScale);
-
-    /// The same load from METIS blocks, bit for bit that of strips: every particle adds its column
-    /// partials in column order, and a column cut by blocks is summed link by link, the blocks'
-    /// terms in row order (the order of a strip's column sum).
-    void reduceHydroBlocks(dem::ParticleSystem& sys, const std::vector<BlockLoads>& blocks, double forceScale,
-                           double torqueScale);
+    /// scale factors from lattice units) from the blocks' per-(particle, column) partials: those of
+    /// ghosts go to their owners; every particle adds its column partials in global column order,
+    /// and a column cut by blocks link by link, the blocks' terms in row order (the order of a
+    /// whole column's sum): the same bits on any decomposition and rank count.
+    void reduceHydro(dem::ParticleSystem& sys, const std::vector<BlockLoads>& blocks, double forceScale,
+                     double torqueScale);
 
     /// All ranks' keys, sorted (for global bond numbering).
     std::vector<std::pair<std::int64_t, std::int64_t>>
@@ -95,7 +89,7 @@ private:
     std::vector<MPI_Request> requests_;
     std::vector<int> near_;
     std::vector<std::pair<std::int64_t, int>> idIndex_;
-    struct Piece {                     // a block's part of one particle's column load (reduceHydroBlocks)
+    struct Piece {                     // a block's part of one particle's column load (reduceHydro)
         int local, column, row, terms; // terms 0: a whole column's (fx, fy, t)
         const double* v;               // its values (fx, fy, t per term), in place
     };

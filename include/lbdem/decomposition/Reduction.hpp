@@ -9,17 +9,14 @@
 #include <string>
 #include <vector>
 
-#include "decomposition/BlockPartition.hpp"
-#include "decomposition/StripLayout.hpp"
+#include "lbdem/decomposition/BlockPartition.hpp"
 #include "lbdem/lbm/FluidLattice.hpp"
 
 namespace lbdem {
 
-/// Sum over all global columns of per-column values, added in global column order (all ranks get it).
-double columnOrderedSum(MPI_Comm comm, const StripLayout& layout, const std::vector<double>& localColumns);
-/// The same sum of FluidLattice::columnMass, bit for bit, from this rank's blocks (BlockLayout::owned
-/// order): each column's nine running sums pass up the block rows in order, one all-reduce per
-/// block row (exact: one rank contributes each entry, the others zero).
+/// The sum of FluidLattice::columnMass over the lattice in global column order, bit for bit, from this rank's
+/// blocks (BlockLayout::owned order): each column's nine running sums pass up the block rows in order, one
+/// all-reduce per block row (exact: one rank contributes each entry, the others zero).
 double blockColumnMass(MPI_Comm comm, const BlockLayout& layout,
                        const std::vector<const FluidLattice*>& blocks);
 /// The chained pass itself: `channels` running sums per global column (sums[c * nx + x]), which
@@ -42,8 +39,9 @@ std::vector<double> idOrderedSums(MPI_Comm comm, const std::vector<std::int64_t>
 } // namespace lbdem
 
 namespace lbdem {
-/// Assembles a row-major [ny][nx] global field on rank 0 from each rank's [ny][width] block
-/// (other ranks get an empty vector). For tests and small diagnostics, not for output.
-std::vector<double> gatherRowMajor(MPI_Comm comm, const StripLayout& layout, int ny,
+/// Assembles the row-major [ny][nx] global field on rank 0 from each rank's cells in the global
+/// row-major order over its blocks (LatticeBlocks' order; other ranks get an empty vector). For
+/// tests and small diagnostics, not for output.
+std::vector<double> gatherRowMajor(MPI_Comm comm, const BlockLayout& layout,
                                    const std::vector<double>& local);
 } // namespace lbdem

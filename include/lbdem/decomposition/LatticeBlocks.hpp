@@ -1,0 +1,94 @@
+// LatticeBlocks: this rank's part of the lattice, whatever the decomposition: one FluidLattice per
+// block the BlockLayout gives this rank (a strip is one full-height block), their halo, and the
+// order in which their rows appear in the global row-major fields (output, checkpoints, gathers).
+// The fluid step overlaps the halo with the work each block can do without it (BlockHalo::overlap):
+// a block whose ghosts are all on this rank is updated while the messages travel, a strip's
+// columns away from its sides too, the rest after the halo. The same kernel and boundary rules on
+// the same ghost values give the same bits on any decomposition.
+#pragma once
+
+#include <mpi.h>
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "lbdem/core/Timer.hpp"
+#include "lbdem/decomposition/BlockHalo.hpp"
+#include "lbdem/decomposition/BlockPartition.hpp"
+#include "lbdem/lbm/FluidLattice.hpp"
+
+namespace lbdem {
+
+class LatticeBlocks {
+public:
+    /// `allNine`: the halo carries every population of a ghost cell (coupled scenes). `edgeWidth`:
+    /// the columns on each side of a strip that wait for the halo (FluidLattice::setEdgeWidth).
+    LatticeBlocks(MPI_Comm comm, const BlockLayout& layout, const CollisionParams& collision,
+                  const BoundarySpec& boundaries, bool allNine = false, int edgeWidth = 1);
+    LatticeBlocks(const LatticeBlocks&) = delete;
+    LatticeBlocks& operator=(const LatticeBlocks&) = delete;
+
+    std::size_t size() const { return blocks_.size(); }
+    FluidLattice& operator[](std::size_t k) { return *blocks_[k]; }
+    const FluidLattice& operator[](std::size_t k) const { return *blocks_[k]; }
+    const std::vector<const FluidLattice*>& all() const { return const_; }
+    /// The blocks' current populations (in owned order; the pointers change at every swap).
+    const std::vector<PopulationField*>& current() {
+        for (std::size_t k = 0; k < blocks_.size(); ++k) fields_[k] = &blocks_[k]->current();
+        return fields_;
+    }
+    BlockHalo& halo() { return *halo_; }
+    /// May block k do work between halo().start() and finish()? Sides: only a strip's columns
+    /// [edgeWidth, nx - edgeWidth) (the frame needs at least 2 x edgeWidth columns).
+    BlockHalo::Overlap overlap(std::size_t k) const { return overlap_[k]; }
+
+    /// Initial state per global cell (x, y), lattice units.
+    void initialise(const std::function<void(int, int, double&, double&, double&)>& state);
+    /// The fluid step of a scene without particles: halo started, domain boundaries; the work that
+    /// needs no remote ghost; halo finished; the rest; swap.
+    void step(long step, StageTimers& timers);
+    void swap() {
+        for (auto& b : blocks_) b->swap();
+    }
+
+    // --- the global row-major order of this rank's cells ---
+    struct RowRun { // one row of one block, in global row-major order
+        int block, row;
+    };
+    const std::vector<RowRun>& rowRuns() const { return rowRuns_; }
+    /// The frames of this rank's blocks (owned order).
+    std::vector<StripFrame> frames() const;
+    /// Density and velocity (lattice units) of this rank's cells in the global row-major order;
+    /// `paint(k, rho, ux, uy)` may change block k's row-major fields first (solid cells).
+    using Paint =
+        std::function<void(std::size_t, std::vector<double>&, std::vector<double>&, std::vector<double>&)>;
+    void macroscopic(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy,
+                     const Paint& paint = {});
+    /// Population i of this rank's cells in the global row-major order (checkpoints), and back.
+    void populationPlane(int i, std::vector<double>& plane) const;
+    void setPopulationPlane(int i, const std::vector<double>& plane);
+    /// Per-cell values held block by block (index x * ny + y of block k) in the global row-major
+    /// order over this rank's cells, and back (`take` and `put` read and write block k's values).
+    void plane(const std::function<double(std::size_t k, int x, int y)>& take,
+               std::vector<double>& out) const;
+    void unplane(const std::vector<double>& in,
+                 const std::function<void(std::size_t k, int x, int y, double)>& put) const;
+
+    /// The largest lattice speed of this rank's cells and the global cell where it is reached
+    /// (NaN at the first non-finite one).
+    double maxSpeed(int& gx, int& gy) const;
+    bool allFinite() const;
+    std::size_t bytes() const;
+
+private:
+    std::vector<std::unique_ptr<FluidLattice>> blocks_;
+    std::vector<const FluidLattice*> const_;
+    std::vector<PopulationField*> fields_;
+    std::unique_ptr<BlockHalo> halo_;
+    std::vector<BlockHalo::Overlap> overlap_;
+    std::vector<RowRun> rowRuns_;
+    std::vector<double> r_, x_, y_; // scratch: one block's fields
+};
+
+} // namespace lbdem
