@@ -378,17 +378,12 @@ template <class Tangential, bool Bonds> void ParticleSystem::pairKernel(double t
 
 void ParticleSystem::computePairForces(double time) {
     const bool bonds = laws_.bonds();
-    if (laws_.tangential == TangentialLaw::Elastic) {
+    TangentialLaws::with(laws_.tangential, [&]<class Tangential>() {
         if (bonds)
-            pairKernel<ElasticTangentialLaw, true>(time);
+            pairKernel<Tangential, true>(time);
         else
-            pairKernel<ElasticTangentialLaw, false>(time);
-    } else {
-        if (bonds)
-            pairKernel<ViscousTangentialLaw, true>(time);
-        else
-            pairKernel<ViscousTangentialLaw, false>(time);
-    }
+            pairKernel<Tangential, false>(time);
+    });
 }
 
 void ParticleSystem::wallForce(int i, int wall, double& fx, double& fy, double& tq) {
@@ -428,9 +423,9 @@ void ParticleSystem::wallForce(int i, int wall, double& fx, double& fy, double& 
     k.rEff = s.r[i];
     k.mEff = s.m[i];
     k.mTan = s.m[i] / 3.0;
-    const FrameForce f = laws_.tangential == TangentialLaw::Elastic
-                             ? contactForce<ElasticTangentialLaw>(laws_, k, h)
-                             : contactForce<ViscousTangentialLaw>(laws_, k, h);
+    FrameForce f;
+    TangentialLaws::with(laws_.tangential,
+                         [&]<class Tangential>() { f = contactForce<Tangential>(laws_, k, h); });
     fx += -f.fn * nx + f.fs * tx;
     fy += -f.fn * ny + f.fs * ty;
     tq += dist * f.fs + f.mr;
@@ -531,8 +526,9 @@ double ParticleSystem::elasticEnergy() const {
         if (delta > 0.0) e += spring(laws_.kn, delta);
         if (q.bonded)
             e += spring(laws_.knb, d - q.d0) + spring(laws_.ksb, q.h.xi);
-        else if (laws_.tangential == TangentialLaw::Elastic)
-            e += spring(laws_.ks, q.h.xi);
+        else
+            TangentialLaws::with(laws_.tangential,
+                                 [&]<class Tangential>() { e += Tangential::energy(laws_, q.h.xi); });
         e += spring(laws_.kRollRatio * laws_.kn * rEff * rEff, q.h.theta);
     }
     for (int i = 0; i < s.owned(); ++i)

@@ -19,7 +19,6 @@ namespace lbdem {
 
 namespace {
 const std::vector<std::string> kMotions = {"free", "fixed", "driven"};
-const std::vector<std::string> kTangentialLaws = {"elastic", "viscous"};
 const std::vector<std::string> kWallNames = {"left", "right", "bottom", "top"};
 
 // a number in its shortest form for messages (0.0015, not 0.001500)
@@ -369,10 +368,10 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     L.restitution = c.number("restitution", 0.3, Range{0.0, 1.0, true, false});
     L.calibratedDamping = c.choice("damping", "calibrated", {"calibrated", "textbook"}) == "calibrated";
     L.mu = c.number("friction", 0.3, Range::nonNegative());
-    L.tangential = c.choice("tangential", "elastic", kTangentialLaws) == "elastic"
-                       ? dem::TangentialLaw::Elastic
-                       : dem::TangentialLaw::Viscous;
-    if (L.tangential == dem::TangentialLaw::Viscous) L.gammaS = c.number("gamma_s", Range::positive());
+    // the tangential law by name (dem/laws/Registry.hpp), then its own keys
+    L.tangential = static_cast<std::uint8_t>(dem::TangentialLaws::indexOf(
+        c.choice("tangential", dem::ElasticTangentialLaw::kName, dem::TangentialLaws::names())));
+    dem::TangentialLaws::with(L.tangential, [&]<class Law>() { Law::read(c, L); });
     L.kRollRatio = c.number("rolling_stiffness", 0.1, Range::nonNegative());
     L.muRoll = c.number("rolling_friction", L.mu / 3.0, Range::nonNegative());
 
@@ -396,7 +395,8 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
             d.kMaxFrom = from;
         }
     };
-    if (L.tangential == dem::TangentialLaw::Elastic) stiffer(L.ks, "contact.ks");
+    dem::TangentialLaws::with(L.tangential,
+                              [&]<class Law>() { stiffer(Law::stiffness(L), Law::kStiffnessKey); });
     if (L.bonds()) {
         stiffer(L.knb, "bonds.normal_stiffness x contact.kn");
         stiffer(L.ksb, "bonds.shear_stiffness x contact.kn");
@@ -453,8 +453,8 @@ std::string DemSetup::summary() const {
       << reducedGravity[1] << ") m/s^2\n"
       << "  contact        kn = " << laws.kn << " N/m, e_n = " << laws.restitution << " ("
       << (laws.calibratedDamping ? "calibrated" : "textbook") << " damping), mu = " << laws.mu << ", "
-      << (laws.tangential == dem::TangentialLaw::Elastic ? "elastic" : "viscous")
-      << " tangential, rolling k_omega = " << laws.kRollRatio << " kn, mu_omega = " << laws.muRoll << "\n";
+      << dem::TangentialLaws::names()[laws.tangential] << " tangential, rolling k_omega = " << laws.kRollRatio
+      << " kn, mu_omega = " << laws.muRoll << "\n";
     if (laws.bonds())
         o << "  bonds          C = " << laws.bondStrength << " N, k_nb = " << laws.knb
           << ", k_sb = " << laws.ksb << " N/m, gap " << laws.bondGap << " m, damping ratio "

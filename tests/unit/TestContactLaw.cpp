@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "lbdem/dem/ContactLaw.hpp"
+#include "lbdem/dem/laws/KelvinVoigtNormal.hpp"
 
 using namespace lbdem::dem;
 

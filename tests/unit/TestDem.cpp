@@ -208,11 +208,11 @@ TEST(Dem, UndampedBondedClusterConservesEnergy) {
 namespace {
 /// A disc launched sliding along the floor without spin: friction slows it and spins it up until
 /// it rolls, at v0 / (1 + I / (m r^2)) = 2 v0 / 3 for a disc (no rolling resistance).
-double rollOutSpeed(TangentialLaw law, double gammaS) {
+double rollOutSpeed(std::size_t law, double gammaS) {
     LawParams p;
     p.mu = 0.3;
     p.muRoll = 0.0;
-    p.tangential = law;
+    p.tangential = static_cast<std::uint8_t>(law);
     p.gammaS = gammaS;
     const WallSpec w = floorOnly();
     const double dt = criticalDt(kR, kKn) / 50.0, g = 9.81, m = discMass(kR);
@@ -230,10 +230,11 @@ double rollOutSpeed(TangentialLaw law, double gammaS) {
 } // namespace
 
 TEST(Dem, SlidingDiscRollsOutAtTwoThirdsOfItsSpeedWithEitherTangentialLaw) {
-    EXPECT_NEAR(rollOutSpeed(TangentialLaw::Elastic, 0.0), 0.1 * 2.0 / 3.0, 0.01 * 0.1 * 2.0 / 3.0);
+    EXPECT_NEAR(rollOutSpeed(TangentialLaws::indexOf<ElasticTangentialLaw>(), 0.0), 0.1 * 2.0 / 3.0,
+                0.01 * 0.1 * 2.0 / 3.0);
     // viscous law, regularisation from soft to far stiffer than m / dt: stable, capped at m_t / (2 dt)
     for (double gamma : {10.0, 1e3, 1e5}) {
-        const double v = rollOutSpeed(TangentialLaw::Viscous, gamma);
+        const double v = rollOutSpeed(TangentialLaws::indexOf<ViscousTangentialLaw>(), gamma);
         EXPECT_NEAR(v, 0.1 * 2.0 / 3.0, 0.02 * 0.1 * 2.0 / 3.0) << "gamma_s = " << gamma << " N s/m";
     }
 }

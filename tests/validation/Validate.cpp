@@ -22,6 +22,7 @@
 
 #include "lbdem/core/Log.hpp"
 #include "lbdem/core/Scene.hpp"
+#include "lbdem/core/Types.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 using namespace lbdem;
@@ -184,16 +185,12 @@ int main(int argc, char** argv) {
                 std::cout << "\n";
             }
             // least-squares slope of log error against log resolution
-            double sx = 0, sy = 0, sxx = 0, sxy = 0;
+            std::vector<double> lx, ly;
             for (const auto& r : rs) {
-                const double x = std::log(r.n), y = std::log(r.error);
-                sx += x;
-                sy += y;
-                sxx += x * x;
-                sxy += x * y;
+                lx.push_back(std::log(r.n));
+                ly.push_back(std::log(r.error));
             }
-            const double m = static_cast<double>(rs.size());
-            const double order = -(m * sxy - sx * sy) / (m * sxx - sx * sx);
+            const double order = -fitLine(lx, ly)[1];
             const bool ok = rs.back().error <= bound && order >= 1.8;
             std::cout << "observed order (least squares) " << std::setprecision(3) << order
                       << "; finest error " << std::scientific << rs.back().error << (ok ? " <= " : " > ")

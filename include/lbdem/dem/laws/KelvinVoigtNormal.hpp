@@ -1,7 +1,7 @@
-// Normal contact law of SPEC section 2 (SI units, unit-thickness discs): Kelvin-Voigt spring and
-// dashpot, no tension for an unbonded contact, damping calibrated so that the clipped law
-// rebounds with the given restitution coefficient.
-// Serial, header-only value functions: the particle loops call them per pair.
+// The normal contact law of SPEC section 2 (SI units, unit-thickness discs): Kelvin-Voigt spring
+// and dashpot, no tension for an unbonded contact, damping calibrated so that the clipped law
+// rebounds with the given restitution coefficient (contact.kn, contact.restitution,
+// contact.damping). Serial, header-only value functions: the pair loops call them per pair.
 #pragma once
 
 #include <algorithm>
