@@ -277,9 +277,13 @@ void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<BlockL
     for (int i = 0; i < owned; ++i) {
         const auto a = sorted_.begin() + pieceStart_[static_cast<std::size_t>(i)],
                    e = sorted_.begin() + pieceStart_[static_cast<std::size_t>(i) + 1];
-        std::sort(a, e, [](const Piece& x, const Piece& y) {
-            return x.column != y.column ? x.column < y.column : x.row < y.row;
-        });
+        // insertion sort: a particle has a few pieces, nearly always in order already (one block's
+        // columns), so this is one pass; std::sort cost more than the sums
+        for (auto k = a + (a != e ? 1 : 0); k < e; ++k)
+            for (auto m = k; m != a && (m->column < (m - 1)->column ||
+                                        (m->column == (m - 1)->column && m->row < (m - 1)->row));
+                 --m)
+                std::iter_swap(m, m - 1);
         // columns in order; a cut column's pieces by row, its links' terms in order
         double hx = 0.0, hy = 0.0, ht = 0.0;
         for (auto k = a; k != e;) {

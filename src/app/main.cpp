@@ -277,40 +277,25 @@ void removePartialFiles(const std::filesystem::path& dir) {
 /// (it waits in a collective call that a failing rank will never join), or MPI cannot be shut down
 /// cleanly, the rank with the error prints it and ends the whole job with MPI_Abort and its code:
 /// an error on one rank never leaves another one hanging.
-int finish(MPI_Comm exitComm, const Outcome& o, const std::filesystem::path& outDir) {
+int finish(const lbdem::MpiSession& mpi, const Outcome& o, const std::filesystem::path& outDir) {
     constexpr double kAgreeSeconds = 5.0;
-    int rank = 0, size = 1;
-    MPI_Comm_rank(exitComm, &rank);
-    MPI_Comm_size(exitComm, &size);
     auto abortJob = [&](int code, const std::string& msg) {
         lbdem::log::error(msg);
         std::fflush(stdout);
         std::fflush(stderr);
         if (code == 4) removePartialFiles(outDir); // any rank: the first to fail may end the job
-        MPI_Abort(MPI_COMM_WORLD, code);
-        std::_Exit(code);
+        lbdem::MpiSession::abortJob(code);
     };
     if (o.abort) abortJob(o.code, o.message);
-    int v[2] = {o.code, o.code != 0 ? size - rank : 0};
-    MPI_Request req;
-    MPI_Iallreduce(MPI_IN_PLACE, v, 2, MPI_INT, MPI_MAX, exitComm, &req);
-    const double t0 = MPI_Wtime();
-    int done = 0;
-    while (true) {
-        MPI_Test(&req, &done, MPI_STATUS_IGNORE);
-        if (done || MPI_Wtime() - t0 > kAgreeSeconds) break;
-        struct timespec pause {
-            0, 2000000
-        };
-        nanosleep(&pause, nullptr);
-    }
-    if (!done) {
+    bool lowestFailing = false;
+    const int code = mpi.agreeOnExit(o.code, kAgreeSeconds, lowestFailing);
+    if (code < 0) {
         if (o.code != 0) abortJob(o.code, o.message);
-        abortJob(1, lbdem::log::cat("rank ", rank, ": the other ranks did not end within ", kAgreeSeconds,
-                                    " s of this one; ending the job"));
+        abortJob(1, lbdem::log::cat("rank ", mpi.rank(), ": the other ranks did not end within ",
+                                    kAgreeSeconds, " s of this one; ending the job"));
     }
-    if (o.code != 0 && size - v[1] == rank && !o.message.empty()) lbdem::log::error(o.message);
-    return v[0];
+    if (lowestFailing && !o.message.empty()) lbdem::log::error(o.message);
+    return code;
 }
 
 } // namespace
@@ -319,7 +304,7 @@ int main(int argc, char** argv) {
     // before MPI_Init: a stop signal that mpirun forwards while the ranks start is kept for the run
     // to poll (Open MPI's MPI_Init leaves these handlers in place)
     lbdem::signals::installStopHandlers();
-    MPI_Init(&argc, &argv);
+    const lbdem::MpiSession mpi(argc, argv);
     // fault injection for tests (tests/mpi/watchdog.py): LBDEM_FAULT_FILE_SIZE=BYTES limits every
     // file this process writes, as a full disk would (writes then fail with EFBIG)
     if (const char* limit = std::getenv("LBDEM_FAULT_FILE_SIZE")) {
@@ -328,15 +313,8 @@ int main(int argc, char** argv) {
         std::signal(SIGXFSZ, SIG_IGN);
         setrlimit(RLIMIT_FSIZE, &r);
     }
-    int rank = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    lbdem::log::setRank(rank);
-    MPI_Comm exitComm; // its own communicator: the exit agreement never meets the run's collectives
-    MPI_Comm_dup(MPI_COMM_WORLD, &exitComm);
+    lbdem::log::setRank(mpi.rank());
     std::filesystem::path outDir;
-    const Outcome outcome = runMain(argc, argv, rank, outDir);
-    const int code = finish(exitComm, outcome, outDir);
-    MPI_Comm_free(&exitComm);
-    MPI_Finalize();
-    return code;
+    const Outcome outcome = runMain(argc, argv, mpi.rank(), outDir);
+    return finish(mpi, outcome, outDir);
 }

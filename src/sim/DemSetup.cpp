@@ -211,32 +211,10 @@ void refuseOverlaps(const SceneTable& pt, const std::vector<dem::ParticleSpec>& 
 }
 } // namespace
 
-DemSetup readDemSetup(const Scene& scene, double length, double height, double fluidDensity) {
-    DemSetup d;
-    const SceneTable root = scene.root();
-    if (!root.has("particles")) return d;
-    const SceneTable pt = scene["particles"];
-    d.enabled = true;
-    d.density = pt.number("density", Range::closed(1.0, 1e5)); // kg/m^3: cork to tungsten, with room
-    d.fluidDensity = pt.number("fluid_density", fluidDensity, Range::nonNegative());
-    if (d.fluidDensity >= d.density)
-        pt.fail("fluid_density", "must be below particles.density = " + std::to_string(d.density) +
-                                     " (the grains would float)");
-    d.gravity = pt.vec2("gravity", {0.0, -9.81}, Range::closed(-1e4, 1e4)); // m/s^2, up to 1000 g
-    const double reduce = 1.0 - d.fluidDensity / d.density;
-    d.reducedGravity = {d.gravity[0] * reduce, d.gravity[1] * reduce};
-    d.erosionThreshold = pt.number("erosion_threshold", 2e-5, Range::positive());
-    const auto walls = pt.choiceList("walls", kWallNames, kWallNames);
-    for (int w = 0; w < dem::kWalls; ++w)
-        d.walls.on[w] =
-            std::find(walls.begin(), walls.end(), kWallNames[static_cast<std::size_t>(w)]) != walls.end();
-    d.walls.xmin = 0;
-    d.walls.xmax = length;
-    d.walls.ymin = 0;
-    // the top wall may sit below the domain's top, to keep grains clear of an outlet or inlet there
-    d.walls.ymax = pt.number("top_wall", height, Range{0.0, height, true, false});
-
-    // --- where the grains come from ---
+namespace {
+/// particles.source: the grains from the scene's [[particles.grain]] tables, a CSV file, a prepared
+/// bed or the generator (d.particles, d.inputFile, d.trimHeight).
+void readGrains(const SceneTable& pt, DemSetup& d, double length, double height) {
     d.source = pt.choice("source", {"grains", "csv", "bed", "generate"});
     if (d.source == "grains") {
         for (const SceneTable& g : pt.tableArray("grain")) {
@@ -332,6 +310,10 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
         }
         d.trimHeight = g.number("trim_height", -1.0);
     }
+}
+
+/// Every grain has a positive radius and lies inside the domain (d.rmin, d.rmax).
+void checkGrains(const SceneTable& pt, DemSetup& d, double length, double height) {
     if (d.particles.empty()) pt.fail("source", "gives no particles");
 
     // every grain inside the domain; a settled bed presses into the walls by a small overlap
@@ -358,8 +340,10 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
         d.rmin = std::min(d.rmin, p.r);
         d.rmax = std::max(d.rmax, p.r);
     }
+}
 
-    // --- laws ---
+/// The pair laws: [contact] and [bonds] (dem::LawParams; the tangential law's own keys by it).
+void readLaws(const Scene& scene, DemSetup& d) {
     const SceneTable c = scene["contact"];
     dem::LawParams& L = d.laws;
     // N/m per metre of thickness: a soft gel to a hard mineral, with room on both sides
@@ -383,8 +367,12 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     L.bondGap = b.number("gap", 0.05, Range::nonNegative()) * 2.0 * d.rmin;
     L.bondDampingRatio = b.number("damping_ratio", dem::dampingRatio(L.restitution), Range::closed(0.0, 1.0));
     L.yieldOnPairForce = b.choice("yield_force", "bond", {"bond", "pair"}) == "pair";
+}
 
-    // --- time step, skin, ghost range ---
+/// Derived from the grains and the laws: the critical DEM step and the step (dem.dt or
+/// dem.dt_fraction), the neighbour skin and the ghost range that covers the longest bond.
+void deriveDemStep(const Scene& scene, DemSetup& d) {
+    dem::LawParams& L = d.laws;
     const SceneTable st = scene["dem"];
     d.mMin = d.density * std::numbers::pi * d.rmin * d.rmin;
     d.kMax = L.kn;
@@ -405,10 +393,10 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
     const double maxFraction = st.number("max_dt_fraction", 0.2, Range::open(0.0, 1.0));
     d.dtLimit = maxFraction * d.dtCritical;
     if (st.has("dt")) {
-        d.dt = st.number("dt", Range::positive());
-        if (d.dt > d.dtLimit) {
+        d.dtAsked = st.number("dt", Range::positive());
+        if (d.dtAsked > d.dtLimit) {
             std::ostringstream m;
-            m << std::setprecision(4) << "= " << d.dt
+            m << std::setprecision(4) << "= " << d.dtAsked
               << " s exceeds dem.max_dt_fraction x dt_crit = " << maxFraction << " x " << d.dtCritical
               << " = " << d.dtLimit << " s; dt_crit = 2 sqrt(m_min / k_max) with m_min = " << d.mMin
               << " kg/m (r_min = " << d.rmin << " m, particles.density = " << d.density
@@ -416,9 +404,8 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
             st.fail("dt", m.str());
         }
     } else {
-        d.dt = st.number("dt_fraction", 0.1, Range{0.0, maxFraction, true, false}) * d.dtCritical;
+        d.dtAsked = st.number("dt_fraction", 0.1, Range{0.0, maxFraction, true, false}) * d.dtCritical;
     }
-    L.dt = d.dt;
     d.skin = st.number("skin", 0.1, Range::positive()) * 2.0 * d.rmin;
     // the ghost shell covers the longest intact bond (bonding gap plus the stretch at rupture) as
     // well as the contact range: checked here, once, as LAMMPS does for its bonds
@@ -428,6 +415,39 @@ DemSetup readDemSetup(const Scene& scene, double length, double height, double f
 #ifndef NDEBUG
     if (d.checkBondsEvery == 0) d.checkBondsEvery = 1;
 #endif
+}
+
+} // namespace
+
+DemSetup readDemSetup(const Scene& scene, double length, double height, double fluidDensity) {
+    DemSetup d;
+    const SceneTable root = scene.root();
+    if (!root.has("particles")) return d;
+    const SceneTable pt = scene["particles"];
+    d.enabled = true;
+    d.density = pt.number("density", Range::closed(1.0, 1e5)); // kg/m^3: cork to tungsten, with room
+    d.fluidDensity = pt.number("fluid_density", fluidDensity, Range::nonNegative());
+    if (d.fluidDensity >= d.density)
+        pt.fail("fluid_density", "must be below particles.density = " + std::to_string(d.density) +
+                                     " (the grains would float)");
+    d.gravity = pt.vec2("gravity", {0.0, -9.81}, Range::closed(-1e4, 1e4)); // m/s^2, up to 1000 g
+    const double reduce = 1.0 - d.fluidDensity / d.density;
+    d.reducedGravity = {d.gravity[0] * reduce, d.gravity[1] * reduce};
+    d.erosionThreshold = pt.number("erosion_threshold", 2e-5, Range::positive());
+    const auto walls = pt.choiceList("walls", kWallNames, kWallNames);
+    for (int w = 0; w < dem::kWalls; ++w)
+        d.walls.on[w] =
+            std::find(walls.begin(), walls.end(), kWallNames[static_cast<std::size_t>(w)]) != walls.end();
+    d.walls.xmin = 0;
+    d.walls.xmax = length;
+    d.walls.ymin = 0;
+    // the top wall may sit below the domain's top, to keep grains clear of an outlet or inlet there
+    d.walls.ymax = pt.number("top_wall", height, Range{0.0, height, true, false});
+
+    readGrains(pt, d, length, height);
+    checkGrains(pt, d, length, height);
+    readLaws(scene, d);
+    deriveDemStep(scene, d);
     const SceneTable run = scene["run"];
     d.stopKineticEnergy = run.number("stop_kinetic_energy", -1.0);
     d.stopAfter = run.number("stop_after", 0.0, Range::nonNegative());

@@ -52,28 +52,6 @@ double availableMemoryBytes() {
     }
     return have;
 }
-int commRank(MPI_Comm c) {
-    int r = 0;
-    MPI_Comm_rank(c, &r);
-    return r;
-}
-/// Rank 0's outcome of a step only it performs (`failure` != 0 and its message), made every rank's.
-void shareOutcome(MPI_Comm c, int& failure, std::string& message) {
-    MPI_Bcast(&failure, 1, MPI_INT, 0, c);
-    if (failure == 0) return;
-    int n = static_cast<int>(message.size());
-    MPI_Bcast(&n, 1, MPI_INT, 0, c);
-    message.resize(static_cast<std::size_t>(n));
-    MPI_Bcast(message.data(), n, MPI_CHAR, 0, c);
-}
-int commSize(MPI_Comm c) {
-    int n = 1;
-    MPI_Comm_size(c, &n);
-    return n;
-}
-FluidSetup domainAndFluid(const Scene& scene) {
-    return readFluidSetup(scene, false);
-}
 StripLayout makeLayout(const Scene& scene, const FluidSetup& s, const DemSetup& dem, int ranks, bool coupled,
                        const std::vector<double>& weights, const std::vector<double>& shares) {
     try {
@@ -90,61 +68,21 @@ StripLayout makeLayout(const Scene& scene, const FluidSetup& s, const DemSetup& 
 } // namespace
 
 Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
-    : comm_(comm), rank_(commRank(comm)), ranks_(commSize(comm)), sceneName_(scene.name()),
-      setup_(domainAndFluid(scene)),
-      dem_(readDemSetup(scene, setup_.length, setup_.height, setup_.fluid ? setup_.density : 0.0)),
+    : comm_(comm), mpi_(comm), rank_(mpi_.rank()), ranks_(mpi_.size()), sceneName_(scene.name()),
+      config_(readConfig(scene)), setup_(config_.fluid), dem_(config_.dem),
       layout_(makeLayout(scene, setup_, dem_, ranks_, setup_.fluid && dem_.enabled, options.columnWeights,
                          options.rankShares)),
       options_(std::move(options)) {
-    if (!setup_.fluid && !dem_.enabled)
-        throw SceneError(scene.name() +
-                         ": the scene has neither a [fluid] nor a [particles] section: nothing to run");
-    const bool coupled = setup_.fluid && dem_.enabled;
-    coupled_ = coupled;
-    if (coupled) {
-        // sub-cycling (Feng et al. 2007): n_sub DEM steps per lattice step, the hydrodynamic load held
-        const SceneTable c = scene["coupling"];
-        hydraulicRatio_ = c.number("hydraulic_radius", 0.8, Range{0.0, 1.0, true, false});
-        remapTolerance_ = c.number("remap_tolerance", 1e-2, Range::closed(0.0, 0.1));
-        for (const SceneTable& r : c.tableArray("ring"))
-            rings_.push_back({r.number("x"), r.number("y"), r.number("r", Range::positive())});
-        const long minimum = static_cast<long>(std::ceil(setup_.dt / dem_.dtLimit * (1.0 - 1e-12)));
-        if (c.has("substeps")) {
-            substeps_ = c.integer("substeps", Range::closed(1, 100000));
-            if (substeps_ < minimum)
-                c.fail("substeps",
-                       log::cat("= ", substeps_, " gives a DEM step of ", setup_.dt / substeps_,
-                                " s, above dem.max_dt_fraction x dt_crit = ", dem_.dtLimit,
-                                " s (dt_crit = ", dem_.dtCritical, " s from m_min = ", dem_.mMin,
-                                " kg/m and k_max = ", dem_.kMax, " N/m, ", dem_.kMaxFrom,
-                                "); the lattice step ", setup_.dt, " s needs at least ", minimum));
-        } else {
-            substeps_ = std::max(1L, static_cast<long>(std::ceil(setup_.dt / dem_.dt * (1.0 - 1e-12))));
-        }
-        dem_.dt = setup_.dt / static_cast<double>(substeps_);
-        dem_.laws.dt = dem_.dt;
-        // periodic x: the lattice wraps, the particles do not; checkParticles() stops a run whose
-        // particles come within the ghost range of x = 0 or x = L
-        periodicParticles_ = setup_.boundaries.periodicX();
-    }
-    if (!setup_.fluid) setup_.dt = dem_.dt;
-    readRunSetup(scene, setup_);
-    readCheckpointSetup(scene);
-    readWatchdogSetup(scene);
-    readBalanceSetup(scene);
-    readDecompositionSetup(scene);
-    scene.checkAllKeysUsed();
-    resolvedScene_ = scene.resolvedJson(2);
+    const bool coupled = config_.coupled;
+    buildDecomposition(scene);
     checkMemory(); // before anything large is allocated
     // --check: the lattice is not allocated (the particles are, to check their overlaps)
     if (setup_.fluid && !options_.checkOnly) buildLattice();
     if (lattice_) { // for the log: what each rank sends per step
-        double mine = static_cast<double>(lattice_->halo().bytesPerExchange());
-        haloBytes_.resize(static_cast<std::size_t>(ranks_));
-        MPI_Allgather(&mine, 1, MPI_DOUBLE, haloBytes_.data(), 1, MPI_DOUBLE, comm_);
+        haloBytes_ = mpi_.allGather(static_cast<double>(lattice_->halo().bytesPerExchange()));
     }
     if (dem_.enabled) {
-        if (ranks_ > 1 && !metis_)
+        if (ranks_ > 1 && !config_.decomposition.metis)
             for (int r = 0; r < ranks_; ++r)
                 if (layout_.width(r) * setup_.dx < dem_.ghostRange)
                     throw SceneError(
@@ -167,14 +105,15 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
             comm_, ParticleDomain::blocks(*blockLayout_, setup_.dx), dem_.ghostRange, dem_.skin);
     }
 
-    if (coupled && hydraulicRatio_ * dem_.rmin < 0.75 * setup_.dx * (1.0 - 1e-9))
+    if (coupled && config_.coupling.hydraulicRatio * dem_.rmin < 0.75 * setup_.dx * (1.0 - 1e-9))
         throw SceneError(
             log::cat(scene.name(), ": the smallest grain (r_min = ", dem_.rmin,
                      " m) has a hydraulic circle of radius coupling.hydraulic_radius x r_min = ",
-                     hydraulicRatio_ * dem_.rmin, " m = ", hydraulicRatio_ * dem_.rmin / setup_.dx,
+                     config_.coupling.hydraulicRatio * dem_.rmin,
+                     " m = ", config_.coupling.hydraulicRatio * dem_.rmin / setup_.dx,
                      " domain.dx; the lattice needs at least 0.75 dx (a circle below dx / sqrt(2) covers no "
                      "cell centre at some positions and its force is noise): use domain.dx <= ",
-                     hydraulicRatio_ * dem_.rmin / 0.75, " m or larger grains"));
+                     config_.coupling.hydraulicRatio * dem_.rmin / 0.75, " m or larger grains"));
     if (dem_.enabled) refuseInitialOverlaps(scene);
     if (setup_.fluid && setup_.mach > setup_.machWarn)
         log::warn(log::cat("boundary Mach number ", setup_.mach,
@@ -193,7 +132,7 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
             std::string bad;
             if (rank_ == 0) bad = r.firstNonFinite();
             failure = bad.empty() ? 0 : 1;
-            shareOutcome(comm_, failure, bad);
+            mpi_.shareOutcome(failure, bad);
             if (failure)
                 throw SceneError(
                     "--restart: " + options_.restart.string() + ": " + bad +
@@ -252,7 +191,7 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
                 problem = e.what();
             }
         }
-        shareOutcome(comm_, failure, problem);
+        mpi_.shareOutcome(failure, problem);
         if (failure == 2) throw io::OutputError(problem);
         if (failure) throw SceneError(problem);
         snapshots_ = std::make_unique<io::SnapshotWriter>(comm_, options_.outDir);
@@ -276,9 +215,10 @@ double Simulation::estimatedBytesPerRank(double* cells, double* grains) const {
     if (setup_.fluid) {
         for (int r = 0; r < ranks_; ++r)
             c = std::max(c, static_cast<double>(layout_.width(r) + 2) * (setup_.ny + 2));
-        if (metis_) c = 1.5 * static_cast<double>(setup_.nx) * setup_.ny / ranks_; // blocks: imbalance bound
+        if (config_.decomposition.metis)
+            c = 1.5 * static_cast<double>(setup_.nx) * setup_.ny / ranks_; // blocks: imbalance bound
     }
-    const double perCell = 144.0 + 32.0 + (coupled_ ? 20.0 : 0.0);
+    const double perCell = 144.0 + 32.0 + (config_.coupled ? 20.0 : 0.0);
     const double g = dem_.enabled ? static_cast<double>(dem_.particles.size()) : 0.0;
     if (cells) *cells = c;
     if (grains) *grains = g;
@@ -290,16 +230,10 @@ void Simulation::checkMemory() const {
     const double need = estimatedBytesPerRank(&cells, &grains);
     // the memory of this node (the smaller of what the kernel has available and a cgroup limit,
     // e.g. a batch job's), shared by the ranks on it
-    MPI_Comm node;
-    MPI_Comm_split_type(comm_, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &node);
     int onNode = 1;
-    MPI_Comm_size(node, &onNode);
-    double needNode = need;
-    MPI_Allreduce(MPI_IN_PLACE, &needNode, 1, MPI_DOUBLE, MPI_SUM, node);
-    MPI_Comm_free(&node);
+    const double needNode = mpi_.nodeSum(need, onNode);
     const double have = availableMemoryBytes();
-    double ratio = have > 0 ? needNode / have : 0.0;
-    MPI_Allreduce(MPI_IN_PLACE, &ratio, 1, MPI_DOUBLE, MPI_MAX, comm_);
+    const double ratio = mpi_.max(have > 0 ? needNode / have : 0.0);
     if (ratio <= 0.9) return;
     const std::string what =
         setup_.fluid
@@ -320,7 +254,7 @@ void Simulation::checkMemory() const {
 std::vector<std::string> Simulation::seriesColumns() const {
     std::vector<std::string> cols{"time", "step"};
     if (setup_.fluid) cols.insert(cols.end(), {"mass", "mass_drift", "max_speed", "max_mach"});
-    if (coupled_) cols.insert(cols.end(), {"covered_mass", "refilled_mass", "mass_balance_drift"});
+    if (config_.coupled) cols.insert(cols.end(), {"covered_mass", "refilled_mass", "mass_balance_drift"});
     if (dem_.enabled)
         cols.insert(cols.end(), {"kinetic_energy", "intact_bonds", "broken_bonds", "eroded_count",
                                  "eroded_mass_fraction", "max_overlap", "neighbour_builds"});
@@ -364,10 +298,10 @@ std::string Simulation::summary() const {
                       " m, cells of dx = ", setup_.dx, " m\n  run            ", setup_.steps, " steps, ",
                       setup_.endTime, " s\n");
     if (dem_.enabled) s += dem_.summary();
-    if (coupled_)
-        s += log::cat("  coupling       hydraulic radius ", hydraulicRatio_, " r, ", substeps_,
-                      " DEM sub-steps per lattice step (DEM dt = ", dem_.dt, " s), ", rings_.size(),
-                      " fixed ring(s)\n");
+    if (config_.coupled)
+        s += log::cat("  coupling       hydraulic radius ", config_.coupling.hydraulicRatio, " r, ",
+                      config_.time.substeps, " DEM sub-steps per lattice step (DEM dt = ", dem_.dt, " s), ",
+                      config_.coupling.rings.size(), " fixed ring(s)\n");
     return s + decompositionSummary();
 }
 
@@ -403,7 +337,7 @@ void Simulation::advance() {
         ++step_;
         return;
     }
-    if (coupled_) {
+    if (config_.coupled) {
         advanceCoupled();
         return;
     }
@@ -413,7 +347,7 @@ void Simulation::advance() {
 
 double Simulation::totalMass() {
     if (!setup_.fluid) return 0.0;
-    if (coupled_) { // fluid cells only, one running sum per column (as FluidLattice::columnMass)
+    if (config_.coupled) { // fluid cells only, one running sum per column (as FluidLattice::columnMass)
         const std::vector<double> sums =
             blockColumnSums(comm_, *blockLayout_, 1, [&](std::size_t k, double* s, int) {
                 (*lattice_)[k].continueMaskedColumnSums(s);
@@ -428,7 +362,7 @@ double Simulation::totalMass() {
 void Simulation::localFields() {
     if (!setup_.fluid) return;
     LatticeBlocks::Paint paint;
-    if (coupled_)
+    if (config_.coupled)
         paint = [&](std::size_t k, std::vector<double>& r, std::vector<double>& x, std::vector<double>& y) {
             blockCouplings_[k]->paintSolid(r, x, y);
         };
@@ -492,8 +426,7 @@ fs::path Simulation::writeSnapshot(const std::string& tag) {
 
 void Simulation::checkHealth(double ulb) {
     if (!std::isfinite(ulb) || ulb > 1.0 / std::sqrt(3.0)) {
-        int firstBad = localFinite() ? ranks_ : rank_;
-        MPI_Allreduce(MPI_IN_PLACE, &firstBad, 1, MPI_INT, MPI_MIN, comm_);
+        const int firstBad = mpi_.min(localFinite() ? ranks_ : rank_);
         std::ostringstream s;
         s << "the fluid went unstable at step " << step_ << " (t = " << time() << " s): ";
         if (!std::isfinite(ulb))
@@ -501,7 +434,7 @@ void Simulation::checkHealth(double ulb) {
         else
             s << "lattice speed " << ulb << " above the lattice sound speed";
         s << unstableCauses(true);
-        if (firstBad < ranks_ && metis_)
+        if (firstBad < ranks_ && config_.decomposition.metis)
             s << " (first on rank " << firstBad << ")";
         else if (firstBad < ranks_)
             s << " (first on rank " << firstBad << ", columns " << layout_.begin(firstBad) << "-"
@@ -514,7 +447,8 @@ void Simulation::checkHealth(double ulb) {
 void Simulation::writeSeriesRow() {
     ScopedStage t(timers_, Stage::Diagnostics);
     std::vector<double> row{time(), static_cast<double>(step_)};
-    if (watchdogSteps_ > 0 && step_ % watchdogSteps_ != 0) checkWatchdog(); // where and what, if it trips
+    if (config_.watchdog.everySteps > 0 && step_ % config_.watchdog.everySteps != 0)
+        checkWatchdog(); // where and what, if it trips
     if (setup_.fluid) {
         const double mass = totalMass();
         int gx = 0, gy = 0;
@@ -522,8 +456,8 @@ void Simulation::writeSeriesRow() {
         checkHealth(umaxLb);
         const double umax = setup_.units().velocityToSI(umaxLb);
         row.insert(row.end(), {mass, (mass - massInitial_) / massInitial_, umax, umaxLb * std::sqrt(3.0)});
-        if (!coupled_) checkMassDrift((mass - massInitial_) / massInitial_, "the relative mass drift");
-        if (coupled_) {
+        if (!config_.coupled) checkMassDrift((mass - massInitial_) / massInitial_, "the relative mass drift");
+        if (config_.coupled) {
             // mass that covered cells took away and refilled cells brought (cumulative, kg/m)
             const UnitConverter u = setup_.units();
             double covered = 0.0, refilled = 0.0;
@@ -568,20 +502,22 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
     for (std::size_t i = 0; i < options_.commandLine.size(); ++i)
         cmd += (i ? ", " : "") + io::jsonQuote(options_.commandLine[i]);
     j.add("command_line", cmd + "]");
-    j.add("scene", resolvedScene_);
+    j.add("scene", config_.resolvedScene);
     j.addNumber("ranks", ranks_);
     std::string strips = "[";
     for (int r = 0; r < ranks_; ++r)
         strips += (r ? ", " : "") + std::string("[") + std::to_string(layout_.begin(r)) + ", " +
                   std::to_string(layout_.end(r)) + "]";
-    if (metis_) {
+    if (config_.decomposition.metis) {
         std::string per = "[";
         for (int r = 0; r < ranks_; ++r)
             per += (r ? ", " : "") + std::to_string(blockLayout_->owned(r).size());
         std::string owners = "[";
         for (int id = 0; id < blockLayout_->blocks(); ++id)
             owners += (id ? ", " : "") + std::to_string(blockLayout_->owner(id));
-        j.addString("decomposition", "metis").addNumber("block", block_).add("blocks_per_rank", per + "]");
+        j.addString("decomposition", "metis")
+            .addNumber("block", config_.decomposition.block)
+            .add("blocks_per_rank", per + "]");
         j.addNumber("blocks_x", blockLayout_->blocksX()).addNumber("blocks_y", blockLayout_->blocksY());
         j.add("block_owners", owners + "]"); // by block id = i * blocks_y + j
     } else {
@@ -610,11 +546,11 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
             .addNumber("dem_dt_limit", dem_.dtLimit);
         d.addNumber("skin", dem_.skin).addNumber("ghost_range", dem_.ghostRange);
         d.addNumber("reduced_gravity_y", dem_.reducedGravity[1]);
-        if (coupled_) {
+        if (config_.coupled) {
             const auto& c = *couplingStats(); // this rank's, at the end of the run
-            d.addNumber("coupling_substeps", static_cast<double>(substeps_))
-                .addNumber("hydraulic_radius", hydraulicRatio_)
-                .addNumber("remap_tolerance", remapTolerance_);
+            d.addNumber("coupling_substeps", static_cast<double>(config_.time.substeps))
+                .addNumber("hydraulic_radius", config_.coupling.hydraulicRatio)
+                .addNumber("remap_tolerance", config_.coupling.remapTolerance);
             d.addNumber("rank0_remaps", static_cast<double>(c.remaps))
                 .addNumber("rank0_full_remaps", static_cast<double>(c.fullRemaps));
             d.addNumber("rank0_columns_remapped", static_cast<double>(c.columnsRemapped))
@@ -657,7 +593,7 @@ RunStats Simulation::run() {
     RunStats stats;
     stats.massInitial = massInitial_;
     if (!restarted_) {
-        if (watchdogSteps_ > 0) checkWatchdog(); // the initial state too
+        if (config_.watchdog.everySteps > 0) checkWatchdog(); // the initial state too
         writeSnapshot();
         writeSeriesRow();
     }
@@ -666,16 +602,17 @@ RunStats Simulation::run() {
     // the set-up), in one small reduction, so every rank stops at the same step
     const bool checkpoints = static_cast<bool>(snapshots_);
     constexpr long kPoll = 10;
-    if (!checkpoints && balanceSteps_ > 0 && ranks_ > 1)
+    if (!checkpoints && config_.balance.everySteps > 0 && ranks_ > 1)
         log::warn("balance.every_steps is set, but the run has no output folder (output.enabled = false): a "
                   "rebalance continues from a checkpoint, so the run keeps its first partition");
     const long firstStep = step_;
     const double start = wallSeconds();
     double lastReport = start, lastCheckpoint = start;
     auto poll = [&](double now, bool last, bool& timeForCheckpoint) {
-        int flags[2] = {signals::stopRequested(), checkpoints && rank_ == 0 && checkpointMinutes_ > 0 &&
-                                                      now - lastCheckpoint >= 60.0 * checkpointMinutes_};
-        MPI_Allreduce(MPI_IN_PLACE, flags, 2, MPI_INT, MPI_MAX, comm_);
+        int flags[2] = {signals::stopRequested(),
+                        checkpoints && rank_ == 0 && config_.checkpoint.everyMinutes > 0 &&
+                            now - lastCheckpoint >= 60.0 * config_.checkpoint.everyMinutes};
+        mpi_.max(flags, 2);
         timeForCheckpoint = flags[1] != 0 && !last;
         if (last && flags[0] != 0)
             log::result(log::cat("lbdem: ", signals::name(flags[0]),
@@ -698,7 +635,7 @@ RunStats Simulation::run() {
         while (step_ < total && !stats.stoppedBySignal) {
             advance();
             if (particles_ && dem_.checkBondsEvery > 0 && step_ % dem_.checkBondsEvery == 0) checkBonds();
-            if (watchdogSteps_ > 0 && step_ % watchdogSteps_ == 0) checkWatchdog();
+            if (config_.watchdog.everySteps > 0 && step_ % config_.watchdog.everySteps == 0) checkWatchdog();
             bool last = step_ == total;
             if (!last && particles_ && dem_.stopKineticEnergy >= 0 && step_ % seriesEvery == 0 &&
                 time() >= dem_.stopAfter && particleDiagnostics().kinetic < dem_.stopKineticEnergy) {
@@ -708,8 +645,9 @@ RunStats Simulation::run() {
             if (step_ % seriesEvery == 0 || last) writeSeriesRow();
             if ((snapEvery > 0 && step_ % snapEvery == 0) || last) writeSnapshot();
             const double now = wallSeconds();
-            bool due = checkpoints && ((checkpointSteps_ > 0 && step_ % checkpointSteps_ == 0) ||
-                                       (last && checkpointAtEnd_));
+            bool due = checkpoints &&
+                       ((config_.checkpoint.everySteps > 0 && step_ % config_.checkpoint.everySteps == 0) ||
+                        (last && config_.checkpoint.atEnd));
             int signal = 0;
             if (step_ % kPoll == 0 || last) {
                 bool timeForCheckpoint = false;
@@ -724,8 +662,8 @@ RunStats Simulation::run() {
                 stats.lastCheckpoint = writeCheckpoint();
                 lastCheckpoint = wallSeconds();
             }
-            if (checkpoints && !last && balanceSteps_ > 0 && ranks_ > 1 && step_ % balanceSteps_ == 0 &&
-                checkBalance(stats)) {
+            if (checkpoints && !last && config_.balance.everySteps > 0 && ranks_ > 1 &&
+                step_ % config_.balance.everySteps == 0 && checkBalance(stats)) {
                 stats.lastCheckpoint = writeCheckpoint();
                 stats.rebalance = true;
                 break;
@@ -756,7 +694,7 @@ RunStats Simulation::run() {
                       ? static_cast<double>(setup_.nx) * setup_.ny * static_cast<double>(stats.steps) /
                             stats.wallSeconds / 1e6
                       : 0;
-    stats.demSteps = stats.steps * substeps_;
+    stats.demSteps = stats.steps * config_.time.substeps;
     stats.particleSteps = static_cast<double>(totalParticles_) * static_cast<double>(stats.demSteps);
     stats.neighbourBuilds = neighbourBuilds_;
     if (particles_) checkBonds();

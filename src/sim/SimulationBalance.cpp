@@ -14,8 +14,6 @@
 #include <cmath>
 #include <vector>
 
-#include <mpi.h>
-
 #include "lbdem/core/Log.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
 #include "lbdem/sim/Simulation.hpp"
@@ -25,11 +23,8 @@ namespace {
 
 // each rank's speed: the work it was given (in predicted seconds) over its measured compute time;
 // a faster rank gets a larger share of strips (the ranks of a shared machine need not be equally fast)
-std::vector<double> rankSpeeds(double given, double compute, int rank, int ranks, MPI_Comm comm) {
-    std::vector<double> speed(static_cast<std::size_t>(ranks), 0.0);
-    speed[static_cast<std::size_t>(rank)] = compute > 0 && given > 0 ? given / compute : 1.0;
-    MPI_Allreduce(MPI_IN_PLACE, speed.data(), ranks, MPI_DOUBLE, MPI_SUM, comm);
-    return speed;
+std::vector<double> rankSpeeds(double given, double compute, const Comm& comm) {
+    return comm.allGather(compute > 0 && given > 0 ? given / compute : 1.0);
 }
 
 // the largest over the mean of the ranks' predicted compute times, costOf(r) / speed[r]
@@ -46,12 +41,6 @@ template <class CostOf> double predictedImbalance(const std::vector<double>& spe
 
 } // namespace
 
-void Simulation::readBalanceSetup(const Scene& scene) {
-    const SceneTable b = scene["balance"];
-    balanceSteps_ = b.integer("every_steps", 0, Range::closed(0, 1e12));
-    balanceThreshold_ = b.number("threshold", 1.1, Range::atLeast(1.0));
-}
-
 bool Simulation::checkBalance(RunStats& stats) {
     const StageTimers now = timers_;
     auto since = [&](std::initializer_list<Stage> stages) {
@@ -65,18 +54,16 @@ bool Simulation::checkBalance(RunStats& stats) {
     const double demT = since({Stage::DemPairs, Stage::DemIntegrate});
     balanceTimers_ = now;
     const double compute = fluidT + linkT + mapT + demT;
-    double mx = compute, sum = compute;
-    MPI_Allreduce(MPI_IN_PLACE, &mx, 1, MPI_DOUBLE, MPI_MAX, comm_);
-    MPI_Allreduce(MPI_IN_PLACE, &sum, 1, MPI_DOUBLE, MPI_SUM, comm_);
+    const double mx = mpi_.max(compute), sum = mpi_.sum(compute);
     const double imbalance = sum > 0 ? mx / (sum / ranks_) : 1.0;
     // threshold 1: rebalance at every check whose strips would differ (tests)
-    const bool always = balanceThreshold_ <= 1.0;
-    if (!always && imbalance <= balanceThreshold_) {
+    const bool always = config_.balance.threshold <= 1.0;
+    if (!always && imbalance <= config_.balance.threshold) {
         log::info(log::cat("balance: step ", step_, ": measured imbalance ", imbalance,
                            " (largest / mean compute time)"));
         return false;
     }
-    if (metis_) { // the frames' boundary passes and copies apart: a cost per block
+    if (config_.decomposition.metis) { // the frames' boundary passes and copies apart: a cost per block
         const double times[5] = {since({Stage::Interior, Stage::Edges}), linkT, mapT, demT,
                                  since({Stage::Boundaries})};
         return checkBlockBalance(stats, times, compute, imbalance, always);
@@ -104,7 +91,8 @@ bool Simulation::checkBalance(RunStats& stats) {
     if (particles_) {
         const dem::ParticleStore& s = particles_->store();
         for (int i = 0; i < s.owned(); ++i)
-            grains[std::clamp(setup_.units().cellOf(s.x[i]), 0, nx - 1)] += static_cast<double>(substeps_);
+            grains[std::clamp(setup_.units().cellOf(s.x[i]), 0, nx - 1)] +=
+                static_cast<double>(config_.time.substeps);
     }
     double* totals = grains + nx; // this rank's times and work, summed over the ranks below
     totals[0] = fluidT;
@@ -118,7 +106,7 @@ bool Simulation::checkBalance(RunStats& stats) {
     }
     if (particles_)
         for (int x = 0; x < nx; ++x) totals[7] += grains[x];
-    MPI_Allreduce(MPI_IN_PLACE, work.data(), static_cast<int>(work.size()), MPI_DOUBLE, MPI_SUM, comm_);
+    mpi_.sum(work);
     // unit costs (per step of the links, cells and grains; per circle mapped for the map): the
     // interval's length cancels in the weights
     auto unit = [](double t, double n) { return n > 0 ? t / n : 0.0; };
@@ -134,7 +122,7 @@ bool Simulation::checkBalance(RunStats& stats) {
         for (int x = l.begin(r); x < l.end(r); ++x) c += weights[static_cast<std::size_t>(x)];
         return c;
     };
-    const std::vector<double> speed = rankSpeeds(strip(layout_, rank_), compute, rank_, ranks_, comm_);
+    const std::vector<double> speed = rankSpeeds(strip(layout_, rank_), compute, mpi_);
     auto predicted = [&](const StripLayout& l) {
         return predictedImbalance(speed, [&](int r) { return strip(l, r); });
     };
@@ -178,7 +166,7 @@ bool Simulation::checkBlockBalance(RunStats& stats, const double* times, double 
         for (int i = 0; i < s.owned(); ++i) {
             const int x = std::clamp(setup_.units().cellOf(s.x[i]), 0, setup_.nx - 1),
                       y = std::clamp(setup_.units().cellOf(s.y[i]), 0, setup_.ny - 1);
-            grains[blockLayout_->blockAt(x, y)] += static_cast<double>(substeps_);
+            grains[blockLayout_->blockAt(x, y)] += static_cast<double>(config_.time.substeps);
         }
     }
     double* totals = grains + nb; // the ranks' times and work, summed
@@ -191,7 +179,7 @@ bool Simulation::checkBlockBalance(RunStats& stats, const double* times, double 
         totals[7] += grains[id];
     }
     totals[9] = static_cast<double>(mine.size());
-    MPI_Allreduce(MPI_IN_PLACE, work.data(), static_cast<int>(work.size()), MPI_DOUBLE, MPI_SUM, comm_);
+    mpi_.sum(work);
     auto unit = [](double t, double n) { return n > 0 ? t / n : 0.0; };
     const double tCell = unit(totals[0], totals[4]), tLink = unit(totals[1], totals[5]),
                  tMap = unit(totals[2], totals[6]), tGrain = unit(totals[3], totals[7]),
@@ -205,13 +193,13 @@ bool Simulation::checkBlockBalance(RunStats& stats, const double* times, double 
         for (int id : l.owned(r)) c += weights[static_cast<std::size_t>(id)];
         return c;
     };
-    const std::vector<double> speed = rankSpeeds(blocks(*blockLayout_, rank_), compute, rank_, ranks_, comm_);
+    const std::vector<double> speed = rankSpeeds(blocks(*blockLayout_, rank_), compute, mpi_);
     auto predicted = [&](const BlockLayout& l) {
         return predictedImbalance(speed, [&](int r) { return blocks(l, r); });
     };
     // the ranks' speeds enter the prediction, not the partition: METIS gives every rank an equal share
-    const BlockLayout better(setup_.nx, setup_.ny, block_, ranks_, blockLayout_->periodicX(),
-                             blockLayout_->periodicY(), weights, {});
+    const BlockLayout better(setup_.nx, setup_.ny, config_.decomposition.block, ranks_,
+                             blockLayout_->periodicX(), blockLayout_->periodicY(), weights, {});
     const double before = predicted(*blockLayout_), after = predicted(better);
     bool same = true;
     for (int b = 0; b < nb && same; ++b) same = better.owner(b) == blockLayout_->owner(b);

@@ -19,47 +19,44 @@
 
 namespace lbdem {
 
-void Simulation::readDecompositionSetup(const Scene& scene) {
-    const SceneTable d = scene["decomposition"];
-    const std::string kind = d.choice("kind", "strips", {"strips", "metis"});
-    block_ = static_cast<int>(d.integer("block", 32, Range::closed(2, 1 << 20)));
-    // a grain's work per lattice step (its map, links and DEM sub-steps) in cell updates: about 450
-    // in the small jet scene here (docs/scaling.md); blocks are weighted by cells and grains
-    const double grainCost = d.number("grain_cost", 400.0, Range::closed(0.0, 1e7));
-    metis_ = kind == "metis";
+void Simulation::buildDecomposition(const Scene& scene) {
+    const DecompositionSetup& d = config_.decomposition;
     const bool periodicX = setup_.fluid && setup_.boundaries.periodicX();
-    if (!metis_) {
+    if (!config_.decomposition.metis) {
         blockLayout_ = std::make_unique<BlockLayout>(BlockLayout::strips(layout_, setup_.ny, periodicX));
         return;
     }
     try {
         std::vector<std::pair<double, double>> grains; // coupled: the initial grain centres, in cells
-        if (coupled_)
+        if (config_.coupled)
             for (const dem::ParticleSpec& p : dem_.particles)
                 grains.push_back({p.x / setup_.dx, p.y / setup_.dx});
         if (!options_.blockWeights.empty()) // a rebalance: the costs measured so far
-            blockLayout_ = std::make_unique<BlockLayout>(setup_.nx, setup_.ny, block_, ranks_, periodicX,
-                                                         setup_.boundaries.periodicY(), options_.blockWeights,
-                                                         options_.rankShares);
+            blockLayout_ = std::make_unique<BlockLayout>(setup_.nx, setup_.ny, config_.decomposition.block,
+                                                         ranks_, periodicX, setup_.boundaries.periodicY(),
+                                                         options_.blockWeights, options_.rankShares);
         else
-            blockLayout_ = std::make_unique<BlockLayout>(setup_.nx, setup_.ny, block_, ranks_, periodicX,
-                                                         setup_.boundaries.periodicY(), grains, grainCost);
+            blockLayout_ =
+                std::make_unique<BlockLayout>(setup_.nx, setup_.ny, config_.decomposition.block, ranks_,
+                                              periodicX, setup_.boundaries.periodicY(), grains, d.grainCost);
     } catch (const std::invalid_argument& e) {
-        d.fail("block", std::string(e.what()) + ": use a smaller block or fewer ranks");
+        scene["decomposition"].fail("block", std::string(e.what()) + ": use a smaller block or fewer ranks");
     }
 }
 
 void Simulation::buildLattice() {
     lattice_ = std::make_unique<LatticeBlocks>(comm_, *blockLayout_, setup_.collision, setup_.boundaries,
-                                               coupled_, coupled_ ? coupling::SolidCoupling::kEdgeWidth : 1);
-    if (!coupled_) return;
+                                               config_.coupled,
+                                               config_.coupled ? coupling::SolidCoupling::kEdgeWidth : 1);
+    if (!config_.coupled) return;
     // a particle moves less than the skin between two neighbour builds (the layouts)
     const double margin = dem_.skin / setup_.dx + 2.0;
     for (std::size_t k = 0; k < lattice_->size(); ++k) {
         FluidLattice& b = (*lattice_)[k];
         blockCouplings_.push_back(std::make_unique<coupling::SolidCoupling>(
-            b.frame(), hydraulicRatio_, setup_.dx, setup_.dt, remapTolerance_, setup_.ny, margin));
-        for (const auto& r : rings_) blockCouplings_.back()->addRing(r[0], r[1], r[2]);
+            b.frame(), config_.coupling.hydraulicRatio, setup_.dx, setup_.dt, config_.coupling.remapTolerance,
+            setup_.ny, margin));
+        for (const auto& r : config_.coupling.rings) blockCouplings_.back()->addRing(r[0], r[1], r[2]);
         b.setSolidMask(&blockCouplings_.back()->solid());
     }
     blockRefill_ = std::make_unique<BlockRefill>(comm_, *blockLayout_);
@@ -162,7 +159,7 @@ void Simulation::advanceCoupled() {
     exchange_->reduceHydro(*particles_, blockLoads_, u.forceToSI(1.0), u.forceToSI(1.0) * setup_.dx);
     timers_.add(Stage::ForceReduce, wallSeconds() - t6);
     const double t = time();
-    for (long k = 0; k < substeps_; ++k) advanceParticles(t + static_cast<double>(k) * dem_.dt);
+    for (long k = 0; k < config_.time.substeps; ++k) advanceParticles(t + static_cast<double>(k) * dem_.dt);
     // ghosts carry half-step velocities after a DEM step; the lattice needs the full-step ones
     exchange_->forward(*particles_);
     ++step_;
@@ -251,12 +248,13 @@ std::string Simulation::decompositionSummary() const {
     }
     const std::string halo =
         haloBytes_.empty() ? "" : log::cat(", halo ", total, " bytes per step (by rank: ", per, ")");
-    if (!metis_) return "  strips         " + layout_.describe() + halo + "\n";
+    if (!config_.decomposition.metis) return "  strips         " + layout_.describe() + halo + "\n";
     std::string counts;
     for (int r = 0; r < ranks_; ++r) counts += log::cat(r ? " " : "", blockLayout_->owned(r).size());
-    return log::cat("  decomposition  METIS blocks of ", block_, " x ", block_,
-                    " cells: ", blockLayout_->blocks(), " (", blockLayout_->blocksX(), " x ",
-                    blockLayout_->blocksY(), "), by rank: ", counts, halo, "\n");
+    return log::cat("  decomposition  METIS blocks of ", config_.decomposition.block, " x ",
+                    config_.decomposition.block, " cells: ", blockLayout_->blocks(), " (",
+                    blockLayout_->blocksX(), " x ", blockLayout_->blocksY(), "), by rank: ", counts, halo,
+                    "\n");
 }
 
 } // namespace lbdem

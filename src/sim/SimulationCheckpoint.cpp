@@ -38,14 +38,6 @@ namespace lbdem {
 namespace fs = std::filesystem;
 using dem::Pair;
 
-void Simulation::readCheckpointSetup(const Scene& scene) {
-    const SceneTable c = scene["checkpoint"];
-    checkpointSteps_ = c.integer("every_steps", 0, Range::closed(0, 1e12));
-    checkpointMinutes_ = c.number("every_minutes", 30.0, Range::nonNegative());
-    checkpointKeep_ = static_cast<int>(c.integer("keep", 2, Range::closed(1, 1000)));
-    checkpointAtEnd_ = c.boolean("at_end", false);
-}
-
 namespace {
 std::string stepName(const char* prefix, long step) {
     std::ostringstream s;
@@ -77,14 +69,14 @@ fs::path Simulation::writeCheckpoint() {
         w.attribute("step", static_cast<std::int64_t>(step_));
         w.attribute("time", time());
         w.attribute("ranks", static_cast<std::int64_t>(ranks_));
-        w.attribute("scene", resolvedScene_);
+        w.attribute("scene", config_.resolvedScene);
         w.attribute("has_fluid", static_cast<std::int64_t>(setup_.fluid ? 1 : 0));
         w.attribute("has_particles", static_cast<std::int64_t>(particles_ ? 1 : 0));
         w.attribute("nx", static_cast<std::int64_t>(setup_.nx));
         w.attribute("ny", static_cast<std::int64_t>(setup_.ny));
         w.attribute("dx", setup_.dx);
         w.attribute("dt", setup_.dt);
-        w.attribute("substeps", static_cast<std::int64_t>(substeps_));
+        w.attribute("substeps", static_cast<std::int64_t>(config_.time.substeps));
         w.attribute("mass_initial", massInitial_);
         w.attribute("particles", static_cast<std::int64_t>(totalParticles_));
         w.attribute("bonds", static_cast<std::int64_t>(totalBonds_));
@@ -99,7 +91,7 @@ fs::path Simulation::writeCheckpoint() {
                 populationPlane(i, plane);
                 w.lattice(kPopulation[i], plane, setup_.ny, setup_.nx, boxes);
             }
-            if (coupled_) { // the map's layout, and the cumulative mass bookkeeping per cell
+            if (config_.coupled) { // the map's layout, and the cumulative mass bookkeeping per cell
                 w.attribute("map_layout", static_cast<std::int64_t>(
                                               blockCouplings_.empty() ? neighbourBuilds_
                                                                       : blockCouplings_[0]->mappedLayout()));
@@ -137,7 +129,7 @@ fs::path Simulation::writeCheckpoint() {
                 }
             tc.push_back({"wall_xi", &wxi, nullptr, "", dem::kWalls});
             tc.push_back({"wall_theta", &wth, nullptr, "", dem::kWalls});
-            if (coupled_) {
+            if (config_.coupled) {
                 for (int q = 0; q < 5; ++q) cols.emplace_back(nn);
                 const std::size_t b = cols.size() - 5;
                 for (int i = 0; i < n; ++i) { // blocks: one that follows the particle (all map it alike)
@@ -161,12 +153,8 @@ fs::path Simulation::writeCheckpoint() {
 
             // records, in rank order
             auto offset = [&](long count, long& total) {
-                long first = 0;
-                MPI_Exscan(&count, &first, 1, MPI_LONG, MPI_SUM, comm_);
-                if (rank_ == 0) first = 0;
-                total = count;
-                MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_LONG, MPI_SUM, comm_);
-                return first;
+                total = mpi_.sum(count);
+                return mpi_.exclusiveSum(count);
             };
             const auto& pairs = particles_->pairs();
             long total = 0;
@@ -203,8 +191,7 @@ fs::path Simulation::writeCheckpoint() {
             const auto& broken = particles_->brokenBonds();
             std::vector<int> isBroken(static_cast<std::size_t>(totalBonds_) + 1, 0);
             for (const auto& b : broken) isBroken[static_cast<std::size_t>(b.bondId) + 1] = 1;
-            MPI_Allreduce(MPI_IN_PLACE, isBroken.data(), static_cast<int>(isBroken.size()), MPI_INT, MPI_SUM,
-                          comm_);
+            mpi_.sum(isBroken);
             for (std::size_t k = 1; k < isBroken.size(); ++k) isBroken[k] += isBroken[k - 1];
             total = isBroken.back();
             std::vector<std::int64_t> bRows, bId, bLo, bHi;
@@ -233,7 +220,7 @@ fs::path Simulation::writeCheckpoint() {
     // keep the newest checkpoint.keep files
     if (rank_ == 0) {
         const auto all = io::listCheckpoints(options_.outDir);
-        for (std::size_t k = 0; k + static_cast<std::size_t>(checkpointKeep_) < all.size(); ++k) {
+        for (std::size_t k = 0; k + static_cast<std::size_t>(config_.checkpoint.keep) < all.size(); ++k) {
             std::error_code ec;
             if (io::isRecorded(options_.outDir,
                                all[k].filename().string())) // never a file lbdem did not write
@@ -254,7 +241,7 @@ void Simulation::checkRestart(const io::CheckpointReader& r) const {
     };
     // every other key of the scene must be the one the checkpoint was written with; the run's
     // length, output, checkpoints, balance, decomposition and watchdog may change
-    const auto differ = io::sceneDifferences(r.text("scene"), resolvedScene_,
+    const auto differ = io::sceneDifferences(r.text("scene"), config_.resolvedScene,
                                              {"run.end_time", "run.steps", "output.", "checkpoint.",
                                               "balance.", "decomposition.", "watchdog.", "scene."});
     if (!differ.empty()) {
@@ -273,7 +260,8 @@ void Simulation::checkRestart(const io::CheckpointReader& r) const {
     same("the lattice height ny", static_cast<double>(r.integer("ny")), setup_.ny);
     same("dx", r.number("dx"), setup_.dx);
     same("dt", r.number("dt"), setup_.dt);
-    same("coupling.substeps", static_cast<double>(r.integer("substeps")), static_cast<double>(substeps_));
+    same("coupling.substeps", static_cast<double>(r.integer("substeps")),
+         static_cast<double>(config_.time.substeps));
     const std::int64_t step = r.integer("step");
     if (step < 0 || step > setup_.steps)
         throw SceneError(log::cat("--restart: ", file.string(), " says it was written at step ", step,
@@ -298,7 +286,7 @@ void Simulation::restore(const fs::path& file) {
     const io::CheckpointReader& r = *reader;
     try {
         checkRestart(r);
-        if (r.text("scene") != resolvedScene_)
+        if (r.text("scene") != config_.resolvedScene)
             log::warn(
                 "--restart: the scene differs from the one " + file.string() +
                 " was written with (e.g. run.end_time or output); the lattice, the particles and the bond "
@@ -311,7 +299,7 @@ void Simulation::restore(const fs::path& file) {
             const std::vector<io::FieldBox> boxes = fieldBoxes();
             for (int i = 0; i < d2q9::Q; ++i)
                 setPopulationPlane(i, r.lattice(kPopulation[i], setup_.ny, setup_.nx, boxes));
-            if (coupled_) {
+            if (config_.coupled) {
                 const dem::ParticleStore& s = particles_->store();
                 std::vector<coupling::SolidCoupling::MappedDisc> discs(static_cast<std::size_t>(s.size()));
                 const auto ids = r.i64("particles/id");

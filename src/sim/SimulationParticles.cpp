@@ -114,7 +114,7 @@ Simulation::ParticleDiagnostics Simulation::particleDiagnostics() {
 
 std::vector<double> Simulation::trackedState() {
     const int per = setup_.fluid ? 11 : 8;
-    std::vector<double> local(dem_.track.size() * static_cast<std::size_t>(per), 0.0), all(local.size(), 0.0);
+    std::vector<double> local(dem_.track.size() * static_cast<std::size_t>(per), 0.0);
     if (local.empty()) return local;
     const dem::ParticleStore& s = particles_->store();
     for (int i = 0; i < s.owned(); ++i)
@@ -126,8 +126,8 @@ std::vector<double> Simulation::trackedState() {
             std::copy(q, q + per, v);
         }
     // one rank holds each value, the others add zeros: exact
-    MPI_Allreduce(local.data(), all.data(), static_cast<int>(all.size()), MPI_DOUBLE, MPI_SUM, comm_);
-    return all;
+    mpi_.sum(local);
+    return local;
 }
 
 void Simulation::checkBonds() {
@@ -144,8 +144,8 @@ void Simulation::checkBonds() {
         ++records;
         sum += keyHash(b.lo, b.hi);
     }
-    unsigned long long local[2] = {static_cast<unsigned long long>(records), sum}, all[2] = {0, 0};
-    MPI_Allreduce(local, all, 2, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm_);
+    std::uint64_t all[2] = {static_cast<std::uint64_t>(records), sum};
+    mpi_.sum(all, 2);
     if (static_cast<long>(all[0]) != totalBonds_ || all[1] != bondChecksum_)
         throw std::logic_error(log::cat("bond bookkeeping broken at step ", step_, ": ", all[0],
                                         " bonds held (intact + broken) over all ranks instead of ",
@@ -155,7 +155,8 @@ void Simulation::checkBonds() {
 
 int Simulation::findBadParticle() const {
     const dem::ParticleStore& s = particles_->store();
-    const double margin = periodicParticles_ ? -dem_.ghostRange : 0.0; // periodic x: stay clear of the wrap
+    const double margin =
+        config_.coupling.periodicParticles ? -dem_.ghostRange : 0.0; // periodic x: stay clear of the wrap
     for (int i = 0; i < s.owned(); ++i)
         if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.vx[i]) ||
             !std::isfinite(s.vy[i]) || !std::isfinite(s.w[i]) || s.x[i] < -s.r[i] - margin ||
@@ -176,7 +177,7 @@ void Simulation::checkParticles() {
           << ") m with velocity (" << s.vx[bad] << ", " << s.vy[bad]
           << ") m/s is non-finite or outside the domain [0, " << setup_.length << "] x [0, " << setup_.height
           << "] m"
-          << (periodicParticles_
+          << (config_.coupling.periodicParticles
                   ? " (with periodic x, particles must stay a ghost range away from x = 0 and x = L)"
                   : "")
           << unstableCauses(false) << "; the last snapshot written before this step is intact";
@@ -201,7 +202,7 @@ std::vector<io::TableSlab> Simulation::particleTables() {
     take(s.fx, pFx_);
     take(s.fy, pFy_);
     take(s.t, pT_);
-    if (coupled_) {
+    if (config_.coupled) {
         take(s.hx, pHx_);
         take(s.hy, pHy_);
     }
@@ -226,7 +227,7 @@ std::vector<io::TableSlab> Simulation::particleTables() {
                   {"eroded", nullptr, &pEroded_, "", 1},
                   {"rank", nullptr, &pRank_, "", 1},
                   {"kind", nullptr, &pKind_, "0 free, 1 fixed, 2 driven", 1}};
-    if (coupled_) { // the held hydrodynamic load of the last lattice step
+    if (config_.coupled) { // the held hydrodynamic load of the last lattice step
         pt.columns.push_back({"hfx", &pHx_, nullptr, "N/m", 1});
         pt.columns.push_back({"hfy", &pHy_, nullptr, "N/m", 1});
     }
@@ -269,12 +270,11 @@ std::vector<io::TableSlab> Simulation::particleTables() {
 void Simulation::writeBed() {
     const dem::ParticleStore& s = particles_->store();
     const int n = s.owned();
-    std::vector<double> keepLocal(static_cast<std::size_t>(totalParticles_), 0.0),
-        keep(keepLocal.size(), 0.0);
+    std::vector<double> keep(static_cast<std::size_t>(totalParticles_), 0.0);
     for (int i = 0; i < n; ++i)
-        keepLocal[static_cast<std::size_t>(s.id[i])] =
+        keep[static_cast<std::size_t>(s.id[i])] =
             (dem_.trimHeight < 0 || s.y[i] <= dem_.trimHeight) ? 1.0 : 0.0;
-    MPI_Allreduce(keepLocal.data(), keep.data(), static_cast<int>(keep.size()), MPI_DOUBLE, MPI_SUM, comm_);
+    mpi_.sum(keep);
     std::vector<std::int64_t> newId(keep.size(), -1);
     long kept = 0;
     for (std::size_t k = 0; k < keep.size(); ++k)

@@ -22,19 +22,6 @@
 
 namespace lbdem {
 
-void Simulation::readWatchdogSetup(const Scene& scene) {
-    const SceneTable w = scene["watchdog"];
-    watchdogSteps_ = w.integer("every_steps", 50, Range::closed(0, 1e12));
-    maxMach_ = w.number("max_mach", 0.7, Range::positive());
-    maxOverlap_ = w.number("max_overlap", 0.5, Range::positive());
-    maxMassDrift_ = w.number("max_mass_drift", 0.05, Range::positive());
-    closedDomain_ = true;
-    for (const auto& side : setup_.boundaries.sides)
-        for (const auto& seg : side)
-            if (seg.kind == BoundaryKind::Velocity || seg.kind == BoundaryKind::Pressure)
-                closedDomain_ = false;
-}
-
 void Simulation::refuseInitialOverlaps(const Scene& scene) const {
     const auto& g = dem_.particles;
     if (g.size() < 2) return;
@@ -68,13 +55,13 @@ void Simulation::refuseInitialOverlaps(const Scene& scene) const {
                         }
                     }
             }
-    if (worst <= maxOverlap_) return;
+    if (worst <= config_.watchdog.maxOverlap) return;
     throw SceneError(log::cat(scene.name(), ": particles.source = \"", dem_.source, "\": grains ", g[wi].id,
                               " at (", g[wi].x, ", ", g[wi].y, ") m and ", g[wj].id, " at (", g[wj].x, ", ",
                               g[wj].y, ") m overlap by ", worst,
                               " of the smaller radius before the first step, above "
                               "watchdog.max_overlap = ",
-                              maxOverlap_,
+                              config_.watchdog.maxOverlap,
                               " (a settled bed overlaps by a few percent; "
                               "such a spring would throw the grains apart)"));
 }
@@ -104,17 +91,16 @@ std::string Simulation::unstableCauses(bool fluid) const {
           << " m/s and rim speed " << wmax
           << " m/s (particles.grain.*.velocity and omega, or particles.file), "
           << "particles.gravity = [" << dem_.gravity[0] << ", " << dem_.gravity[1] << "] m/s^2";
-        if (coupled_) c << ", and the fluid's load (" << setup_.maxBoundarySpeed << " m/s at the boundaries)";
+        if (config_.coupled)
+            c << ", and the fluid's load (" << setup_.maxBoundarySpeed << " m/s at the boundaries)";
     }
     return c.str();
 }
 
 void Simulation::checkWatchdog() {
     ScopedStage timer(timers_, Stage::Diagnostics);
-    struct {
-        double value;
-        int rank;
-    } local[3] = {{0.0, rank_}, {0.0, rank_}, {0.0, rank_}}, all[3];
+    Comm::ValueRank all[3] = {{0.0, rank_}, {0.0, rank_}, {0.0, rank_}};
+    Comm::ValueRank* local = all; // reduced in place
     int fx = 0, fy = 0, pair = -1;
     double mach = 0.0;
     if (setup_.fluid) {
@@ -126,12 +112,12 @@ void Simulation::checkWatchdog() {
         const double o = particles_->maxRelativeOverlap(&pair);
         local[2].value = std::isfinite(o) ? o : std::numeric_limits<double>::max();
     }
-    MPI_Allreduce(local, all, 3, MPI_DOUBLE_INT, MPI_MAXLOC, comm_);
+    mpi_.maxLoc(all, 3);
     if (all[1].value > 0.0) checkParticles(); // throws, with the particle
     const UnitConverter u = setup_.units();
     std::ostringstream m;
     int where = -1;
-    if (all[0].value > maxMach_) {
+    if (all[0].value > config_.watchdog.maxMach) {
         where = all[0].rank;
         if (rank_ == where) {
             const double x = (fx + 0.5) * setup_.dx, y = (fy + 0.5) * setup_.dx;
@@ -142,10 +128,10 @@ void Simulation::checkWatchdog() {
             else
                 m << "local Mach number " << mach << " (speed " << u.velocityToSI(mach / std::sqrt(3.0))
                   << " m/s) in cell (" << fx << ", " << fy << ")";
-            m << " at (" << x << ", " << y << ") m, above watchdog.max_mach = " << maxMach_
+            m << " at (" << x << ", " << y << ") m, above watchdog.max_mach = " << config_.watchdog.maxMach
               << unstableCauses(true);
         }
-    } else if (all[2].value > maxOverlap_) {
+    } else if (all[2].value > config_.watchdog.maxOverlap) {
         where = all[2].rank;
         if (rank_ == where) {
             const dem::ParticleStore& s = particles_->store();
@@ -153,7 +139,8 @@ void Simulation::checkWatchdog() {
             m << "watchdog: the particles went unstable at step " << step_ << " (t = " << time()
               << " s) on rank " << rank_ << ": particles " << q.lo << " at (" << s.x[q.a] << ", " << s.y[q.a]
               << ") m and " << q.hi << " at (" << s.x[q.b] << ", " << s.y[q.b] << ") m overlap by "
-              << local[2].value << " of the smaller radius, above watchdog.max_overlap = " << maxOverlap_
+              << local[2].value
+              << " of the smaller radius, above watchdog.max_overlap = " << config_.watchdog.maxOverlap
               << " (contact stiffness too low for the load, or a DEM step too long)" << unstableCauses(false);
         }
     }
@@ -163,10 +150,12 @@ void Simulation::checkWatchdog() {
 }
 
 void Simulation::checkMassDrift(double drift, const char* what) {
-    if (!closedDomain_ || (!(std::abs(drift) > maxMassDrift_) && std::isfinite(drift))) return;
+    if (!config_.watchdog.closedDomain ||
+        (!(std::abs(drift) > config_.watchdog.maxMassDrift) && std::isfinite(drift)))
+        return;
     std::ostringstream m;
     m << "watchdog: the fluid mass went wrong at step " << step_ << " (t = " << time() << " s): " << what
-      << " = " << drift << ", above watchdog.max_mass_drift = " << maxMassDrift_
+      << " = " << drift << ", above watchdog.max_mass_drift = " << config_.watchdog.maxMassDrift
       << "; the last snapshot written before this step is intact";
     throw UnstableRun(m.str());
 }

@@ -28,7 +28,8 @@ struct DemSetup {
     double rmin = 0, rmax = 0;
     double skin = 0;                            // m
     double ghostRange = 0;                      // m
-    double dt = 0, dtCritical = 0, dtLimit = 0; // s
+    double dtAsked = 0;                         // s, the step dem.dt or dem.dt_fraction asks for
+    double dt = 0, dtCritical = 0, dtLimit = 0; // s: dt, the DEM step, set by resolveTimeSteps
     double kMax = 0, mMin = 0;
     std::string kMaxFrom;
     double trimHeight = -1;          // m, bed trimming at the end of a preparation run (< 0: none)

@@ -16,6 +16,7 @@
 #include "lbdem/core/Timer.hpp"
 #include "lbdem/decomposition/BlockPartition.hpp"
 #include "lbdem/decomposition/BlockRefill.hpp"
+#include "lbdem/decomposition/Comm.hpp"
 #include "lbdem/decomposition/LatticeBlocks.hpp"
 #include "lbdem/decomposition/ParticleExchange.hpp"
 #include "lbdem/decomposition/StripLayout.hpp"
@@ -23,6 +24,7 @@
 #include "lbdem/io/Series.hpp"
 #include "lbdem/io/Snapshot.hpp"
 #include "lbdem/lbm/FluidLattice.hpp"
+#include "lbdem/sim/Config.hpp"
 #include "lbdem/sim/DemSetup.hpp"
 #include "lbdem/sim/FluidSetup.hpp"
 
@@ -122,7 +124,7 @@ public:
     const StageTimers& timers() const { return timers_; }
     /// This rank's solid-map counters (links now, discs moved so far, ...); null without coupling.
     const coupling::CouplingStats* couplingStats() const;
-    long substeps() const { return substeps_; }
+    long substeps() const { return config_.time.substeps; }
     /// Runs to the scene's end with diagnostics and output; returns the statistics.
     RunStats run();
 
@@ -147,7 +149,8 @@ private:
     void checkHealth(double maxLatticeSpeed);
     void advanceParticles(double time);
     // the decomposition and the lattice's steps (SimulationBlocks.cpp)
-    void readDecompositionSetup(const Scene& scene);
+    /// The blocks: strips from layout_, or METIS blocks (a SceneError names decomposition.block).
+    void buildDecomposition(const Scene& scene);
     void buildLattice();
     void advanceCoupled();
     /// The covered and refilled mass so far (lattice units), summed in the strips' order.
@@ -172,12 +175,9 @@ private:
     std::vector<io::TableSlab> particleTables();
     void writeBed();
     void restoreParticles(const io::CheckpointReader& r);
-    void readCheckpointSetup(const Scene& scene);
-    void readWatchdogSetup(const Scene& scene);
     /// Grains (from any source) overlapping by more than watchdog.max_overlap of the smaller
     /// radius are refused before the first step (SceneError naming the source and the pair).
     void refuseInitialOverlaps(const Scene& scene) const;
-    void readBalanceSetup(const Scene& scene);
     /// Every balance.every_steps steps (collective): the measured imbalance of the ranks' compute
     /// time and, if above balance.threshold, the column weights of a better layout (true).
     bool checkBalance(RunStats& stats);
@@ -197,15 +197,14 @@ private:
     std::vector<double> trackedState();
 
     MPI_Comm comm_;
+    Comm mpi_; // the collective operations on comm_
     int rank_ = 0, ranks_ = 1;
     std::string sceneName_;
-    std::string resolvedScene_;
-    FluidSetup setup_;
-    DemSetup dem_;
+    Config config_;     // the scene, read once
+    FluidSetup& setup_; // config_.fluid
+    DemSetup& dem_;     // config_.dem
     StripLayout layout_;
     RunOptions options_;
-    int block_ = 32;                           // decomposition.block (cells)
-    bool metis_ = false;                       // decomposition.kind = "metis"
     std::unique_ptr<BlockLayout> blockLayout_; // strips or METIS blocks
     std::unique_ptr<LatticeBlocks> lattice_;   // this rank's blocks of the fluid (null: no fluid)
     std::vector<double> haloBytes_;            // sent per step, by rank
@@ -216,12 +215,6 @@ private:
     std::vector<BlockLoads> blockLoads_;
     std::vector<const BlockRefill::Cells*> refillEdge_, refillGhost_;
     mutable std::unique_ptr<coupling::CouplingStats> blockStats_; // the blocks' counters, summed
-    bool coupled_ = false;                                        // fluid and particles
-    double hydraulicRatio_ = 0.8;
-    double remapTolerance_ = 1e-2; // coupling.remap_tolerance, lattice cells
-    long substeps_ = 1;
-    bool periodicParticles_ = false;
-    std::vector<std::array<double, 3>> rings_; // coupling.ring: x, y, r (m)
     long totalParticles_ = 0, totalBonds_ = 0, neighbourBuilds_ = 0;
     double particleMass_ = 0, lastKinetic_ = 0, lastEroded_ = 0;
     long lastIntactBonds_ = 0;
@@ -235,19 +228,8 @@ private:
     StageTimers timers_;
     long step_ = 0;
     double massInitial_ = 0;
-    // checkpoints: every k steps, every T wall-minutes, on SIGTERM/SIGINT/SIGUSR1
-    long checkpointSteps_ = 0;
-    double checkpointMinutes_ = 0.0;
-    int checkpointKeep_ = 2;
-    bool checkpointAtEnd_ = false;
     // load balance: column costs from the work done, strips moved through a checkpoint
-    long balanceSteps_ = 0;
-    double balanceThreshold_ = 1.1;
     StageTimers balanceTimers_; // at the last check
-    // the watchdog
-    long watchdogSteps_ = 50;
-    double maxMach_ = 0.7, maxOverlap_ = 0.5, maxMassDrift_ = 0.05;
-    bool closedDomain_ = true; // no inlet or outlet: the mass-drift check applies
     bool restarted_ = false;
     bool continuing_ = false; // restarted into the checkpoint's own folder
     std::filesystem::path restartedFrom_;
