@@ -222,9 +222,15 @@ void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<BlockL
     const int owned = s.owned();
     for (auto& b : to_) b.clear();
     pieces_.clear();
+    // where each owned particle's partials come from: none (-1), one block of this rank and no
+    // split column (its index: they come in column order, so they are added as they come), or
+    // several places (-2: collected as pieces and put in column and row order)
+    std::vector<int>& source = source_;
+    source.assign(static_cast<std::size_t>(owned), -1);
     // ghosts' partials go to their owners as records: id, column, first row, terms, then
-    // (fx, fy, t) or the terms; the owned ones are used in place
-    for (const BlockLoads& b : blocks) {
+    // (fx, fy, t) or the terms
+    for (std::size_t bi = 0; bi < blocks.size(); ++bi) {
+        const BlockLoads& b = blocks[bi];
         const std::vector<coupling::PartialLoad>& parts = *b.partials;
         for (std::size_t k = 0; k < parts.size(); ++k) {
             const coupling::PartialLoad& p = parts[k];
@@ -233,12 +239,13 @@ void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<BlockL
                 throw std::runtime_error("hydrodynamic load for particle " + std::to_string(p.particle) +
                                          ", unknown on rank " + std::to_string(rank_));
             const bool split = (*b.split)[k] != 0;
-            const int n = split ? (*b.count)[k] : 0;
-            const double* v = split ? &(*b.terms)[static_cast<std::size_t>((*b.first)[k])].fx : &p.fx;
             if (p.local < owned) {
-                pieces_.push_back({p.local, p.column, b.row0, n, v});
+                int& from = source[static_cast<std::size_t>(p.local)];
+                from = split || (from != -1 && from != static_cast<int>(bi)) ? -2 : static_cast<int>(bi);
                 continue;
             }
+            const int n = split ? (*b.count)[k] : 0;
+            const double* v = split ? &(*b.terms)[static_cast<std::size_t>((*b.first)[k])].fx : &p.fx;
             std::vector<double>& out =
                 to_[peerOf(s.rank[p.local], "the hydrodynamic load of ghost", p.particle)];
             const double head[4] = {static_cast<double>(p.particle), static_cast<double>(p.column),
@@ -262,11 +269,33 @@ void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<BlockL
             if (it == index.end() || it->first != gid)
                 throw std::runtime_error("rank " + std::to_string(rank_) + " received the load of particle " +
                                          std::to_string(gid) + ", which it does not own");
+            source[static_cast<std::size_t>(it->second)] = -2;
             pieces_.push_back(
                 {it->second, static_cast<int>(b[k + 1]), static_cast<int>(b[k + 2]), n, b.data() + k + 4});
             k += 4 + 3 * static_cast<std::size_t>(std::max(n, 1));
         }
-    // by particle (a counting sort), then each particle's few pieces by column and row
+    // one source: added in its (column) order; several: their pieces collected
+    for (int i = 0; i < owned; ++i) s.hx[i] = s.hy[i] = s.ht[i] = 0.0;
+    for (std::size_t bi = 0; bi < blocks.size(); ++bi) {
+        const BlockLoads& b = blocks[bi];
+        const std::vector<coupling::PartialLoad>& parts = *b.partials;
+        for (std::size_t k = 0; k < parts.size(); ++k) {
+            const coupling::PartialLoad& p = parts[k];
+            if (p.particle < 0 || p.local >= owned) continue;
+            const int from = source[static_cast<std::size_t>(p.local)];
+            if (from == static_cast<int>(bi)) {
+                s.hx[p.local] += p.fx;
+                s.hy[p.local] += p.fy;
+                s.ht[p.local] += p.t;
+            } else if (from == -2) {
+                const bool split = (*b.split)[k] != 0;
+                const int n = split ? (*b.count)[k] : 0;
+                const double* v = split ? &(*b.terms)[static_cast<std::size_t>((*b.first)[k])].fx : &p.fx;
+                pieces_.push_back({p.local, p.column, b.row0, n, v});
+            }
+        }
+    }
+    // the collected pieces by particle (a counting sort), then each particle's by column and row
     pieceStart_.assign(static_cast<std::size_t>(owned) + 1, 0);
     for (const Piece& p : pieces_) ++pieceStart_[static_cast<std::size_t>(p.local) + 1];
     for (std::size_t i = 1; i < pieceStart_.size(); ++i) pieceStart_[i] += pieceStart_[i - 1];
@@ -275,34 +304,38 @@ void ParticleExchange::reduceHydro(ParticleSystem& sys, const std::vector<BlockL
     for (const Piece& p : pieces_)
         sorted_[static_cast<std::size_t>(pieceFill_[static_cast<std::size_t>(p.local)]++)] = p;
     for (int i = 0; i < owned; ++i) {
-        const auto a = sorted_.begin() + pieceStart_[static_cast<std::size_t>(i)],
-                   e = sorted_.begin() + pieceStart_[static_cast<std::size_t>(i) + 1];
-        // insertion sort: a particle has a few pieces, nearly always in order already (one block's
-        // columns), so this is one pass; std::sort cost more than the sums
-        for (auto k = a + (a != e ? 1 : 0); k < e; ++k)
-            for (auto m = k; m != a && (m->column < (m - 1)->column ||
-                                        (m->column == (m - 1)->column && m->row < (m - 1)->row));
-                 --m)
-                std::iter_swap(m, m - 1);
-        // columns in order; a cut column's pieces by row, its links' terms in order
-        double hx = 0.0, hy = 0.0, ht = 0.0;
-        for (auto k = a; k != e;) {
-            double fx = 0.0, fy = 0.0, t = 0.0;
-            auto c = k;
-            for (; c != e && c->column == k->column; ++c)
-                for (int j = 0; j < std::max(c->terms, 1); ++j) {
-                    fx += c->v[3 * j];
-                    fy += c->v[3 * j + 1];
-                    t += c->v[3 * j + 2];
-                }
-            hx += fx;
-            hy += fy;
-            ht += t;
-            k = c;
+        if (source[static_cast<std::size_t>(i)] == -2) {
+            const auto a = sorted_.begin() + pieceStart_[static_cast<std::size_t>(i)],
+                       e = sorted_.begin() + pieceStart_[static_cast<std::size_t>(i) + 1];
+            // insertion sort: a particle has a few pieces, often nearly in order
+            for (auto k = a + (a != e ? 1 : 0); k < e; ++k)
+                for (auto m = k; m != a && (m->column < (m - 1)->column ||
+                                            (m->column == (m - 1)->column && m->row < (m - 1)->row));
+                     --m)
+                    std::iter_swap(m, m - 1);
+            // columns in order; a cut column's pieces by row, its links' terms in order
+            double hx = 0.0, hy = 0.0, ht = 0.0;
+            for (auto k = a; k != e;) {
+                double fx = 0.0, fy = 0.0, t = 0.0;
+                auto c = k;
+                for (; c != e && c->column == k->column; ++c)
+                    for (int j = 0; j < std::max(c->terms, 1); ++j) {
+                        fx += c->v[3 * j];
+                        fy += c->v[3 * j + 1];
+                        t += c->v[3 * j + 2];
+                    }
+                hx += fx;
+                hy += fy;
+                ht += t;
+                k = c;
+            }
+            s.hx[i] = hx;
+            s.hy[i] = hy;
+            s.ht[i] = ht;
         }
-        s.hx[i] = hx * forceScale;
-        s.hy[i] = hy * forceScale;
-        s.ht[i] = ht * torqueScale;
+        s.hx[i] *= forceScale;
+        s.hy[i] *= forceScale;
+        s.ht[i] *= torqueScale;
     }
 }
 

@@ -336,8 +336,10 @@ void SolidCoupling::restore(const dem::ParticleStore& p, const PopulationField& 
     stats_.refilledMass = refilledMass;
 }
 
+// The map in four steps: the discs where the particles are (or where they were mapped, within the
+// tolerance), the columns that must be mapped again, those columns marked (solid cells, covered
+// mass, refills) and their links rebuilt, then the step's per-(particle, column) partials.
 void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f, long layout) {
-    const int nx = frame_.nx;
     const int n = p.size();
     ++stats_.remaps;
     // a full map after every change of the store's layout (a neighbour build: the same steps at
@@ -350,6 +352,14 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
             throw std::logic_error("SolidCoupling::remap: the particle store changed without a new layout");
     }
     mappedLayout_ = layout;
+    placeDiscs(p, full);
+    findDirtyColumns(p, full);
+    markAndLink(f);
+    listPartials();
+}
+
+void SolidCoupling::placeDiscs(const dem::ParticleStore& p, bool full) {
+    const int n = p.size();
     // the discs in global lattice coordinates (cell centres at integers) and lattice units; a
     // circle stays where it was last mapped until its centre has moved more than the tolerance.
     // The last map's discs give the wall velocity of the cells they uncover.
@@ -389,7 +399,11 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
     for (std::size_t g = 0; g < rings_.size(); ++g)
         discs_.push_back({rings_[g][0] / dx_ - 0.5, rings_[g][1] / dx_ - 0.5, rings_[g][2] / dx_, 0.0, 0.0,
                           0.0, -1 - static_cast<std::int64_t>(g)});
+}
 
+void SolidCoupling::findDirtyColumns(const dem::ParticleStore& p, bool full) {
+    const int nx = frame_.nx;
+    const int n = p.size();
     // which columns to map again: all after a new layout, else those around the discs that moved
     // (old and new place, one more column for the links)
     for (int lx : dirtyBefore_) dirty_[static_cast<std::size_t>(lx)] = 0;
@@ -434,7 +448,10 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
         std::sort(dirtyNow_.begin(), dirtyNow_.end());
     }
     stats_.columnsRemapped += static_cast<long>(dirtyNow_.size());
+}
 
+void SolidCoupling::markAndLink(const PopulationField& f) {
+    const int nx = frame_.nx;
     // "was solid" = solid in the last map, kept exact in every column changed now or last time
     // (elsewhere the map has not changed since)
     auto remember = [&](int column, const std::vector<Rows>& rows) {
@@ -481,6 +498,10 @@ void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f,
     for (int column : dirtyNow_)
         previousRows_[static_cast<std::size_t>(column)] = dirtyRows_[static_cast<std::size_t>(column)];
     dirtyBefore_.swap(dirtyNow_);
+}
+
+void SolidCoupling::listPartials() {
+    const int nx = frame_.nx;
     // the step's partial forces, column by column; their discs; the split ones (a block's column
     // whose links for that disc may continue above or below it) and where their terms go
     forces_.clear();

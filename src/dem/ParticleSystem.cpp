@@ -24,17 +24,31 @@ ParticleSystem::ParticleSystem(const LawParams& laws, const WallSpec& walls, dou
 // ---------------------------------------------------------------------------------------------
 // Neighbour build: counting-sort the local particles into square cells of side >= cutoff and test
 // each cell against itself and four of its neighbours (half stencil), O(N).
+// The neighbour build, as LAMMPS keeps Neighbor apart from Pair: bin the particles in linked
+// cells, find the candidate pairs in the cells' stencil, order them by key, carry the history of
+// the surviving records (and the intact bonds stretched past the candidates' reach), and assign
+// the reverse-communication slots of pairs with a ghost.
 void ParticleSystem::buildPairs() {
     ParticleStore& s = store_;
-    const int n = s.size();
     const int owned = s.owned();
     for (int i = 0; i < owned; ++i) {
         s.rank[i] = rank_;
         s.x0[i] = s.x[i];
         s.y0[i] = s.y[i];
     }
-    scratch_.clear();
-    if (n > 0) {
+    binParticles();
+    findCandidates();
+    sortCandidates();
+    carryHistory();
+    assignReverseSlots();
+}
+
+void ParticleSystem::binParticles() {
+    const ParticleStore& s = store_;
+    const int n = s.size();
+    ncx_ = ncy_ = 0;
+    if (n == 0) return;
+    {
         const double cell = cutoff();
         double xlo = s.x[0], xhi = s.x[0], ylo = s.y[0], yhi = s.y[0];
         for (int i = 1; i < n; ++i) {
@@ -52,8 +66,8 @@ void ParticleSystem::buildPairs() {
                     throw std::runtime_error("unstable: particle " + std::to_string(s.id[i]) + " at (" +
                                              std::to_string(s.x[i]) + ", " + std::to_string(s.y[i]) +
                                              ") m at the neighbour build");
-        const int ncx = std::max(1, static_cast<int>((xhi - xlo) / cell) + 1);
-        const int ncy = std::max(1, static_cast<int>((yhi - ylo) / cell) + 1);
+        const int ncx = ncx_ = std::max(1, static_cast<int>((xhi - xlo) / cell) + 1);
+        const int ncy = ncy_ = std::max(1, static_cast<int>((yhi - ylo) / cell) + 1);
         cellStart_.assign(static_cast<std::size_t>(ncx) * ncy + 1, 0);
         cellOf_.resize(static_cast<std::size_t>(n));
         for (int i = 0; i < n; ++i) {
@@ -66,7 +80,15 @@ void ParticleSystem::buildPairs() {
         cellItems_.resize(static_cast<std::size_t>(n));
         std::vector<int> fill(cellStart_.begin(), cellStart_.end() - 1);
         for (int i = 0; i < n; ++i) cellItems_[fill[cellOf_[i]]++] = i;
+    }
+}
 
+void ParticleSystem::findCandidates() {
+    const ParticleStore& s = store_;
+    const int owned = s.owned();
+    const int ncx = ncx_, ncy = ncy_;
+    scratch_.clear();
+    {
         auto consider = [&](int i, int j) {
             const bool oi = i < owned, oj = j < owned;
             if (!oi && !oj) return;
@@ -99,6 +121,11 @@ void ParticleSystem::buildPairs() {
                 }
             }
     }
+}
+
+void ParticleSystem::sortCandidates() {
+    const ParticleStore& s = store_;
+    const int n = s.size();
     // order the candidates by key without a comparison sort: bucket by the rank of the lower
     // particle in id order, then sort each (short) bucket by the higher id
     {
@@ -120,6 +147,11 @@ void ParticleSystem::buildPairs() {
                     std::swap(sorted_[v], sorted_[v - 1]);
         scratch_.swap(sorted_);
     }
+}
+
+void ParticleSystem::carryHistory() {
+    const ParticleStore& s = store_;
+    const int n = s.size();
     // carry the history of the existing records (both lists sorted by key); records received in a
     // migration were appended unsorted
     {
@@ -184,7 +216,11 @@ void ParticleSystem::buildPairs() {
                 std::to_string(pairs_[k].lo) + " and " + std::to_string(pairs_[k].hi) +
                 " lost its partner at a neighbour build on rank " + std::to_string(rank_));
     pairs_.swap(scratch_);
+}
 
+void ParticleSystem::assignReverseSlots() {
+    const ParticleStore& s = store_;
+    const int owned = s.owned();
     // slots that belong to ghosts go to their owners
     outgoing_.clear();
     outgoingRanks_.clear();

@@ -211,6 +211,11 @@ private:
             fillColumnT<false>(f, lx);
     }
     template <bool Record> void fillColumnT(PopulationField& f, int lx);
+    // the steps of remap()
+    void placeDiscs(const dem::ParticleStore& p, bool full);       // discs_ from the particles (and rings)
+    void findDirtyColumns(const dem::ParticleStore& p, bool full); // dirtyNow_ and their rows
+    void markAndLink(const PopulationField& f); // the dirty columns' cells, refills and links
+    void listPartials();                        // forces_ and the split partials' bookkeeping
     /// Global rows [ylo, yhi] (clipped to the domain) of the links of disc k in global column gx.
     void linkRows(int k, int gx, int& ylo, int& yhi) const;
     void refill(PopulationField& f, const std::vector<SolidCell>& cells);

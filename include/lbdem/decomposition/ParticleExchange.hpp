@@ -95,6 +95,7 @@ private:
     };
     std::vector<Piece> pieces_, sorted_;
     std::vector<int> pieceStart_, pieceFill_; // per owned particle: its first entry in sorted_
+    std::vector<int> source_;                 // per owned particle: where its partials come from
 };
 
 } // namespace lbdem

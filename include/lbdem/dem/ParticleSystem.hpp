@@ -115,6 +115,12 @@ public:
     void stepSerial(double dt, double time);
 
 private:
+    // the neighbour build's steps (buildPairs)
+    void binParticles();       // linked cells of the cutoff size
+    void findCandidates();     // pairs within r_i + r_j + skin that this rank owns, in scratch_
+    void sortCandidates();     // by key (lo, hi), without a comparison sort
+    void carryHistory();       // the surviving records' history; intact bonds beyond the reach
+    void assignReverseSlots(); // the slots of pairs with a ghost, by owner rank
     template <class Tangential, bool Bonds> void pairKernel(double time);
     void wallForce(int i, int wall, double& fx, double& fy, double& t);
 
@@ -133,6 +139,7 @@ private:
     std::vector<int> sumStart_, sumSlot_; // CSR over owned particles, slots sorted by partner id
     // cell-list scratch
     std::vector<int> cellStart_, cellItems_, cellOf_, idOrder_, idRank_, bucket_;
+    int ncx_ = 0, ncy_ = 0; // linked cells of the last binning
     std::vector<Pair> scratch_, sorted_;
 };
 
