@@ -190,7 +190,7 @@ void SolidCoupling::markRows(int lx, int y0, int y1, const PopulationField& f) {
             stats_.coveredMass[static_cast<std::size_t>(lx * ny + y)] += density(f, base + y);
         } else if (before >= 0 && now < 0) {
             const SolidCell s{base + y, lx, y, before};
-            if (!own) { // a ghost cell: refilled by the strip or block owning it
+            if (!own) { // a ghost cell: refilled by the block owning it
                 ghostCells_.push_back({lx, y});
                 continue;
             }
@@ -415,7 +415,7 @@ void SolidCoupling::findDirtyColumns(const dem::ParticleStore& p, bool full) {
         for (int k = 0; k < n; ++k) computeSpan(k);
         dirtyRange(frame_.x0 - 1, frame_.x0 + nx, frame_.y0 + rowLo_, frame_.y0 + rowHi_);
         // a block looks only at the discs that can reach it before the next layout (they move
-        // less than the margin in between); a strip at all
+        // less than the margin in between); without a margin at all
         seen_.assign(static_cast<std::size_t>(n), 1);
         if (margin_ >= 0.0) {
             candidates_.clear();

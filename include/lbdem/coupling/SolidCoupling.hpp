@@ -1,7 +1,7 @@
-// SolidCoupling: the particles seen by the lattice of one strip. Each particle's hydraulic circle
-// (radius R_h r) marks the cells whose centre it covers as solid; the lattice links from fluid
-// cells of this strip into them get the interpolated bounce-back of Bouzidi, Firdaouss & Lallemand
-// (2001) with the moving-wall term, and the momentum they exchange is the hydrodynamic force and
+// SolidCoupling: the particles seen by the lattice of one block (a strip is a full-height block). Each
+// particle's hydraulic circle (radius R_h r) marks the cells whose centre it covers as solid; the lattice
+// links from fluid cells of this block into them get the interpolated bounce-back of Bouzidi, Firdaouss &
+// Lallemand (2001) with the moving-wall term, and the momentum they exchange is the hydrodynamic force and
 // torque, in the Galilean-invariant form of Wen et al. (2014). Cells a particle uncovers are refilled
 // with the equilibrium at the local wall velocity and the mean density of their old fluid
 // neighbours. Serial, lattice units; the caller converts forces to SI and reduces them to owners.
@@ -12,7 +12,7 @@
 // list of such intervals) are marked again,
 // and only the links of circles near those rows rebuilt: a bed at rest costs the link fills alone. After a
 // neighbour build (migration, new ghosts: the same steps at every rank count, so every rank makes the same
-// choices) the whole strip is mapped afresh.
+// choices) the whole block is mapped afresh.
 //
 // Pinched cells. A fluid cell with no fluid neighbour on both sides along x or along y (a one-cell
 // gap between a grain and the floor or another grain) gets its links without the moving-wall
@@ -20,9 +20,9 @@
 // loop that grows without bound (seen under grains resting on the floor at tau = 0.54). The
 // momentum exchange of those links still acts on the grain.
 //
-// Invariants. The map covers the strip's columns and its ghost columns ([-1, nx]); links start from
-// fluid cells of this strip only. The same class serves a METIS block (a frame with y0 > 0 or fewer
-// rows than the domain): its map then covers the ghost rows too, within the domain's rows, and a
+// Invariants. The map covers the block's columns and its ghost columns ([-1, nx]); links start from
+// fluid cells of this block only. A block with fewer rows than the domain (a METIS block: y0 > 0
+// or fewer rows) has its map cover the ghost rows too, within the domain's rows, and a
 // (particle, column) whose links may reach past the block's rows is "split": its links' terms are
 // kept one by one so that the owner can sum them with the other blocks' in the column's row order.
 // Writes go to the solid end of a link, the slot the fluid cell pulls next step, so the
@@ -56,9 +56,9 @@ struct CouplingStats {
 class SolidCoupling {
 public:
     /// `hydraulicRatio` R_h, `dx` (m) and `dt` (s, the lattice step) to put particles in lattice units.
-    /// `domainRows`: the lattice's rows (a block has fewer; -1: the frame's, a strip). `margin`
-    /// (cells, blocks): how far a particle may move between two layouts; between them the block
-    /// looks only at the particles that can come within reach (-1: at every particle, a strip).
+    /// `domainRows`: the lattice's rows (-1: the frame's, a strip). `margin` (cells): how far a
+    /// particle may move between two layouts; between them the block looks only at the particles
+    /// that can come within reach (-1: at every particle, for tests).
     SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt,
                   double remapTolerance = 0.0, int domainRows = -1, double margin = -1.0);
 
@@ -72,7 +72,7 @@ public:
     /// the links, in the columns around the particles that moved. Reads `f` (post-collision
     /// populations) for the mass bookkeeping of newly covered cells.
     /// `layout` counts the changes of the store's layout (neighbour builds): a new value maps the
-    /// whole strip afresh, at the exact positions.
+    /// whole block afresh, at the exact positions.
     void remap(const dem::ParticleStore& p, const PopulationField& f, long layout);
     /// Before the interior update, the work that needs no halo data, in two parts so that the link
     /// fills of a block of columns run just before the kernel updates that block (its populations
@@ -89,7 +89,7 @@ public:
     /// finite and makes the output show the particles' velocity there).
     void settleSolid(PopulationField& f) const;
 
-    /// Row-major [ny][nx] fields of this strip: density 1 and the wall velocity in solid cells.
+    /// Row-major [ny][nx] fields of this block: density 1 and the wall velocity in solid cells.
     void paintSolid(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const;
 
     /// Partial forces of the step, column by column (so each particle's come in column order).
@@ -235,7 +235,7 @@ private:
     double ratio_, dx_, dt_, tolerance_;
     int stride_;
     int rows_;                       // the domain's rows (global)
-    double margin_;                  // cells a particle may move between layouts (blocks; -1: strips)
+    double margin_;                  // cells a particle may move between layouts (-1: no limit)
     std::vector<int> candidates_;    // the discs this frame looks at, ascending
     std::vector<std::uint8_t> seen_; // per disc: among them
     int rowLo_, rowHi_;              // the local rows the map covers: [-1, ny] within the domain

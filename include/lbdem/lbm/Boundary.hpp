@@ -4,8 +4,8 @@
 //   velocity  the same moving-wall rule with the inlet profile as wall velocity (rho0 = 1)
 //   pressure  non-equilibrium extrapolation (Guo, Zheng & Shi 2002) on the ghost node, with the
 //             density extrapolated linearly so that the given one holds at the face (mid-link)
-//   periodic  copy from the opposite side (in x, through the strip halo; in y, a copy within a
-//             strip, through the halo between blocks)
+//   periodic  copy from the opposite side (through the halo between blocks; in y within a strip,
+//             which holds whole columns, a copy)
 // BoundaryLinks is built once per strip or block: plain lists of (ghost, direction, target)
 // triplets, so the bulk update never branches on a cell type. Every choice is made on global
 // positions, so a block and a strip fill the same global ghost with the same rule and the same
@@ -53,7 +53,7 @@ public:
     BoundaryLinks() = default;
     BoundaryLinks(const BoundarySpec& spec, const StripFrame& frame, double gx, double gy);
 
-    /// Fills every ghost value that needs only this strip's interior (call before the update).
+    /// Fills every ghost value that needs only this frame's interior (call before the update).
     void fillLocal(PopulationField& f, long step) const;
     /// Fills the ghost values that depend on halo data (periodic-y corners of the ghost columns,
     /// pressure links whose inward node is a ghost cell).

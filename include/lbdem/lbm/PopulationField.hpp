@@ -1,7 +1,7 @@
-// PopulationField: D2Q9 populations of one strip as a structure of arrays with one ghost layer.
+// PopulationField: D2Q9 populations of one strip or block as a structure of arrays with one ghost layer.
 // Local cell (x, y), x in [-1, nx], y in [-1, ny], lives at index (x + 1) * stride + (y + 1) with
-// stride = ny + 2: a column is contiguous, so strip halos are contiguous and the y loop vectorises.
-// Each direction's array starts on a 64-byte boundary.
+// stride = ny + 2: a column is contiguous, so a strip's halo columns are contiguous and the y loop
+// vectorises. Each direction's array starts on a 64-byte boundary.
 #pragma once
 
 #include <cstddef>
