@@ -18,11 +18,11 @@ double density(const PopulationField& f, int c) {
 }
 } // namespace
 
-SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt,
+SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, const UnitConverter& units,
                              double remapTolerance, int domainRows, double margin)
-    : frame_(frame), ratio_(hydraulicRatio), dx_(dx), dt_(dt), tolerance_(remapTolerance),
-      stride_(frame.ny + 2), rows_(domainRows < 0 ? frame.ny : domainRows), margin_(margin),
-      rowLo_(std::max(-1, -frame.y0)), rowHi_(std::min(frame.ny, rows_ - 1 - frame.y0)) {
+    : frame_(frame), ratio_(hydraulicRatio), units_(units), tolerance_(remapTolerance), stride_(frame.ny + 2),
+      rows_(domainRows < 0 ? frame.ny : domainRows), margin_(margin), rowLo_(std::max(-1, -frame.y0)),
+      rowHi_(std::min(frame.ny, rows_ - 1 - frame.y0)) {
     const std::size_t cells = static_cast<std::size_t>(frame.nx + 2) * static_cast<std::size_t>(stride_);
     const std::size_t columns = static_cast<std::size_t>(frame.nx) + 2;
     solid_.assign(cells, -1);
@@ -365,19 +365,19 @@ void SolidCoupling::placeDiscs(const dem::ParticleStore& p, bool full) {
     // The last map's discs give the wall velocity of the cells they uncover.
     previousDiscs_.swap(discs_);
     discs_.resize(static_cast<std::size_t>(n));
-    const double toLattice = dt_ / dx_, tol2 = tolerance_ * tolerance_;
+    const double toLattice = units_.velocityToLattice(1.0), tol2 = tolerance_ * tolerance_;
     if (full) { // every disc now; the candidates are chosen below
         candidates_.resize(static_cast<std::size_t>(n));
         for (int k = 0; k < n; ++k) candidates_[static_cast<std::size_t>(k)] = k;
     }
     for (int k : candidates_) {
         Disc& d = discs_[static_cast<std::size_t>(k)];
-        d.x = p.x[k] / dx_ - 0.5;
-        d.y = p.y[k] / dx_ - 0.5;
-        d.r = ratio_ * p.r[k] / dx_;
+        d.x = units_.positionToLattice(p.x[k]);
+        d.y = units_.positionToLattice(p.y[k]);
+        d.r = units_.lengthToLattice(ratio_ * p.r[k]);
         d.ux = p.vx[k] * toLattice;
         d.uy = p.vy[k] * toLattice;
-        d.w = p.w[k] * dt_;
+        d.w = units_.angularVelocityToLattice(p.w[k]);
         d.id = p.id[k];
         if (restoring_) {
             const MappedDisc& m = (*restoring_)[static_cast<std::size_t>(k)];
@@ -397,8 +397,9 @@ void SolidCoupling::placeDiscs(const dem::ParticleStore& p, bool full) {
     }
     // fixed rings (solid outside a circle) as pseudo discs after the particles, ids -1, -2, ...
     for (std::size_t g = 0; g < rings_.size(); ++g)
-        discs_.push_back({rings_[g][0] / dx_ - 0.5, rings_[g][1] / dx_ - 0.5, rings_[g][2] / dx_, 0.0, 0.0,
-                          0.0, -1 - static_cast<std::int64_t>(g)});
+        discs_.push_back({units_.positionToLattice(rings_[g][0]), units_.positionToLattice(rings_[g][1]),
+                          units_.lengthToLattice(rings_[g][2]), 0.0, 0.0, 0.0,
+                          -1 - static_cast<std::int64_t>(g)});
 }
 
 void SolidCoupling::findDirtyColumns(const dem::ParticleStore& p, bool full) {

@@ -1,5 +1,7 @@
 #include "lbdem/sim/Simulation.hpp"
 
+#include "SeriesColumns.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -252,18 +254,18 @@ void Simulation::checkMemory() const {
 }
 
 std::vector<std::string> Simulation::seriesColumns() const {
-    std::vector<std::string> cols{"time", "step"};
-    if (setup_.fluid) cols.insert(cols.end(), {"mass", "mass_drift", "max_speed", "max_mach"});
-    if (config_.coupled) cols.insert(cols.end(), {"covered_mass", "refilled_mass", "mass_balance_drift"});
-    if (dem_.enabled)
-        cols.insert(cols.end(), {"kinetic_energy", "intact_bonds", "broken_bonds", "eroded_count",
-                                 "eroded_mass_fraction", "max_overlap", "neighbour_builds"});
+    std::vector<std::string> cols;
+    auto add = [&](const auto& names) { cols.insert(cols.end(), names.begin(), names.end()); };
+    add(series::kTime);
+    if (setup_.fluid) add(series::kFluid);
+    if (config_.coupled) add(series::kCoupling);
+    if (dem_.enabled) add(series::kParticles);
     for (std::int64_t id : dem_.track) {
         std::string p = "p";
         p.append(std::to_string(id)).push_back('_');
-        for (const char* q : {"x", "y", "vx", "vy", "omega", "fx", "fy", "torque"}) cols.push_back(p + q);
+        for (const char* q : series::kTracked) cols.push_back(p + q);
         if (setup_.fluid)
-            for (const char* q : {"fluid_fx", "fluid_fy", "fluid_torque"}) cols.push_back(p + q);
+            for (const char* q : series::kTrackedFluid) cols.push_back(p + q);
     }
     return cols;
 }
@@ -446,7 +448,15 @@ void Simulation::checkHealth(double ulb) {
 
 void Simulation::writeSeriesRow() {
     ScopedStage t(timers_, Stage::Diagnostics);
-    std::vector<double> row{time(), static_cast<double>(step_)};
+    std::vector<double> row;
+    // each group's values, in the order of its names (seriesColumns): a mismatch is a bug
+    auto put = [&](const auto& names, std::initializer_list<double> values) {
+        if (names.size() != values.size())
+            throw std::logic_error(log::cat("series.csv: ", values.size(), " values for the ", names.size(),
+                                            " columns from ", names[0]));
+        for (const double v : values) row.push_back(v);
+    };
+    put(series::kTime, {time(), static_cast<double>(step_)});
     if (config_.watchdog.everySteps > 0 && step_ % config_.watchdog.everySteps != 0)
         checkWatchdog(); // where and what, if it trips
     if (setup_.fluid) {
@@ -455,7 +465,7 @@ void Simulation::writeSeriesRow() {
         const double umaxLb = globalMax(comm_, localMaxSpeed(gx, gy)); // NaN anywhere wins
         checkHealth(umaxLb);
         const double umax = setup_.units().velocityToSI(umaxLb);
-        row.insert(row.end(), {mass, (mass - massInitial_) / massInitial_, umax, umaxLb * std::sqrt(3.0)});
+        put(series::kFluid, {mass, (mass - massInitial_) / massInitial_, umax, umaxLb * std::sqrt(3.0)});
         if (!config_.coupled) checkMassDrift((mass - massInitial_) / massInitial_, "the relative mass drift");
         if (config_.coupled) {
             // mass that covered cells took away and refilled cells brought (cumulative, kg/m)
@@ -464,8 +474,8 @@ void Simulation::writeSeriesRow() {
             couplingMass(covered, refilled);
             covered = u.cellMass(covered);
             refilled = u.cellMass(refilled);
-            row.insert(row.end(),
-                       {covered, refilled, (mass + covered - refilled - massInitial_) / massInitial_});
+            put(series::kCoupling,
+                {covered, refilled, (mass + covered - refilled - massInitial_) / massInitial_});
             checkMassDrift(
                 (mass + covered - refilled - massInitial_) / massInitial_,
                 "the relative mass drift with covered and refilled cells booked (mass_balance_drift)");
@@ -477,9 +487,9 @@ void Simulation::writeSeriesRow() {
         lastKinetic_ = d.kinetic;
         lastEroded_ = d.erodedMassFraction;
         lastIntactBonds_ = d.intactBonds;
-        row.insert(row.end(), {d.kinetic, static_cast<double>(d.intactBonds),
-                               static_cast<double>(d.brokenBonds), static_cast<double>(d.eroded),
-                               d.erodedMassFraction, d.maxOverlap, static_cast<double>(neighbourBuilds_)});
+        put(series::kParticles, {d.kinetic, static_cast<double>(d.intactBonds),
+                                 static_cast<double>(d.brokenBonds), static_cast<double>(d.eroded),
+                                 d.erodedMassFraction, d.maxOverlap, static_cast<double>(neighbourBuilds_)});
         const auto tracked = trackedState();
         row.insert(row.end(), tracked.begin(), tracked.end());
     }

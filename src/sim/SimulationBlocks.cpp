@@ -54,7 +54,7 @@ void Simulation::buildLattice() {
     for (std::size_t k = 0; k < lattice_->size(); ++k) {
         FluidLattice& b = (*lattice_)[k];
         blockCouplings_.push_back(std::make_unique<coupling::SolidCoupling>(
-            b.frame(), config_.coupling.hydraulicRatio, setup_.dx, setup_.dt, config_.coupling.remapTolerance,
+            b.frame(), config_.coupling.hydraulicRatio, setup_.units(), config_.coupling.remapTolerance,
             setup_.ny, margin));
         for (const auto& r : config_.coupling.rings) blockCouplings_.back()->addRing(r[0], r[1], r[2]);
         b.setSolidMask(&blockCouplings_.back()->solid());

@@ -10,6 +10,8 @@
 #include "lbdem/decomposition/Reduction.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
+#include "SeriesColumns.hpp"
+
 namespace lbdem {
 
 using dem::Motion;
@@ -113,7 +115,8 @@ Simulation::ParticleDiagnostics Simulation::particleDiagnostics() {
 }
 
 std::vector<double> Simulation::trackedState() {
-    const int per = setup_.fluid ? 11 : 8;
+    const int per =
+        static_cast<int>(series::kTracked.size() + (setup_.fluid ? series::kTrackedFluid.size() : 0));
     std::vector<double> local(dem_.track.size() * static_cast<std::size_t>(per), 0.0);
     if (local.empty()) return local;
     const dem::ParticleStore& s = particles_->store();
@@ -121,8 +124,10 @@ std::vector<double> Simulation::trackedState() {
         for (std::size_t k = 0; k < dem_.track.size(); ++k) {
             if (s.id[i] != dem_.track[k]) continue;
             double* v = local.data() + k * static_cast<std::size_t>(per);
-            const double q[11] = {s.x[i],  s.y[i], s.vx[i], s.vy[i], s.w[i], s.fx[i],
-                                  s.fy[i], s.t[i], s.hx[i], s.hy[i], s.ht[i]};
+            // series::kTracked, then series::kTrackedFluid
+            const double q[series::kTracked.size() + series::kTrackedFluid.size()] = {
+                s.x[i],  s.y[i], s.vx[i], s.vy[i], s.w[i], s.fx[i],
+                s.fy[i], s.t[i], s.hx[i], s.hy[i], s.ht[i]};
             std::copy(q, q + per, v);
         }
     // one rank holds each value, the others add zeros: exact

@@ -88,7 +88,7 @@ TEST(PiecesRefill, UncoveredCellsGetTheWallVelocityEquilibriumAtTheMeanFluidDens
     ParticleStore store(lbdem::dem::testing::kRho);
     const double vx = 0.3, vy = -0.2, omega = 20.0;
     store.addOwned({3, 14.6e-3, 15.2e-3, 4.3e-3, Motion::Free, vx, vy, omega});
-    lbdem::coupling::SolidCoupling c(frame, 1.0, kDx, kDt, 0.0);
+    lbdem::coupling::SolidCoupling c(frame, 1.0, lbdem::UnitConverter(kDx, kDt, 1.0), 0.0);
     c.remap(store, f, 0);
     const std::vector<int> before = c.solid();
     // the wall as the first map placed it (lattice units, cell centres at integers)

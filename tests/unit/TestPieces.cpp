@@ -397,7 +397,7 @@ TEST(PiecesCoupling, EveryLinkFillAndTheForceOfOneDiscMatchTheFormulas) {
     // centre (15.3, 14.8) mm: lattice (14.8, 14.3) with cell centres at integers; R = 4.6 cells
     const double vx = 0.2, vy = -0.1, omega = 30.0;
     store.addOwned({7, 15.3e-3, 14.8e-3, 4.6e-3, Motion::Free, vx, vy, omega});
-    lbdem::coupling::SolidCoupling c(frame, 1.0, kDx, kDt, 0.0);
+    lbdem::coupling::SolidCoupling c(frame, 1.0, lbdem::UnitConverter(kDx, kDt, 1.0), 0.0);
     c.remap(store, f, 0);
     c.fillColumns(f, 0, frame.nx);
 

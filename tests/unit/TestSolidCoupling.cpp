@@ -61,7 +61,7 @@ TEST(SolidCoupling, IncrementalMapEqualsFreshMap) {
         store.addOwned(s);
     }
     for (double tolerance : {0.0, 0.05}) {
-        SolidCoupling inc(frame, 0.9, kDx, kDt, tolerance);
+        SolidCoupling inc(frame, 0.9, lbdem::UnitConverter(kDx, kDt, 1.0), tolerance);
         inc.addRing(33 * kDx, 25 * kDx, 24 * kDx);
         inc.remap(store, f, 0);
         std::normal_distribution<double> step(0.0, 0.3 * kDx);
@@ -73,7 +73,7 @@ TEST(SolidCoupling, IncrementalMapEqualsFreshMap) {
             inc.remap(store, f, 0);
         }
         const ParticleStore& kept = store;
-        SolidCoupling fresh(frame, 0.9, kDx, kDt, tolerance);
+        SolidCoupling fresh(frame, 0.9, lbdem::UnitConverter(kDx, kDt, 1.0), tolerance);
         fresh.addRing(33 * kDx, 25 * kDx, 24 * kDx);
         if (tolerance == 0.0) {
             fresh.remap(kept, f, 0);
@@ -144,7 +144,7 @@ TEST(SolidCoupling, BlocksCutAStripLikeItsColumns) {
     }
     PopulationField fs(NX, NY);
     fillGlobal(fs, strip);
-    SolidCoupling cs(strip, 0.8, kDx, kDt, 0.0);
+    SolidCoupling cs(strip, 0.8, lbdem::UnitConverter(kDx, kDt, 1.0), 0.0);
     cs.remap(store, fs, 0);
     cs.fillColumns(fs, 0, strip.nx);
     std::map<std::pair<std::int64_t, int>, std::array<double, 3>> want;
@@ -162,7 +162,7 @@ TEST(SolidCoupling, BlocksCutAStripLikeItsColumns) {
             fr.haloAbove = y0 + B < NY;
             PopulationField fb(fr.nx, fr.ny);
             fillGlobal(fb, fr);
-            SolidCoupling cb(fr, 0.8, kDx, kDt, 0.0, NY);
+            SolidCoupling cb(fr, 0.8, lbdem::UnitConverter(kDx, kDt, 1.0), 0.0, NY);
             cb.remap(store, fb, 0);
             cb.fillColumns(fb, 0, fr.nx);
             for (int x = -1; x <= fr.nx; ++x)

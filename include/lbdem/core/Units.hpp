@@ -15,6 +15,10 @@ public:
     /// The cell column (or row) holding position x (m), counted from 0 at the domain's edge; not
     /// clamped (x < 0 or beyond the domain give indices outside it).
     int cellOf(double x) const { return static_cast<int>(x / dx_); }
+    /// The lattice coordinate of position x (m), cell centres at integers: x / dx - 1/2.
+    double positionToLattice(double x) const { return x / dx_ - 0.5; }
+    double lengthToLattice(double l) const { return l / dx_; }
+    double angularVelocityToLattice(double w) const { return w * dt_; }
 
     double velocityToLattice(double u) const { return u * dt_ / dx_; }
     double velocityToSI(double u) const { return u * dx_ / dt_; }

@@ -38,6 +38,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "lbdem/core/Units.hpp"
 #include "lbdem/coupling/Loads.hpp"
 #include "lbdem/dem/ParticleStore.hpp"
 #include "lbdem/lbm/Boundary.hpp"
@@ -55,11 +56,11 @@ struct CouplingStats {
 
 class SolidCoupling {
 public:
-    /// `hydraulicRatio` R_h, `dx` (m) and `dt` (s, the lattice step) to put particles in lattice units.
+    /// `hydraulicRatio` R_h; `units` (the lattice's dx and dt) puts the particles in lattice units.
     /// `domainRows`: the lattice's rows (-1: the frame's, a strip). `margin` (cells): how far a
     /// particle may move between two layouts; between them the block looks only at the particles
     /// that can come within reach (-1: at every particle, for tests).
-    SolidCoupling(const StripFrame& frame, double hydraulicRatio, double dx, double dt,
+    SolidCoupling(const StripFrame& frame, double hydraulicRatio, const UnitConverter& units,
                   double remapTolerance = 0.0, int domainRows = -1, double margin = -1.0);
 
     /// A fixed ring: the cells outside the circle of centre (x, y) and radius r (m) are wall, with
@@ -232,7 +233,9 @@ private:
     void dirtyDisc(const Disc& d, const Span& sp); // around a circle, placed by d and its span sp
 
     StripFrame frame_;
-    double ratio_, dx_, dt_, tolerance_;
+    double ratio_;
+    UnitConverter units_; // SI to lattice units (positions, radii, velocities)
+    double tolerance_;
     int stride_;
     int rows_;                       // the domain's rows (global)
     double margin_;                  // cells a particle may move between layouts (-1: no limit)
