@@ -148,7 +148,7 @@ private:
     void writeRunJson(const std::string& status, const RunStats* stats);
     void checkHealth(double maxLatticeSpeed);
     void advanceParticles(double time);
-    // the decomposition and the lattice's steps (SimulationBlocks.cpp)
+    // the decomposition and the lattice's steps (SimulationLattice.cpp)
     /// The blocks: strips from layout_, or METIS blocks (a SceneError names decomposition.block).
     void buildDecomposition(const Scene& scene);
     void buildLattice();
