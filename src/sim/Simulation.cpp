@@ -71,7 +71,7 @@ StripLayout makeLayout(const Scene& scene, const FluidSetup& s, const DemSetup& 
 
 Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     : comm_(comm), mpi_(comm), rank_(mpi_.rank()), ranks_(mpi_.size()), sceneName_(scene.name()),
-      config_(readConfig(scene)), setup_(config_.fluid), dem_(config_.dem),
+      config_(readConfig(scene)), setup_(config_.fluid), dem_(config_.dem), watchdog_(config_, mpi_),
       layout_(makeLayout(scene, setup_, dem_, ranks_, setup_.fluid && dem_.enabled, options.columnWeights,
                          options.rankShares)),
       options_(std::move(options)) {
@@ -116,7 +116,7 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
                      " domain.dx; the lattice needs at least 0.75 dx (a circle below dx / sqrt(2) covers no "
                      "cell centre at some positions and its force is noise): use domain.dx <= ",
                      config_.coupling.hydraulicRatio * dem_.rmin / 0.75, " m or larger grains"));
-    if (dem_.enabled) refuseInitialOverlaps(scene);
+    if (dem_.enabled) watchdog_.refuseInitialOverlaps(scene.name());
     if (setup_.fluid && setup_.mach > setup_.machWarn)
         log::warn(log::cat("boundary Mach number ", setup_.mach,
                            " is above fluid.mach_warn = ", setup_.machWarn,
@@ -435,7 +435,7 @@ void Simulation::checkHealth(double ulb) {
             s << "non-finite populations";
         else
             s << "lattice speed " << ulb << " above the lattice sound speed";
-        s << unstableCauses(true);
+        s << watchdog_.causes(true);
         if (firstBad < ranks_ && config_.decomposition.metis)
             s << " (first on rank " << firstBad << ")";
         else if (firstBad < ranks_)
@@ -466,7 +466,9 @@ void Simulation::writeSeriesRow() {
         checkHealth(umaxLb);
         const double umax = setup_.units().velocityToSI(umaxLb);
         put(series::kFluid, {mass, (mass - massInitial_) / massInitial_, umax, umaxLb * std::sqrt(3.0)});
-        if (!config_.coupled) checkMassDrift((mass - massInitial_) / massInitial_, "the relative mass drift");
+        if (!config_.coupled)
+            watchdog_.checkMassDrift(step_, time(), (mass - massInitial_) / massInitial_,
+                                     "the relative mass drift");
         if (config_.coupled) {
             // mass that covered cells took away and refilled cells brought (cumulative, kg/m)
             const UnitConverter u = setup_.units();
@@ -476,8 +478,8 @@ void Simulation::writeSeriesRow() {
             refilled = u.cellMass(refilled);
             put(series::kCoupling,
                 {covered, refilled, (mass + covered - refilled - massInitial_) / massInitial_});
-            checkMassDrift(
-                (mass + covered - refilled - massInitial_) / massInitial_,
+            watchdog_.checkMassDrift(
+                step_, time(), (mass + covered - refilled - massInitial_) / massInitial_,
                 "the relative mass drift with covered and refilled cells booked (mass_balance_drift)");
         }
     }

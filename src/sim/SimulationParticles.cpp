@@ -185,7 +185,7 @@ void Simulation::checkParticles() {
           << (config_.coupling.periodicParticles
                   ? " (with periodic x, particles must stay a ghost range away from x = 0 and x = L)"
                   : "")
-          << unstableCauses(false) << "; the last snapshot written before this step is intact";
+          << watchdog_.causes(false) << "; the last snapshot written before this step is intact";
     throw UnstableRun(broadcastText(comm_, where, m.str()));
 }
 

@@ -27,6 +27,7 @@
 #include "lbdem/sim/Config.hpp"
 #include "lbdem/sim/DemSetup.hpp"
 #include "lbdem/sim/FluidSetup.hpp"
+#include "lbdem/sim/Watchdog.hpp"
 
 namespace lbdem::coupling {
 class SolidCoupling;
@@ -46,12 +47,6 @@ struct RunOptions {
     int rebalances = 0; // how many times this run has been rebalanced so far
     std::vector<std::string> commandLine;
     bool checkOnly = false; // --check: validate and summarise, allocate no lattice
-};
-
-/// A run that went unstable (non-finite or out-of-range values): exit code 3.
-class UnstableRun : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
 };
 
 struct RunStats {
@@ -140,8 +135,6 @@ private:
     double estimatedBytesPerRank(double* cells = nullptr, double* grains = nullptr) const;
     /// Refuses a scene whose ranks on a node need more than 90 % of its available memory (collective).
     void checkMemory() const;
-    /// "; the keys that set it: ..." for a watchdog message (fluid or particle quantities).
-    std::string unstableCauses(bool fluid) const;
     void localFields();
     std::filesystem::path writeSnapshot(const std::string& tag = "");
     void writeSeriesRow();
@@ -175,9 +168,6 @@ private:
     std::vector<io::TableSlab> particleTables();
     void writeBed();
     void restoreParticles(const io::CheckpointReader& r);
-    /// Grains (from any source) overlapping by more than watchdog.max_overlap of the smaller
-    /// radius are refused before the first step (SceneError naming the source and the pair).
-    void refuseInitialOverlaps(const Scene& scene) const;
     /// Every balance.every_steps steps (collective): the measured imbalance of the ranks' compute
     /// time and, if above balance.threshold, the column weights of a better layout (true).
     bool checkBalance(RunStats& stats);
@@ -186,7 +176,6 @@ private:
                            bool always);
     /// The watchdog's reduction (every watchdog.every_steps steps): throws UnstableRun on a trip.
     void checkWatchdog();
-    void checkMassDrift(double drift, const char* what);
     /// The first owned particle that is non-finite or outside the domain (-1: none). Local.
     int findBadParticle() const;
     /// After UnstableRun: snapshot_STEP_unstable.h5 beside the good ones (best effort).
@@ -203,6 +192,7 @@ private:
     Config config_;     // the scene, read once
     FluidSetup& setup_; // config_.fluid
     DemSetup& dem_;     // config_.dem
+    Watchdog watchdog_; // the checks of the state (checkWatchdog probes this rank's)
     StripLayout layout_;
     RunOptions options_;
     std::unique_ptr<BlockLayout> blockLayout_; // strips or METIS blocks
