@@ -72,8 +72,8 @@ StripLayout makeLayout(const Scene& scene, const FluidSetup& s, const DemSetup& 
 Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     : comm_(comm), mpi_(comm), rank_(mpi_.rank()), ranks_(mpi_.size()), sceneName_(scene.name()),
       config_(readConfig(scene)), setup_(config_.fluid), dem_(config_.dem), watchdog_(config_, mpi_),
-      layout_(makeLayout(scene, setup_, dem_, ranks_, setup_.fluid && dem_.enabled, options.columnWeights,
-                         options.rankShares)),
+      balance_(config_, mpi_), layout_(makeLayout(scene, setup_, dem_, ranks_, setup_.fluid && dem_.enabled,
+                                                  options.columnWeights, options.rankShares)),
       options_(std::move(options)) {
     const bool coupled = config_.coupled;
     buildDecomposition(scene);

@@ -24,6 +24,7 @@
 #include "lbdem/io/Series.hpp"
 #include "lbdem/io/Snapshot.hpp"
 #include "lbdem/lbm/FluidLattice.hpp"
+#include "lbdem/sim/Balance.hpp"
 #include "lbdem/sim/Config.hpp"
 #include "lbdem/sim/DemSetup.hpp"
 #include "lbdem/sim/FluidSetup.hpp"
@@ -168,12 +169,11 @@ private:
     std::vector<io::TableSlab> particleTables();
     void writeBed();
     void restoreParticles(const io::CheckpointReader& r);
-    /// Every balance.every_steps steps (collective): the measured imbalance of the ranks' compute
-    /// time and, if above balance.threshold, the column weights of a better layout (true).
+    /// Every balance.every_steps steps (collective, Balance): true with the weights of a better
+    /// partition in `stats`.
     bool checkBalance(RunStats& stats);
-    /// The same on METIS blocks: the blocks' measured costs, and METIS's partition of them.
-    bool checkBlockBalance(RunStats& stats, const double* times, double compute, double imbalance,
-                           bool always);
+    /// This rank's work since the last check, by global column (strips) or block (METIS).
+    Balance::Work balanceWork();
     /// The watchdog's reduction (every watchdog.every_steps steps): throws UnstableRun on a trip.
     void checkWatchdog();
     /// The first owned particle that is non-finite or outside the domain (-1: none). Local.
@@ -193,6 +193,7 @@ private:
     FluidSetup& setup_; // config_.fluid
     DemSetup& dem_;     // config_.dem
     Watchdog watchdog_; // the checks of the state (checkWatchdog probes this rank's)
+    Balance balance_;   // the load balance (balanceWork gives it this rank's work)
     StripLayout layout_;
     RunOptions options_;
     std::unique_ptr<BlockLayout> blockLayout_; // strips or METIS blocks
@@ -218,8 +219,6 @@ private:
     StageTimers timers_;
     long step_ = 0;
     double massInitial_ = 0;
-    // load balance: column costs from the work done, strips moved through a checkpoint
-    StageTimers balanceTimers_; // at the last check
     bool restarted_ = false;
     bool continuing_ = false; // restarted into the checkpoint's own folder
     std::filesystem::path restartedFrom_;

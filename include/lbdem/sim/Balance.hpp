@@ -1,0 +1,58 @@
+// Balance: the load balance of the strips or blocks. Every balance.every_steps steps the ranks compare their
+// compute time since the last check (the stages that are not exchanges, waits or output). If the largest
+// exceeds the mean by more than balance.threshold, the column costs are measured from the work
+// actually done: per column, cells x t_cell + solid links x t_link + circles mapped again x t_map +
+// grains x t_grain, the unit costs being the ranks' stage times over the work they did. If the strips these
+// weights give (each rank's share in proportion to its measured speed: work per compute second) are predicted
+// better by 2 %, Simulation writes a checkpoint and stops with RunStats::rebalance; the caller
+// (src/app/main.cpp) continues it from that checkpoint on the new strips. Lattice columns and grains thus
+// move between ranks through the restart path, which is bitwise exact at any layout: the results are those of
+// the unbalanced run (tests/mpi/balance.py). On METIS blocks the same measurement gives each block its cost,
+// METIS partitions the blocks on those costs (equal shares: the ranks' speeds enter the prediction only), and
+// the run continues on the new partition the same way.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "lbdem/core/Timer.hpp"
+#include "lbdem/decomposition/BlockPartition.hpp"
+#include "lbdem/decomposition/Comm.hpp"
+#include "lbdem/sim/Config.hpp"
+
+namespace lbdem {
+
+class Balance {
+public:
+    Balance(const Config& config, const Comm& comm);
+
+    /// The work this rank did since the last check, by global column (strips: nx entries) or by
+    /// block id (METIS), zero where it is another rank's: cells (the kernel updates solid ones
+    /// too), solid links, circles mapped again, grains (owned, by centre) x sub-steps.
+    struct Work {
+        std::vector<double> cells, links, moved, grains;
+    };
+    struct Decision {
+        bool rebalance = false;
+        std::vector<double> columnWeights, rankShares, blockWeights; // as RunOptions takes them
+        double imbalance = 1.0, predicted = 1.0;
+    };
+    /// Every balance.every_steps steps (collective): the measured imbalance of the ranks' compute
+    /// time since the last check (`now`: this rank's stage timers) and, above balance.threshold,
+    /// the weights of a partition predicted better by 2 %. `work` is asked for only then (it
+    /// resets the coupling's counters).
+    Decision check(long step, const StageTimers& now, const StripLayout& stripLayout,
+                   const BlockLayout& blockLayout, const std::function<Work()>& work);
+
+private:
+    Decision onStrips(long step, const double* times, double compute, double imbalance, bool always,
+                      const StripLayout& layout, const Work& w) const;
+    Decision onBlocks(long step, const double* times, double compute, double imbalance, bool always,
+                      const BlockLayout& layout, const Work& w) const;
+
+    const Config& config_;
+    const Comm& comm_;
+    StageTimers last_; // at the last check
+};
+
+} // namespace lbdem
