@@ -84,139 +84,152 @@ fs::path Simulation::writeCheckpoint() {
         w.attribute("bond_checksum", asInt(bondChecksum_));
         w.attribute("neighbour_builds", static_cast<std::int64_t>(neighbourBuilds_));
         w.attribute("particle_mass", particleMass_);
-        if (setup_.fluid) {
-            const std::vector<io::FieldBox> boxes = fieldBoxes();
-            std::vector<double> plane;
-            for (int i = 0; i < d2q9::Q; ++i) {
-                populationPlane(i, plane);
-                w.lattice(kPopulation[i], plane, setup_.ny, setup_.nx, boxes);
-            }
-            if (config_.coupled) { // the map's layout, and the cumulative mass bookkeeping per cell
-                w.attribute("map_layout", static_cast<std::int64_t>(
-                                              blockCouplings_.empty() ? neighbourBuilds_
-                                                                      : blockCouplings_[0]->mappedLayout()));
-                couplingMassPlane(false, plane);
-                w.lattice("covered_mass", plane, setup_.ny, setup_.nx, boxes);
-                couplingMassPlane(true, plane);
-                w.lattice("refilled_mass", plane, setup_.ny, setup_.nx, boxes);
-            }
-        }
+        if (setup_.fluid) checkpointLattice(w);
         if (particles_) {
-            const dem::ParticleStore& s = particles_->store();
-            const int n = s.owned();
-            const auto nn = static_cast<std::size_t>(n);
-            std::vector<std::int64_t> ids(s.id.begin(), s.id.begin() + n), motion(nn), eroded(nn);
-            for (int i = 0; i < n; ++i) {
-                motion[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(s.motion[i]);
-                eroded[static_cast<std::size_t>(i)] = s.eroded[i];
-            }
-            std::deque<std::vector<double>> cols; // stable addresses for the table columns
-            std::vector<io::TableColumn> tc{{"id", nullptr, &ids, "", 1},
-                                            {"kind", nullptr, &motion, "", 1},
-                                            {"eroded", nullptr, &eroded, "", 1}};
-            for (const auto& [name, a] : stateArrays(s)) {
-                cols.emplace_back(a->begin(), a->begin() + n);
-                tc.push_back({name, &cols.back(), nullptr, "", 1});
-            }
-            cols.emplace_back();
-            cols.emplace_back();
-            auto& wxi = cols[cols.size() - 2];
-            auto& wth = cols.back();
-            for (int i = 0; i < n; ++i)
-                for (int k = 0; k < dem::kWalls; ++k) {
-                    wxi.push_back(s.wallHistory[static_cast<std::size_t>(i * dem::kWalls + k)].xi);
-                    wth.push_back(s.wallHistory[static_cast<std::size_t>(i * dem::kWalls + k)].theta);
-                }
-            tc.push_back({"wall_xi", &wxi, nullptr, "", dem::kWalls});
-            tc.push_back({"wall_theta", &wth, nullptr, "", dem::kWalls});
-            if (config_.coupled) {
-                for (int q = 0; q < 5; ++q) cols.emplace_back(nn);
-                const std::size_t b = cols.size() - 5;
-                for (int i = 0; i < n; ++i) { // blocks: one that follows the particle (all map it alike)
-                    const coupling::SolidCoupling* c = nullptr;
-                    for (std::size_t k = 0; !c && k < blockCouplings_.size(); ++k)
-                        if (blockCouplings_[k]->sees(i)) c = blockCouplings_[k].get();
-                    if (!c)
-                        throw std::logic_error("checkpoint: no block of this rank follows its particle " +
-                                               std::to_string(s.id[i]));
-                    const auto m = c->mapped(i);
-                    const double v[5] = {m.x, m.y, m.ux, m.uy, m.w};
-                    for (int q = 0; q < 5; ++q)
-                        cols[b + static_cast<std::size_t>(q)][static_cast<std::size_t>(i)] = v[q];
-                }
-                const char* names[5] = {"map_x", "map_y", "map_ux", "map_uy", "map_omega"};
-                for (int q = 0; q < 5; ++q)
-                    tc.push_back(
-                        {names[q], &cols[b + static_cast<std::size_t>(q)], nullptr, "lattice units", 1});
-            }
-            w.table({"particles", totalParticles_, &ids, tc});
-
-            // records, in rank order
-            auto offset = [&](long count, long& total) {
-                total = mpi_.sum(count);
-                return mpi_.exclusiveSum(count);
-            };
-            const auto& pairs = particles_->pairs();
-            long total = 0;
-            const long first = offset(static_cast<long>(pairs.size()), total);
-            std::vector<std::int64_t> rows, lo, hi, bondId, bonded;
-            std::vector<double> xi, theta, d0, tension, shear;
-            for (std::size_t k = 0; k < pairs.size(); ++k) {
-                const Pair& q = pairs[k];
-                rows.push_back(first + static_cast<long>(k));
-                lo.push_back(q.lo);
-                hi.push_back(q.hi);
-                bondId.push_back(q.bondId);
-                bonded.push_back(q.bonded);
-                xi.push_back(q.h.xi);
-                theta.push_back(q.h.theta);
-                d0.push_back(q.d0);
-                tension.push_back(q.tension);
-                shear.push_back(q.shear);
-            }
-            w.table({"pairs",
-                     total,
-                     &rows,
-                     {{"lo", nullptr, &lo, "", 1},
-                      {"hi", nullptr, &hi, "", 1},
-                      {"bond_id", nullptr, &bondId, "", 1},
-                      {"bonded", nullptr, &bonded, "", 1},
-                      {"xi", &xi, nullptr, "m", 1},
-                      {"theta", &theta, nullptr, "rad", 1},
-                      {"d0", &d0, nullptr, "m", 1},
-                      {"tension", &tension, nullptr, "N/m", 1},
-                      {"shear", &shear, nullptr, "N/m", 1}}});
-            // broken bonds in bond-id order (where a bond broke does not matter): row = broken bonds
-            // with a smaller id, counted over all ranks
-            const auto& broken = particles_->brokenBonds();
-            std::vector<int> isBroken(static_cast<std::size_t>(totalBonds_) + 1, 0);
-            for (const auto& b : broken) isBroken[static_cast<std::size_t>(b.bondId) + 1] = 1;
-            mpi_.sum(isBroken);
-            for (std::size_t k = 1; k < isBroken.size(); ++k) isBroken[k] += isBroken[k - 1];
-            total = isBroken.back();
-            std::vector<std::int64_t> bRows, bId, bLo, bHi;
-            std::vector<double> bT, bS, bTime;
-            for (std::size_t k = 0; k < broken.size(); ++k) {
-                bRows.push_back(isBroken[static_cast<std::size_t>(broken[k].bondId)]);
-                bId.push_back(broken[k].bondId);
-                bLo.push_back(broken[k].lo);
-                bHi.push_back(broken[k].hi);
-                bT.push_back(broken[k].tension);
-                bS.push_back(broken[k].shear);
-                bTime.push_back(broken[k].time);
-            }
-            w.table({"broken_bonds",
-                     total,
-                     &bRows,
-                     {{"bond_id", nullptr, &bId, "", 1},
-                      {"lo", nullptr, &bLo, "", 1},
-                      {"hi", nullptr, &bHi, "", 1},
-                      {"tension", &bT, nullptr, "N/m", 1},
-                      {"shear", &bS, nullptr, "N/m", 1},
-                      {"time", &bTime, nullptr, "s", 1}}});
+            checkpointParticles(w);
+            checkpointPairs(w);
         }
         w.commit();
     }
+    rotateCheckpoints();
+    log::info(log::cat("checkpoint: step ", step_, " (t = ", time(), " s) -> ", file.string()));
+    return file;
+}
+
+void Simulation::checkpointLattice(io::CheckpointWriter& w) {
+    const std::vector<io::FieldBox> boxes = fieldBoxes();
+    std::vector<double> plane;
+    for (int i = 0; i < d2q9::Q; ++i) {
+        populationPlane(i, plane);
+        w.lattice(kPopulation[i], plane, setup_.ny, setup_.nx, boxes);
+    }
+    if (config_.coupled) { // the map's layout, and the cumulative mass bookkeeping per cell
+        w.attribute("map_layout",
+                    static_cast<std::int64_t>(blockCouplings_.empty() ? neighbourBuilds_
+                                                                      : blockCouplings_[0]->mappedLayout()));
+        couplingMassPlane(false, plane);
+        w.lattice("covered_mass", plane, setup_.ny, setup_.nx, boxes);
+        couplingMassPlane(true, plane);
+        w.lattice("refilled_mass", plane, setup_.ny, setup_.nx, boxes);
+    }
+}
+
+void Simulation::checkpointParticles(io::CheckpointWriter& w) {
+    const dem::ParticleStore& s = particles_->store();
+    const int n = s.owned();
+    const auto nn = static_cast<std::size_t>(n);
+    std::vector<std::int64_t> ids(s.id.begin(), s.id.begin() + n), motion(nn), eroded(nn);
+    for (int i = 0; i < n; ++i) {
+        motion[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(s.motion[i]);
+        eroded[static_cast<std::size_t>(i)] = s.eroded[i];
+    }
+    std::deque<std::vector<double>> cols; // stable addresses for the table columns
+    std::vector<io::TableColumn> tc{
+        {"id", nullptr, &ids, "", 1}, {"kind", nullptr, &motion, "", 1}, {"eroded", nullptr, &eroded, "", 1}};
+    for (const auto& [name, a] : stateArrays(s)) {
+        cols.emplace_back(a->begin(), a->begin() + n);
+        tc.push_back({name, &cols.back(), nullptr, "", 1});
+    }
+    cols.emplace_back();
+    cols.emplace_back();
+    auto& wxi = cols[cols.size() - 2];
+    auto& wth = cols.back();
+    for (int i = 0; i < n; ++i)
+        for (int k = 0; k < dem::kWalls; ++k) {
+            wxi.push_back(s.wallHistory[static_cast<std::size_t>(i * dem::kWalls + k)].xi);
+            wth.push_back(s.wallHistory[static_cast<std::size_t>(i * dem::kWalls + k)].theta);
+        }
+    tc.push_back({"wall_xi", &wxi, nullptr, "", dem::kWalls});
+    tc.push_back({"wall_theta", &wth, nullptr, "", dem::kWalls});
+    if (config_.coupled) {
+        for (int q = 0; q < 5; ++q) cols.emplace_back(nn);
+        const std::size_t b = cols.size() - 5;
+        for (int i = 0; i < n; ++i) { // blocks: one that follows the particle (all map it alike)
+            const coupling::SolidCoupling* c = nullptr;
+            for (std::size_t k = 0; !c && k < blockCouplings_.size(); ++k)
+                if (blockCouplings_[k]->sees(i)) c = blockCouplings_[k].get();
+            if (!c)
+                throw std::logic_error("checkpoint: no block of this rank follows its particle " +
+                                       std::to_string(s.id[i]));
+            const auto m = c->mapped(i);
+            const double v[5] = {m.x, m.y, m.ux, m.uy, m.w};
+            for (int q = 0; q < 5; ++q)
+                cols[b + static_cast<std::size_t>(q)][static_cast<std::size_t>(i)] = v[q];
+        }
+        const char* names[5] = {"map_x", "map_y", "map_ux", "map_uy", "map_omega"};
+        for (int q = 0; q < 5; ++q)
+            tc.push_back({names[q], &cols[b + static_cast<std::size_t>(q)], nullptr, "lattice units", 1});
+    }
+    w.table({"particles", totalParticles_, &ids, tc});
+}
+
+void Simulation::checkpointPairs(io::CheckpointWriter& w) {
+    // records, in rank order
+    auto offset = [&](long count, long& total) {
+        total = mpi_.sum(count);
+        return mpi_.exclusiveSum(count);
+    };
+    const auto& pairs = particles_->pairs();
+    long total = 0;
+    const long first = offset(static_cast<long>(pairs.size()), total);
+    std::vector<std::int64_t> rows, lo, hi, bondId, bonded;
+    std::vector<double> xi, theta, d0, tension, shear;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+        const Pair& q = pairs[k];
+        rows.push_back(first + static_cast<long>(k));
+        lo.push_back(q.lo);
+        hi.push_back(q.hi);
+        bondId.push_back(q.bondId);
+        bonded.push_back(q.bonded);
+        xi.push_back(q.h.xi);
+        theta.push_back(q.h.theta);
+        d0.push_back(q.d0);
+        tension.push_back(q.tension);
+        shear.push_back(q.shear);
+    }
+    w.table({"pairs",
+             total,
+             &rows,
+             {{"lo", nullptr, &lo, "", 1},
+              {"hi", nullptr, &hi, "", 1},
+              {"bond_id", nullptr, &bondId, "", 1},
+              {"bonded", nullptr, &bonded, "", 1},
+              {"xi", &xi, nullptr, "m", 1},
+              {"theta", &theta, nullptr, "rad", 1},
+              {"d0", &d0, nullptr, "m", 1},
+              {"tension", &tension, nullptr, "N/m", 1},
+              {"shear", &shear, nullptr, "N/m", 1}}});
+    // broken bonds in bond-id order (where a bond broke does not matter): row = broken bonds
+    // with a smaller id, counted over all ranks
+    const auto& broken = particles_->brokenBonds();
+    std::vector<int> isBroken(static_cast<std::size_t>(totalBonds_) + 1, 0);
+    for (const auto& b : broken) isBroken[static_cast<std::size_t>(b.bondId) + 1] = 1;
+    mpi_.sum(isBroken);
+    for (std::size_t k = 1; k < isBroken.size(); ++k) isBroken[k] += isBroken[k - 1];
+    total = isBroken.back();
+    std::vector<std::int64_t> bRows, bId, bLo, bHi;
+    std::vector<double> bT, bS, bTime;
+    for (std::size_t k = 0; k < broken.size(); ++k) {
+        bRows.push_back(isBroken[static_cast<std::size_t>(broken[k].bondId)]);
+        bId.push_back(broken[k].bondId);
+        bLo.push_back(broken[k].lo);
+        bHi.push_back(broken[k].hi);
+        bT.push_back(broken[k].tension);
+        bS.push_back(broken[k].shear);
+        bTime.push_back(broken[k].time);
+    }
+    w.table({"broken_bonds",
+             total,
+             &bRows,
+             {{"bond_id", nullptr, &bId, "", 1},
+              {"lo", nullptr, &bLo, "", 1},
+              {"hi", nullptr, &bHi, "", 1},
+              {"tension", &bT, nullptr, "N/m", 1},
+              {"shear", &bS, nullptr, "N/m", 1},
+              {"time", &bTime, nullptr, "s", 1}}});
+}
+
+void Simulation::rotateCheckpoints() {
     // keep the newest checkpoint.keep files
     if (rank_ == 0) {
         const auto all = io::listCheckpoints(options_.outDir);
@@ -227,8 +240,6 @@ fs::path Simulation::writeCheckpoint() {
                 fs::remove(all[k], ec);
         }
     }
-    log::info(log::cat("checkpoint: step ", step_, " (t = ", time(), " s) -> ", file.string()));
-    return file;
 }
 
 void Simulation::checkRestart(const io::CheckpointReader& r) const {

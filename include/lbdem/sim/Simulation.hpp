@@ -169,6 +169,12 @@ private:
     std::vector<io::TableSlab> particleTables();
     void writeBed();
     void restoreParticles(const io::CheckpointReader& r);
+    // the parts of a checkpoint (writeCheckpoint): the populations and the map's bookkeeping; the
+    // particles' state; the pair records and broken bonds; then the oldest files removed
+    void checkpointLattice(io::CheckpointWriter& w);
+    void checkpointParticles(io::CheckpointWriter& w);
+    void checkpointPairs(io::CheckpointWriter& w);
+    void rotateCheckpoints();
     /// Every balance.every_steps steps (collective, Balance): true with the weights of a better
     /// partition in `stats`.
     bool checkBalance(RunStats& stats);
