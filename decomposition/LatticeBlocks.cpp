@@ -91,7 +91,6 @@ void LatticeBlocks::macroscopic(std::vector<double>& rho, std::vector<double>& u
         return;
     }
     // each block's rows go where its row runs fall in the rank's row-major order
-    std::vector<std::size_t> at(blocks_.size(), 0); // where each block's next row goes
     std::vector<std::vector<std::size_t>> where(blocks_.size());
     std::size_t o = 0;
     for (const RowRun& run : rowRuns_) {

@@ -70,10 +70,10 @@ StripLayout makeLayout(const Scene& scene, const FluidSetup& s, const DemSetup& 
 } // namespace
 
 Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
-    : comm_(comm), mpi_(comm), rank_(mpi_.rank()), ranks_(mpi_.size()), sceneName_(scene.name()),
-      config_(readConfig(scene)), setup_(config_.fluid), dem_(config_.dem), watchdog_(config_, mpi_),
-      balance_(config_, mpi_), layout_(makeLayout(scene, setup_, dem_, ranks_, setup_.fluid && dem_.enabled,
-                                                  options.columnWeights, options.rankShares)),
+    : comm_(comm), mpi_(comm), rank_(mpi_.rank()), ranks_(mpi_.size()), config_(readConfig(scene)),
+      setup_(config_.fluid), dem_(config_.dem), watchdog_(config_, mpi_), balance_(config_, mpi_),
+      layout_(makeLayout(scene, setup_, dem_, ranks_, setup_.fluid && dem_.enabled, options.columnWeights,
+                         options.rankShares)),
       options_(std::move(options)) {
     const bool coupled = config_.coupled;
     buildDecomposition(scene);
@@ -171,7 +171,7 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
                 }
                 if (!continuing) {
                     io::FolderRequest req{
-                        options_.outDir, options_.overwrite, {{"the scene file", sceneName_}}};
+                        options_.outDir, options_.overwrite, {{"the scene file", config_.sceneName}}};
                     if (!dem_.inputFile.empty()) req.inputs.emplace_back("the particle file", dem_.inputFile);
                     if (!options_.restart.empty())
                         req.inputs.emplace_back("the restart checkpoint", options_.restart);
@@ -247,7 +247,7 @@ void Simulation::checkMemory() const {
     const std::string who =
         grains > 0 ? log::cat(setup_.fluid ? ", and " : "", grains, " grains (particles) at about 1 kB each")
                    : "";
-    throw SceneError(log::cat(sceneName_, ": ", what, who, ": about ", need / 1e9, " GB per rank, ",
+    throw SceneError(log::cat(config_.sceneName, ": ", what, who, ": about ", need / 1e9, " GB per rank, ",
                               needNode / 1e9, " GB for the ", onNode,
                               " rank(s) on this node, more than 90 % of the memory available there (",
                               have / 1e9, " GB): use a larger domain.dx, fewer grains, or more nodes"));
@@ -509,7 +509,7 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
         j.addString("restarted_from", restartedFrom_.string())
             .addNumber("restarted_at_step", static_cast<double>(restartStep_));
     if (options_.rebalances > 0) j.addNumber("rebalances", options_.rebalances);
-    j.addString("scene_file", sceneName_);
+    j.addString("scene_file", config_.sceneName);
     std::string cmd = "[";
     for (std::size_t i = 0; i < options_.commandLine.size(); ++i)
         cmd += (i ? ", " : "") + io::jsonQuote(options_.commandLine[i]);

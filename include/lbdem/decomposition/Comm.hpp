@@ -56,7 +56,6 @@ public:
     ~MpiSession();
     MpiSession(const MpiSession&) = delete;
     MpiSession& operator=(const MpiSession&) = delete;
-    MPI_Comm world() const { return MPI_COMM_WORLD; }
     int rank() const { return rank_; }
     /// Every rank's exit code, agreed: the largest over the ranks when they all arrive within
     /// `seconds` (`lowestFailing`: this rank is the lowest one with an error); -1 when one does not

@@ -82,8 +82,6 @@ public:
     std::string summary() const;
     /// The log's line on the decomposition: strips or blocks per rank, halo bytes per step.
     std::string decompositionSummary() const;
-    /// The strips' cuts (decomposition.kind = "strips"; METIS blocks: the uniform strips unused).
-    const StripLayout& layout() const { return layout_; }
     /// The decomposition: this rank's blocks and their owners.
     const BlockLayout& blocks() const { return *blockLayout_; }
     /// Lattice cells this rank updates per step.
@@ -194,7 +192,6 @@ private:
     MPI_Comm comm_;
     Comm mpi_; // the collective operations on comm_
     int rank_ = 0, ranks_ = 1;
-    std::string sceneName_;
     Config config_;     // the scene, read once
     FluidSetup& setup_; // config_.fluid
     DemSetup& dem_;     // config_.dem
