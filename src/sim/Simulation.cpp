@@ -74,7 +74,8 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
       setup_(config_.fluid), dem_(config_.dem), watchdog_(config_, mpi_), balance_(config_, mpi_),
       layout_(makeLayout(scene, setup_, dem_, ranks_, setup_.fluid && dem_.enabled, options.columnWeights,
                          options.rankShares)),
-      options_(std::move(options)) {
+      options_(std::move(options)), output_(config_, mpi_, options_),
+      checkpoints_(config_, mpi_, options_.outDir) {
     const bool coupled = config_.coupled;
     buildDecomposition(scene);
     checkMemory(); // before anything large is allocated
@@ -122,88 +123,8 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
                            " is above fluid.mach_warn = ", setup_.machWarn,
                            ": expect compressibility errors of order Ma^2 = ", setup_.mach * setup_.mach));
 
-    // a restart: the checkpoint must be readable before anything is written
-    long restartStep = -1;
-    if (!options_.restart.empty()) {
-        try {
-            const io::CheckpointReader r(options_.restart);
-            checkRestart(r);
-            restartStep = static_cast<long>(r.integer("step"));
-            // every value finite, before anything is written (rank 0 reads the file once more)
-            int failure = 0;
-            std::string bad;
-            if (rank_ == 0) bad = r.firstNonFinite();
-            failure = bad.empty() ? 0 : 1;
-            mpi_.shareOutcome(failure, bad);
-            if (failure)
-                throw SceneError(
-                    "--restart: " + options_.restart.string() + ": " + bad +
-                    " is not finite: the checkpoint of a run that went unstable, or a damaged file; it "
-                    "cannot be continued");
-        } catch (const SceneError&) {
-            throw;
-        } catch (const std::runtime_error& e) {
-            throw SceneError(std::string("--restart: ") + e.what());
-        }
-    }
-    if (!options_.outDir.empty() && setup_.output.enabled) {
-        // a restart continues in the checkpoint's folder (no --overwrite needed), or starts a new one.
-        // Rank 0 checks everything (the earlier series, the folder) before it writes anything, and
-        // every rank learns the outcome, so a refusal ends all ranks alike
-        std::error_code ec;
-        const fs::path restartDir = options_.restart.empty()                 ? fs::path()
-                                    : options_.restart.parent_path().empty() ? fs::path(".")
-                                                                             : options_.restart.parent_path();
-        const bool continuing = restartStep >= 0 && fs::exists(options_.outDir, ec) &&
-                                fs::equivalent(restartDir, options_.outDir, ec);
-        const std::vector<std::string> cols = seriesColumns();
-        std::vector<std::string> keptRows;
-        std::string problem;
-        int failure = 0; // 1 bad input, 2 output failure
-        if (rank_ == 0) {
-            try {
-                if (restartStep >= 0) {
-                    try {
-                        keptRows = io::readSeriesRows(restartDir / "series.csv", cols, restartStep);
-                    } catch (const std::invalid_argument& e) {
-                        throw std::invalid_argument(std::string("--restart: ") + e.what());
-                    }
-                }
-                if (!continuing) {
-                    io::FolderRequest req{
-                        options_.outDir, options_.overwrite, {{"the scene file", config_.sceneName}}};
-                    if (!dem_.inputFile.empty()) req.inputs.emplace_back("the particle file", dem_.inputFile);
-                    if (!options_.restart.empty())
-                        req.inputs.emplace_back("the restart checkpoint", options_.restart);
-                    const io::FolderPlan plan = io::prepareOutputFolder(req);
-                    if (!plan.remove.empty())
-                        log::info(log::cat("--overwrite: removed the ", plan.remove.size(),
-                                           " files of the earlier run in ", options_.outDir.string(),
-                                           plan.kept.empty()
-                                               ? std::string()
-                                               : log::cat("; kept ", plan.kept.size(),
-                                                          " entries lbdem did not write (", plan.kept.front(),
-                                                          plan.kept.size() > 1 ? ", ..." : "", ")")));
-                }
-            } catch (const io::OutputError& e) {
-                failure = 2;
-                problem = e.what();
-            } catch (const std::exception& e) {
-                failure = 1;
-                problem = e.what();
-            }
-        }
-        mpi_.shareOutcome(failure, problem);
-        if (failure == 2) throw io::OutputError(problem);
-        if (failure) throw SceneError(problem);
-        snapshots_ = std::make_unique<io::SnapshotWriter>(comm_, options_.outDir);
-        if (rank_ == 0) {
-            io::recordOutput(options_.outDir, {io::kManifestName, "run.json", "run.json.tmp", "series.csv",
-                                               "series.csv.part"});
-            series_ = io::SeriesWriter(options_.outDir / "series.csv", cols, keptRows);
-        }
-        continuing_ = continuing;
-    }
+    // a restart: the checkpoint must be readable before anything is written; then the folder
+    output_.open(options_.restart.empty() ? -1 : checkpoints_.validate(options_.restart));
 }
 
 Simulation::~Simulation() = default;
@@ -253,23 +174,6 @@ void Simulation::checkMemory() const {
                               have / 1e9, " GB): use a larger domain.dx, fewer grains, or more nodes"));
 }
 
-std::vector<std::string> Simulation::seriesColumns() const {
-    std::vector<std::string> cols;
-    auto add = [&](const auto& names) { cols.insert(cols.end(), names.begin(), names.end()); };
-    add(series::kTime);
-    if (setup_.fluid) add(series::kFluid);
-    if (config_.coupled) add(series::kCoupling);
-    if (dem_.enabled) add(series::kParticles);
-    for (std::int64_t id : dem_.track) {
-        std::string p = "p";
-        p.append(std::to_string(id)).push_back('_');
-        for (const char* q : series::kTracked) cols.push_back(p + q);
-        if (setup_.fluid)
-            for (const char* q : series::kTrackedFluid) cols.push_back(p + q);
-    }
-    return cols;
-}
-
 const coupling::CouplingStats* Simulation::couplingStats() const {
     if (blockCouplings_.empty()) return nullptr;
     if (blockCouplings_.size() == 1) return &blockCouplings_[0]->stats();
@@ -308,7 +212,7 @@ std::string Simulation::summary() const {
 }
 
 void Simulation::initialise(const InitialState& state) {
-    step_ = 0;
+    counters_.step = 0;
     if (particles_) initialiseParticles();
     if (!lattice_) return;
     const UnitConverter u = setup_.units();
@@ -322,29 +226,29 @@ void Simulation::initialise(const InitialState& state) {
         uy = u.velocityToLattice(vy);
     };
     lattice_->initialise(cell);
-    step_ = 0;
+    counters_.step = 0;
     // the particles' cells are solid from the start (mass bookkeeping, output)
     for (std::size_t k = 0; k < blockCouplings_.size(); ++k) {
         PopulationField& f = (*lattice_)[k].current();
-        blockCouplings_[k]->remap(particles_->store(), f, neighbourBuilds_);
+        blockCouplings_[k]->remap(particles_->store(), f, counters_.neighbourBuilds);
         blockCouplings_[k]->settleSolid(f);
         blockCouplings_[k]->clearMassBookkeeping(); // the initial cover is not a change of the fluid
     }
-    massInitial_ = totalMass();
+    counters_.massInitial = totalMass();
 }
 
 void Simulation::advance() {
     if (!setup_.fluid) {
         advanceParticles(time());
-        ++step_;
+        ++counters_.step;
         return;
     }
     if (config_.coupled) {
         advanceCoupled();
         return;
     }
-    lattice_->step(step_, timers_);
-    ++step_;
+    lattice_->step(counters_.step, timers_);
+    ++counters_.step;
 }
 
 double Simulation::totalMass() {
@@ -389,7 +293,7 @@ std::vector<double> Simulation::gather(const std::string& field) {
 }
 
 void Simulation::writeUnstableSnapshot() {
-    if (!snapshots_) return;
+    if (!output_.enabled()) return;
     try {
         const fs::path f = writeSnapshot("_unstable");
         if (rank_ == 0)
@@ -400,37 +304,11 @@ void Simulation::writeUnstableSnapshot() {
     }
 }
 
-fs::path Simulation::writeSnapshot(const std::string& tag) {
-    if (!snapshots_) return {};
-    ScopedStage t(timers_, Stage::Output);
-    localFields();
-    std::vector<io::FieldSlab> slabs;
-    for (const auto& name : setup_.output.fields) {
-        if (name == "rho")
-            slabs.push_back({"rho", &rho_, "kg/m^3"});
-        else if (name == "ux")
-            slabs.push_back({"ux", &ux_, "m/s"});
-        else if (name == "uy")
-            slabs.push_back({"uy", &uy_, "m/s"});
-        else if (name == "pressure")
-            slabs.push_back({"pressure", &p_, "Pa (gauge)"});
-    }
-    io::SnapshotMeta m;
-    m.time = time();
-    m.step = step_;
-    m.dx = setup_.dx;
-    m.dt = setup_.dt;
-    m.nx = setup_.nx;
-    m.ny = setup_.ny;
-    m.boxes = fieldBoxes();
-    return snapshots_->write(m, slabs, particleTables(), tag);
-}
-
 void Simulation::checkHealth(double ulb) {
     if (!std::isfinite(ulb) || ulb > 1.0 / std::sqrt(3.0)) {
         const int firstBad = mpi_.min(localFinite() ? ranks_ : rank_);
         std::ostringstream s;
-        s << "the fluid went unstable at step " << step_ << " (t = " << time() << " s): ";
+        s << "the fluid went unstable at step " << counters_.step << " (t = " << time() << " s): ";
         if (!std::isfinite(ulb))
             s << "non-finite populations";
         else
@@ -456,8 +334,8 @@ void Simulation::writeSeriesRow() {
                                             " columns from ", names[0]));
         for (const double v : values) row.push_back(v);
     };
-    put(series::kTime, {time(), static_cast<double>(step_)});
-    if (config_.watchdog.everySteps > 0 && step_ % config_.watchdog.everySteps != 0)
+    put(series::kTime, {time(), static_cast<double>(counters_.step)});
+    if (config_.watchdog.everySteps > 0 && counters_.step % config_.watchdog.everySteps != 0)
         checkWatchdog(); // where and what, if it trips
     if (setup_.fluid) {
         const double mass = totalMass();
@@ -465,9 +343,11 @@ void Simulation::writeSeriesRow() {
         const double umaxLb = globalMax(comm_, localMaxSpeed(gx, gy)); // NaN anywhere wins
         checkHealth(umaxLb);
         const double umax = setup_.units().velocityToSI(umaxLb);
-        put(series::kFluid, {mass, (mass - massInitial_) / massInitial_, umax, umaxLb * std::sqrt(3.0)});
+        put(series::kFluid,
+            {mass, (mass - counters_.massInitial) / counters_.massInitial, umax, umaxLb * std::sqrt(3.0)});
         if (!config_.coupled)
-            watchdog_.checkMassDrift(step_, time(), (mass - massInitial_) / massInitial_,
+            watchdog_.checkMassDrift(counters_.step, time(),
+                                     (mass - counters_.massInitial) / counters_.massInitial,
                                      "the relative mass drift");
         if (config_.coupled) {
             // mass that covered cells took away and refilled cells brought (cumulative, kg/m)
@@ -477,9 +357,11 @@ void Simulation::writeSeriesRow() {
             covered = u.cellMass(covered);
             refilled = u.cellMass(refilled);
             put(series::kCoupling,
-                {covered, refilled, (mass + covered - refilled - massInitial_) / massInitial_});
+                {covered, refilled,
+                 (mass + covered - refilled - counters_.massInitial) / counters_.massInitial});
             watchdog_.checkMassDrift(
-                step_, time(), (mass + covered - refilled - massInitial_) / massInitial_,
+                counters_.step, time(),
+                (mass + covered - refilled - counters_.massInitial) / counters_.massInitial,
                 "the relative mass drift with covered and refilled cells booked (mass_balance_drift)");
         }
     }
@@ -489,112 +371,42 @@ void Simulation::writeSeriesRow() {
         lastKinetic_ = d.kinetic;
         lastEroded_ = d.erodedMassFraction;
         lastIntactBonds_ = d.intactBonds;
-        put(series::kParticles, {d.kinetic, static_cast<double>(d.intactBonds),
-                                 static_cast<double>(d.brokenBonds), static_cast<double>(d.eroded),
-                                 d.erodedMassFraction, d.maxOverlap, static_cast<double>(neighbourBuilds_)});
+        put(series::kParticles,
+            {d.kinetic, static_cast<double>(d.intactBonds), static_cast<double>(d.brokenBonds),
+             static_cast<double>(d.eroded), d.erodedMassFraction, d.maxOverlap,
+             static_cast<double>(counters_.neighbourBuilds)});
         const auto tracked = trackedState();
         row.insert(row.end(), tracked.begin(), tracked.end());
     }
-    series_.row(row);
+    output_.seriesRow(row);
+}
+
+Engines Simulation::engines() {
+    return {rank_,           &layout_,         blockLayout_.get(), lattice_.get(), particles_.get(),
+            exchange_.get(), &blockCouplings_, &counters_};
+}
+
+fs::path Simulation::writeSnapshot(const std::string& tag) {
+    if (!output_.enabled()) return {};
+    ScopedStage t(timers_, Stage::Output);
+    localFields();
+    return output_.snapshot(engines(), {&rho_, &ux_, &uy_, &p_}, tag);
 }
 
 void Simulation::writeRunJson(const std::string& status, const RunStats* stats) {
-    if (rank_ != 0 || options_.outDir.empty() || !setup_.output.enabled) return;
-    io::JsonObject j;
-    j.addString("program", "lbdem");
-    j.addString("version", kVersion).addString("git_commit", kGitCommit);
-    j.addString("manifest", io::kManifestName); // the files lbdem wrote here (--overwrite removes those only)
-    j.addString("status", status);
-    if (restarted_)
-        j.addString("restarted_from", restartedFrom_.string())
-            .addNumber("restarted_at_step", static_cast<double>(restartStep_));
-    if (options_.rebalances > 0) j.addNumber("rebalances", options_.rebalances);
-    j.addString("scene_file", config_.sceneName);
-    std::string cmd = "[";
-    for (std::size_t i = 0; i < options_.commandLine.size(); ++i)
-        cmd += (i ? ", " : "") + io::jsonQuote(options_.commandLine[i]);
-    j.add("command_line", cmd + "]");
-    j.add("scene", config_.resolvedScene);
-    j.addNumber("ranks", ranks_);
-    std::string strips = "[";
-    for (int r = 0; r < ranks_; ++r)
-        strips += (r ? ", " : "") + std::string("[") + std::to_string(layout_.begin(r)) + ", " +
-                  std::to_string(layout_.end(r)) + "]";
-    if (config_.decomposition.metis) {
-        std::string per = "[";
-        for (int r = 0; r < ranks_; ++r)
-            per += (r ? ", " : "") + std::to_string(blockLayout_->owned(r).size());
-        std::string owners = "[";
-        for (int id = 0; id < blockLayout_->blocks(); ++id)
-            owners += (id ? ", " : "") + std::to_string(blockLayout_->owner(id));
-        j.addString("decomposition", "metis")
-            .addNumber("block", config_.decomposition.block)
-            .add("blocks_per_rank", per + "]");
-        j.addNumber("blocks_x", blockLayout_->blocksX()).addNumber("blocks_y", blockLayout_->blocksY());
-        j.add("block_owners", owners + "]"); // by block id = i * blocks_y + j
-    } else {
-        j.addString("decomposition", "strips").add("strips", strips + "]");
-    }
-    double halo = 0.0;
-    for (double b : haloBytes_) halo += b;
-    j.addNumber("halo_bytes_per_step", halo);
-    io::JsonObject d;
-    const UnitConverter u = setup_.units();
-    d.addNumber("nx", setup_.nx)
-        .addNumber("ny", setup_.ny)
-        .addNumber("dx", setup_.dx)
-        .addNumber("dt", setup_.dt);
-    d.addNumber("tau", setup_.tau).addNumber("nu_lattice", setup_.nuLattice);
-    d.addNumber("lattice_speed", u.latticeSpeed()).addNumber("max_boundary_speed", setup_.maxBoundarySpeed);
-    d.addNumber("u_lattice", u.velocityToLattice(setup_.maxBoundarySpeed)).addNumber("mach", setup_.mach);
-    d.addNumber("steps", static_cast<double>(setup_.steps)).addNumber("end_time", setup_.endTime);
-    d.addString("collision", describe(setup_.collision));
-    if (setup_.fluid) d.addNumber("memory_per_rank_bytes", static_cast<double>(fluidBytes()));
-    if (particles_) {
-        d.addNumber("particles", static_cast<double>(totalParticles_))
-            .addNumber("bonds", static_cast<double>(totalBonds_));
-        d.addNumber("dem_dt", dem_.dt)
-            .addNumber("dem_dt_critical", dem_.dtCritical)
-            .addNumber("dem_dt_limit", dem_.dtLimit);
-        d.addNumber("skin", dem_.skin).addNumber("ghost_range", dem_.ghostRange);
-        d.addNumber("reduced_gravity_y", dem_.reducedGravity[1]);
-        if (config_.coupled) {
-            const auto& c = *couplingStats(); // this rank's, at the end of the run
-            d.addNumber("coupling_substeps", static_cast<double>(config_.time.substeps))
-                .addNumber("hydraulic_radius", config_.coupling.hydraulicRatio)
-                .addNumber("remap_tolerance", config_.coupling.remapTolerance);
-            d.addNumber("rank0_remaps", static_cast<double>(c.remaps))
-                .addNumber("rank0_full_remaps", static_cast<double>(c.fullRemaps));
-            d.addNumber("rank0_columns_remapped", static_cast<double>(c.columnsRemapped))
-                .addNumber("rank0_discs_moved", static_cast<double>(c.discsMoved));
-            d.addNumber("rank0_links", static_cast<double>(c.links))
-                .addNumber("rank0_solid_cells", static_cast<double>(c.solidCells));
-            d.addNumber("rank0_cells_refilled", static_cast<double>(c.refilled))
-                .addNumber("rank0_cells_covered", static_cast<double>(c.covered));
-        }
-    }
-    j.add("derived", d.str(2));
-    if (stats) {
-        j.addNumber("steps_done", static_cast<double>(stats->steps));
-        j.addNumber("last_step", static_cast<double>(step_));
-        if (!stats->lastCheckpoint.empty()) j.addString("last_checkpoint", stats->lastCheckpoint.string());
-        j.addNumber("wall_seconds", stats->wallSeconds);
-        j.addNumber("mlups", stats->mlups);
-        if (particles_) {
-            j.addNumber("particle_steps_per_second",
-                        stats->wallSeconds > 0 ? stats->particleSteps / stats->wallSeconds : 0);
-            j.addNumber("neighbour_builds", static_cast<double>(stats->neighbourBuilds));
-            j.addString("stopped_by", stats->stoppedEarly ? "run.stop_kinetic_energy" : "run end");
-        }
-        j.addNumber("mass_initial", stats->massInitial);
-        j.addNumber("mass_final", stats->massFinal);
-        io::JsonObject t;
-        for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
-            t.addNumber(std::string(kStageNames[static_cast<std::size_t>(s)]),
-                        stats->timers.get(static_cast<Stage>(s)));
-        j.add("time_split_rank0_seconds", t.str(2));
-    }
-    io::writeFileAtomically(options_.outDir / "run.json", j.str() + "\n");
+    output_.runJson(status, engines(), {haloBytes_, config_.coupled ? couplingStats() : nullptr}, stats);
+}
+
+fs::path Simulation::writeCheckpoint() {
+    ScopedStage timer(timers_, Stage::Output);
+    return checkpoints_.write(engines());
+}
+
+void Simulation::restore(const fs::path& file) {
+    checkpoints_.restore(file, engines());
+    if (particles_) checkBonds();
+    restarted_ = true;
+    output_.restarted(engines(), file);
 }
 
 RunStats Simulation::run() {
@@ -603,7 +415,7 @@ RunStats Simulation::run() {
     const long seriesEvery = setup_.output.seriesEvery;
     const long snapEvery = setup_.output.snapshotEvery;
     RunStats stats;
-    stats.massInitial = massInitial_;
+    stats.massInitial = counters_.massInitial;
     if (!restarted_) {
         if (config_.watchdog.everySteps > 0) checkWatchdog(); // the initial state too
         writeSnapshot();
@@ -612,12 +424,12 @@ RunStats Simulation::run() {
     // checkpoints need an output folder; the stop signals (lbdem/core/Signals.hpp) and the wall
     // clock are polled together every kPoll steps, and before the first (a signal that came during
     // the set-up), in one small reduction, so every rank stops at the same step
-    const bool checkpoints = static_cast<bool>(snapshots_);
+    const bool checkpoints = output_.enabled();
     constexpr long kPoll = 10;
     if (!checkpoints && config_.balance.everySteps > 0 && ranks_ > 1)
         log::warn("balance.every_steps is set, but the run has no output folder (output.enabled = false): a "
                   "rebalance continues from a checkpoint, so the run keeps its first partition");
-    const long firstStep = step_;
+    const long firstStep = counters_.step;
     const double start = wallSeconds();
     double lastReport = start, lastCheckpoint = start;
     auto poll = [&](double now, bool last, bool& timeForCheckpoint) {
@@ -634,34 +446,38 @@ RunStats Simulation::run() {
     auto stopBySignal = [&](int signal) {
         stats.stoppedBySignal = signal;
         if (checkpoints) stats.lastCheckpoint = writeCheckpoint();
-        log::result(log::cat(
-            "lbdem: ", signals::name(signal), " received: stopped at step ", step_, " (t = ", time(), " s)",
-            checkpoints ? log::cat(" after writing ", stats.lastCheckpoint.string(),
-                                   "; continue with --restart ", stats.lastCheckpoint.string())
-                        : std::string(" (no output folder: no checkpoint)")));
+        log::result(log::cat("lbdem: ", signals::name(signal), " received: stopped at step ", counters_.step,
+                             " (t = ", time(), " s)",
+                             checkpoints
+                                 ? log::cat(" after writing ", stats.lastCheckpoint.string(),
+                                            "; continue with --restart ", stats.lastCheckpoint.string())
+                                 : std::string(" (no output folder: no checkpoint)")));
     };
     try {
         bool unusedDue = false;
-        if (const int signal = step_ < total ? poll(start, false, unusedDue) : 0; signal != 0)
+        if (const int signal = counters_.step < total ? poll(start, false, unusedDue) : 0; signal != 0)
             stopBySignal(signal);
-        while (step_ < total && !stats.stoppedBySignal) {
+        while (counters_.step < total && !stats.stoppedBySignal) {
             advance();
-            if (particles_ && dem_.checkBondsEvery > 0 && step_ % dem_.checkBondsEvery == 0) checkBonds();
-            if (config_.watchdog.everySteps > 0 && step_ % config_.watchdog.everySteps == 0) checkWatchdog();
-            bool last = step_ == total;
-            if (!last && particles_ && dem_.stopKineticEnergy >= 0 && step_ % seriesEvery == 0 &&
+            if (particles_ && dem_.checkBondsEvery > 0 && counters_.step % dem_.checkBondsEvery == 0)
+                checkBonds();
+            if (config_.watchdog.everySteps > 0 && counters_.step % config_.watchdog.everySteps == 0)
+                checkWatchdog();
+            bool last = counters_.step == total;
+            if (!last && particles_ && dem_.stopKineticEnergy >= 0 && counters_.step % seriesEvery == 0 &&
                 time() >= dem_.stopAfter && particleDiagnostics().kinetic < dem_.stopKineticEnergy) {
                 last = true;
                 stats.stoppedEarly = true;
             }
-            if (step_ % seriesEvery == 0 || last) writeSeriesRow();
-            if ((snapEvery > 0 && step_ % snapEvery == 0) || last) writeSnapshot();
+            if (counters_.step % seriesEvery == 0 || last) writeSeriesRow();
+            if ((snapEvery > 0 && counters_.step % snapEvery == 0) || last) writeSnapshot();
             const double now = wallSeconds();
-            bool due = checkpoints &&
-                       ((config_.checkpoint.everySteps > 0 && step_ % config_.checkpoint.everySteps == 0) ||
-                        (last && config_.checkpoint.atEnd));
+            bool due =
+                checkpoints &&
+                ((config_.checkpoint.everySteps > 0 && counters_.step % config_.checkpoint.everySteps == 0) ||
+                 (last && config_.checkpoint.atEnd));
             int signal = 0;
-            if (step_ % kPoll == 0 || last) {
+            if (counters_.step % kPoll == 0 || last) {
                 bool timeForCheckpoint = false;
                 signal = poll(now, last, timeForCheckpoint);
                 due = due || (checkpoints && timeForCheckpoint);
@@ -675,18 +491,18 @@ RunStats Simulation::run() {
                 lastCheckpoint = wallSeconds();
             }
             if (checkpoints && !last && config_.balance.everySteps > 0 && ranks_ > 1 &&
-                step_ % config_.balance.everySteps == 0 && checkBalance(stats)) {
+                counters_.step % config_.balance.everySteps == 0 && checkBalance(stats)) {
                 stats.lastCheckpoint = writeCheckpoint();
                 stats.rebalance = true;
                 break;
             }
             if (now - lastReport > 5.0 && rank_ == 0) {
                 lastReport = now;
-                const double rate = static_cast<double>(step_ - firstStep) / (now - start);
+                const double rate = static_cast<double>(counters_.step - firstStep) / (now - start);
                 // the particle figures are those of the last series row (collective there)
-                log::info(log::cat("step ", step_, "/", total, "  t = ", time(), " s  wall ",
+                log::info(log::cat("step ", counters_.step, "/", total, "  t = ", time(), " s  wall ",
                                    std::setprecision(3), now - start, " s  ", rate, " steps/s  ETA ",
-                                   static_cast<double>(total - step_) / rate, " s",
+                                   static_cast<double>(total - counters_.step) / rate, " s",
                                    particles_
                                        ? log::cat("  eroded ", lastEroded_, "  intact bonds ",
                                                   lastIntactBonds_, "  kinetic energy ", lastKinetic_, " J/m")
@@ -696,25 +512,26 @@ RunStats Simulation::run() {
         }
     } catch (const UnstableRun&) {
         writeUnstableSnapshot();
-        series_.close();
+        output_.closeSeries();
         writeRunJson("unstable", nullptr);
         throw;
     }
     stats.wallSeconds = wallSeconds() - start;
-    stats.steps = step_ - firstStep;
+    stats.steps = counters_.step - firstStep;
     stats.mlups = setup_.fluid && stats.wallSeconds > 0
                       ? static_cast<double>(setup_.nx) * setup_.ny * static_cast<double>(stats.steps) /
                             stats.wallSeconds / 1e6
                       : 0;
     stats.demSteps = stats.steps * config_.time.substeps;
-    stats.particleSteps = static_cast<double>(totalParticles_) * static_cast<double>(stats.demSteps);
-    stats.neighbourBuilds = neighbourBuilds_;
+    stats.particleSteps = static_cast<double>(counters_.particles) * static_cast<double>(stats.demSteps);
+    stats.neighbourBuilds = counters_.neighbourBuilds;
     if (particles_) checkBonds();
-    if (particles_ && !dem_.bedOutput.empty() && snapshots_ && !stats.stoppedBySignal && !stats.rebalance)
-        writeBed();
+    if (particles_ && !dem_.bedOutput.empty() && output_.enabled() && !stats.stoppedBySignal &&
+        !stats.rebalance)
+        output_.bed(engines());
     stats.massFinal = totalMass();
     stats.timers = timers_;
-    series_.close();
+    output_.closeSeries();
     writeRunJson(stats.stoppedBySignal ? "interrupted"
                  : stats.rebalance     ? "rebalancing"
                                        : "completed",

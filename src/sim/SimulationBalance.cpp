@@ -8,7 +8,7 @@ namespace lbdem {
 
 bool Simulation::checkBalance(RunStats& stats) {
     const Balance::Decision d =
-        balance_.check(step_, timers_, layout_, *blockLayout_, [&] { return balanceWork(); });
+        balance_.check(counters_.step, timers_, layout_, *blockLayout_, [&] { return balanceWork(); });
     if (!d.rebalance) return false;
     stats.columnWeights = d.columnWeights;
     stats.blockWeights = d.blockWeights;

@@ -105,11 +105,11 @@ void Simulation::advanceCoupled() {
     };
 
     const double t0 = wallSeconds();
-    for (std::size_t k = 0; k < n; ++k) blockCouplings_[k]->remap(store, *f[k], neighbourBuilds_);
+    for (std::size_t k = 0; k < n; ++k) blockCouplings_[k]->remap(store, *f[k], counters_.neighbourBuilds);
     const double t1 = wallSeconds();
     timers_.add(Stage::SolidMap, t1 - t0);
     lattice.halo().start(f);
-    for (std::size_t k = 0; k < n; ++k) lattice[k].fillLocalGhosts(step_);
+    for (std::size_t k = 0; k < n; ++k) lattice[k].fillLocalGhosts(counters_.step);
     const double t2 = wallSeconds();
     timers_.add(Stage::Boundaries, t2 - t1);
     for (std::size_t k = 0; k < n; ++k)
@@ -162,7 +162,7 @@ void Simulation::advanceCoupled() {
     for (long k = 0; k < config_.time.substeps; ++k) advanceParticles(t + static_cast<double>(k) * dem_.dt);
     // ghosts carry half-step velocities after a DEM step; the lattice needs the full-step ones
     exchange_->forward(*particles_);
-    ++step_;
+    ++counters_.step;
 }
 
 void Simulation::couplingMass(double& covered, double& refilled) {
@@ -176,28 +176,6 @@ void Simulation::couplingMass(double& covered, double& refilled) {
         covered += sums[static_cast<std::size_t>(x)];
         refilled += sums[static_cast<std::size_t>(nx + x)];
     }
-}
-
-void Simulation::couplingMassPlane(bool refilled, std::vector<double>& plane) const {
-    lattice_->plane(
-        [&](std::size_t k, int x, int y) {
-            const coupling::SolidCoupling& c = *blockCouplings_[k];
-            const std::vector<double>& m = refilled ? c.stats().refilledMass : c.stats().coveredMass;
-            return m[static_cast<std::size_t>(x) * static_cast<std::size_t>(c.frame().ny) +
-                     static_cast<std::size_t>(y)];
-        },
-        plane);
-}
-
-std::vector<double> Simulation::couplingMassCells(std::size_t block, const std::vector<double>& plane) const {
-    const StripFrame& fr = blockCouplings_[block]->frame();
-    std::vector<double> cells(static_cast<std::size_t>(fr.nx) * static_cast<std::size_t>(fr.ny));
-    lattice_->unplane(plane, [&](std::size_t k, int x, int y, double v) {
-        if (k == block)
-            cells[static_cast<std::size_t>(x) * static_cast<std::size_t>(fr.ny) +
-                  static_cast<std::size_t>(y)] = v;
-    });
-    return cells;
 }
 
 double Simulation::localMaxSpeed(int& gx, int& gy) const {
@@ -220,23 +198,6 @@ double Simulation::localCells() const {
         n += static_cast<double>(f.nx) * f.ny;
     }
     return n;
-}
-
-std::vector<io::FieldBox> Simulation::fieldBoxes() const {
-    std::vector<io::FieldBox> boxes;
-    for (int id : blockLayout_->owned(rank_)) {
-        const StripFrame f = blockLayout_->frame(id);
-        boxes.push_back({f.x0, f.y0, f.nx, f.ny});
-    }
-    return boxes;
-}
-
-void Simulation::populationPlane(int i, std::vector<double>& plane) const {
-    lattice_->populationPlane(i, plane);
-}
-
-void Simulation::setPopulationPlane(int i, const std::vector<double>& plane) {
-    lattice_->setPopulationPlane(i, plane);
 }
 
 std::string Simulation::decompositionSummary() const {

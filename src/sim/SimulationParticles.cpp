@@ -65,15 +65,15 @@ void Simulation::neighbourBuild() {
     exchange_->borders(p);
     p.buildPairs();
     exchange_->announceReactions(p);
-    ++neighbourBuilds_;
+    ++counters_.neighbourBuilds;
 }
 
 void Simulation::initialiseParticles() {
     dem::ParticleSystem& p = *particles_;
-    totalParticles_ = static_cast<long>(dem_.particles.size());
-    particleMass_ = 0.0;
+    counters_.particles = static_cast<long>(dem_.particles.size());
+    counters_.particleMass = 0.0;
     for (const auto& s : dem_.particles) {
-        particleMass_ += dem_.density * std::numbers::pi * s.r * s.r;
+        counters_.particleMass += dem_.density * std::numbers::pi * s.r * s.r;
         if (exchange_->ownerOf(s.x, s.y) == rank_) p.store().addOwned(s);
     }
     exchange_->borders(p);
@@ -82,9 +82,9 @@ void Simulation::initialiseParticles() {
     if (dem_.laws.bonds()) {
         const auto keys = exchange_->allKeys(p.bondCandidates());
         p.createBonds(keys);
-        totalBonds_ = static_cast<long>(keys.size());
-        bondChecksum_ = 0;
-        for (const auto& k : keys) bondChecksum_ += keyHash(k.first, k.second);
+        counters_.bonds = static_cast<long>(keys.size());
+        counters_.bondChecksum = 0;
+        for (const auto& k : keys) counters_.bondChecksum += keyHash(k.first, k.second);
     }
     p.computePairForces(0.0);
     exchange_->reverse(p);
@@ -103,10 +103,10 @@ Simulation::ParticleDiagnostics Simulation::particleDiagnostics() {
         v[1][static_cast<std::size_t>(i)] = s.eroded[i] ? s.m[i] : 0.0;
         eroded += s.eroded[i];
     }
-    const auto sums = idOrderedSums(comm_, ids, v, totalParticles_);
+    const auto sums = idOrderedSums(comm_, ids, v, counters_.particles);
     ParticleDiagnostics d;
     d.kinetic = sums[0];
-    d.erodedMassFraction = sums[1] / particleMass_;
+    d.erodedMassFraction = sums[1] / counters_.particleMass;
     d.eroded = globalSumLong(comm_, eroded);
     d.intactBonds = globalSumLong(comm_, particles_->intactBonds());
     d.brokenBonds = globalSumLong(comm_, static_cast<long>(particles_->brokenBonds().size()));
@@ -151,11 +151,11 @@ void Simulation::checkBonds() {
     }
     std::uint64_t all[2] = {static_cast<std::uint64_t>(records), sum};
     mpi_.sum(all, 2);
-    if (static_cast<long>(all[0]) != totalBonds_ || all[1] != bondChecksum_)
-        throw std::logic_error(log::cat("bond bookkeeping broken at step ", step_, ": ", all[0],
-                                        " bonds held (intact + broken) over all ranks instead of ",
-                                        totalBonds_,
-                                        all[1] != bondChecksum_ ? ", and the set of bond keys changed" : ""));
+    if (static_cast<long>(all[0]) != counters_.bonds || all[1] != counters_.bondChecksum)
+        throw std::logic_error(
+            log::cat("bond bookkeeping broken at step ", counters_.step, ": ", all[0],
+                     " bonds held (intact + broken) over all ranks instead of ", counters_.bonds,
+                     all[1] != counters_.bondChecksum ? ", and the set of bond keys changed" : ""));
 }
 
 int Simulation::findBadParticle() const {
@@ -177,8 +177,8 @@ void Simulation::checkParticles() {
     if (where < 0) return;
     std::ostringstream m;
     if (bad >= 0)
-        m << "the particles went unstable at step " << step_ << " (t = " << time() << " s): particle "
-          << s.id[bad] << " on rank " << rank_ << " at (" << s.x[bad] << ", " << s.y[bad]
+        m << "the particles went unstable at step " << counters_.step << " (t = " << time()
+          << " s): particle " << s.id[bad] << " on rank " << rank_ << " at (" << s.x[bad] << ", " << s.y[bad]
           << ") m with velocity (" << s.vx[bad] << ", " << s.vy[bad]
           << ") m/s is non-finite or outside the domain [0, " << setup_.length << "] x [0, " << setup_.height
           << "] m"
@@ -187,131 +187,6 @@ void Simulation::checkParticles() {
                   : "")
           << watchdog_.causes(false) << "; the last snapshot written before this step is intact";
     throw UnstableRun(broadcastText(comm_, where, m.str()));
-}
-
-std::vector<io::TableSlab> Simulation::particleTables() {
-    std::vector<io::TableSlab> out;
-    if (!particles_) return out;
-    const dem::ParticleStore& s = particles_->store();
-    const int n = s.owned();
-    pId_.assign(s.id.begin(), s.id.begin() + n);
-    auto take = [n](const std::vector<double>& src, std::vector<double>& dst) {
-        dst.assign(src.begin(), src.begin() + n);
-    };
-    take(s.x, pX_);
-    take(s.y, pY_);
-    take(s.r, pR_);
-    take(s.vx, pVx_);
-    take(s.vy, pVy_);
-    take(s.w, pW_);
-    take(s.fx, pFx_);
-    take(s.fy, pFy_);
-    take(s.t, pT_);
-    if (config_.coupled) {
-        take(s.hx, pHx_);
-        take(s.hy, pHy_);
-    }
-    pEroded_.resize(static_cast<std::size_t>(n));
-    pRank_.assign(static_cast<std::size_t>(n), rank_);
-    pKind_.resize(static_cast<std::size_t>(n));
-    for (int i = 0; i < n; ++i) {
-        pEroded_[static_cast<std::size_t>(i)] = s.eroded[i];
-        pKind_[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(s.motion[i]);
-    }
-    io::TableSlab pt{"particles", totalParticles_, &pId_, {}};
-    pt.columns = {{"id", nullptr, &pId_, "", 1},
-                  {"x", &pX_, nullptr, "m", 1},
-                  {"y", &pY_, nullptr, "m", 1},
-                  {"r", &pR_, nullptr, "m", 1},
-                  {"vx", &pVx_, nullptr, "m/s", 1},
-                  {"vy", &pVy_, nullptr, "m/s", 1},
-                  {"omega", &pW_, nullptr, "rad/s", 1},
-                  {"fx", &pFx_, nullptr, "N/m", 1},
-                  {"fy", &pFy_, nullptr, "N/m", 1},
-                  {"torque", &pT_, nullptr, "N m/m", 1},
-                  {"eroded", nullptr, &pEroded_, "", 1},
-                  {"rank", nullptr, &pRank_, "", 1},
-                  {"kind", nullptr, &pKind_, "0 free, 1 fixed, 2 driven", 1}};
-    if (config_.coupled) { // the held hydrodynamic load of the last lattice step
-        pt.columns.push_back({"hfx", &pHx_, nullptr, "N/m", 1});
-        pt.columns.push_back({"hfy", &pHy_, nullptr, "N/m", 1});
-    }
-    out.push_back(std::move(pt));
-    if (totalBonds_ > 0) {
-        bRows_.clear();
-        bI_.clear();
-        bJ_.clear();
-        bIntact_.clear();
-        bNodes_.clear();
-        bFn_.clear();
-        bFs_.clear();
-        auto add = [&](std::int32_t row, std::int64_t i, std::int64_t j, bool intact, double fn, double fs) {
-            bRows_.push_back(row);
-            bI_.push_back(i);
-            bJ_.push_back(j);
-            bNodes_.push_back(i);
-            bNodes_.push_back(j);
-            bIntact_.push_back(intact ? 1 : 0);
-            bFn_.push_back(fn);
-            bFs_.push_back(fs);
-        };
-        for (const Pair& q : particles_->pairs())
-            if (q.bonded) add(q.bondId, q.lo, q.hi, true, q.tension, q.shear);
-        for (const auto& b : particles_->brokenBonds()) add(b.bondId, b.lo, b.hi, false, b.tension, b.shear);
-        io::TableSlab bt{"bonds", totalBonds_, &bRows_, {}};
-        bt.columns = {{"i", nullptr, &bI_, "", 1},
-                      {"j", nullptr, &bJ_, "", 1},
-                      {"nodes", nullptr, &bNodes_, "", 2},
-                      {"intact", nullptr, &bIntact_, "", 1},
-                      {"normal_force", &bFn_, nullptr, "N/m (tension > 0; at rupture for broken bonds)", 1},
-                      {"shear_force", &bFs_, nullptr, "N/m (at rupture for broken bonds)", 1}};
-        out.push_back(std::move(bt));
-    }
-    return out;
-}
-
-// A prepared bed: the particles at rest, trimmed to the scene's height (centres above it removed)
-// and renumbered 0..N-1 in the order of their old ids; no bonds (a run bonds its bed at the start).
-void Simulation::writeBed() {
-    const dem::ParticleStore& s = particles_->store();
-    const int n = s.owned();
-    std::vector<double> keep(static_cast<std::size_t>(totalParticles_), 0.0);
-    for (int i = 0; i < n; ++i)
-        keep[static_cast<std::size_t>(s.id[i])] =
-            (dem_.trimHeight < 0 || s.y[i] <= dem_.trimHeight) ? 1.0 : 0.0;
-    mpi_.sum(keep);
-    std::vector<std::int64_t> newId(keep.size(), -1);
-    long kept = 0;
-    for (std::size_t k = 0; k < keep.size(); ++k)
-        if (keep[k] > 0.5) newId[k] = kept++;
-    pId_.clear();
-    pX_.clear();
-    pY_.clear();
-    pR_.clear();
-    pKind_.clear();
-    for (int i = 0; i < n; ++i) {
-        const std::int64_t id = newId[static_cast<std::size_t>(s.id[i])];
-        if (id < 0) continue;
-        pId_.push_back(id);
-        pX_.push_back(s.x[i]);
-        pY_.push_back(s.y[i]);
-        pR_.push_back(s.r[i]);
-        pKind_.push_back(static_cast<std::int64_t>(s.motion[i]));
-    }
-    io::TableSlab pt{"particles", kept, &pId_, {}};
-    pt.columns = {{"id", nullptr, &pId_, "", 1},
-                  {"x", &pX_, nullptr, "m", 1},
-                  {"y", &pY_, nullptr, "m", 1},
-                  {"r", &pR_, nullptr, "m", 1},
-                  {"kind", nullptr, &pKind_, "0 free, 1 fixed, 2 driven", 1}};
-    io::SnapshotMeta m;
-    m.time = time();
-    m.step = step_;
-    snapshots_->writeTables(options_.outDir / dem_.bedOutput, {pt}, m);
-    log::info(log::cat("bed: ", kept, " of ", totalParticles_, " grains kept",
-                       dem_.trimHeight >= 0 ? log::cat(" (centres at or below ", dem_.trimHeight, " m)")
-                                            : std::string(),
-                       ", written to ", (options_.outDir / dem_.bedOutput).string()));
 }
 
 } // namespace lbdem

@@ -13,7 +13,7 @@ void Simulation::checkWatchdog() {
         p.badParticle = findBadParticle() >= 0;
         p.overlap = particles_->maxRelativeOverlap(&p.pair);
     }
-    watchdog_.check(step_, time(), p, particles_.get(), [&] { checkParticles(); });
+    watchdog_.check(counters_.step, time(), p, particles_.get(), [&] { checkParticles(); });
 }
 
 } // namespace lbdem

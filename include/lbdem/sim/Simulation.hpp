@@ -20,14 +20,14 @@
 #include "lbdem/decomposition/LatticeBlocks.hpp"
 #include "lbdem/decomposition/ParticleExchange.hpp"
 #include "lbdem/decomposition/StripLayout.hpp"
-#include "lbdem/io/Checkpoint.hpp"
-#include "lbdem/io/Series.hpp"
-#include "lbdem/io/Snapshot.hpp"
 #include "lbdem/lbm/FluidLattice.hpp"
 #include "lbdem/sim/Balance.hpp"
+#include "lbdem/sim/Checkpoints.hpp"
 #include "lbdem/sim/Config.hpp"
 #include "lbdem/sim/DemSetup.hpp"
 #include "lbdem/sim/FluidSetup.hpp"
+#include "lbdem/sim/Output.hpp"
+#include "lbdem/sim/RunState.hpp"
 #include "lbdem/sim/Watchdog.hpp"
 
 namespace lbdem::coupling {
@@ -36,37 +36,6 @@ struct CouplingStats;
 } // namespace lbdem::coupling
 
 namespace lbdem {
-
-struct RunOptions {
-    std::filesystem::path outDir; // empty: no files at all (tests)
-    bool overwrite = false;
-    std::filesystem::path restart;     // a checkpoint file to continue from (empty: start afresh)
-    std::vector<double> columnWeights; // strip layout balanced by these column costs (empty: uniform)
-    std::vector<double> rankShares;    // and these shares per rank (measured speeds; empty: equal)
-    std::vector<double>
-        blockWeights;   // METIS blocks weighted by these measured costs (empty: cells and grains)
-    int rebalances = 0; // how many times this run has been rebalanced so far
-    std::vector<std::string> commandLine;
-    bool checkOnly = false; // --check: validate and summarise, allocate no lattice
-};
-
-struct RunStats {
-    long steps = 0;
-    double wallSeconds = 0;
-    double mlups = 0; // million lattice updates per second over the whole run, output included
-    double massInitial = 0, massFinal = 0; // kg per metre of thickness
-    double particleSteps = 0;              // particles x DEM steps
-    long demSteps = 0;                     // lattice steps x sub-steps (or the steps of a particle-only run)
-    long neighbourBuilds = 0;
-    bool stoppedEarly = false; // the settling criterion ended the run
-    int stoppedBySignal = 0;   // SIGTERM, SIGINT or SIGUSR1 stopped the run after a checkpoint
-    std::filesystem::path lastCheckpoint;
-    // the strips should be rebalanced: continue from lastCheckpoint with these column weights
-    bool rebalance = false;
-    std::vector<double> columnWeights, rankShares, blockWeights;
-    double imbalance = 0.0, predictedImbalance = 0.0; // measured now; expected with the new strips
-    StageTimers timers;                               // this rank
-};
 
 class Simulation {
 public:
@@ -86,8 +55,8 @@ public:
     const BlockLayout& blocks() const { return *blockLayout_; }
     /// Lattice cells this rank updates per step.
     double localCells() const;
-    long step() const { return step_; }
-    double time() const { return step_ * setup_.dt; }
+    long step() const { return counters_.step; }
+    double time() const { return counters_.step * setup_.dt; }
 
     /// Initial state: still fluid at the reference density with the scene's initial velocity,
     /// or the given function of global cell (x, y) in SI units (density kg/m^3, velocity m/s).
@@ -113,8 +82,8 @@ public:
     /// Checks the bond bookkeeping across ranks (every bond counted once, as intact or broken, and
     /// the key checksum unchanged). Throws std::logic_error naming what differs.
     void checkBonds();
-    long totalBonds() const { return totalBonds_; }
-    long neighbourBuilds() const { return neighbourBuilds_; }
+    long totalBonds() const { return counters_.bonds; }
+    long neighbourBuilds() const { return counters_.neighbourBuilds; }
     const StageTimers& timers() const { return timers_; }
     /// This rank's solid-map counters (links now, discs moved so far, ...); null without coupling.
     const coupling::CouplingStats* couplingStats() const;
@@ -129,7 +98,6 @@ public:
     double totalMass();
 
 private:
-    std::vector<std::string> seriesColumns() const; // series.csv header
     /// The memory a rank will need (an estimate from the cells and grains, before allocating).
     double estimatedBytesPerRank(double* cells = nullptr, double* grains = nullptr) const;
     /// Refuses a scene whose ranks on a node need more than 90 % of its available memory (collective).
@@ -138,6 +106,8 @@ private:
     std::filesystem::path writeSnapshot(const std::string& tag = "");
     void writeSeriesRow();
     void writeRunJson(const std::string& status, const RunStats* stats);
+    /// The view of this rank's engines and the counters the parts read and write.
+    Engines engines();
     void checkHealth(double maxLatticeSpeed);
     void advanceParticles(double time);
     // the decomposition and the lattice's steps (SimulationLattice.cpp)
@@ -147,32 +117,14 @@ private:
     void advanceCoupled();
     /// The covered and refilled mass so far (lattice units), summed in the strips' order.
     void couplingMass(double& covered, double& refilled);
-    /// The cumulative covered (or refilled) mass per cell, row-major over fieldBoxes(), and back.
-    void couplingMassPlane(bool refilled, std::vector<double>& plane) const;
-    std::vector<double> couplingMassCells(std::size_t block, const std::vector<double>& plane) const;
     /// The largest lattice speed of this rank's cells and the global cell where it is reached
     /// (NaN at the first non-finite one).
     double localMaxSpeed(int& gx, int& gy) const;
     bool localFinite() const;
     std::size_t fluidBytes() const;
-    /// This rank's part of the global fields: its blocks.
-    std::vector<io::FieldBox> fieldBoxes() const;
-    /// Direction i of this rank's populations, in the row-major order of the global field over
-    /// fieldBoxes() (checkpoints), and back.
-    void populationPlane(int i, std::vector<double>& plane) const;
-    void setPopulationPlane(int i, const std::vector<double>& plane);
     void neighbourBuild();
     void initialiseParticles();
     void checkParticles();
-    std::vector<io::TableSlab> particleTables();
-    void writeBed();
-    void restoreParticles(const io::CheckpointReader& r);
-    // the parts of a checkpoint (writeCheckpoint): the populations and the map's bookkeeping; the
-    // particles' state; the pair records and broken bonds; then the oldest files removed
-    void checkpointLattice(io::CheckpointWriter& w);
-    void checkpointParticles(io::CheckpointWriter& w);
-    void checkpointPairs(io::CheckpointWriter& w);
-    void rotateCheckpoints();
     /// Every balance.every_steps steps (collective, Balance): true with the weights of a better
     /// partition in `stats`.
     bool checkBalance(RunStats& stats);
@@ -184,8 +136,6 @@ private:
     int findBadParticle() const;
     /// After UnstableRun: snapshot_STEP_unstable.h5 beside the good ones (best effort).
     void writeUnstableSnapshot();
-    /// Throws SceneError naming the checkpoint and the quantity if it was not written by this scene.
-    void checkRestart(const io::CheckpointReader& r) const;
     /// The series.csv values of output.track (every rank gets them; the owner fills them in).
     std::vector<double> trackedState();
 
@@ -199,6 +149,8 @@ private:
     Balance balance_;   // the load balance (balanceWork gives it this rank's work)
     StripLayout layout_;
     RunOptions options_;
+    Output output_;                            // the files: folder, snapshots, series.csv, run.json, the bed
+    Checkpoints checkpoints_;                  // checkpoint files, the restart check and restore
     std::unique_ptr<BlockLayout> blockLayout_; // strips or METIS blocks
     std::unique_ptr<LatticeBlocks> lattice_;   // this rank's blocks of the fluid (null: no fluid)
     std::vector<double> haloBytes_;            // sent per step, by rank
@@ -209,23 +161,11 @@ private:
     std::vector<BlockLoads> blockLoads_;
     std::vector<const BlockRefill::Cells*> refillEdge_, refillGhost_;
     mutable std::unique_ptr<coupling::CouplingStats> blockStats_; // the blocks' counters, summed
-    long totalParticles_ = 0, totalBonds_ = 0, neighbourBuilds_ = 0;
-    double particleMass_ = 0, lastKinetic_ = 0, lastEroded_ = 0;
+    RunCounters counters_; // step, initial mass, totals: what a checkpoint carries besides the engines
+    double lastKinetic_ = 0, lastEroded_ = 0;
     long lastIntactBonds_ = 0;
-    std::uint64_t bondChecksum_ = 0;
-    // output scratch for the particle and bond tables
-    std::vector<std::int64_t> pId_, pRank_, pEroded_, pKind_, bRows_, bI_, bJ_, bIntact_, bNodes_;
-    std::vector<double> pX_, pY_, pR_, pVx_, pVy_, pW_, pFx_, pFy_, pT_, bFn_, bFs_;
-    std::vector<double> pHx_, pHy_; // hydrodynamic force in snapshots (coupled runs)
-    std::unique_ptr<io::SnapshotWriter> snapshots_;
-    io::SeriesWriter series_;
-    StageTimers timers_;
-    long step_ = 0;
-    double massInitial_ = 0;
     bool restarted_ = false;
-    bool continuing_ = false; // restarted into the checkpoint's own folder
-    std::filesystem::path restartedFrom_;
-    long restartStep_ = -1;
+    StageTimers timers_;
     std::vector<double> rho_, ux_, uy_, p_, columnScratch_;
 };
 

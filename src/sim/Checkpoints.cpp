@@ -1,4 +1,4 @@
-// Checkpoint and restart of a Simulation.
+// Checkpoints: the checkpoint and restart of a Simulation (its part, sim/Checkpoints.hpp).
 //
 // What a checkpoint holds (io/Checkpoint.hpp for the layout): the post-collision populations of
 // every interior cell; per particle, everything the integrator carries between steps (position,
@@ -29,7 +29,11 @@
 #include "lbdem/core/Log.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
 #include "lbdem/decomposition/Reduction.hpp"
-#include "lbdem/sim/Simulation.hpp"
+#include "lbdem/sim/Checkpoints.hpp"
+
+#include "lbdem/decomposition/LatticeBlocks.hpp"
+#include "lbdem/decomposition/ParticleExchange.hpp"
+#include "lbdem/dem/ParticleSystem.hpp"
 
 #include "lbdem/io/OutputFolder.hpp"
 
@@ -61,61 +65,65 @@ std::int64_t asInt(std::uint64_t v) {
 }
 } // namespace
 
-fs::path Simulation::writeCheckpoint() {
-    ScopedStage timer(timers_, Stage::Output);
-    const fs::path file = options_.outDir / stepName("checkpoint_", step_);
+Checkpoints::Checkpoints(const Config& config, const Comm& comm, std::filesystem::path outDir)
+    : config_(config), comm_(comm), outDir_(std::move(outDir)) {}
+
+fs::path Checkpoints::write(const Engines& e) const {
+    const RunCounters& c = *e.counters;
+    const fs::path file = outDir_ / stepName("checkpoint_", c.step);
     {
-        io::CheckpointWriter w(comm_, file);
-        w.attribute("step", static_cast<std::int64_t>(step_));
-        w.attribute("time", time());
-        w.attribute("ranks", static_cast<std::int64_t>(ranks_));
+        io::CheckpointWriter w(comm_.raw(), file);
+        w.attribute("step", static_cast<std::int64_t>(c.step));
+        w.attribute("time", c.step * config_.fluid.dt);
+        w.attribute("ranks", static_cast<std::int64_t>(comm_.size()));
         w.attribute("scene", config_.resolvedScene);
-        w.attribute("has_fluid", static_cast<std::int64_t>(setup_.fluid ? 1 : 0));
-        w.attribute("has_particles", static_cast<std::int64_t>(particles_ ? 1 : 0));
-        w.attribute("nx", static_cast<std::int64_t>(setup_.nx));
-        w.attribute("ny", static_cast<std::int64_t>(setup_.ny));
-        w.attribute("dx", setup_.dx);
-        w.attribute("dt", setup_.dt);
+        w.attribute("has_fluid", static_cast<std::int64_t>(config_.fluid.fluid ? 1 : 0));
+        w.attribute("has_particles", static_cast<std::int64_t>(e.particles ? 1 : 0));
+        w.attribute("nx", static_cast<std::int64_t>(config_.fluid.nx));
+        w.attribute("ny", static_cast<std::int64_t>(config_.fluid.ny));
+        w.attribute("dx", config_.fluid.dx);
+        w.attribute("dt", config_.fluid.dt);
         w.attribute("substeps", static_cast<std::int64_t>(config_.time.substeps));
-        w.attribute("mass_initial", massInitial_);
-        w.attribute("particles", static_cast<std::int64_t>(totalParticles_));
-        w.attribute("bonds", static_cast<std::int64_t>(totalBonds_));
-        w.attribute("bond_strength", particles_ ? dem_.laws.bondStrength : 0.0);
-        w.attribute("bond_checksum", asInt(bondChecksum_));
-        w.attribute("neighbour_builds", static_cast<std::int64_t>(neighbourBuilds_));
-        w.attribute("particle_mass", particleMass_);
-        if (setup_.fluid) checkpointLattice(w);
-        if (particles_) {
-            checkpointParticles(w);
-            checkpointPairs(w);
+        w.attribute("mass_initial", c.massInitial);
+        w.attribute("particles", static_cast<std::int64_t>(c.particles));
+        w.attribute("bonds", static_cast<std::int64_t>(c.bonds));
+        w.attribute("bond_strength", e.particles ? config_.dem.laws.bondStrength : 0.0);
+        w.attribute("bond_checksum", asInt(c.bondChecksum));
+        w.attribute("neighbour_builds", static_cast<std::int64_t>(c.neighbourBuilds));
+        w.attribute("particle_mass", c.particleMass);
+        if (config_.fluid.fluid) writeLattice(w, e);
+        if (e.particles) {
+            writeParticles(w, e);
+            writePairs(w, e);
         }
         w.commit();
     }
-    rotateCheckpoints();
-    log::info(log::cat("checkpoint: step ", step_, " (t = ", time(), " s) -> ", file.string()));
+    rotate();
+    log::info(
+        log::cat("checkpoint: step ", c.step, " (t = ", c.step * config_.fluid.dt, " s) -> ", file.string()));
     return file;
 }
 
-void Simulation::checkpointLattice(io::CheckpointWriter& w) {
-    const std::vector<io::FieldBox> boxes = fieldBoxes();
+void Checkpoints::writeLattice(io::CheckpointWriter& w, const Engines& e) const {
+    const std::vector<io::FieldBox> boxes = e.fieldBoxes();
     std::vector<double> plane;
     for (int i = 0; i < d2q9::Q; ++i) {
-        populationPlane(i, plane);
-        w.lattice(kPopulation[i], plane, setup_.ny, setup_.nx, boxes);
+        e.lattice->populationPlane(i, plane);
+        w.lattice(kPopulation[i], plane, config_.fluid.ny, config_.fluid.nx, boxes);
     }
     if (config_.coupled) { // the map's layout, and the cumulative mass bookkeeping per cell
         w.attribute("map_layout",
-                    static_cast<std::int64_t>(blockCouplings_.empty() ? neighbourBuilds_
-                                                                      : blockCouplings_[0]->mappedLayout()));
-        couplingMassPlane(false, plane);
-        w.lattice("covered_mass", plane, setup_.ny, setup_.nx, boxes);
-        couplingMassPlane(true, plane);
-        w.lattice("refilled_mass", plane, setup_.ny, setup_.nx, boxes);
+                    static_cast<std::int64_t>((*e.couplings).empty() ? e.counters->neighbourBuilds
+                                                                     : (*e.couplings)[0]->mappedLayout()));
+        couplingMassPlane(e, false, plane);
+        w.lattice("covered_mass", plane, config_.fluid.ny, config_.fluid.nx, boxes);
+        couplingMassPlane(e, true, plane);
+        w.lattice("refilled_mass", plane, config_.fluid.ny, config_.fluid.nx, boxes);
     }
 }
 
-void Simulation::checkpointParticles(io::CheckpointWriter& w) {
-    const dem::ParticleStore& s = particles_->store();
+void Checkpoints::writeParticles(io::CheckpointWriter& w, const Engines& e) const {
+    const dem::ParticleStore& s = e.particles->store();
     const int n = s.owned();
     const auto nn = static_cast<std::size_t>(n);
     std::vector<std::int64_t> ids(s.id.begin(), s.id.begin() + n), motion(nn), eroded(nn);
@@ -146,8 +154,8 @@ void Simulation::checkpointParticles(io::CheckpointWriter& w) {
         const std::size_t b = cols.size() - 5;
         for (int i = 0; i < n; ++i) { // blocks: one that follows the particle (all map it alike)
             const coupling::SolidCoupling* c = nullptr;
-            for (std::size_t k = 0; !c && k < blockCouplings_.size(); ++k)
-                if (blockCouplings_[k]->sees(i)) c = blockCouplings_[k].get();
+            for (std::size_t k = 0; !c && k < (*e.couplings).size(); ++k)
+                if ((*e.couplings)[k]->sees(i)) c = (*e.couplings)[k].get();
             if (!c)
                 throw std::logic_error("checkpoint: no block of this rank follows its particle " +
                                        std::to_string(s.id[i]));
@@ -160,16 +168,16 @@ void Simulation::checkpointParticles(io::CheckpointWriter& w) {
         for (int q = 0; q < 5; ++q)
             tc.push_back({names[q], &cols[b + static_cast<std::size_t>(q)], nullptr, "lattice units", 1});
     }
-    w.table({"particles", totalParticles_, &ids, tc});
+    w.table({"particles", e.counters->particles, &ids, tc});
 }
 
-void Simulation::checkpointPairs(io::CheckpointWriter& w) {
+void Checkpoints::writePairs(io::CheckpointWriter& w, const Engines& e) const {
     // records, in rank order
     auto offset = [&](long count, long& total) {
-        total = mpi_.sum(count);
-        return mpi_.exclusiveSum(count);
+        total = comm_.sum(count);
+        return comm_.exclusiveSum(count);
     };
-    const auto& pairs = particles_->pairs();
+    const auto& pairs = e.particles->pairs();
     long total = 0;
     const long first = offset(static_cast<long>(pairs.size()), total);
     std::vector<std::int64_t> rows, lo, hi, bondId, bonded;
@@ -201,10 +209,10 @@ void Simulation::checkpointPairs(io::CheckpointWriter& w) {
               {"shear", &shear, nullptr, "N/m", 1}}});
     // broken bonds in bond-id order (where a bond broke does not matter): row = broken bonds
     // with a smaller id, counted over all ranks
-    const auto& broken = particles_->brokenBonds();
-    std::vector<int> isBroken(static_cast<std::size_t>(totalBonds_) + 1, 0);
+    const auto& broken = e.particles->brokenBonds();
+    std::vector<int> isBroken(static_cast<std::size_t>(e.counters->bonds) + 1, 0);
     for (const auto& b : broken) isBroken[static_cast<std::size_t>(b.bondId) + 1] = 1;
-    mpi_.sum(isBroken);
+    comm_.sum(isBroken);
     for (std::size_t k = 1; k < isBroken.size(); ++k) isBroken[k] += isBroken[k - 1];
     total = isBroken.back();
     std::vector<std::int64_t> bRows, bId, bLo, bHi;
@@ -229,20 +237,67 @@ void Simulation::checkpointPairs(io::CheckpointWriter& w) {
               {"time", &bTime, nullptr, "s", 1}}});
 }
 
-void Simulation::rotateCheckpoints() {
+void Checkpoints::rotate() const {
     // keep the newest checkpoint.keep files
-    if (rank_ == 0) {
-        const auto all = io::listCheckpoints(options_.outDir);
+    if (comm_.rank() == 0) {
+        const auto all = io::listCheckpoints(outDir_);
         for (std::size_t k = 0; k + static_cast<std::size_t>(config_.checkpoint.keep) < all.size(); ++k) {
             std::error_code ec;
-            if (io::isRecorded(options_.outDir,
+            if (io::isRecorded(outDir_,
                                all[k].filename().string())) // never a file lbdem did not write
                 fs::remove(all[k], ec);
         }
     }
 }
 
-void Simulation::checkRestart(const io::CheckpointReader& r) const {
+long Checkpoints::validate(const fs::path& file) const {
+    try {
+        const io::CheckpointReader r(file);
+        check(r);
+        const long step = static_cast<long>(r.integer("step"));
+        // every value finite, before anything is written (rank 0 reads the file once more)
+        int failure = 0;
+        std::string bad;
+        if (comm_.rank() == 0) bad = r.firstNonFinite();
+        failure = bad.empty() ? 0 : 1;
+        comm_.shareOutcome(failure, bad);
+        if (failure)
+            throw SceneError(
+                "--restart: " + file.string() + ": " + bad +
+                " is not finite: the checkpoint of a run that went unstable, or a damaged file; it "
+                "cannot be continued");
+        return step;
+    } catch (const SceneError&) {
+        throw;
+    } catch (const std::runtime_error& e) {
+        throw SceneError(std::string("--restart: ") + e.what());
+    }
+}
+
+void Checkpoints::couplingMassPlane(const Engines& e, bool refilled, std::vector<double>& plane) const {
+    e.lattice->plane(
+        [&](std::size_t k, int x, int y) {
+            const coupling::SolidCoupling& c = *(*e.couplings)[k];
+            const std::vector<double>& m = refilled ? c.stats().refilledMass : c.stats().coveredMass;
+            return m[static_cast<std::size_t>(x) * static_cast<std::size_t>(c.frame().ny) +
+                     static_cast<std::size_t>(y)];
+        },
+        plane);
+}
+
+std::vector<double> Checkpoints::couplingMassCells(const Engines& e, std::size_t block,
+                                                   const std::vector<double>& plane) const {
+    const StripFrame& fr = (*e.couplings)[block]->frame();
+    std::vector<double> cells(static_cast<std::size_t>(fr.nx) * static_cast<std::size_t>(fr.ny));
+    e.lattice->unplane(plane, [&](std::size_t k, int x, int y, double v) {
+        if (k == block)
+            cells[static_cast<std::size_t>(x) * static_cast<std::size_t>(fr.ny) +
+                  static_cast<std::size_t>(y)] = v;
+    });
+    return cells;
+}
+
+void Checkpoints::check(const io::CheckpointReader& r) const {
     const fs::path& file = r.file();
     auto same = [&](const char* what, double have, double want) {
         if (have != want)
@@ -264,54 +319,55 @@ void Simulation::checkRestart(const io::CheckpointReader& r) const {
             "\nrestart with the scene (and --set values) the checkpoint was written with (only run.end_time, "
             "output.*, checkpoint.*, balance.*, decomposition.* and watchdog.* may change)");
     }
-    same("a fluid (has_fluid)", static_cast<double>(r.integer("has_fluid")), setup_.fluid ? 1.0 : 0.0);
+    same("a fluid (has_fluid)", static_cast<double>(r.integer("has_fluid")), config_.fluid.fluid ? 1.0 : 0.0);
     same("particles (has_particles)", static_cast<double>(r.integer("has_particles")),
-         particles_ ? 1.0 : 0.0);
-    same("the lattice width nx", static_cast<double>(r.integer("nx")), setup_.nx);
-    same("the lattice height ny", static_cast<double>(r.integer("ny")), setup_.ny);
-    same("dx", r.number("dx"), setup_.dx);
-    same("dt", r.number("dt"), setup_.dt);
+         config_.dem.enabled ? 1.0 : 0.0);
+    same("the lattice width nx", static_cast<double>(r.integer("nx")), config_.fluid.nx);
+    same("the lattice height ny", static_cast<double>(r.integer("ny")), config_.fluid.ny);
+    same("dx", r.number("dx"), config_.fluid.dx);
+    same("dt", r.number("dt"), config_.fluid.dt);
     same("coupling.substeps", static_cast<double>(r.integer("substeps")),
          static_cast<double>(config_.time.substeps));
     const std::int64_t step = r.integer("step");
-    if (step < 0 || step > setup_.steps)
+    if (step < 0 || step > config_.fluid.steps)
         throw SceneError(log::cat("--restart: ", file.string(), " says it was written at step ", step,
-                                  ", outside this run's steps [0, ", setup_.steps, "]",
-                                  step > setup_.steps ? " (its end: raise run.end_time to continue)"
-                                                      : " (a damaged file)"));
+                                  ", outside this run's steps [0, ", config_.fluid.steps, "]",
+                                  step > config_.fluid.steps ? " (its end: raise run.end_time to continue)"
+                                                             : " (a damaged file)"));
 
-    if (particles_) {
+    if (config_.dem.enabled) {
         same("the particle count", static_cast<double>(r.integer("particles")),
-             static_cast<double>(dem_.particles.size()));
-        same("bonds.strength", r.number("bond_strength"), dem_.laws.bondStrength);
+             static_cast<double>(config_.dem.particles.size()));
+        same("bonds.strength", r.number("bond_strength"), config_.dem.laws.bondStrength);
     }
 }
 
-void Simulation::restore(const fs::path& file) {
+long Checkpoints::restore(const fs::path& file, const Engines& e) const {
     std::unique_ptr<io::CheckpointReader> reader;
     try {
         reader = std::make_unique<io::CheckpointReader>(file);
-    } catch (const std::runtime_error& e) {
-        throw SceneError(std::string("--restart: ") + e.what());
+    } catch (const std::runtime_error& err) {
+        throw SceneError(std::string("--restart: ") + err.what());
     }
     const io::CheckpointReader& r = *reader;
     try {
-        checkRestart(r);
+        check(r);
         if (r.text("scene") != config_.resolvedScene)
             log::warn(
                 "--restart: the scene differs from the one " + file.string() +
                 " was written with (e.g. run.end_time or output); the lattice, the particles and the bond "
                 "strength are the same");
-        step_ = static_cast<long>(r.integer("step"));
-        massInitial_ = r.number("mass_initial");
-        neighbourBuilds_ = static_cast<long>(r.integer("neighbour_builds"));
-        if (particles_) restoreParticles(r);
-        if (setup_.fluid) {
-            const std::vector<io::FieldBox> boxes = fieldBoxes();
+        e.counters->step = static_cast<long>(r.integer("step"));
+        e.counters->massInitial = r.number("mass_initial");
+        e.counters->neighbourBuilds = static_cast<long>(r.integer("neighbour_builds"));
+        if (e.particles) restoreParticles(r, e);
+        if (config_.fluid.fluid) {
+            const std::vector<io::FieldBox> boxes = e.fieldBoxes();
             for (int i = 0; i < d2q9::Q; ++i)
-                setPopulationPlane(i, r.lattice(kPopulation[i], setup_.ny, setup_.nx, boxes));
+                e.lattice->setPopulationPlane(
+                    i, r.lattice(kPopulation[i], config_.fluid.ny, config_.fluid.nx, boxes));
             if (config_.coupled) {
-                const dem::ParticleStore& s = particles_->store();
+                const dem::ParticleStore& s = e.particles->store();
                 std::vector<coupling::SolidCoupling::MappedDisc> discs(static_cast<std::size_t>(s.size()));
                 const auto ids = r.i64("particles/id");
                 std::vector<std::vector<double>> m;
@@ -325,43 +381,33 @@ void Simulation::restore(const fs::path& file) {
                     discs[static_cast<std::size_t>(i)] = {m[0][k], m[1][k], m[2][k], m[3][k], m[4][k]};
                 }
                 const long mapLayout = static_cast<long>(r.integer("map_layout"));
-                const std::vector<double> covered = r.lattice("covered_mass", setup_.ny, setup_.nx, boxes),
-                                          refilled = r.lattice("refilled_mass", setup_.ny, setup_.nx, boxes);
-                for (std::size_t k = 0; k < blockCouplings_.size(); ++k)
-                    blockCouplings_[k]->restore(s, (*lattice_)[k].current(), mapLayout, discs,
-                                                couplingMassCells(k, covered),
-                                                couplingMassCells(k, refilled));
+                const std::vector<double> covered = r.lattice("covered_mass", config_.fluid.ny,
+                                                              config_.fluid.nx, boxes),
+                                          refilled = r.lattice("refilled_mass", config_.fluid.ny,
+                                                               config_.fluid.nx, boxes);
+                for (std::size_t k = 0; k < (*e.couplings).size(); ++k)
+                    (*e.couplings)[k]->restore(s, (*e.lattice)[k].current(), mapLayout, discs,
+                                               couplingMassCells(e, k, covered),
+                                               couplingMassCells(e, k, refilled));
             }
         }
-    } catch (const std::runtime_error& e) {
-        if (dynamic_cast<const SceneError*>(&e)) throw;
-        throw SceneError(std::string("--restart: ") + e.what());
+    } catch (const std::runtime_error& err) {
+        if (dynamic_cast<const SceneError*>(&err)) throw;
+        throw SceneError(std::string("--restart: ") + err.what());
     }
-    restarted_ = true;
-    restartedFrom_ = file;
-    restartStep_ = step_;
-    if (snapshots_ && continuing_) {
-        // the snapshots already in the folder up to this step stay in the XDMF series
-        io::SnapshotMeta m;
-        m.nx = setup_.nx;
-        m.ny = setup_.ny;
-        m.dx = setup_.dx;
-        std::vector<io::FieldSlab> fields;
-        for (const auto& name : setup_.output.fields) fields.push_back({name, nullptr, ""});
-        snapshots_->adopt(step_, setup_.dt, m, fields, particleTables());
-    }
-    log::info(log::cat("restart: step ", step_, " (t = ", time(), " s) from ", file.string(), ", written on ",
-                       r.integer("ranks"), " rank(s)"));
+    log::info(log::cat("restart: step ", e.counters->step, " (t = ", e.counters->step * config_.fluid.dt,
+                       " s) from ", file.string(), ", written on ", r.integer("ranks"), " rank(s)"));
+    return e.counters->step;
 }
 
-void Simulation::restoreParticles(const io::CheckpointReader& r) {
-    dem::ParticleSystem& p = *particles_;
+void Checkpoints::restoreParticles(const io::CheckpointReader& r, const Engines& e) const {
+    dem::ParticleSystem& p = *e.particles;
     dem::ParticleStore& s = p.store();
-    totalParticles_ = static_cast<long>(dem_.particles.size());
-    particleMass_ = r.number("particle_mass");
-    totalBonds_ = static_cast<long>(r.integer("bonds"));
+    e.counters->particles = static_cast<long>(config_.dem.particles.size());
+    e.counters->particleMass = r.number("particle_mass");
+    e.counters->bonds = static_cast<long>(r.integer("bonds"));
     const std::int64_t sum = r.integer("bond_checksum");
-    std::memcpy(&bondChecksum_, &sum, sizeof sum);
+    std::memcpy(&e.counters->bondChecksum, &sum, sizeof sum);
 
     const auto ids = r.i64("particles/id");
     const auto kind = r.i64("particles/kind");
@@ -381,10 +427,10 @@ void Simulation::restoreParticles(const io::CheckpointReader& r) {
     for (const auto& [name, c] : col)
         if (c.size() != n)
             throw std::runtime_error(r.file().string() + ": /particles/" + name + " differs in length");
-    if (static_cast<long>(n) != totalParticles_ || wxi.size() != n * dem::kWalls ||
+    if (static_cast<long>(n) != e.counters->particles || wxi.size() != n * dem::kWalls ||
         wth.size() != n * dem::kWalls)
         throw std::runtime_error(r.file().string() + ": /particles does not hold " +
-                                 std::to_string(totalParticles_) + " particles");
+                                 std::to_string(e.counters->particles) + " particles");
     const auto& x0 = col.at("x0");
     const auto& y0 = col.at("y0");
     // owners as of the last neighbour build; the build's positions first (ghosts and pair list as it made
@@ -393,11 +439,11 @@ void Simulation::restoreParticles(const io::CheckpointReader& r) {
     for (std::size_t k = 0; k < n; ++k) {
         if (ids[k] < 0 || ids[k] >= static_cast<std::int64_t>(n))
             throw std::runtime_error(r.file().string() + ": /particles/id holds " + std::to_string(ids[k]));
-        owner[static_cast<std::size_t>(ids[k])] = exchange_->ownerOf(x0[k], y0[k]);
+        owner[static_cast<std::size_t>(ids[k])] = e.exchange->ownerOf(x0[k], y0[k]);
     }
     std::vector<std::size_t> mine;
     for (std::size_t k = 0; k < n; ++k)
-        if (owner[static_cast<std::size_t>(ids[k])] == rank_) mine.push_back(k);
+        if (owner[static_cast<std::size_t>(ids[k])] == comm_.rank()) mine.push_back(k);
     for (std::size_t k : mine) {
         dem::ParticleSpec spec;
         spec.id = ids[k];
@@ -428,7 +474,7 @@ void Simulation::restoreParticles(const io::CheckpointReader& r) {
                 hi[k] >= static_cast<std::int64_t>(n))
                 throw std::runtime_error(r.file().string() + ": /pairs holds a particle id out of range");
             if (std::min(owner[static_cast<std::size_t>(lo[k])], owner[static_cast<std::size_t>(hi[k])]) !=
-                rank_)
+                comm_.rank())
                 continue;
             Pair q;
             q.lo = lo[k];
@@ -448,22 +494,21 @@ void Simulation::restoreParticles(const io::CheckpointReader& r) {
         std::vector<dem::BrokenBond> broken;
         for (std::size_t k = 0; k < bId.size(); ++k) {
             if (bLo[k] < 0 || bLo[k] >= static_cast<std::int64_t>(n)) continue;
-            if (owner[static_cast<std::size_t>(bLo[k])] != rank_) continue;
+            if (owner[static_cast<std::size_t>(bLo[k])] != comm_.rank()) continue;
             broken.push_back({static_cast<std::int32_t>(bId[k]), bLo[k], bHi[k], bT[k], bS[k], bTime[k]});
         }
         p.restoreBrokenBonds(std::move(broken));
     }
-    exchange_->borders(p);
+    e.exchange->borders(p);
     p.buildPairs();
-    exchange_->announceReactions(p);
+    e.exchange->announceReactions(p);
     // the positions now, and the ghosts' copies of them
     for (std::size_t u = 0; u < mine.size(); ++u) {
         const std::size_t k = mine[u];
         s.x[u] = col.at("x")[k];
         s.y[u] = col.at("y")[k];
     }
-    exchange_->forward(p);
-    checkBonds();
+    e.exchange->forward(p);
 }
 
 } // namespace lbdem
