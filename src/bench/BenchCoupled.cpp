@@ -16,6 +16,7 @@
 
 #include "TimedBlocks.hpp"
 #include "lbdem/core/Log.hpp"
+#include "lbdem/coupling/SolidCoupling.hpp"
 #include "lbdem/sim/Simulation.hpp"
 
 namespace {
@@ -80,6 +81,9 @@ int main(int argc, char** argv) {
             lbdem::Simulation sim(MPI_COMM_WORLD, scene, lbdem::RunOptions{});
             sim.initialise();
             for (int k = 0; k < 20; ++k) sim.advance(); // warm-up
+            const lbdem::coupling::CouplingStats before =
+                sim.couplingStats() ? *sim.couplingStats() : lbdem::coupling::CouplingStats{};
+            const long stepsBefore = sim.step();
             const lbdem::bench::TimedBlocks blocks = lbdem::bench::timeBlocks(sim, steps, repeat);
             const double seconds = blocks.median.seconds;
             if (!particles) fluidSeconds = seconds;
@@ -103,6 +107,14 @@ int main(int argc, char** argv) {
                     particles ? sim.demSetup().particles.size() : std::size_t{0}, steps, seconds,
                     steps / seconds, cells * steps / seconds / 1e6, collide, boundaries, links, map, reduce,
                     dem, comm, particles ? seconds / fluidSeconds - 1.0 : 0.0);
+                if (const lbdem::coupling::CouplingStats* c = sim.couplingStats()) {
+                    const double n = static_cast<double>(sim.step() - stepsBefore);
+                    std::printf("# rank 0 map: %ld links, %ld solid cells; per step %.1f circles mapped again, "
+                                "%.1f columns re-marked, %.3f full maps, %.1f cells refilled\n",
+                                c->links, c->solidCells, (c->discsMoved - before.discsMoved) / n,
+                                (c->columnsRemapped - before.columnsRemapped) / n,
+                                (c->fullRemaps - before.fullRemaps) / n, (c->refilled - before.refilled) / n);
+                }
                 std::fflush(stdout);
             }
         }

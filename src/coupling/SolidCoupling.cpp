@@ -41,14 +41,13 @@ SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, con
     stats_.refilledMass.assign(owned, 0.0);
 }
 
-void SolidCoupling::addLink(int disc, int cell, int gx, int gy, int i, double q) {
-    std::vector<int>& parts = partials_[static_cast<std::size_t>(gx - frame_.x0)];
-    if (parts.empty() || parts.back() != disc) parts.push_back(disc);
-    const int nx = frame_.nx, lx = gx - frame_.x0;
+void SolidCoupling::addLink(std::vector<Link>& out, int disc, int cell, int lx, int gy, int i,
+                            double q) const {
+    const int nx = frame_.nx;
     Link l;
     l.cell = cell;
-    l.partial = static_cast<int>(parts.size()) - 1;
-    l.gx = gx;
+    l.partial = -1; // set once the column's discs are known (linkColumn)
+    l.disc = disc;
     l.gy = gy;
     l.i = static_cast<std::uint8_t>(i);
     l.q = q;
@@ -64,7 +63,7 @@ void SolidCoupling::addLink(int disc, int cell, int gx, int gy, int i, double q)
     l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < rows_ && solid_[static_cast<std::size_t>(c2)] < 0)
                    ? c2
                    : -1;
-    links_[static_cast<std::size_t>(lx)].push_back(l);
+    out.push_back(l);
 }
 
 // Per column the rows a circle covers are an interval (the chord), found from sqrt and then
@@ -218,107 +217,75 @@ void SolidCoupling::linkRows(int k, int gx, int& ylo, int& yhi) const {
     yhi = std::min(yhi, rows_ - 1);
 }
 
-// Links from the column's fluid cells into the circles, disc by disc, then rows, then directions:
-// the order of each (particle, column) force sum.
+// The links of a fluid cell: one per direction whose neighbour is solid (a particle's circle: the
+// first crossing of the ray with it; a ring: the ray leaves the circle), in direction order.
+void SolidCoupling::linkCell(std::vector<Link>& out, int lx, int y) const {
+    const int gx = frame_.x0 + lx, gy = frame_.y0 + y;
+    const int c = (lx + 1) * stride_ + y + 1;
+    if (solid_[static_cast<std::size_t>(c)] >= 0) return;
+    const int nDiscs = static_cast<int>(spans_.size());
+    for (int i = 1; i < Q; ++i) {
+        const int sy = gy + cy[i];
+        if (sy < 0 || sy >= rows_) continue;
+        const int k = solid_[static_cast<std::size_t>(c + cx[i] * stride_ + cy[i])];
+        if (k < 0) continue;
+        const Disc& d = discs_[static_cast<std::size_t>(k)];
+        const double px = gx - d.x, py = gy - d.y;
+        const double a = cx[i] * cx[i] + cy[i] * cy[i];
+        const double b = 2.0 * (cx[i] * px + cy[i] * py);
+        double q;
+        if (k < nDiscs) { // first crossing of the ray x_f + t c_i with the circle, t in (0, 1]
+            const double cc = px * px + py * py - d.r * d.r;
+            const double disc = std::max(0.0, b * b - 4.0 * a * cc);
+            q = std::clamp((-b - std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0);
+        } else { // a ring's wall: the ray leaves the circle (larger root)
+            const double cc = px * px + py * py - d.r * d.r;
+            q = std::clamp((-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * cc))) / (2.0 * a), 1e-6, 1.0);
+        }
+        addLink(out, k, c, lx, gy, i, q);
+    }
+}
+
+// The links from the column's fluid cells, rows increasing, then directions: each (particle,
+// column) force sum runs over its links in (row, direction) order, and the fill walks up the
+// column as the kernel does. Rows within one of a changed interval are built again (a link
+// depends on the cells one row and one column around it, and a change marks its columns' rows
+// two cells around it); the others keep their links. Then the column's partials: the discs with
+// links here, ascending.
 void SolidCoupling::linkColumn(int lx) {
-    const int gx = frame_.x0 + lx, Y0 = frame_.y0, rowA = Y0, rowB = Y0 + frame_.ny - 1; // this frame's rows
-    const std::vector<Rows>& dirtyRows = dirtyRows_[slot(lx)];
-    auto touchesDirty = [&](int a, int b) { // global rows [a, b] meet a changed interval
-        for (const Rows& r : dirtyRows)
-            if (r.lo + Y0 <= b && a <= r.hi + Y0) return true;
-        return false;
-    };
+    const int ny = frame_.ny;
     std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
     std::vector<int>& parts = partials_[static_cast<std::size_t>(lx)];
     stats_.links -= static_cast<long>(links.size());
-    // the column's last links, by disc: a disc whose links lie away from the changed rows keeps them
     oldLinks_.swap(links);
-    oldPartials_.swap(parts);
     links.clear();
+    std::size_t ol = 0;
+    const std::vector<Rows>& dirty = dirtyRows_[slot(lx)];
+    for (std::size_t r = 0; r < dirty.size();) { // the changed intervals, one row wider, merged
+        const int a = std::max(dirty[r].lo - 1, 0);
+        int b = std::min(dirty[r].hi + 1, ny - 1);
+        for (++r; r < dirty.size() && std::max(dirty[r].lo - 1, 0) <= b; ++r)
+            b = std::max(b, std::min(dirty[r].hi + 1, ny - 1));
+        if (a > b) continue;
+        const int ga = frame_.y0 + a, gb = frame_.y0 + b;
+        for (; ol < oldLinks_.size() && oldLinks_[ol].gy < ga; ++ol) links.push_back(oldLinks_[ol]);
+        while (ol < oldLinks_.size() && oldLinks_[ol].gy <= gb) ++ol;
+        for (int y = a; y <= b; ++y) linkCell(links, lx, y);
+    }
+    for (; ol < oldLinks_.size(); ++ol) links.push_back(oldLinks_[ol]);
+    // the partials: the discs with links in this column, ascending (particles, then rings)
     parts.clear();
-    std::size_t op = 0, ol = 0; // cursors into the old partials and links
-    for (int e = columnDiscStart_[slot(lx)]; e < columnDiscStart_[slot(lx) + 1]; ++e) {
-        const int k = columnDiscs_[static_cast<std::size_t>(e)];
-        const Disc& d = discs_[static_cast<std::size_t>(k)];
-        const Span& sp = spans_[static_cast<std::size_t>(k)];
-        const int ncol = static_cast<int>(sp.lo.size()), j = gx - sp.x0;
-        auto lo = [&](int jj) { return jj >= 0 && jj < ncol ? sp.lo[static_cast<std::size_t>(jj)] : 1; };
-        auto hi = [&](int jj) { return jj >= 0 && jj < ncol ? sp.hi[static_cast<std::size_t>(jj)] : 0; };
-        // fluid cells next to the circle: within one row of the chords of this and the
-        // neighbouring columns, outside this column's chord; in this frame's rows
-        int ylo, yhi;
-        linkRows(k, gx, ylo, yhi);
-        ylo = std::max(ylo, rowA);
-        yhi = std::min(yhi, rowB);
-        while (op < oldPartials_.size() && oldPartials_[op] < k) { // discs without links now
-            while (ol < oldLinks_.size() && oldLinks_[ol].partial == static_cast<int>(op)) ++ol;
-            ++op;
-        }
-        const bool had = op < oldPartials_.size() && oldPartials_[op] == k;
-        if (ylo <= yhi && !touchesDirty(ylo - 1, yhi + 1)) { // the links depend on rows [ylo - 1, yhi + 1]
-            if (had) {
-                parts.push_back(k);
-                for (; ol < oldLinks_.size() && oldLinks_[ol].partial == static_cast<int>(op); ++ol) {
-                    Link l = oldLinks_[ol];
-                    l.partial = static_cast<int>(parts.size()) - 1;
-                    links.push_back(l);
-                }
-                ++op;
-            }
-            continue;
-        }
-        if (had) {
-            while (ol < oldLinks_.size() && oldLinks_[ol].partial == static_cast<int>(op)) ++ol;
-            ++op;
-        }
-        for (int gy = ylo; gy <= yhi; ++gy) {
-            if (gy >= lo(j) && gy <= hi(j)) {
-                gy = hi(j);
-                continue;
-            }
-            const int c = (lx + 1) * stride_ + gy - Y0 + 1;
-            if (solid_[static_cast<std::size_t>(c)] >= 0) continue;
-            for (int i = 1; i < Q; ++i) {
-                const int sy = gy + cy[i];
-                if (sy < 0 || sy >= rows_) continue;
-                const int cs = c + cx[i] * stride_ + cy[i];
-                if (solid_[static_cast<std::size_t>(cs)] != k) continue;
-                // first crossing of the ray x_f + t c_i with the circle, t in (0, 1]
-                const double px = gx - d.x, py = gy - d.y;
-                const double a = cx[i] * cx[i] + cy[i] * cy[i];
-                const double b = 2.0 * (cx[i] * px + cy[i] * py);
-                const double cc = px * px + py * py - d.r * d.r;
-                const double disc = std::max(0.0, b * b - 4.0 * a * cc);
-                const double q = std::clamp((-b - std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0);
-                addLink(k, c, gx, gy, i, q);
-            }
-        }
+    for (const Link& l : links) {
+        int& slotOf = discSlot_[static_cast<std::size_t>(l.disc)];
+        if (slotOf >= 0) continue;
+        slotOf = 0;
+        parts.push_back(l.disc);
     }
-    // links from fluid cells inside a ring to its wall: the ray leaves the circle (larger root)
-    const int nDiscs = static_cast<int>(spans_.size());
-    for (std::size_t g = 0; g < rings_.size(); ++g) {
-        const int k = nDiscs + static_cast<int>(g);
-        const Disc& d = discs_[static_cast<std::size_t>(k)];
-        for (int gy = rowA; gy <= rowB; ++gy) {
-            const double px = gx - d.x, py = gy - d.y;
-            const double r2 = px * px + py * py;
-            if (r2 >= d.r * d.r || r2 < (d.r - 2.0) * (d.r - 2.0)) continue;
-            const int c = (lx + 1) * stride_ + gy - Y0 + 1;
-            if (solid_[static_cast<std::size_t>(c)] >= 0) continue;
-            for (int i = 1; i < Q; ++i) {
-                const int sy = gy + cy[i];
-                if (sy < 0 || sy >= rows_) continue;
-                const int cs = c + cx[i] * stride_ + cy[i];
-                if (solid_[static_cast<std::size_t>(cs)] != k) continue;
-                const double a = cx[i] * cx[i] + cy[i] * cy[i];
-                const double b = 2.0 * (cx[i] * px + cy[i] * py);
-                const double cc = r2 - d.r * d.r;
-                const double q =
-                    std::clamp((-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * cc))) / (2.0 * a), 1e-6, 1.0);
-                addLink(k, c, gx, gy, i, q);
-            }
-        }
-    }
+    std::sort(parts.begin(), parts.end());
+    for (std::size_t p = 0; p < parts.size(); ++p)
+        discSlot_[static_cast<std::size_t>(parts[p])] = static_cast<int>(p);
+    for (Link& l : links) l.partial = discSlot_[static_cast<std::size_t>(l.disc)];
+    for (const int k : parts) discSlot_[static_cast<std::size_t>(k)] = -1;
     stats_.links += static_cast<long>(links.size());
 }
 
@@ -491,6 +458,7 @@ void SolidCoupling::markAndLink(const PopulationField& f) {
             for (int c = a; c <= b; ++c)
                 columnDiscs_[static_cast<std::size_t>(fill[static_cast<std::size_t>(c)]++)] = k;
         }
+        if (discSlot_.size() != discs_.size()) discSlot_.assign(discs_.size(), -1);
         for (int column : dirtyNow_) markColumn(column - 1, f);
         for (int column : dirtyNow_)
             if (column >= 1 && column <= nx) linkColumn(column - 1);
@@ -510,37 +478,39 @@ void SolidCoupling::listPartials() {
     partialSplit_.clear();
     partialLoadStart_.clear();
     partialLoadCount_.clear();
-    partialFirstLink_.clear();
     int terms = 0;
     const bool cutsColumns = frame_.y0 > 0 || frame_.ny < rows_; // a block (a strip holds whole columns)
+    std::vector<int>& count = scratch_;                          // links per partial of a column (blocks)
     for (int lx = 0; lx < nx; ++lx) {
         partialOffset_[static_cast<std::size_t>(lx)] = static_cast<int>(forces_.size());
-        const std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
         const int gx = frame_.x0 + lx;
+        const std::vector<int>& parts = partials_[static_cast<std::size_t>(lx)];
         std::uint8_t anySplit = 0;
-        std::size_t l = 0;
-        for (int k : partials_[static_cast<std::size_t>(lx)]) {
+        if (cutsColumns) {
+            count.assign(parts.size(), 0);
+            for (const Link& l : links_[static_cast<std::size_t>(lx)])
+                ++count[static_cast<std::size_t>(l.partial)];
+        }
+        for (std::size_t part = 0; part < parts.size(); ++part) {
+            const int k = parts[part];
             const std::int64_t id = discs_[static_cast<std::size_t>(k)].id;
             forces_.push_back({id, gx, id < 0 ? -1 : k, 0.0, 0.0, 0.0});
             partialDisc_.push_back(k);
-            const int part =
-                static_cast<int>(partialDisc_.size()) - 1 - partialOffset_[static_cast<std::size_t>(lx)];
-            const std::size_t first = l;
-            while (cutsColumns && l < links.size() && links[l].partial == part) ++l; // its links (blocks)
             int ylo = 0, yhi = -1;
             if (id >= 0 && cutsColumns) linkRows(k, gx, ylo, yhi);
             const std::uint8_t split =
                 id >= 0 && cutsColumns && (ylo < frame_.y0 || yhi >= frame_.y0 + frame_.ny);
             anySplit |= split;
             partialSplit_.push_back(split);
-            partialFirstLink_.push_back(static_cast<int>(first));
             partialLoadStart_.push_back(terms);
-            partialLoadCount_.push_back(split ? static_cast<int>(l - first) : 0);
-            if (split) terms += static_cast<int>(l - first);
+            const int n = split ? count[part] : 0;
+            partialLoadCount_.push_back(n);
+            terms += n;
         }
         columnSplit_[static_cast<std::size_t>(lx)] = anySplit;
     }
     partialOffset_[static_cast<std::size_t>(nx)] = static_cast<int>(forces_.size());
+    partialTermsDone_.resize(forces_.size());
     linkLoads_.resize(static_cast<std::size_t>(terms));
 }
 
@@ -573,7 +543,11 @@ void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cel
 
 template <bool Record> void SolidCoupling::fillColumnT(PopulationField& f, int lx) {
     const int stride = stride_;
+    const int gx = frame_.x0 + lx;
     const int offset = partialOffset_[static_cast<std::size_t>(lx)];
+    if constexpr (Record) // each split partial's terms in its links' order
+        for (int p = offset; p < partialOffset_[static_cast<std::size_t>(lx) + 1]; ++p)
+            partialTermsDone_[static_cast<std::size_t>(p)] = 0;
     const std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
     const std::size_t n = links.size();
     constexpr std::size_t kAhead = 12; // the populations a link reads are rarely in cache: prefetch
@@ -589,7 +563,7 @@ template <bool Record> void SolidCoupling::fillColumnT(PopulationField& f, int l
         const int partial = offset + l.partial;
         const Disc& d = discs_[static_cast<std::size_t>(partialDisc_[static_cast<std::size_t>(partial)])];
         // wall point relative to the centre, and the wall velocity there
-        const double rx = l.gx - d.x + l.q * cx[i], ry = l.gy - d.y + l.q * cy[i];
+        const double rx = gx - d.x + l.q * cx[i], ry = l.gy - d.y + l.q * cy[i];
         const double uwx = d.ux - d.w * ry, uwy = d.uy + d.w * rx;
         const double fi = f.dir(i)[l.cell];
         // 2 w rho0 (c_o . u_w) / c_s^2; none from a pinched cell (see the header)
@@ -616,8 +590,8 @@ template <bool Record> void SolidCoupling::fillColumnT(PopulationField& f, int l
         if constexpr (Record) { // a split partial's terms, for the owner's sum in row order
             const std::size_t p = static_cast<std::size_t>(partial);
             if (partialSplit_[p])
-                linkLoads_[static_cast<std::size_t>(partialLoadStart_[p]) + k -
-                           static_cast<std::size_t>(partialFirstLink_[p])] = {fx, fy, t};
+                linkLoads_[static_cast<std::size_t>(partialLoadStart_[p] + partialTermsDone_[p]++)] = {fx, fy,
+                                                                                                       t};
         }
     }
 }

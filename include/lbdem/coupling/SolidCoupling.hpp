@@ -186,7 +186,8 @@ private:
         int cell;             // fluid cell x_f
         int second;           // x_f - c_i, or -1 if not a fluid cell (fallback: half-way bounce-back)
         int partial;          // this link's (particle, column): index into its column's partials
-        int gx, gy;           // global column and row of x_f
+        int disc;             // the disc (or ring) of the solid cell x_f + c_i
+        int gy;               // global row of x_f
         std::uint8_t i;       // direction from x_f into the solid
         std::uint8_t pinched; // x_f has no fluid neighbour on both sides along x or along y
         double q;             // wall distance along the link, (0, 1]
@@ -224,9 +225,10 @@ private:
     /// Marks the column lx in [-1, nx] afresh, books its covered cells and schedules its refills.
     void markColumn(int lx, const PopulationField& f);
     void markRows(int lx, int y0, int y1, const PopulationField& f); // one interval of it (local rows)
-    /// Rebuilds the links that start in local column lx in [0, nx).
+    /// Rebuilds the links that start in local column lx in [0, nx), in its changed rows.
     void linkColumn(int lx);
-    void addLink(int disc, int cell, int gx, int gy, int i, double q);
+    void linkCell(std::vector<Link>& out, int lx, int y) const; // the links of cell (lx, y)
+    void addLink(std::vector<Link>& out, int disc, int cell, int lx, int gy, int i, double q) const;
     /// Global columns [gxa, gxb] (clipped to [-1, nx]) and global rows [ya, yb] (clipped to the
     /// frame's rows and ghost rows within the domain) to map again.
     void dirtyRange(int gxa, int gxb, int ya, int yb);
@@ -259,9 +261,9 @@ private:
     std::vector<std::vector<Rows>> dirtyRows_;    // per column: the rows to map again now (sorted, disjoint)
     std::vector<std::vector<Rows>> previousRows_; // and those of the last map
     std::vector<Link> oldLinks_;                  // scratch: a column's last links
-    std::vector<int> oldPartials_;
     std::vector<int> columnDiscStart_, columnDiscs_; // CSR: discs whose span meets column lx + 1
-    std::vector<std::vector<Link>> links_;           // per local column, order: disc, row, direction
+    std::vector<std::vector<Link>> links_;           // per local column, order: row, direction
+    std::vector<int> discSlot_;                      // scratch of linkColumn: per disc, -1 or its partial
     std::vector<std::vector<int>> partials_;         // per local column: the disc of each partial
     std::vector<int> partialOffset_;                 // per local column: its first entry in forces_
     std::vector<int> partialDisc_;                   // disc of each entry of forces_
@@ -269,7 +271,7 @@ private:
     std::vector<int> scratch_;
     std::vector<ColumnForce> forces_;        // column-major: per column, its partials
     std::vector<std::uint8_t> partialSplit_; // per entry of forces_ (blocks)
-    std::vector<int> partialLoadStart_, partialLoadCount_, partialFirstLink_; // per entry of forces_
+    std::vector<int> partialLoadStart_, partialLoadCount_, partialTermsDone_; // per entry of forces_
     std::vector<std::uint8_t> columnSplit_; // per local column: has a split partial
     std::vector<LinkLoad> linkLoads_;       // the terms of the split partials' links
     CouplingStats stats_;
