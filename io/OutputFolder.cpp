@@ -91,7 +91,7 @@ std::string key(const fs::path& dir) {
 
 bool isOutputName(const std::string& name) {
     static const std::regex re(
-        R"((snapshot_\d+(_unstable)?\.(h5|xmf)|checkpoint_\d+\.h5|series\.(csv|xmf)|particles\.xmf|bonds\.xmf|run\.json|lbdem_files\.txt)(\.tmp|\.part)?)");
+        R"((snapshot_\d+(_unstable)?\.(h5|xmf)|checkpoint_\d+\.h5|series\.(csv|xmf)|track\.csv|particles\.xmf|bonds\.xmf|run\.json|lbdem_files\.txt)(\.tmp|\.part)?)");
     return std::regex_match(name, re);
 }
 

@@ -66,6 +66,9 @@ add_test(NAME mpi.restart
 add_test(NAME mpi.watchdog
          COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/watchdog.py
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/watchdog)
+add_test(NAME mpi.track
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/track.py --lbdem $<TARGET_FILE:lbdem>
+                 --mpirun ${LBDEM_MPIRUN} --cases ${PROJECT_SOURCE_DIR}/cases --work ${CMAKE_CURRENT_BINARY_DIR}/track)
 add_test(NAME mpi.balance
          COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/balance.py
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/balance)

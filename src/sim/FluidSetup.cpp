@@ -243,6 +243,7 @@ void readRunSetup(const Scene& scene, FluidSetup& s) {
     };
     s.output.snapshotEvery = stepsOf("snapshot_interval", 0.0);
     s.output.seriesEvery = std::max(1L, stepsOf("series_interval", s.endTime / 100.0));
+    s.output.trackEvery = stepsOf("track_interval", 0.0);
     if (s.fluid)
         s.output.fields = out.choiceList("fields", {"rho", "ux", "uy"}, {"rho", "ux", "uy", "pressure"});
 }
@@ -259,7 +260,10 @@ std::string FluidSetup::summary(int ranks, std::size_t bytesPerRank) const {
       << ", Mach " << mach << " (limit " << machLimit << ")\n"
       << "  run            " << steps << " steps, " << endTime << " s\n"
       << "  output         " << (output.enabled ? "on" : "off") << ", snapshot every " << output.snapshotEvery
-      << " steps, series every " << output.seriesEvery << " steps\n"
+      << " steps, series every " << output.seriesEvery << " steps"
+      << (output.trackEvery > 0 ? log::cat(", tracked grains every ", output.trackEvery, " steps")
+                                : std::string())
+      << "\n"
       << "  memory/rank    " << bytesPerRank / 1.0e6 << " MB on " << ranks << " rank(s)\n";
     return o.str();
 }

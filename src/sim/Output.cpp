@@ -30,7 +30,8 @@ void Output::open(long restartStep) {
     const bool continuing = restartStep >= 0 && fs::exists(options_.outDir, ec) &&
                             fs::equivalent(restartDir, options_.outDir, ec);
     const std::vector<std::string> cols = seriesColumns();
-    std::vector<std::string> keptRows;
+    const bool tracking = config_.fluid.output.trackEvery > 0 && !config_.dem.track.empty();
+    std::vector<std::string> keptRows, keptTrackRows;
     std::string problem;
     int failure = 0; // 1 bad input, 2 output failure
     if (comm_.rank() == 0) {
@@ -38,6 +39,10 @@ void Output::open(long restartStep) {
             if (restartStep >= 0) {
                 try {
                     keptRows = io::readSeriesRows(restartDir / "series.csv", cols, restartStep);
+                    std::error_code missing;
+                    if (tracking && fs::exists(restartDir / "track.csv", missing)) // output.* may change
+                        keptTrackRows =
+                            io::readSeriesRows(restartDir / "track.csv", trackColumns(), restartStep);
                 } catch (const std::invalid_argument& e) {
                     throw std::invalid_argument(std::string("--restart: ") + e.what());
                 }
@@ -75,6 +80,10 @@ void Output::open(long restartStep) {
         io::recordOutput(options_.outDir,
                          {io::kManifestName, "run.json", "run.json.tmp", "series.csv", "series.csv.part"});
         series_ = io::SeriesWriter(options_.outDir / "series.csv", cols, keptRows);
+        if (tracking) {
+            io::recordOutput(options_.outDir, {"track.csv", "track.csv.part"});
+            track_ = io::SeriesWriter(options_.outDir / "track.csv", trackColumns(), keptTrackRows);
+        }
     }
     continuing_ = continuing;
 }
@@ -86,6 +95,17 @@ std::vector<std::string> Output::seriesColumns() const {
     if (config_.fluid.fluid) add(series::kFluid);
     if (config_.coupled) add(series::kCoupling);
     if (config_.dem.enabled) add(series::kParticles);
+    if (config_.fluid.output.trackEvery == 0) addTracked(cols);
+    return cols;
+}
+
+std::vector<std::string> Output::trackColumns() const {
+    std::vector<std::string> cols(series::kTime.begin(), series::kTime.end());
+    addTracked(cols);
+    return cols;
+}
+
+void Output::addTracked(std::vector<std::string>& cols) const {
     for (std::int64_t id : config_.dem.track) {
         std::string p = "p";
         p.append(std::to_string(id)).push_back('_');
@@ -93,7 +113,6 @@ std::vector<std::string> Output::seriesColumns() const {
         if (config_.fluid.fluid)
             for (const char* q : series::kTrackedFluid) cols.push_back(p + q);
     }
-    return cols;
 }
 
 fs::path Output::snapshot(const Engines& e, const Fields& f, const std::string& tag) {
@@ -138,8 +157,13 @@ void Output::seriesRow(const std::vector<double>& row) {
     series_.row(row);
 }
 
+void Output::trackRow(const std::vector<double>& row) {
+    track_.row(row);
+}
+
 void Output::closeSeries() {
     series_.close();
+    track_.close();
 }
 
 void Output::runJson(const std::string& status, const Engines& e, const RunFacts& facts,

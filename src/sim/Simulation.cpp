@@ -375,10 +375,21 @@ void Simulation::writeSeriesRow() {
             {d.kinetic, static_cast<double>(d.intactBonds), static_cast<double>(d.brokenBonds),
              static_cast<double>(d.eroded), d.erodedMassFraction, d.maxOverlap,
              static_cast<double>(counters_.neighbourBuilds)});
-        const auto tracked = trackedState();
-        row.insert(row.end(), tracked.begin(), tracked.end());
+        if (setup_.output.trackEvery == 0) {
+            const auto tracked = trackedState();
+            row.insert(row.end(), tracked.begin(), tracked.end());
+        }
     }
     output_.seriesRow(row);
+}
+
+void Simulation::writeTrackRow() {
+    if (!particles_ || dem_.track.empty() || !output_.enabled()) return; // costs nothing then
+    ScopedStage t(timers_, Stage::Diagnostics);
+    std::vector<double> row{time(), static_cast<double>(counters_.step)};
+    const auto tracked = trackedState(); // one small reduction
+    row.insert(row.end(), tracked.begin(), tracked.end());
+    output_.trackRow(row);
 }
 
 Engines Simulation::engines() {
@@ -413,6 +424,7 @@ RunStats Simulation::run() {
     writeRunJson("running", nullptr);
     const long total = setup_.steps;
     const long seriesEvery = setup_.output.seriesEvery;
+    const long trackEvery = setup_.output.trackEvery;
     const long snapEvery = setup_.output.snapshotEvery;
     RunStats stats;
     stats.massInitial = counters_.massInitial;
@@ -420,6 +432,7 @@ RunStats Simulation::run() {
         if (config_.watchdog.everySteps > 0) checkWatchdog(); // the initial state too
         writeSnapshot();
         writeSeriesRow();
+        if (trackEvery > 0) writeTrackRow();
     }
     // checkpoints need an output folder; the stop signals (lbdem/core/Signals.hpp) and the wall
     // clock are polled together every kPoll steps, and before the first (a signal that came during
@@ -470,6 +483,7 @@ RunStats Simulation::run() {
                 stats.stoppedEarly = true;
             }
             if (counters_.step % seriesEvery == 0 || last) writeSeriesRow();
+            if (trackEvery > 0 && (counters_.step % trackEvery == 0 || last)) writeTrackRow();
             if ((snapEvery > 0 && counters_.step % snapEvery == 0) || last) writeSnapshot();
             const double now = wallSeconds();
             bool due =

@@ -17,6 +17,7 @@ struct OutputSetup {
     bool enabled = true;
     long snapshotEvery = 0; // steps; 0: first and last only
     long seriesEvery = 1;   // steps (the scene default is 1/100 of the run)
+    long trackEvery = 0;    // steps between track.csv rows (output.track); 0: tracked values in series.csv
     std::vector<std::string> fields{"rho", "ux", "uy"};
 };
 

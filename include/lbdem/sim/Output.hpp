@@ -38,8 +38,11 @@ public:
     void open(long restartStep);
     /// Files are written (an output folder is open).
     bool enabled() const { return static_cast<bool>(snapshots_); }
-    /// series.csv's header, by the groups of src/sim/SeriesColumns.hpp.
+    /// series.csv's header, by the groups of src/sim/SeriesColumns.hpp (the tracked grains' values
+    /// too, unless output.track_interval gives them a file of their own).
     std::vector<std::string> seriesColumns() const;
+    /// track.csv's header (output.track_interval > 0): time, step and the tracked grains' values.
+    std::vector<std::string> trackColumns() const;
 
     /// The global fields, this rank's part (SI units, row-major over Engines::fieldBoxes()).
     struct Fields {
@@ -51,6 +54,7 @@ public:
     /// snapshots up to this step stay in the XDMF series.
     void restarted(const Engines& e, const std::filesystem::path& file);
     void seriesRow(const std::vector<double>& row); // rank 0 writes
+    void trackRow(const std::vector<double>& row);  // rank 0 writes
     void closeSeries();
     /// particles.bed_output: the grains at rest, centres above particles.trim_height removed,
     /// renumbered 0..N-1 in the order of their old ids (collective).
@@ -66,12 +70,14 @@ public:
 
 private:
     std::vector<io::TableSlab> particleTables(const Engines& e);
+    void addTracked(std::vector<std::string>& cols) const; // p<id>_x, ... of output.track
 
     const Config& config_;
     const Comm& comm_;
     const RunOptions& options_;
     std::unique_ptr<io::SnapshotWriter> snapshots_;
     io::SeriesWriter series_;
+    io::SeriesWriter track_;  // output.track_interval > 0
     bool continuing_ = false; // restarted into the checkpoint's own folder
     std::filesystem::path restartedFrom_;
     long restartStep_ = -1;

@@ -105,6 +105,8 @@ private:
     void localFields();
     std::filesystem::path writeSnapshot(const std::string& tag = "");
     void writeSeriesRow();
+    /// A track.csv row (output.track_interval): the tracked grains' values, nothing global.
+    void writeTrackRow();
     void writeRunJson(const std::string& status, const RunStats* stats);
     /// The view of this rank's engines and the counters the parts read and write.
     Engines engines();
