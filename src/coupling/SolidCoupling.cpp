@@ -261,6 +261,18 @@ void SolidCoupling::linkColumn(int lx) {
     links.clear();
     std::size_t ol = 0;
     const std::vector<Rows>& dirty = dirtyRows_[slot(lx)];
+    // the rows where a fluid cell can have a solid neighbour: the link rows of the circles that
+    // meet this column or its neighbours (every row with a ring)
+    const int gx = frame_.x0 + lx, Y0 = frame_.y0;
+    nearRows_.assign(static_cast<std::size_t>(ny), rings_.empty() ? 0 : 1);
+    if (rings_.empty())
+        for (int e = columnDiscStart_[slot(lx)]; e < columnDiscStart_[slot(lx) + 1]; ++e) {
+            int ylo, yhi;
+            linkRows(columnDiscs_[static_cast<std::size_t>(e)], gx, ylo, yhi);
+            ylo = std::max(ylo - Y0, 0);
+            yhi = std::min(yhi - Y0, ny - 1);
+            if (ylo <= yhi) std::fill(nearRows_.begin() + ylo, nearRows_.begin() + yhi + 1, std::uint8_t{1});
+        }
     for (std::size_t r = 0; r < dirty.size();) { // the changed intervals, one row wider, merged
         const int a = std::max(dirty[r].lo - 1, 0);
         int b = std::min(dirty[r].hi + 1, ny - 1);
@@ -270,7 +282,8 @@ void SolidCoupling::linkColumn(int lx) {
         const int ga = frame_.y0 + a, gb = frame_.y0 + b;
         for (; ol < oldLinks_.size() && oldLinks_[ol].gy < ga; ++ol) links.push_back(oldLinks_[ol]);
         while (ol < oldLinks_.size() && oldLinks_[ol].gy <= gb) ++ol;
-        for (int y = a; y <= b; ++y) linkCell(links, lx, y);
+        for (int y = a; y <= b; ++y)
+            if (nearRows_[static_cast<std::size_t>(y)]) linkCell(links, lx, y);
     }
     for (; ol < oldLinks_.size(); ++ol) links.push_back(oldLinks_[ol]);
     // the partials: the discs with links in this column, ascending (particles, then rings)

@@ -264,6 +264,7 @@ private:
     std::vector<int> columnDiscStart_, columnDiscs_; // CSR: discs whose span meets column lx + 1
     std::vector<std::vector<Link>> links_;           // per local column, order: row, direction
     std::vector<int> discSlot_;                      // scratch of linkColumn: per disc, -1 or its partial
+    std::vector<std::uint8_t> nearRows_;             // scratch of linkColumn: per local row, near a circle
     std::vector<std::vector<int>> partials_;         // per local column: the disc of each partial
     std::vector<int> partialOffset_;                 // per local column: its first entry in forces_
     std::vector<int> partialDisc_;                   // disc of each entry of forces_
