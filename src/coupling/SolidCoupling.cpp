@@ -302,7 +302,7 @@ void SolidCoupling::linkColumn(int lx) {
     stats_.links += static_cast<long>(links.size());
 }
 
-void SolidCoupling::restore(const dem::ParticleStore& p, const PopulationField& f, long layout,
+void SolidCoupling::restore(dem::ParticleStore& p, const PopulationField& f, long layout,
                             const std::vector<MappedDisc>& discs, const std::vector<double>& coveredMass,
                             const std::vector<double>& refilledMass) {
     if (static_cast<int>(discs.size()) != p.size() || stats_.remaps != 0 ||
@@ -319,62 +319,67 @@ void SolidCoupling::restore(const dem::ParticleStore& p, const PopulationField& 
 // The map in four steps: the discs where the particles are (or where they were mapped, within the
 // tolerance), the columns that must be mapped again, those columns marked (solid cells, covered
 // mass, refills) and their links rebuilt, then the step's per-(particle, column) partials.
-void SolidCoupling::remap(const dem::ParticleStore& p, const PopulationField& f, long layout) {
+void SolidCoupling::remap(dem::ParticleStore& p, const PopulationField& f, long layout) {
     const int n = p.size();
     ++stats_.remaps;
-    // a full map after every change of the store's layout (a neighbour build: the same steps at
-    // any rank count); in between, the particles keep their local indices
-    const bool full = layout != mappedLayout_ || stats_.remaps == 1;
-    if (!full) {
+    // the first map is made afresh; after a change of the store's layout (a neighbour build:
+    // migration, new ghosts, a new order) the map is carried over to the new local indices by id
+    // and only the circles that moved, came or went are mapped again
+    const bool full = stats_.remaps == 1;
+    const bool relayout = !full && layout != mappedLayout_;
+    if (!full && !relayout) {
         bool same = static_cast<int>(mappedIds_.size()) == n;
         for (int k = 0; k < n && same; ++k) same = mappedIds_[static_cast<std::size_t>(k)] == p.id[k];
         if (!same)
             throw std::logic_error("SolidCoupling::remap: the particle store changed without a new layout");
     }
     mappedLayout_ = layout;
-    placeDiscs(p, full);
-    findDirtyColumns(p, full);
+    if (relayout) {
+        carryOver(p);
+    } else {
+        placeDiscs(p, full);
+        findDirtyColumns(p, full);
+    }
     markAndLink(f);
     listPartials();
 }
 
-void SolidCoupling::placeDiscs(const dem::ParticleStore& p, bool full) {
-    const int n = p.size();
-    // the discs in global lattice coordinates (cell centres at integers) and lattice units; a
-    // circle stays where it was last mapped until its centre has moved more than the tolerance.
-    // The last map's discs give the wall velocity of the cells they uncover.
-    previousDiscs_.swap(discs_);
-    discs_.resize(static_cast<std::size_t>(n));
-    const double toLattice = units_.velocityToLattice(1.0), tol2 = tolerance_ * tolerance_;
-    if (full) { // every disc now; the candidates are chosen below
-        candidates_.resize(static_cast<std::size_t>(n));
-        for (int k = 0; k < n; ++k) candidates_[static_cast<std::size_t>(k)] = k;
-    }
-    for (int k : candidates_) {
-        Disc& d = discs_[static_cast<std::size_t>(k)];
-        d.x = units_.positionToLattice(p.x[k]);
-        d.y = units_.positionToLattice(p.y[k]);
-        d.r = units_.lengthToLattice(ratio_ * p.r[k]);
-        d.ux = p.vx[k] * toLattice;
-        d.uy = p.vy[k] * toLattice;
-        d.w = units_.angularVelocityToLattice(p.w[k]);
-        d.id = p.id[k];
-        if (restoring_) {
-            const MappedDisc& m = (*restoring_)[static_cast<std::size_t>(k)];
-            d.x = m.x;
-            d.y = m.y;
-            d.ux = m.ux;
-            d.uy = m.uy;
-            d.w = m.w;
-        }
-        if (full) continue;
-        const Disc& o = previousDiscs_[static_cast<std::size_t>(k)];
-        const double ex = d.x - o.x, ey = d.y - o.y;
-        if (ex * ex + ey * ey <= tol2 && d.r == o.r) {
-            d.x = o.x;
-            d.y = o.y;
+SolidCoupling::Disc SolidCoupling::placed(dem::ParticleStore& p, int k) const {
+    // global lattice coordinates (cell centres at integers) and lattice units. The circle stays
+    // where it was last placed until the centre has moved more than the tolerance; that place
+    // travels with the grain in the store (mapX, mapY: migration and ghosts carry it at every
+    // neighbour build), so every rank, at any rank count and across layouts, places it alike
+    const double toLattice = units_.velocityToLattice(1.0);
+    Disc d;
+    d.x = units_.positionToLattice(p.x[k]);
+    d.y = units_.positionToLattice(p.y[k]);
+    d.r = units_.lengthToLattice(ratio_ * p.r[k]);
+    d.ux = p.vx[k] * toLattice;
+    d.uy = p.vy[k] * toLattice;
+    d.w = units_.angularVelocityToLattice(p.w[k]);
+    d.id = p.id[k];
+    const double hx = p.mapX[k], hy = p.mapY[k];
+    if (std::isfinite(hx) && std::isfinite(hy)) {
+        const double ex = d.x - hx, ey = d.y - hy;
+        if (ex * ex + ey * ey <= tolerance_ * tolerance_) {
+            d.x = hx;
+            d.y = hy;
         }
     }
+    if (restoring_) {
+        const MappedDisc& m = (*restoring_)[static_cast<std::size_t>(k)];
+        d.x = m.x;
+        d.y = m.y;
+        d.ux = m.ux;
+        d.uy = m.uy;
+        d.w = m.w;
+    }
+    p.mapX[k] = d.x;
+    p.mapY[k] = d.y;
+    return d;
+}
+
+void SolidCoupling::placeRings() {
     // fixed rings (solid outside a circle) as pseudo discs after the particles, ids -1, -2, ...
     for (std::size_t g = 0; g < rings_.size(); ++g)
         discs_.push_back({units_.positionToLattice(rings_[g][0]), units_.positionToLattice(rings_[g][1]),
@@ -382,10 +387,132 @@ void SolidCoupling::placeDiscs(const dem::ParticleStore& p, bool full) {
                           -1 - static_cast<std::int64_t>(g)});
 }
 
+void SolidCoupling::placeDiscs(dem::ParticleStore& p, bool full) {
+    const int n = p.size();
+    // the discs where the particles are; the last map's discs give the wall velocity of the
+    // cells they uncover
+    previousDiscs_.swap(discs_);
+    discs_.resize(static_cast<std::size_t>(n));
+    if (full) { // every disc now; the candidates are chosen below
+        candidates_.resize(static_cast<std::size_t>(n));
+        for (int k = 0; k < n; ++k) candidates_[static_cast<std::size_t>(k)] = k;
+    }
+    for (int k : candidates_) discs_[static_cast<std::size_t>(k)] = placed(p, k);
+    placeRings();
+}
+
+void SolidCoupling::chooseCandidates(int n) {
+    // a block looks only at the discs that can reach it before the next layout (they move less
+    // than the margin in between); without a margin at all
+    seen_.assign(static_cast<std::size_t>(n), 1);
+    candidates_.resize(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) candidates_[static_cast<std::size_t>(k)] = k;
+    if (margin_ < 0.0) return;
+    candidates_.clear();
+    for (int k = 0; k < n; ++k) {
+        const Disc& d = discs_[static_cast<std::size_t>(k)];
+        const double reach = d.r + 3.0 + margin_;
+        const bool near = d.x + reach >= frame_.x0 - 1 && d.x - reach <= frame_.x0 + frame_.nx &&
+                          d.y + reach >= frame_.y0 + rowLo_ && d.y - reach <= frame_.y0 + rowHi_;
+        seen_[static_cast<std::size_t>(k)] = near;
+        if (near) candidates_.push_back(k);
+    }
+}
+
+void SolidCoupling::movedDisc(int k) {
+    ++stats_.discsMoved;
+    // the load balance counts the map's work where the circle is
+    const Disc& d = discs_[static_cast<std::size_t>(k)];
+    const int lx = static_cast<int>(std::lround(d.x)) - frame_.x0;
+    const int ly = static_cast<int>(std::lround(d.y)) - frame_.y0;
+    if (lx >= 0 && lx < frame_.nx) movedPerColumn_[static_cast<std::size_t>(lx)] += 1.0;
+    if (lx >= 0 && lx < frame_.nx && ly >= 0 && ly < frame_.ny) movedInFrame_ += 1.0;
+}
+
+// A new layout: the same particles (most of them) under new local indices. The last map's discs,
+// spans, solid cells, links and partials are renumbered by id; a particle no longer among this
+// frame's candidates keeps its old disc after the rings (previousDiscs_, for the refill of the
+// cells it uncovers) until its place is marked again; then the circles that moved, came or went
+// are marked as in any step. The result is the map built afresh (TestSolidCoupling).
+void SolidCoupling::carryOver(dem::ParticleStore& p) {
+    const int n = p.size(), nOld = static_cast<int>(mappedIds_.size());
+    const int rings = static_cast<int>(rings_.size());
+    std::vector<Disc> old;
+    old.swap(discs_);
+    std::vector<Span> oldSpans;
+    oldSpans.swap(spans_);
+    std::vector<std::uint8_t> oldSeen;
+    oldSeen.swap(seen_);
+    // the old index of each id (the last map's candidates only: the others had no disc here)
+    std::int64_t maxId = 0;
+    for (int k = 0; k < n; ++k) maxId = std::max(maxId, p.id[k]);
+    for (int o = 0; o < nOld; ++o) maxId = std::max(maxId, mappedIds_[static_cast<std::size_t>(o)]);
+    oldIndexOfId_.assign(static_cast<std::size_t>(maxId) + 1, -1);
+    for (int o = 0; o < nOld; ++o)
+        if (oldSeen[static_cast<std::size_t>(o)])
+            oldIndexOfId_[static_cast<std::size_t>(mappedIds_[static_cast<std::size_t>(o)])] = o;
+    // the discs now, and this frame's candidates among them
+    discs_.resize(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) discs_[static_cast<std::size_t>(k)] = placed(p, k);
+    placeRings();
+    chooseCandidates(n);
+    // old index -> new index; the last map's discs in the new numbering, those gone after the rings
+    renumber_.assign(static_cast<std::size_t>(nOld + rings), -1);
+    previousDiscs_.assign(static_cast<std::size_t>(n + rings), Disc{});
+    std::vector<int> from(static_cast<std::size_t>(n), -1);
+    for (int k : candidates_) {
+        const int o = oldIndexOfId_[static_cast<std::size_t>(p.id[k])];
+        if (o < 0) continue;
+        from[static_cast<std::size_t>(k)] = o;
+        renumber_[static_cast<std::size_t>(o)] = k;
+        previousDiscs_[static_cast<std::size_t>(k)] = old[static_cast<std::size_t>(o)];
+    }
+    for (int g = 0; g < rings; ++g) {
+        renumber_[static_cast<std::size_t>(nOld + g)] = n + g;
+        previousDiscs_[static_cast<std::size_t>(n + g)] = old[static_cast<std::size_t>(nOld + g)];
+    }
+    std::vector<int> gone;
+    for (int o = 0; o < nOld; ++o)
+        if (oldSeen[static_cast<std::size_t>(o)] && renumber_[static_cast<std::size_t>(o)] < 0) {
+            renumber_[static_cast<std::size_t>(o)] = static_cast<int>(previousDiscs_.size());
+            previousDiscs_.push_back(old[static_cast<std::size_t>(o)]);
+            gone.push_back(o);
+        }
+    for (int& owner : solid_)
+        if (owner >= 0) owner = renumber_[static_cast<std::size_t>(owner)];
+    for (std::size_t lx = 0; lx < links_.size(); ++lx) {
+        for (Link& l : links_[lx]) l.disc = renumber_[static_cast<std::size_t>(l.disc)];
+        for (int& k : partials_[lx]) k = renumber_[static_cast<std::size_t>(k)];
+    }
+    // the columns to mark again: around the circles that moved, came or went
+    for (int c : dirtyBefore_) dirty_[static_cast<std::size_t>(c)] = 0;
+    dirtyNow_.clear();
+    spans_.resize(static_cast<std::size_t>(n));
+    for (int k : candidates_) {
+        const int o = from[static_cast<std::size_t>(k)];
+        const Disc& d = discs_[static_cast<std::size_t>(k)];
+        if (o >= 0) {
+            const Disc& b = old[static_cast<std::size_t>(o)];
+            if (b.x == d.x && b.y == d.y && b.r == d.r) {
+                spans_[static_cast<std::size_t>(k)] = std::move(oldSpans[static_cast<std::size_t>(o)]);
+                continue;
+            }
+            dirtyDisc(b, oldSpans[static_cast<std::size_t>(o)]); // its old place
+        }
+        movedDisc(k);
+        computeSpan(k);
+        dirtyDisc(d, spans_[static_cast<std::size_t>(k)]); // and the new one
+    }
+    for (int o : gone) dirtyDisc(old[static_cast<std::size_t>(o)], oldSpans[static_cast<std::size_t>(o)]);
+    std::sort(dirtyNow_.begin(), dirtyNow_.end());
+    stats_.columnsRemapped += static_cast<long>(dirtyNow_.size());
+    mappedIds_.assign(p.id.begin(), p.id.begin() + n);
+}
+
 void SolidCoupling::findDirtyColumns(const dem::ParticleStore& p, bool full) {
     const int nx = frame_.nx;
     const int n = p.size();
-    // which columns to map again: all after a new layout, else those around the discs that moved
+    // which columns to map again: all the first time, else those around the discs that moved
     // (old and new place, one more column for the links)
     for (int lx : dirtyBefore_) dirty_[static_cast<std::size_t>(lx)] = 0;
     dirtyNow_.clear();
@@ -395,32 +522,13 @@ void SolidCoupling::findDirtyColumns(const dem::ParticleStore& p, bool full) {
         spans_.resize(static_cast<std::size_t>(n));
         for (int k = 0; k < n; ++k) computeSpan(k);
         dirtyRange(frame_.x0 - 1, frame_.x0 + nx, frame_.y0 + rowLo_, frame_.y0 + rowHi_);
-        // a block looks only at the discs that can reach it before the next layout (they move
-        // less than the margin in between); without a margin at all
-        seen_.assign(static_cast<std::size_t>(n), 1);
-        if (margin_ >= 0.0) {
-            candidates_.clear();
-            for (int k = 0; k < n; ++k) {
-                const Disc& d = discs_[static_cast<std::size_t>(k)];
-                const double reach = d.r + 3.0 + margin_;
-                const bool near = d.x + reach >= frame_.x0 - 1 && d.x - reach <= frame_.x0 + nx &&
-                                  d.y + reach >= frame_.y0 + rowLo_ && d.y - reach <= frame_.y0 + rowHi_;
-                seen_[static_cast<std::size_t>(k)] = near;
-                if (near) candidates_.push_back(k);
-            }
-        }
+        chooseCandidates(n);
     } else {
         for (int k : candidates_) {
             const Disc& d = discs_[static_cast<std::size_t>(k)];
             const Disc& o = previousDiscs_[static_cast<std::size_t>(k)];
             if (d.x == o.x && d.y == o.y && d.r == o.r) continue;
-            ++stats_.discsMoved;
-            { // the load balance counts the map's work where the circle is
-                const int lx = static_cast<int>(std::lround(d.x)) - frame_.x0;
-                const int ly = static_cast<int>(std::lround(d.y)) - frame_.y0;
-                if (lx >= 0 && lx < nx) movedPerColumn_[static_cast<std::size_t>(lx)] += 1.0;
-                if (lx >= 0 && lx < nx && ly >= 0 && ly < frame_.ny) movedInFrame_ += 1.0;
-            }
+            movedDisc(k);
             dirtyDisc(o,
                       spans_[static_cast<std::size_t>(k)]); // its old place (the span is still the old one)
             computeSpan(k);
@@ -471,7 +579,9 @@ void SolidCoupling::markAndLink(const PopulationField& f) {
             for (int c = a; c <= b; ++c)
                 columnDiscs_[static_cast<std::size_t>(fill[static_cast<std::size_t>(c)]++)] = k;
         }
-        if (discSlot_.size() != discs_.size()) discSlot_.assign(discs_.size(), -1);
+        const std::size_t numbers =
+            std::max(discs_.size(), previousDiscs_.size()); // with the gone after the rings
+        if (discSlot_.size() < numbers) discSlot_.resize(numbers, -1);
         for (int column : dirtyNow_) markColumn(column - 1, f);
         for (int column : dirtyNow_)
             if (column >= 1 && column <= nx) linkColumn(column - 1);

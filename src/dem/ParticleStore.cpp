@@ -15,6 +15,8 @@ void ParticleStore::resize(int n) {
     for (auto* v : {&x,  &y, &vx, &vy, &w,  &r,   &m,   &invM, &inertia, &invI, &fx,
                     &fy, &t, &hx, &hy, &ht, &dvx, &dvy, &dw,   &x0,      &y0})
         v->resize(s, 0.0);
+    mapX.resize(s, std::numeric_limits<double>::quiet_NaN());
+    mapY.resize(s, std::numeric_limits<double>::quiet_NaN());
     wallHistory.resize(s * kWalls);
 }
 
@@ -61,8 +63,8 @@ void ParticleStore::removeOwned(const std::vector<std::uint8_t>& remove) {
             motion[k] = motion[i];
             eroded[k] = eroded[i];
             rank[k] = rank[i];
-            for (auto* v : {&x,  &y, &vx, &vy, &w,  &r,   &m,   &invM, &inertia, &invI, &fx,
-                            &fy, &t, &hx, &hy, &ht, &dvx, &dvy, &dw,   &x0,      &y0})
+            for (auto* v : {&x, &y,  &vx, &vy, &w,   &r,   &m,  &invM, &inertia, &invI, &fx,  &fy,
+                            &t, &hx, &hy, &ht, &dvx, &dvy, &dw, &x0,   &y0,      &mapX, &mapY})
                 (*v)[k] = (*v)[i];
             for (int s = 0; s < kWalls; ++s) wallHistory[k * kWalls + s] = wallHistory[i * kWalls + s];
         }
@@ -90,8 +92,9 @@ void ParticleStore::packMigrate(int i, std::vector<double>& out) const {
                           dw[i],
                           x0[i],
                           y0[i],
-                          0.0};
+                          mapX[i]};
     out.insert(out.end(), v, v + 18);
+    out.push_back(mapY[i]);
     for (int s = 0; s < kWalls; ++s) {
         out.push_back(wallHistory[i * kWalls + s].xi);
         out.push_back(wallHistory[i * kWalls + s].theta);
@@ -120,14 +123,24 @@ void ParticleStore::unpackMigrate(const double* in) {
     dw[i] = in[14];
     x0[i] = in[15];
     y0[i] = in[16];
-    for (int s = 0; s < kWalls; ++s) wallHistory[i * kWalls + s] = {in[18 + 2 * s], in[19 + 2 * s]};
+    mapX[i] = in[17];
+    mapY[i] = in[18];
+    for (int s = 0; s < kWalls; ++s) wallHistory[i * kWalls + s] = {in[19 + 2 * s], in[20 + 2 * s]};
     setMass(i);
     owned_ = i + 1;
 }
 
 void ParticleStore::packGhost(int i, std::vector<double>& out) const {
-    const double v[kGhostDoubles] = {
-        static_cast<double>(id[i]), static_cast<double>(motion[i]), x[i], y[i], vx[i], vy[i], w[i], r[i]};
+    const double v[kGhostDoubles] = {static_cast<double>(id[i]),
+                                     static_cast<double>(motion[i]),
+                                     x[i],
+                                     y[i],
+                                     vx[i],
+                                     vy[i],
+                                     w[i],
+                                     r[i],
+                                     mapX[i],
+                                     mapY[i]};
     out.insert(out.end(), v, v + kGhostDoubles);
 }
 
@@ -144,6 +157,8 @@ void ParticleStore::unpackGhost(const double* in, int ownerRank) {
     vy[i] = in[5];
     w[i] = in[6];
     r[i] = in[7];
+    mapX[i] = in[8];
+    mapY[i] = in[9];
     setMass(i);
 }
 

@@ -367,7 +367,7 @@ long Checkpoints::restore(const fs::path& file, const Engines& e) const {
                 e.lattice->setPopulationPlane(
                     i, r.lattice(kPopulation[i], config_.fluid.ny, config_.fluid.nx, boxes));
             if (config_.coupled) {
-                const dem::ParticleStore& s = e.particles->store();
+                dem::ParticleStore& s = e.particles->store();
                 std::vector<coupling::SolidCoupling::MappedDisc> discs(static_cast<std::size_t>(s.size()));
                 const auto ids = r.i64("particles/id");
                 std::vector<std::vector<double>> m;
@@ -412,6 +412,12 @@ void Checkpoints::restoreParticles(const io::CheckpointReader& r, const Engines&
     const auto ids = r.i64("particles/id");
     const auto kind = r.i64("particles/kind");
     const auto eroded = r.i64("particles/eroded");
+    // where the solid map last placed each circle: it travels with the grain (ghosts get it below)
+    std::vector<double> mapX, mapY;
+    if (config_.coupled) {
+        mapX = r.f64("particles/map_x");
+        mapY = r.f64("particles/map_y");
+    }
     std::map<std::string, std::vector<double>> col;
     for (const auto& [name, a] : stateArrays(s)) {
         col[name] = r.f64(std::string("particles/") + name);
@@ -454,6 +460,10 @@ void Checkpoints::restoreParticles(const io::CheckpointReader& r, const Engines&
         s.addOwned(spec);
         const auto i = static_cast<std::size_t>(s.owned() - 1);
         s.eroded[i] = static_cast<std::uint8_t>(eroded[k]);
+        if (config_.coupled && k < mapX.size() && k < mapY.size()) {
+            s.mapX[i] = mapX[k];
+            s.mapY[i] = mapY[k];
+        }
         // every carried array but the position, which waits for the build at x0
         for (const auto& [name, a] : stateArrays(s))
             if (std::string(name) != "x" && std::string(name) != "y") (*a)[i] = col.at(name)[k];

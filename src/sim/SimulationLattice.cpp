@@ -77,7 +77,7 @@ void Simulation::buildLattice() {
 // Every value a block reads is the one it reads on any other decomposition (the boundary rules read
 // the cells before their refill everywhere).
 void Simulation::advanceCoupled() {
-    const dem::ParticleStore& store = particles_->store();
+    dem::ParticleStore& store = particles_->store();
     LatticeBlocks& lattice = *lattice_;
     const std::vector<PopulationField*>& f = lattice.current();
     const std::size_t n = lattice.size();

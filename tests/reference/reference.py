@@ -9,7 +9,9 @@ its bed.h5), cases/bonded_bed.toml (bonded DEM), the settling disc
 bed tests/reference/jet_bed_small.h5 (bonded_bed on tests/reference/settle_bed.h5). The reference (digests.json: a SHA-256 per dataset and per
 series.csv, and the series themselves under series/) was recorded with --record from a build of
 commit 10ac4e5; record again only when a change must alter results, and say which and why in
-the commit. Cost: about 40 s at -np 2 on 2 cores.
+the commit. Recorded since: issue 18, the solid map carried over neighbour builds (a grain's
+circle keeps its held place through a build instead of being placed afresh at the exact position):
+jet_small and jet_small_metis changed, the four other scenes did not. Cost: about 40 s at -np 2 on 2 cores.
 
   reference.py --lbdem build/lbdem --mpirun cluster/mpirun.sh --cases cases --work DIR [--record]
 """

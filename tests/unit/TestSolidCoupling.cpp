@@ -44,62 +44,78 @@ Fill fillAll(SolidCoupling& c, const PopulationField& base, int nx) {
     return out;
 }
 
+// The map after 40 rounds of random moves of a changing subset, with a new layout every 8 rounds
+// (the store rebuilt in another order, one particle gone and one new, nothing moved: a neighbour
+// build; the last round is one) equals a
+// map built afresh: solid cells, links, the link fills and the force partials (by particle and
+// column: the order of a column's partials is free).
 TEST(SolidCoupling, IncrementalMapEqualsFreshMap) {
     const StripFrame frame{3, 60, 50, false, false}; // a strip with ghost columns on both sides
     PopulationField f(frame.nx, frame.ny);
     fillField(f);
-    ParticleStore store;
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> ux(0.0, 66.0 * kDx), uy(4 * kDx, 46.0 * kDx),
         ur(2.0 * kDx, 6.0 * kDx);
-    for (int k = 0; k < 25; ++k) { // overlapping discs, some crossing the strip's edges
+    auto grain = [&](std::int64_t id) {
         ParticleSpec s;
-        s.id = 100 - 3 * k;
+        s.id = id;
         s.x = ux(rng);
         s.y = uy(rng);
         s.r = ur(rng);
-        store.addOwned(s);
-    }
+        return s;
+    };
     for (double tolerance : {0.0, 0.05}) {
+        ParticleStore store;
+        for (int k = 0; k < 25; ++k) store.addOwned(grain(100 - 3 * k)); // overlapping, some across the edges
         SolidCoupling inc(frame, 0.9, lbdem::UnitConverter(kDx, kDt, 1.0), tolerance);
         inc.addRing(33 * kDx, 25 * kDx, 24 * kDx);
-        inc.remap(store, f, 0);
+        long layout = 0;
+        inc.remap(store, f, layout);
         std::normal_distribution<double> step(0.0, 0.3 * kDx);
+        std::int64_t nextId = 200;
         for (int n = 0; n < 40; ++n) {
-            for (int k = 0; k < store.size(); k += 1 + n % 3) { // a changing subset moves
+            const bool build = n % 8 == 7;
+            for (int k = 0; k < store.size() && !build; k += 1 + n % 3) { // a changing subset moves
                 store.x[k] += step(rng);
                 store.y[k] += step(rng);
             }
-            inc.remap(store, f, 0);
+            if (build) { // a new layout, nothing moved: reversed order, the first particle gone, a new one
+                ParticleStore next;
+                for (int k = store.size() - 1; k >= 1; --k) {
+                    ParticleSpec s;
+                    s.id = store.id[k];
+                    s.x = store.x[k];
+                    s.y = store.y[k];
+                    s.r = store.r[k];
+                    next.addOwned(s);
+                    next.mapX.back() = store.mapX[k]; // the circle's place travels with the grain
+                    next.mapY.back() = store.mapY[k];
+                }
+                next.addOwned(grain(nextId++));
+                store = std::move(next);
+                ++layout;
+            }
+            inc.remap(store, f, layout);
         }
-        const ParticleStore& kept = store;
         SolidCoupling fresh(frame, 0.9, lbdem::UnitConverter(kDx, kDt, 1.0), tolerance);
         fresh.addRing(33 * kDx, 25 * kDx, 24 * kDx);
-        if (tolerance == 0.0) {
-            fresh.remap(kept, f, 0);
-            EXPECT_EQ(inc.solid(), fresh.solid());
-            EXPECT_EQ(inc.stats().links, fresh.stats().links);
-            EXPECT_EQ(inc.stats().solidCells, fresh.stats().solidCells);
-            const Fill a = fillAll(inc, f, frame.nx), b = fillAll(fresh, f, frame.nx);
-            EXPECT_EQ(a.populations, b.populations);
-            ASSERT_EQ(a.forces.size(), b.forces.size());
-            for (std::size_t p = 0; p < a.forces.size(); ++p) {
-                EXPECT_EQ(a.forces[p].particle, b.forces[p].particle);
-                EXPECT_EQ(a.forces[p].column, b.forces[p].column);
-                EXPECT_EQ(a.forces[p].fx, b.forces[p].fx);
-                EXPECT_EQ(a.forces[p].fy, b.forces[p].fy);
-                EXPECT_EQ(a.forces[p].t, b.forces[p].t);
-            }
-            EXPECT_GT(inc.stats().links, 100);
-            EXPECT_LT(inc.stats().fullRemaps, 2);
-        } else {
-            // with a tolerance fewer columns are re-mapped, and a new layout maps all afresh
+        fresh.remap(store, f, 0);
+        EXPECT_EQ(inc.solid(), fresh.solid()) << "tolerance " << tolerance;
+        EXPECT_EQ(inc.stats().links, fresh.stats().links);
+        EXPECT_EQ(inc.stats().solidCells, fresh.stats().solidCells);
+        const Fill a = fillAll(inc, f, frame.nx), b = fillAll(fresh, f, frame.nx);
+        EXPECT_EQ(a.populations, b.populations);
+        auto byKey = [](const std::vector<lbdem::coupling::PartialLoad>& v) {
+            std::map<std::pair<std::int64_t, int>, std::array<double, 3>> m;
+            for (const auto& q : v) m[{q.particle, q.column}] = {q.fx, q.fy, q.t};
+            return m;
+        };
+        ASSERT_EQ(a.forces.size(), b.forces.size());
+        EXPECT_EQ(byKey(a.forces), byKey(b.forces));
+        EXPECT_GT(inc.stats().links, 100);
+        EXPECT_EQ(inc.stats().fullRemaps, 1); // the first map only: new layouts are carried over
+        if (tolerance > 0.0) {
             EXPECT_LT(inc.stats().discsMoved, 40L * 25L);
-            inc.remap(store, f, 1);
-            fresh.remap(store, f, 0);
-            EXPECT_EQ(inc.solid(), fresh.solid());
-            EXPECT_EQ(inc.stats().links, fresh.stats().links);
-            EXPECT_EQ(inc.stats().fullRemaps, 2);
         }
     }
 }

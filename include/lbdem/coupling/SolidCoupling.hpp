@@ -74,7 +74,7 @@ public:
     /// populations) for the mass bookkeeping of newly covered cells.
     /// `layout` counts the changes of the store's layout (neighbour builds): a new value maps the
     /// whole block afresh, at the exact positions.
-    void remap(const dem::ParticleStore& p, const PopulationField& f, long layout);
+    void remap(dem::ParticleStore& p, const PopulationField& f, long layout);
     /// Before the interior update, the work that needs no halo data, in two parts so that the link
     /// fills of a block of columns run just before the kernel updates that block (its populations
     /// are then in cache): first the refills, then the fills of links starting in local columns
@@ -177,7 +177,7 @@ public:
     /// After a restart: the map of the last remap, rebuilt afresh from the circles of the
     /// checkpoint (`discs`, per store index) and the cumulative mass bookkeeping per local cell.
     /// The next remap then makes the choices the uninterrupted run made.
-    void restore(const dem::ParticleStore& p, const PopulationField& f, long layout,
+    void restore(dem::ParticleStore& p, const PopulationField& f, long layout,
                  const std::vector<MappedDisc>& discs, const std::vector<double>& coveredMass,
                  const std::vector<double>& refilledMass);
 
@@ -214,7 +214,12 @@ private:
     }
     template <bool Record> void fillColumnT(PopulationField& f, int lx);
     // the steps of remap()
-    void placeDiscs(const dem::ParticleStore& p, bool full);       // discs_ from the particles (and rings)
+    Disc placed(dem::ParticleStore& p, int k) const;   // particle k's disc now
+    void placeRings();                                 // the rings after the particles
+    void placeDiscs(dem::ParticleStore& p, bool full); // discs_ from the particles (and rings)
+    void chooseCandidates(int n);                      // candidates_, seen_ (the margin)
+    void movedDisc(int k);                             // counts a circle mapped again
+    void carryOver(dem::ParticleStore& p);             // a new layout: the map renumbered, then what moved
     void findDirtyColumns(const dem::ParticleStore& p, bool full); // dirtyNow_ and their rows
     void markAndLink(const PopulationField& f); // the dirty columns' cells, refills and links
     void listPartials();                        // forces_ and the split partials' bookkeeping
@@ -247,7 +252,8 @@ private:
     std::vector<int> solid_;
     std::vector<std::uint8_t> wasSolid_;
     std::vector<Disc> discs_, previousDiscs_;
-    std::vector<std::int64_t> mappedIds_; // the store's ids at the last map (layout check)
+    std::vector<std::int64_t> mappedIds_;      // the store's ids at the last map (layout check)
+    std::vector<int> oldIndexOfId_, renumber_; // scratch of carryOver
     long mappedLayout_ = -1;
     std::vector<Span> spans_;
     std::vector<std::array<double, 3>> rings_;

@@ -28,8 +28,8 @@ struct ParticleSpec {
 class ParticleStore {
 public:
     // Records exchanged between ranks, packed as doubles (ids are exact below 2^53).
-    static constexpr int kMigrateDoubles = 18 + 2 * kWalls;
-    static constexpr int kGhostDoubles = 8;
+    static constexpr int kMigrateDoubles = 19 + 2 * kWalls;
+    static constexpr int kGhostDoubles = 10;
     static constexpr int kForwardDoubles = 5;
 
     explicit ParticleStore(double density = 0.0) : density_(density) {}
@@ -69,6 +69,10 @@ public:
     std::vector<double> dvx, dvy, dw;     // prescribed velocity of a Driven particle
     std::vector<double> x0, y0;           // position at the last neighbour build (owned)
     std::vector<PairHistory> wallHistory; // kWalls per particle (owned)
+    // State a fluid coupling keeps with the grain, carried by migration and to ghosts at every
+    // neighbour build, so every rank continues it alike: where the solid map last placed the
+    // grain's circle (lattice coordinates; NaN: not placed yet). Nothing in the DEM reads it.
+    std::vector<double> mapX, mapY;
 
 private:
     void resize(int n);
