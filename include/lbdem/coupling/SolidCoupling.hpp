@@ -9,10 +9,11 @@
 // Incremental. A particle's circle stays where it was last mapped until its centre has moved more
 // than `remap_tolerance` cells (0: every move), then it is mapped at its exact position. Only the
 // rows around the circles that moved (their box plus two cells, in their columns; a column keeps a
-// list of such intervals) are marked again,
-// and only the links of circles near those rows rebuilt: a bed at rest costs the link fills alone. After a
-// neighbour build (migration, new ghosts: the same steps at every rank count, so every rank makes the same
-// choices) the whole block is mapped afresh.
+// list of such intervals) are marked again, and only the links in those rows rebuilt: a bed at rest
+// costs the link fills alone. Where a circle was last placed travels with the grain (the store's
+// mapX, mapY: migration and ghosts carry it), so every rank holds or moves it alike; after a
+// neighbour build (migration, new ghosts, a new local order) the map is renumbered by id and only
+// the circles that moved, came or went are marked again.
 //
 // Pinched cells. A fluid cell with no fluid neighbour on both sides along x or along y (a one-cell
 // gap between a grain and the floor or another grain) gets its links without the moving-wall
@@ -69,11 +70,11 @@ public:
     void addRing(double x, double y, double r) { rings_.push_back({x, y, r}); }
 
     /// Marks the cells covered by the particles (owned and ghosts) at their current positions
-    /// (rounded to the tolerance), schedules refills for cells that stopped being solid and builds
-    /// the links, in the columns around the particles that moved. Reads `f` (post-collision
-    /// populations) for the mass bookkeeping of newly covered cells.
-    /// `layout` counts the changes of the store's layout (neighbour builds): a new value maps the
-    /// whole block afresh, at the exact positions.
+    /// (held within the tolerance; the held place is written to p.mapX, p.mapY), schedules refills
+    /// for cells that stopped being solid and builds the links, in the columns around the particles
+    /// that moved. Reads `f` (post-collision populations) for the mass bookkeeping of newly covered
+    /// cells. `layout` counts the changes of the store's layout (neighbour builds): a new value
+    /// renumbers the map by the store's ids.
     void remap(dem::ParticleStore& p, const PopulationField& f, long layout);
     /// Before the interior update, the work that needs no halo data, in two parts so that the link
     /// fills of a block of columns run just before the kernel updates that block (its populations
@@ -166,7 +167,7 @@ public:
         movedInFrame_ = 0.0;
         return n;
     }
-    /// The `layout` value of the last remap (a neighbour build since then maps afresh next time).
+    /// The `layout` value of the last remap (a neighbour build since then renumbers the map next time).
     long mappedLayout() const { return mappedLayout_; }
     /// Does this frame follow particle k (store index) until the next layout? (Its mapped() is valid.)
     bool sees(int k) const { return seen_[static_cast<std::size_t>(k)] != 0; }
