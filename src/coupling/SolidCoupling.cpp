@@ -251,7 +251,8 @@ void SolidCoupling::linkCell(std::vector<Link>& out, int lx, int y) const {
 // column as the kernel does. Rows within one of a changed interval are built again (a link
 // depends on the cells one row and one column around it, and a change marks its columns' rows
 // two cells around it); the others keep their links. Then the column's partials: the discs with
-// links here, ascending.
+// links here, in the order they first appear (a particle has one partial per column, so the order
+// changes no sum).
 void SolidCoupling::linkColumn(int lx) {
     const int ny = frame_.ny;
     std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
@@ -286,18 +287,16 @@ void SolidCoupling::linkColumn(int lx) {
             if (nearRows_[static_cast<std::size_t>(y)]) linkCell(links, lx, y);
     }
     for (; ol < oldLinks_.size(); ++ol) links.push_back(oldLinks_[ol]);
-    // the partials: the discs with links in this column, ascending (particles, then rings)
+    // the partials: the discs with links in this column
     parts.clear();
-    for (const Link& l : links) {
+    for (Link& l : links) {
         int& slotOf = discSlot_[static_cast<std::size_t>(l.disc)];
-        if (slotOf >= 0) continue;
-        slotOf = 0;
-        parts.push_back(l.disc);
+        if (slotOf < 0) {
+            slotOf = static_cast<int>(parts.size());
+            parts.push_back(l.disc);
+        }
+        l.partial = slotOf;
     }
-    std::sort(parts.begin(), parts.end());
-    for (std::size_t p = 0; p < parts.size(); ++p)
-        discSlot_[static_cast<std::size_t>(parts[p])] = static_cast<int>(p);
-    for (Link& l : links) l.partial = discSlot_[static_cast<std::size_t>(l.disc)];
     for (const int k : parts) discSlot_[static_cast<std::size_t>(k)] = -1;
     stats_.links += static_cast<long>(links.size());
 }
@@ -597,7 +596,6 @@ void SolidCoupling::listPartials() {
     // the step's partial forces, column by column; their discs; the split ones (a block's column
     // whose links for that disc may continue above or below it) and where their terms go
     forces_.clear();
-    partialDisc_.clear();
     partialSplit_.clear();
     partialLoadStart_.clear();
     partialLoadCount_.clear();
@@ -618,7 +616,6 @@ void SolidCoupling::listPartials() {
             const int k = parts[part];
             const std::int64_t id = discs_[static_cast<std::size_t>(k)].id;
             forces_.push_back({id, gx, id < 0 ? -1 : k, 0.0, 0.0, 0.0});
-            partialDisc_.push_back(k);
             int ylo = 0, yhi = -1;
             if (id >= 0 && cutsColumns) linkRows(k, gx, ylo, yhi);
             const std::uint8_t split =
@@ -684,7 +681,7 @@ template <bool Record> void SolidCoupling::fillColumnT(PopulationField& f, int l
         const Link& l = links[k];
         const int i = l.i, o = opp[i];
         const int partial = offset + l.partial;
-        const Disc& d = discs_[static_cast<std::size_t>(partialDisc_[static_cast<std::size_t>(partial)])];
+        const Disc& d = discs_[static_cast<std::size_t>(l.disc)];
         // wall point relative to the centre, and the wall velocity there
         const double rx = gx - d.x + l.q * cx[i], ry = l.gy - d.y + l.q * cy[i];
         const double uwx = d.ux - d.w * ry, uwy = d.uy + d.w * rx;

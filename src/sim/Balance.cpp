@@ -27,6 +27,18 @@ template <class CostOf> double predictedImbalance(const std::vector<double>& spe
     return all > 0 ? worst / (all / ranks) : 1.0;
 }
 
+// The work arrays (n entries each: cells, links, circles mapped again, grains) and then `totals`
+// zeros, in one buffer for one reduction.
+std::vector<double> packWork(const Balance::Work& w, std::size_t n, std::size_t totals) {
+    std::vector<double> v(4 * n + totals, 0.0);
+    std::size_t at = 0;
+    for (const std::vector<double>* a : {&w.cells, &w.links, &w.moved, &w.grains}) {
+        std::copy(a->begin(), a->end(), v.begin() + static_cast<std::ptrdiff_t>(at));
+        at += n;
+    }
+    return v;
+}
+
 } // namespace
 
 Balance::Balance(const Config& config, const Comm& comm) : config_(config), comm_(comm) {}
@@ -68,15 +80,11 @@ Balance::Decision Balance::onStrips(long step, const double* times, double compu
     const int nx = config_.fluid.nx, x0 = layout.begin(rank), nxl = layout.width(rank);
     // the work per global column, and this rank's times and work summed over the ranks, in one
     // reduction
-    std::vector<double> work(4 * static_cast<std::size_t>(nx) + 8, 0.0);
+    std::vector<double> work = packWork(w, static_cast<std::size_t>(nx), 8);
     double* cells = work.data();
     double* links = cells + nx;
     double* moved = links + nx;
     double* grains = moved + nx;
-    std::copy(w.cells.begin(), w.cells.end(), cells);
-    std::copy(w.links.begin(), w.links.end(), links);
-    std::copy(w.moved.begin(), w.moved.end(), moved);
-    std::copy(w.grains.begin(), w.grains.end(), grains);
     double* totals = grains + nx;
     for (int q = 0; q < 4; ++q) totals[q] = times[q];
     for (int lx = 0; lx < nxl; ++lx) {
@@ -130,15 +138,11 @@ Balance::Decision Balance::onBlocks(long step, const double* times, double compu
     const int rank = comm_.rank(), ranks = comm_.size();
     const int nb = layout.blocks();
     const std::vector<int>& mine = layout.owned(rank);
-    std::vector<double> work(4 * static_cast<std::size_t>(nb) + 10, 0.0);
+    std::vector<double> work = packWork(w, static_cast<std::size_t>(nb), 10);
     double* cells = work.data();
     double* links = cells + nb;
     double* moved = links + nb;
     double* grains = moved + nb;
-    std::copy(w.cells.begin(), w.cells.end(), cells);
-    std::copy(w.links.begin(), w.links.end(), links);
-    std::copy(w.moved.begin(), w.moved.end(), moved);
-    std::copy(w.grains.begin(), w.grains.end(), grains);
     double* totals = grains + nb; // the ranks' times and work, summed
     for (int q = 0; q < 4; ++q) totals[q] = times[q];
     totals[8] = times[4];

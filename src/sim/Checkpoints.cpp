@@ -18,7 +18,6 @@
 // the next remap makes the same choices. This holds at any rank count.
 #include <algorithm>
 #include <cmath>
-#include <csignal>
 #include <cstring>
 #include <deque>
 #include <iomanip>
@@ -28,7 +27,6 @@
 
 #include "lbdem/core/Log.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
-#include "lbdem/decomposition/Reduction.hpp"
 #include "lbdem/sim/Checkpoints.hpp"
 
 #include "lbdem/decomposition/LatticeBlocks.hpp"

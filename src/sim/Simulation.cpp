@@ -10,10 +10,8 @@
 
 #include "lbdem/core/Log.hpp"
 #include "lbdem/core/Signals.hpp"
-#include "lbdem/core/Version.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
 #include "lbdem/decomposition/Reduction.hpp"
-#include "lbdem/io/OutputFolder.hpp"
 
 namespace lbdem {
 
