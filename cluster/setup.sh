@@ -5,7 +5,8 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
 packages=(build-essential cmake openmpi-bin libopenmpi-dev libeigen3-dev libhdf5-openmpi-dev libmetis-dev
-          libgtest-dev libtoml11-dev nlohmann-json3-dev python3-numpy python3-h5py python3-matplotlib)
+          libgtest-dev libtoml11-dev nlohmann-json3-dev python3-numpy python3-h5py python3-matplotlib
+          python3-pytest)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -94,6 +94,13 @@ add_test(NAME reference.bitwise
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --cases ${PROJECT_SOURCE_DIR}/cases
                  --work ${CMAKE_CURRENT_BINARY_DIR}/reference)
 set_tests_properties(reference.bitwise PROPERTIES TIMEOUT 900)
+# python/: the lbdem Python package (io/python): its readers against what lbdem writes (a short
+# coupled jet and a Poiseuille channel at -np 2, the stored files of reference/), clear errors on
+# missing and corrupt files, and the plot.py / sweep_table.py / validation_report.py command lines
+# (Debian's python3-pytest; about 15 s)
+add_test(NAME python.package
+         COMMAND ${LBDEM_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/python)
 # style: every C++ file formatted as .clang-format says (Debian 12's clang-format 14)
 find_program(LBDEM_CLANG_FORMAT NAMES clang-format clang-format-14)
 if(LBDEM_CLANG_FORMAT)

@@ -1,0 +1,149 @@
+"""Gathers the validation tables (build/validation/*.csv, written by ctest's validation.* cases)
+into docs/validation.md with a plot of error against run time (validation_error_vs_time.png).
+
+Each table has the columns case, resolution, l2_error, wall_seconds, mlups, ranks, bound, order.
+Exit code 0, or 2 when there is no table or a table lacks a column or a number (file and line named).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import glob
+import os
+import platform
+import subprocess
+import sys
+from typing import Dict, List, Optional
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from . import _cli  # noqa: E402
+from .errors import ReadError  # noqa: E402
+
+__all__ = ["COLUMNS", "WHAT", "main", "read_tables", "write_report"]
+
+COLUMNS = ("case", "resolution", "l2_error", "wall_seconds", "mlups", "ranks", "bound", "order")
+WHAT = {
+    "poiseuille_force": "plane Poiseuille, body force (Guo), periodic x, bounce-back walls; steady state",
+    "poiseuille_pressure": "plane Poiseuille, pressure ends (non-equilibrium extrapolation), L = 2H; steady state",
+    "couette": "impulsively started Couette (moving-wall bounce-back), series solution at t = 0.1 H^2/nu",
+    "taylor_green": "Taylor-Green vortex, fully periodic, at half amplitude t = ln2/(2 nu k^2)",
+    "disc_channel": "fluid-particle coupling: fixed disc in a channel (Schaefer & Turek 1996, 2D-1, Re = 20), "
+                    "Bouzidi bounce-back and Wen et al. momentum exchange; error = relative error of the drag "
+                    "coefficient against C_D = 5.5795 after 40 s; resolution = D/dx; tau = 0.6",
+    "couette_disc": "coupling: circular Couette flow, a disc (R1 = 1 cm) turning at 1 rad/s inside a fixed ring "
+                    "(R2 = 2 cm), both with Bouzidi bounce-back; error = L2 of u_theta against A r + B/r; "
+                    "resolution = R1/dx; tau = 0.8",
+    "couette_disc_torque": "the same: relative error of the torque on the disc against "
+                           "-4 pi rho nu Omega R1^2 R2^2 / (R2^2 - R1^2)",
+    "galilean_disc": "coupling: Galilean invariance in a periodic box, a fixed disc in fluid at 0.02 m/s against a "
+                     "disc driven at -0.02 m/s through fluid at rest (Re = 20); error = relative difference of "
+                     "the mean drag over t = 0.5-2 s; resolution = D/dx; tau = 0.56",
+    "translating_disc": "coupling: a disc driven at 0.1 m/s along a closed channel 4 D wide (Re = 10); error = "
+                        "relative difference of the mean drag (t = 0.6-1 s) from the Richardson value of the two "
+                        "finest resolutions; resolution = D/dx",
+    "settling_disc": "coupling: a free disc settling in a closed channel (cases/settling_disc.toml); error = "
+                     "relative difference of the velocity at 2.5 s from the Richardson value; resolution = D/dx "
+                     "(slow convergence: the extrapolation is uncertain)",
+}
+
+
+def read_tables(src: str) -> Dict[str, List[Dict[str, str]]]:
+    """The rows of every *.csv in src by case, in file order; a missing column or a value that is
+    not a number is a ReadError naming the file and the line."""
+    if not os.path.isdir(src):
+        raise ReadError(src, "no such folder (run ctest -R validation first, or name the folder of the tables)")
+    rows: Dict[str, List[Dict[str, str]]] = {}
+    for path in sorted(glob.glob(os.path.join(src, "*.csv"))):
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            missing = [c for c in COLUMNS if c not in (reader.fieldnames or [])]
+            if missing:
+                raise ReadError(path, f"has no column {', '.join(missing)}: not a validation table")
+            for n, r in enumerate(reader, start=2):
+                for c in COLUMNS[1:]:
+                    try:
+                        float(r[c])
+                    except (TypeError, ValueError):
+                        raise ReadError(path, f"line {n}, column {c}: {r[c]!r} is not a number") from None
+                rows.setdefault(r["case"], []).append(r)
+    if not rows:
+        raise ReadError(src, "no validation tables (*.csv) here: run ctest -R validation first")
+    return rows
+
+
+def write_report(rows: Dict[str, List[Dict[str, str]]], docs: str) -> None:
+    """Writes DOCS/validation.md and DOCS/validation_error_vs_time.png from the tables' rows."""
+    os.makedirs(docs, exist_ok=True)
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    for case, rs in rows.items():
+        n = [int(r["resolution"]) for r in rs]
+        e = [float(r["l2_error"]) for r in rs]
+        t = [max(float(r["wall_seconds"]), 1e-4) for r in rs]
+        ax[0].loglog(t, e, "o-", label=case)
+        ax[1].loglog(n, e, "o-", label=case)
+    ax[0].set_xlabel("wall seconds (ranks as in the table)")
+    ax[0].set_ylabel("relative error (L2 of velocity; C_D for disc_channel)")
+    ax[0].set_title("error against run time")
+    ax[1].set_xlabel("cells across H (across D for disc_channel)")
+    ax[1].set_title("error against resolution")
+    ref = [16, 64]
+    ax[1].loglog(ref, [1e-2 * (16 / x) ** 2 for x in ref], "k--", label="slope -2")
+    for a in ax:
+        a.grid(True, which="both", alpha=0.3)
+        a.legend(fontsize=8)
+    fig.tight_layout()
+    png = os.path.join(docs, "validation_error_vs_time.png")
+    fig.savefig(png, dpi=110)
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    except OSError:
+        commit = "?"
+    out = ["# Fluid validation: error against run time", "",
+           "Generated by `io/validation_report.py` from the tables that `ctest -R validation` writes",
+           f"(commit {commit}, {platform.node()}, {os.cpu_count()} cores). Diffusive scaling: tau = 0.8 fixed,",
+           "so u_lb ~ 1/N and dt ~ dx^2; H = 1 mm, nu = 1e-6 m^2/s, U = 1 mm/s (Re = 1), MRT collision",
+           "(s_e = 1.64, s_eps = 1.54, s_q = 1.9). Error: relative L2 norm of the velocity over all cells.",
+           "Each test asserts the finest error below its bound and a least-squares order >= 1.8.", "",
+           f"![error against run time]({os.path.basename(png)})", ""]
+    for case, rs in rows.items():
+        out += [f"## {case}", "", WHAT.get(case, ""), "",
+                f"ranks: {rs[0]['ranks']}, bound at the finest resolution: {float(rs[0]['bound']):.1e}, "
+                f"observed order (least squares): {float(rs[0]['order']):.3f}", "",
+                "| resolution | L2 error | wall seconds | MLUPS |", "|---:|---:|---:|---:|"]
+        for r in rs:
+            out.append(f"| {r['resolution']} | {float(r['l2_error']):.4e} | {float(r['wall_seconds']):.3f} | "
+                       f"{float(r['mlups']):.1f} |")
+        out.append("")
+    out += ["MLUPS here include start-up and diagnostics of short runs; see `docs/performance.md` for",
+            "the benchmark of the update itself.", ""]
+    with open(os.path.join(docs, "validation.md"), "w") as f:
+        f.write("\n".join(out))
+    print(f"wrote {os.path.join(docs, 'validation.md')} and {png}")
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0], epilog="\n".join(__doc__.split("\n")[2:]),
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("csv_dir", nargs="?", default="build/validation", metavar="CSV_DIR",
+                    help="folder of the validation tables (default build/validation)")
+    ap.add_argument("docs_dir", nargs="?", default="docs", metavar="DOCS_DIR",
+                    help="where validation.md and the figure go (default docs)")
+    return ap
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """The command line: validation_report.py [CSV_DIR] [DOCS_DIR]; returns the exit code."""
+    ap = parser()
+
+    def body(a: argparse.Namespace) -> int:
+        write_report(read_tables(a.csv_dir), a.docs_dir)
+        return 0
+    return _cli.run(ap, body, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
