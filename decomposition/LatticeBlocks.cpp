@@ -1,16 +1,58 @@
 #include "lbdem/decomposition/LatticeBlocks.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 namespace lbdem {
+namespace {
+
+// The store mode for Auto: streaming when the populations of every rank on this node (both fields,
+// ghosts included) exceed a quarter of the last-level cache. Measured on the 2-core VM (L3 reported
+// as 480 MiB, shared with other tenants): at one rank 600^2 (52 MB) runs 1.6x faster with ordinary
+// stores, 864^2 (108 MB) breaks even, 1000^2 and up run 1.1-1.2x faster streaming.
+StoreMode chooseStores(MPI_Comm comm, const BlockLayout& layout, int rank, StoreMode asked,
+                       std::string& why) {
+    if (asked != StoreMode::Auto) {
+        why = std::string("fluid.stores = \"") + name(asked) + "\"";
+        return asked;
+    }
+    double bytes = 0.0;
+    for (int id : layout.owned(rank)) {
+        const StripFrame f = layout.frame(id);
+        bytes += 2.0 * d2q9::Q * sizeof(double) * (f.nx + 2.0) * (f.ny + 2.0);
+    }
+    MPI_Comm node = MPI_COMM_NULL;
+    MPI_Comm_split_type(comm, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &node);
+    double nodeBytes = bytes;
+    MPI_Allreduce(&bytes, &nodeBytes, 1, MPI_DOUBLE, MPI_SUM, node);
+    MPI_Comm_free(&node);
+    long cache = -1;
+#ifdef _SC_LEVEL3_CACHE_SIZE
+    cache = sysconf(_SC_LEVEL3_CACHE_SIZE);
+#endif
+    if (cache <= 0) cache = 32L << 20; // unknown: a typical server's
+    const double threshold = 0.25 * static_cast<double>(cache);
+    const StoreMode m = nodeBytes > threshold ? StoreMode::Streaming : StoreMode::Cached;
+    std::ostringstream s;
+    s << "auto: " << nodeBytes / 1048576.0 << " MiB of populations on this node "
+      << (m == StoreMode::Streaming ? ">" : "<=") << " " << threshold / 1048576.0
+      << " MiB, a quarter of the last-level cache";
+    why = s.str();
+    return m;
+}
+
+} // namespace
 
 LatticeBlocks::LatticeBlocks(MPI_Comm comm, const BlockLayout& layout, const CollisionParams& collision,
-                             const BoundarySpec& boundaries, bool allNine, int edgeWidth) {
+                             const BoundarySpec& boundaries, bool allNine, int edgeWidth, StoreMode stores) {
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
+    stores_ = chooseStores(comm, layout, rank, stores, storesReason_);
     for (int id : layout.owned(rank)) {
-        blocks_.push_back(std::make_unique<FluidLattice>(layout.frame(id), collision, boundaries));
+        blocks_.push_back(std::make_unique<FluidLattice>(layout.frame(id), collision, boundaries, stores_));
         blocks_.back()->setEdgeWidth(edgeWidth);
         const_.push_back(blocks_.back().get());
         fields_.push_back(&blocks_.back()->current());

@@ -3,18 +3,24 @@
 // bandwidth roofline that follows from it. Prints numbers; never passes or fails on a time.
 //
 //   mpirun -np N lbdem-bench-lbm [--sizes 1000,2000] [--seconds 3] [--steps N] [--collision mrt|bgk]
+//                                [--stores auto|cache|stream]
 //
 // Byte counts follow the STREAM convention (what the kernel names, no write-allocate):
 //   copy  a[i] = b[i]          16 B per element
 //   triad a[i] = b[i] + s c[i] 24 B per element
 //   LBM   9 doubles read + 9 doubles written per cell update = 144 B (two-array pull scheme)
-// Ordinary (write-allocating) stores are used in the copy kernel as in the LBM kernel, so both
-// move 1.5x the counted bytes and the copy roofline (copy GB/s / 144 B) compares like with like.
+// Ordinary (write-allocating) stores are used in the copy kernel as in the LBM kernel with ordinary
+// stores, so both move 1.5x the counted bytes and the copy roofline (copy GB/s / 144 B) compares like
+// with like. A second copy with non-temporal stores (no write-allocate: it moves what it counts) gives
+// the memory's own bandwidth and the roofline of the kernel with streaming stores (fluid.stores).
 //
 // Exit codes: 0 done (whatever the numbers), 1 something broken (non-finite or wrong physics,
 // MPI or allocation failure), 2 bad command line.
 #include <mpi.h>
 #include <unistd.h>
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -56,6 +62,9 @@ options:
   --seconds S          minimum timed wall time per size when --steps is not given (default 3)
   --steps N            fixed number of timed steps per size (after a short warm-up)
   --collision mrt|bgk  collision model (default mrt, s_nu = 1)
+  --stores auto|cache|stream
+                       how the update writes: ordinary or non-temporal stores, or chosen by the
+                       lattice's size (default auto, as lbdem's fluid.stores); the same bits
   --stream-mib M       size of each STREAM array in MiB, per rank (default 64; at least 64
                        keeps it out of cache)
   --stream-reps R      STREAM repetitions, best one kept (default 5, after one untimed pass)
@@ -80,6 +89,7 @@ struct Options {
     double seconds = 3.0;
     long steps = 0; // 0: calibrate to `seconds`
     CollisionModel model = CollisionModel::MRT;
+    StoreMode stores = StoreMode::Auto;
     double streamMiB = 64.0;
     int streamReps = 5;
     bool streamOnly = false;
@@ -161,6 +171,16 @@ Options parse(int argc, char** argv) {
             const long r = parseLong("--stream-reps", next());
             if (r < 1 || r > 1000) throw UsageError("--stream-reps must be in [1, 1000]");
             o.streamReps = static_cast<int>(r);
+        } else if (s == "--stores") {
+            const std::string v = next();
+            if (v == "auto")
+                o.stores = StoreMode::Auto;
+            else if (v == "cache")
+                o.stores = StoreMode::Cached;
+            else if (v == "stream")
+                o.stores = StoreMode::Streaming;
+            else
+                throw UsageError("--stores: '" + v + "' is not one of auto, cache, stream");
         } else if (s == "--stream-only") {
             o.streamOnly = true;
         } else {
@@ -200,6 +220,22 @@ Buffer allocate(std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) a[i] = b[i];
 }
 
+[[gnu::noinline]] void streamCopyNonTemporal(double* __restrict a, const double* __restrict b,
+                                             std::size_t n) {
+#if defined(__AVX512F__)
+    for (std::size_t i = 0; i + 8 <= n; i += 8) _mm512_stream_pd(a + i, _mm512_load_pd(b + i));
+    for (std::size_t i = n / 8 * 8; i < n; ++i) a[i] = b[i];
+#elif defined(__SSE2__)
+    for (std::size_t i = 0; i + 2 <= n; i += 2) _mm_stream_pd(a + i, _mm_load_pd(b + i));
+    for (std::size_t i = n / 2 * 2; i < n; ++i) a[i] = b[i];
+#else
+    for (std::size_t i = 0; i < n; ++i) a[i] = b[i];
+#endif
+#if defined(__SSE2__)
+    _mm_sfence();
+#endif
+}
+
 [[gnu::noinline]] void streamTriad(double* __restrict a, const double* __restrict b,
                                    const double* __restrict c, double s, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) a[i] = b[i] + s * c[i];
@@ -208,6 +244,7 @@ Buffer allocate(std::size_t n) {
 struct Bandwidth {
     double copyRank = 0, triadRank = 0;            // this rank, best repetition, GB/s
     double copyAggregate = 0, triadAggregate = 0;  // sum over ranks of one repetition, best repetition
+    double copyNtAggregate = 0;                    // the copy with non-temporal stores, likewise
     std::vector<double> copyPerRank, triadPerRank; // rank 0 only
     std::size_t elements = 0;
 };
@@ -227,7 +264,8 @@ Bandwidth measureBandwidth(MPI_Comm comm, const Options& o) {
     }
     const double scalar = 3.0;
     const int reps = o.streamReps;
-    std::vector<double> copy(static_cast<std::size_t>(reps)), triad(static_cast<std::size_t>(reps));
+    std::vector<double> copy(static_cast<std::size_t>(reps)), triad(static_cast<std::size_t>(reps)),
+        copyNt(static_cast<std::size_t>(reps));
     for (int r = -1; r < reps; ++r) { // r = -1: untimed pass (page tables, frequency ramp)
         MPI_Barrier(comm);
         double t0 = wallSeconds();
@@ -243,6 +281,15 @@ Bandwidth measureBandwidth(MPI_Comm comm, const Options& o) {
         if (r >= 0)
             triad[static_cast<std::size_t>(r)] =
                 kTriadBytesPerElement * static_cast<double>(n) / (t1 - t0) / 1e9;
+        MPI_Barrier(comm);
+        t0 = wallSeconds();
+        streamCopyNonTemporal(c.get(), b.get(), n); // c = 2, then back to 0.5 (untimed)
+        t1 = wallSeconds();
+        if (r >= 0)
+            copyNt[static_cast<std::size_t>(r)] =
+                kCopyBytesPerElement * static_cast<double>(n) / (t1 - t0) / 1e9;
+        if (c[n / 2] != 2.0) throw std::runtime_error("STREAM non-temporal copy wrote wrong values");
+        for (std::size_t i = 0; i < n; ++i) c[i] = 0.5;
     }
     // The arrays must hold what the kernels wrote: a = b + 3 c = 3.5 everywhere.
     double sum = 0;
@@ -253,7 +300,9 @@ Bandwidth measureBandwidth(MPI_Comm comm, const Options& o) {
 
     bw.copyRank = *std::max_element(copy.begin(), copy.end());
     bw.triadRank = *std::max_element(triad.begin(), triad.end());
-    std::vector<double> copySum(copy.size()), triadSum(triad.size());
+    std::vector<double> copySum(copy.size()), triadSum(triad.size()), copyNtSum(copyNt.size());
+    MPI_Allreduce(copyNt.data(), copyNtSum.data(), reps, MPI_DOUBLE, MPI_SUM, comm);
+    bw.copyNtAggregate = *std::max_element(copyNtSum.begin(), copyNtSum.end());
     MPI_Allreduce(copy.data(), copySum.data(), reps, MPI_DOUBLE, MPI_SUM, comm);
     MPI_Allreduce(triad.data(), triadSum.data(), reps, MPI_DOUBLE, MPI_SUM, comm);
     bw.copyAggregate = *std::max_element(copySum.begin(), copySum.end());
@@ -293,15 +342,16 @@ struct LbmResult {
     double mlups = 0;
     std::string strips;
     std::size_t bytesPerRank = 0; // both population fields of rank 0
+    StoreMode stores = StoreMode::Cached;
     double waveMeasured = 0, waveExpected = 0;
 };
 
 class PeriodicLattice {
 public:
-    PeriodicLattice(MPI_Comm comm, int n, const CollisionParams& collision)
+    PeriodicLattice(MPI_Comm comm, int n, const CollisionParams& collision, StoreMode stores)
         : comm_(comm), n_(n), layout_(n, commSize(comm)), spec_(periodicBox(n)),
           blocks_(BlockLayout::strips(layout_, n, spec_.periodicX())),
-          fluid_(std::make_unique<LatticeBlocks>(comm, blocks_, collision, spec_)) {
+          fluid_(std::make_unique<LatticeBlocks>(comm, blocks_, collision, spec_, false, 1, stores)) {
         // A shear wave ux(y) so the arithmetic is that of a real flow (no constant-state shortcuts).
         const double k = 2.0 * std::numbers::pi / n;
         fluid_->initialise([k](int, int y, double& rho, double& ux, double& uy) {
@@ -320,6 +370,7 @@ public:
     long step() const { return step_; }
     const StripLayout& layout() const { return layout_; }
     std::size_t bytes() const { return fluid_->bytes(); }
+    StoreMode stores() const { return fluid_->stores(); }
     double maxSpeed() const {
         int x = 0, y = 0;
         return globalMax(comm_, fluid_->maxSpeed(x, y));
@@ -365,9 +416,10 @@ double timedSteps(MPI_Comm comm, PeriodicLattice& lattice, long count) {
 LbmResult benchmarkSize(MPI_Comm comm, int n, const Options& o) {
     CollisionParams collision;
     collision.model = o.model;
-    PeriodicLattice lattice(comm, n, collision);
+    PeriodicLattice lattice(comm, n, collision, o.stores);
     LbmResult r;
     r.size = n;
+    r.stores = lattice.stores();
     r.strips = lattice.layout().describe();
     r.bytesPerRank = lattice.bytes();
 
@@ -475,7 +527,8 @@ int run(int argc, char** argv) {
                     kBytesPerCell);
         std::printf(
             "# roofline_MLUPS = aggregate copy GB/s / 144 B; roofline_triad_MLUPS = aggregate triad GB/s "
-            "/ 144 B\n");
+            "/ 144 B;\n# roofline_nt_MLUPS = aggregate non-temporal copy GB/s / 144 B (what the memory "
+            "moves; the bound of stores=stream)\n");
         std::fflush(stdout);
     }
 
@@ -485,24 +538,26 @@ int run(int argc, char** argv) {
             std::printf("# stream rank %d: copy %.2f GB/s  triad %.2f GB/s\n", r,
                         bw.copyPerRank[static_cast<std::size_t>(r)],
                         bw.triadPerRank[static_cast<std::size_t>(r)]);
-        std::printf("# stream aggregate (%d rank%s at once): copy %.2f GB/s  triad %.2f GB/s\n", ranks,
-                    ranks == 1 ? "" : "s", bw.copyAggregate, bw.triadAggregate);
+        std::printf("# stream aggregate (%d rank%s at once): copy %.2f GB/s  triad %.2f GB/s  "
+                    "non-temporal copy %.2f GB/s\n",
+                    ranks, ranks == 1 ? "" : "s", bw.copyAggregate, bw.triadAggregate, bw.copyNtAggregate);
         std::fflush(stdout);
     }
     if (o.streamOnly) return 0;
 
     const double rooflineCopy = bw.copyAggregate * 1e9 / kBytesPerCell / 1e6;
     const double rooflineTriad = bw.triadAggregate * 1e9 / kBytesPerCell / 1e6;
+    const double rooflineNt = bw.copyNtAggregate * 1e9 / kBytesPerCell / 1e6;
 
     std::vector<LbmResult> results;
     bool broken = false;
     for (int n : o.sizes) {
         LbmResult r = benchmarkSize(comm, n, o);
         if (rank == 0) {
-            std::printf("# %dx%d: strips %s, %.1f MiB of populations on rank 0; %ld steps (+%ld warm-up) in "
-                        "%.3f s, %.1f MLUPS\n",
-                        n, n, r.strips.c_str(), static_cast<double>(r.bytesPerRank) / 1048576.0, r.steps,
-                        r.warmupSteps, r.seconds, r.mlups);
+            std::printf("# %dx%d: strips %s, %.1f MiB of populations on rank 0, stores %s; %ld steps (+%ld "
+                        "warm-up) in %.3f s, %.1f MLUPS\n",
+                        n, n, r.strips.c_str(), static_cast<double>(r.bytesPerRank) / 1048576.0,
+                        name(r.stores), r.steps, r.warmupSteps, r.seconds, r.mlups);
         }
         // Compare while the wave is well above round-off; once it has decayed (small lattices, many
         // steps) it must simply have gone too.
@@ -531,13 +586,16 @@ int run(int argc, char** argv) {
     }
 
     if (rank == 0) {
-        std::printf("%6s %6s %8s %9s %9s %11s %16s %17s %15s %18s %21s\n", "size", "ranks", "steps",
-                    "seconds", "MLUPS", "MLUPS/rank", "stream_copy_GBs", "stream_triad_GBs", "roofline_MLUPS",
-                    "roofline_fraction", "roofline_triad_MLUPS");
+        std::printf("%6s %6s %7s %8s %9s %9s %11s %16s %17s %15s %18s %21s %18s %12s\n", "size", "ranks",
+                    "stores", "steps", "seconds", "MLUPS", "MLUPS/rank", "stream_copy_GBs",
+                    "stream_triad_GBs", "roofline_MLUPS", "roofline_fraction", "roofline_triad_MLUPS",
+                    "roofline_nt_MLUPS", "fraction_nt");
         for (const auto& r : results)
-            std::printf("%6d %6d %8ld %9.3f %9.2f %11.2f %16.2f %17.2f %15.2f %18.3f %21.2f\n", r.size, ranks,
-                        r.steps, r.seconds, r.mlups, r.mlups / ranks, bw.copyAggregate, bw.triadAggregate,
-                        rooflineCopy, r.mlups / rooflineCopy, rooflineTriad);
+            std::printf(
+                "%6d %6d %7s %8ld %9.3f %9.2f %11.2f %16.2f %17.2f %15.2f %18.3f %21.2f %18.2f %12.3f\n",
+                r.size, ranks, name(r.stores), r.steps, r.seconds, r.mlups, r.mlups / ranks, bw.copyAggregate,
+                bw.triadAggregate, rooflineCopy, r.mlups / rooflineCopy, rooflineTriad, rooflineNt,
+                r.mlups / rooflineNt);
         for (const auto& r : results) {
             const double base = baselineFor(r.size);
             if (base > 0)
@@ -549,10 +607,12 @@ int run(int argc, char** argv) {
             std::printf(
                 "RESULT size=%d ranks=%d collision=%s steps=%ld seconds=%.4f mlups=%.3f mlups_per_rank=%.3f "
                 "copy_gbs=%.3f triad_gbs=%.3f copy_gbs_rank0=%.3f triad_gbs_rank0=%.3f roofline_mlups=%.3f "
-                "roofline_triad_mlups=%.3f fraction=%.4f fraction_triad=%.4f",
+                "roofline_triad_mlups=%.3f fraction=%.4f fraction_triad=%.4f stores=%s copy_nt_gbs=%.3f "
+                "roofline_nt_mlups=%.3f fraction_nt=%.4f",
                 r.size, ranks, o.model == CollisionModel::MRT ? "mrt" : "bgk", r.steps, r.seconds, r.mlups,
                 r.mlups / ranks, bw.copyAggregate, bw.triadAggregate, bw.copyPerRank[0], bw.triadPerRank[0],
-                rooflineCopy, rooflineTriad, r.mlups / rooflineCopy, r.mlups / rooflineTriad);
+                rooflineCopy, rooflineTriad, r.mlups / rooflineCopy, r.mlups / rooflineTriad, name(r.stores),
+                bw.copyNtAggregate, rooflineNt, r.mlups / rooflineNt);
             const double base = baselineFor(r.size);
             if (base > 0) std::printf(" baseline_mlups=%.3f efficiency=%.4f", base, r.mlups / (ranks * base));
             std::printf("\n");

@@ -9,9 +9,10 @@ namespace lbdem {
 using namespace d2q9;
 
 FluidLattice::FluidLattice(const StripFrame& frame, const CollisionParams& collision,
-                           const BoundarySpec& boundaries)
-    : frame_(frame), params_(collision), kernel_(selectStreamCollide(collision)), a_(frame.nx, frame.ny),
-      b_(frame.nx, frame.ny), src_(&a_), dst_(&b_), links_(boundaries, frame, collision.gx, collision.gy) {}
+                           const BoundarySpec& boundaries, StoreMode stores)
+    : frame_(frame), params_(collision), stores_(stores == StoreMode::Streaming ? stores : StoreMode::Cached),
+      kernel_(selectStreamCollide(collision, stores_)), a_(frame.nx, frame.ny), b_(frame.nx, frame.ny),
+      src_(&a_), dst_(&b_), links_(boundaries, frame, collision.gx, collision.gy) {}
 
 void FluidLattice::initialise(const std::function<void(int, int, double&, double&, double&)>& state) {
     for (int x = 0; x < frame_.nx; ++x)

@@ -1,7 +1,12 @@
 // The hot loop. One template per (model, forcing) pair; the y loop runs over restrict pointers
 // pre-offset by each direction's pull distance, so it is a plain stream of 9 loads and 9 stores
 // per cell that the compiler vectorises. No branches on cell type: boundaries are ghost values.
+#include <algorithm>
 #include <sstream>
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 #include "lbdem/lbm/Collision.hpp"
 
@@ -134,30 +139,84 @@ void columnKernel(const double* __restrict s0, const double* __restrict s1, cons
     }
 }
 
-template <CollisionModel M, bool Force>
+// Non-temporal stores: the nine columns a kernel call writes go to memory without first being
+// read into the cache (no write-allocate), which is a third of the traffic of a pull update whose
+// fields are far larger than the cache. The kernel writes blocks of kChunk cells into a small
+// buffer that stays in L1, then the buffer is streamed out; the arithmetic is the kernel's own, so
+// no bit changes. The unaligned head and the tail of a column are written by the kernel directly.
+constexpr int kChunk = 256;
+constexpr int kLine = 8; // doubles per 64-byte line
+
+inline void streamOut(double* __restrict d, const double* __restrict s, int n) {
+#if defined(__AVX512F__)
+    for (int k = 0; k < n; k += 8) _mm512_stream_pd(d + k, _mm512_load_pd(s + k));
+#elif defined(__AVX__)
+    for (int k = 0; k < n; k += 4) _mm256_stream_pd(d + k, _mm256_load_pd(s + k));
+#elif defined(__SSE2__)
+    for (int k = 0; k < n; k += 2) _mm_stream_pd(d + k, _mm_load_pd(s + k));
+#else
+    for (int k = 0; k < n; ++k) d[k] = s[k];
+#endif
+}
+
+template <CollisionModel M, bool Force, bool Streaming>
 void streamCollide(const PopulationField& src, PopulationField& dst, int x0, int x1,
                    const CollisionParams& p) {
     const int S = src.stride();
     const int ny = src.ny();
+    alignas(64) static thread_local double buffer[d2q9::Q][kChunk];
     for (int x = x0; x < x1; ++x) {
         const int i = src.index(x, 0);
         // pull from x - c_i: offset = -(cx * S + cy)
-        columnKernel<M, Force>(src.dir(0) + i, src.dir(1) + i - S, src.dir(2) + i - 1, src.dir(3) + i + S,
-                               src.dir(4) + i + 1, src.dir(5) + i - S - 1, src.dir(6) + i + S - 1,
-                               src.dir(7) + i + S + 1, src.dir(8) + i - S + 1, dst.dir(0) + i, dst.dir(1) + i,
-                               dst.dir(2) + i, dst.dir(3) + i, dst.dir(4) + i, dst.dir(5) + i, dst.dir(6) + i,
-                               dst.dir(7) + i, dst.dir(8) + i, ny, p);
+        const double* s[9] = {src.dir(0) + i,         src.dir(1) + i - S,     src.dir(2) + i - 1,
+                              src.dir(3) + i + S,     src.dir(4) + i + 1,     src.dir(5) + i - S - 1,
+                              src.dir(6) + i + S - 1, src.dir(7) + i + S + 1, src.dir(8) + i - S + 1};
+        double* d[9] = {dst.dir(0) + i, dst.dir(1) + i, dst.dir(2) + i, dst.dir(3) + i, dst.dir(4) + i,
+                        dst.dir(5) + i, dst.dir(6) + i, dst.dir(7) + i, dst.dir(8) + i};
+        auto direct = [&](int y0, int y1) {
+            columnKernel<M, Force>(s[0] + y0, s[1] + y0, s[2] + y0, s[3] + y0, s[4] + y0, s[5] + y0,
+                                   s[6] + y0, s[7] + y0, s[8] + y0, d[0] + y0, d[1] + y0, d[2] + y0,
+                                   d[3] + y0, d[4] + y0, d[5] + y0, d[6] + y0, d[7] + y0, d[8] + y0, y1 - y0,
+                                   p);
+        };
+        if constexpr (!Streaming) {
+            direct(0, ny);
+        } else {
+            // every direction's array is 64-byte aligned and as long, so one head fits all nine
+            const int head = std::min(ny, (kLine - i % kLine) % kLine);
+            const int body = head + (ny - head) / kLine * kLine;
+            direct(0, head);
+            for (int y = head; y < body; y += kChunk) {
+                const int n = std::min(kChunk, body - y);
+                columnKernel<M, Force>(s[0] + y, s[1] + y, s[2] + y, s[3] + y, s[4] + y, s[5] + y, s[6] + y,
+                                       s[7] + y, s[8] + y, buffer[0], buffer[1], buffer[2], buffer[3],
+                                       buffer[4], buffer[5], buffer[6], buffer[7], buffer[8], n, p);
+                for (int k = 0; k < d2q9::Q; ++k) streamOut(d[k] + y, buffer[k], n);
+            }
+            direct(body, ny);
+        }
     }
+#if defined(__SSE2__)
+    if constexpr (Streaming) _mm_sfence(); // the streamed lines are visible before anything reads them
+#endif
 }
 
 } // namespace
 
-StreamCollideFn selectStreamCollide(const CollisionParams& p) {
-    if (p.model == CollisionModel::MRT)
-        return p.forcing() ? &streamCollide<CollisionModel::MRT, true>
-                           : &streamCollide<CollisionModel::MRT, false>;
-    return p.forcing() ? &streamCollide<CollisionModel::BGK, true>
-                       : &streamCollide<CollisionModel::BGK, false>;
+const char* name(StoreMode m) {
+    return m == StoreMode::Streaming ? "stream" : m == StoreMode::Cached ? "cache" : "auto";
+}
+
+StreamCollideFn selectStreamCollide(const CollisionParams& p, StoreMode stores) {
+    using enum CollisionModel;
+    if (stores == StoreMode::Streaming) {
+        if (p.model == MRT)
+            return p.forcing() ? &streamCollide<MRT, true, true> : &streamCollide<MRT, false, true>;
+        return p.forcing() ? &streamCollide<BGK, true, true> : &streamCollide<BGK, false, true>;
+    }
+    if (p.model == MRT)
+        return p.forcing() ? &streamCollide<MRT, true, false> : &streamCollide<MRT, false, false>;
+    return p.forcing() ? &streamCollide<BGK, true, false> : &streamCollide<BGK, false, false>;
 }
 
 void collideCell(double f[9], const CollisionParams& p) {

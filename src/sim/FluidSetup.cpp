@@ -182,6 +182,10 @@ FluidSetup readFluidSetup(const Scene& scene, bool withRun) {
         s.collision.sEps = mrt.number("s_eps", 1.54, Range::open(0.0, 2.0));
         s.collision.sQ = mrt.number("s_q", 1.9, Range::open(0.0, 2.0));
     }
+    const std::string stores = fluid.choice("stores", "auto", {"auto", "cache", "stream"});
+    s.stores = stores == "stream"  ? StoreMode::Streaming
+               : stores == "cache" ? StoreMode::Cached
+                                   : StoreMode::Auto;
     const UnitConverter u = s.units();
     const auto g = fluid.vec2("body_force", {0.0, 0.0}, Range::closed(-1e4, 1e4)); // m/s^2, up to 1000 g
     s.collision.gx = u.accelerationToLattice(g[0]);

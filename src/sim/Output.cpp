@@ -221,7 +221,10 @@ void Output::runJson(const std::string& status, const Engines& e, const RunFacts
     d.addNumber("steps", static_cast<double>(config_.fluid.steps))
         .addNumber("end_time", config_.fluid.endTime);
     d.addString("collision", describe(config_.fluid.collision));
-    if (e.lattice) d.addNumber("memory_per_rank_bytes", static_cast<double>(e.lattice->bytes()));
+    if (e.lattice) {
+        d.addNumber("memory_per_rank_bytes", static_cast<double>(e.lattice->bytes()));
+        d.addString("stores", name(e.lattice->stores()));
+    }
     if (e.particles) {
         d.addNumber("particles", static_cast<double>(e.counters->particles))
             .addNumber("bonds", static_cast<double>(e.counters->bonds));

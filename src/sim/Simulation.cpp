@@ -194,10 +194,13 @@ const coupling::CouplingStats* Simulation::couplingStats() const {
 
 std::string Simulation::summary() const {
     std::string s;
-    if (setup_.fluid)
+    if (setup_.fluid) {
         s += setup_.summary(ranks_,
                             lattice_ ? fluidBytes() : static_cast<std::size_t>(estimatedBytesPerRank()));
-    else
+        if (lattice_)
+            s += log::cat("  stores         ", name(lattice_->stores()), " (", lattice_->storesReason(),
+                          ")\n");
+    } else
         s += log::cat("  domain         ", setup_.length, " m x ", setup_.height,
                       " m, cells of dx = ", setup_.dx, " m\n  run            ", setup_.steps, " steps, ",
                       setup_.endTime, " s\n");

@@ -45,9 +45,9 @@ void Simulation::buildDecomposition(const Scene& scene) {
 }
 
 void Simulation::buildLattice() {
-    lattice_ = std::make_unique<LatticeBlocks>(comm_, *blockLayout_, setup_.collision, setup_.boundaries,
-                                               config_.coupled,
-                                               config_.coupled ? coupling::SolidCoupling::kEdgeWidth : 1);
+    lattice_ = std::make_unique<LatticeBlocks>(
+        comm_, *blockLayout_, setup_.collision, setup_.boundaries, config_.coupled,
+        config_.coupled ? coupling::SolidCoupling::kEdgeWidth : 1, setup_.stores);
     if (!config_.coupled) return;
     // a particle moves less than the skin between two neighbour builds (the layouts)
     const double margin = dem_.skin / setup_.dx + 2.0;

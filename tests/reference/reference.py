@@ -11,7 +11,10 @@ series.csv, and the series themselves under series/) was recorded with --record 
 commit 10ac4e5; record again only when a change must alter results, and say which and why in
 the commit. Recorded since: issue 18, the solid map carried over neighbour builds (a grain's
 circle keeps its held place through a build instead of being placed afresh at the exact position):
-jet_small and jet_small_metis changed, the four other scenes did not. Cost: about 40 s at -np 2 on 2 cores.
+jet_small and jet_small_metis changed, the four other scenes did not. The Poiseuille channel, the
+settling disc and the small jet on strips run with non-temporal stores (fluid.stores = "stream"),
+the others with the stores their size chooses (ordinary ones): both give the recorded bits.
+Cost: about 40 s at -np 2 on 2 cores.
 
   reference.py --lbdem build/lbdem --mpirun cluster/mpirun.sh --cases cases --work DIR [--record]
 """
@@ -36,12 +39,13 @@ SETTLED = os.path.join(HERE, "settle_bed.h5")    # cases/settle_bed.toml, likewi
 def scenes(cases):
     jet = os.path.join(cases, "jet_erosion_small.toml")
     bed = ["--set", f'particles.file="{BED}"']
+    stream = ["--set", 'fluid.stores="stream"']  # non-temporal stores: the same bits as ordinary ones
     return {
-        "poiseuille": [os.path.join(cases, "poiseuille.toml")],
+        "poiseuille": [os.path.join(cases, "poiseuille.toml")] + stream,
         "jet_bed_small": [os.path.join(cases, "jet_bed_small.toml")],  # the generator and settling; its bed.h5
         "bonded_bed": [os.path.join(cases, "bonded_bed.toml"), "--set", f'particles.file="{SETTLED}"'],
-        "settling_disc": [os.path.join(cases, "settling_disc.toml"), "--set", "run.end_time=0.5"],
-        "jet_small": [jet, "--set", "run.end_time=0.3"] + bed,
+        "settling_disc": [os.path.join(cases, "settling_disc.toml"), "--set", "run.end_time=0.5"] + stream,
+        "jet_small": [jet, "--set", "run.end_time=0.3"] + bed + stream,
         "jet_small_metis": [jet, "--set", "run.end_time=0.2", "--set", 'decomposition.kind="metis"'] + bed,
     }
 

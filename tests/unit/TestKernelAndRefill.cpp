@@ -2,10 +2,11 @@
 // applied cell by cell (every model and forcing, the ghost layer included in the pulls, column
 // ranges that split the lattice), and the refill of cells a disc uncovers against a hand
 // computation: the equilibrium at the old wall velocity and the mean density of the neighbours
-// that were and stay fluid.
+// that were and stay fluid. Non-temporal stores give the bits of ordinary ones.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -71,6 +72,41 @@ TEST(PiecesKernel, FusedStreamCollideIsCollideOfThePulledPopulations) {
                 }
             EXPECT_LT(worst, 1e-15) << lbdem::describe(p);
         }
+}
+
+// Non-temporal stores write the same bits as ordinary ones: columns longer than the kernel's
+// buffer (several blocks of it), with an unaligned head and a tail (the rows are not a multiple of
+// a cache line), and columns shorter than one line (head only).
+TEST(PiecesKernel, StreamingStoresWriteTheBitsOfOrdinaryStores) {
+    for (const int ny : {613, 5}) {
+        const int nx = 6;
+        PopulationField src(nx, ny), cached(nx, ny), streamed(nx, ny);
+        randomField(src, 11);
+        for (const lbdem::CollisionModel model : {lbdem::CollisionModel::MRT, lbdem::CollisionModel::BGK})
+            for (const double g : {0.0, 1e-5}) {
+                lbdem::CollisionParams p;
+                p.model = model;
+                p.sNu = 1.0 / 0.53;
+                p.gx = g;
+                p.gy = 0.3 * g;
+                lbdem::selectStreamCollide(p, lbdem::StoreMode::Cached)(src, cached, 0, nx, p);
+                // every cell poisoned first: the streaming kernel must write each one
+                for (int i = 0; i < q9::Q; ++i)
+                    for (std::size_t c = 0; c < streamed.cellsWithGhosts(); ++c) streamed.dir(i)[c] = NAN;
+                const lbdem::StreamCollideFn stream =
+                    lbdem::selectStreamCollide(p, lbdem::StoreMode::Streaming);
+                stream(src, streamed, 0, 2, p);
+                stream(src, streamed, 2, nx, p);
+                long differ = 0;
+                for (int i = 0; i < q9::Q; ++i)
+                    for (int x = 0; x < nx; ++x)
+                        for (int y = 0; y < ny; ++y) {
+                            const double a = cached.at(i, x, y), b = streamed.at(i, x, y);
+                            differ += std::memcmp(&a, &b, sizeof a) != 0;
+                        }
+                EXPECT_EQ(differ, 0) << lbdem::describe(p) << ", ny = " << ny;
+            }
+    }
 }
 
 TEST(PiecesRefill, UncoveredCellsGetTheWallVelocityEquilibriumAtTheMeanFluidDensity) {

@@ -11,6 +11,7 @@
 
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "lbdem/core/Timer.hpp"
@@ -24,8 +25,12 @@ class LatticeBlocks {
 public:
     /// `allNine`: the halo carries every population of a ghost cell (coupled scenes). `edgeWidth`:
     /// the columns on each side of a strip that wait for the halo (FluidLattice::setEdgeWidth).
+    /// `stores`: how the update writes (StoreMode); Auto streams when the populations of all the
+    /// ranks on this node exceed a quarter of the last-level cache (the crossover measured on the
+    /// 2-core VM of docs/performance.md), so that the choice is the same on every rank of a node.
     LatticeBlocks(MPI_Comm comm, const BlockLayout& layout, const CollisionParams& collision,
-                  const BoundarySpec& boundaries, bool allNine = false, int edgeWidth = 1);
+                  const BoundarySpec& boundaries, bool allNine = false, int edgeWidth = 1,
+                  StoreMode stores = StoreMode::Auto);
     LatticeBlocks(const LatticeBlocks&) = delete;
     LatticeBlocks& operator=(const LatticeBlocks&) = delete;
 
@@ -80,6 +85,9 @@ public:
     double maxSpeed(int& gx, int& gy) const;
     bool allFinite() const;
     std::size_t bytes() const;
+    /// The store mode of the update (Cached or Streaming) and why, for the log and run.json.
+    StoreMode stores() const { return stores_; }
+    const std::string& storesReason() const { return storesReason_; }
 
 private:
     std::vector<std::unique_ptr<FluidLattice>> blocks_;
@@ -89,6 +97,8 @@ private:
     std::vector<BlockHalo::Overlap> overlap_;
     std::vector<RowRun> rowRuns_;
     std::vector<double> r_, x_, y_; // scratch: one block's fields
+    StoreMode stores_ = StoreMode::Cached;
+    std::string storesReason_;
 };
 
 } // namespace lbdem

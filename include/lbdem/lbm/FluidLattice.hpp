@@ -16,12 +16,14 @@ namespace lbdem {
 
 class FluidLattice {
 public:
-    FluidLattice(const StripFrame& frame, const CollisionParams& collision, const BoundarySpec& boundaries);
+    FluidLattice(const StripFrame& frame, const CollisionParams& collision, const BoundarySpec& boundaries,
+                 StoreMode stores = StoreMode::Cached);
     FluidLattice(const FluidLattice&) = delete; // src_/dst_ point into this object
     FluidLattice& operator=(const FluidLattice&) = delete;
 
     const StripFrame& frame() const { return frame_; }
     const CollisionParams& collision() const { return params_; }
+    StoreMode stores() const { return stores_; } // Cached or Streaming
     PopulationField& current() { return *src_; }
     const PopulationField& current() const { return *src_; }
 
@@ -75,6 +77,7 @@ public:
 private:
     StripFrame frame_;
     CollisionParams params_;
+    StoreMode stores_;
     StreamCollideFn kernel_;
     PopulationField a_, b_;
     PopulationField* src_;

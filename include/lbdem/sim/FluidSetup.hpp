@@ -30,6 +30,7 @@ struct FluidSetup {
     double density = 0, viscosity = 0;
     double tau = 0, nuLattice = 0;
     CollisionParams collision;
+    StoreMode stores = StoreMode::Auto; // fluid.stores: how the update writes (no result depends on it)
     BoundarySpec boundaries;
     std::array<double, 2> initialVelocity{0, 0}; // m/s
     double maxBoundarySpeed = 0;                 // m/s, the largest inlet (peak) or wall speed
