@@ -20,6 +20,7 @@ cells and the map's work per moved circle with R^2), grains from a 3D packing, h
 range (2 r_max + skin), which caps the rank count: past it the table says so.
 
 usage: perf_model.py --calibration RADIUS:RESULT_FILE [--validate NAME:NX:NY:RADIUS:FILE...] [--table]
+                     [--predict NAME:NX:NY:GRAINS:RANKS:STEPS:RADIUS...]
 """
 import argparse
 import math
@@ -88,6 +89,9 @@ def main():
                          "hydraulic circles have RADIUS cells (R_h r_mean / dx)")
     ap.add_argument("--validate", nargs="*", default=[],
                     help="runs to compare against, as NAME:NX:NY:RADIUS:FILE (RESULT lines of lbdem-bench-scaling)")
+    ap.add_argument("--predict", nargs="*", default=[],
+                    help="scenes to predict before they run, as NAME:NX:NY:GRAINS:RANKS:STEPS:RADIUS (the work "
+                         "scaled from the calibration; latency and bandwidth of the calibration's machine)")
     ap.add_argument("--imbalance", type=float, default=1.0)
     ap.add_argument("--table", action="store_true", help="print the 1 m bed extrapolation tables")
     ap.add_argument("--latency", type=float, default=1.5e-6, help="network latency for the tables (s)")
@@ -116,6 +120,19 @@ def main():
                 meas = r["steps_per_s"]
                 print(f"| {name} | {n} | {meas:.1f} | {1 / t:.1f} | {100 * (1 / t - meas) / meas:+.0f} % | "
                       f"{1 / t2:.1f} | {100 * (1 / t2 - meas) / meas:+.0f} % |")
+    if a.predict:
+        print("\n| scene | cells | grains | ranks | lattice steps | predicted time per step | predicted steps/s | predicted run time |")
+        print("|---|---|---|---|---|---|---|---|")
+        for spec in a.predict:
+            try:
+                name, nx, ny, grains, ranks, steps, radius = spec.split(":")
+                nx, ny, ranks, steps = int(nx), int(ny), int(ranks), int(steps)
+                grains, radius = float(grains), float(radius)
+            except ValueError:
+                ap.error(f"--predict {spec!r}: expected NAME:NX:NY:GRAINS:RANKS:STEPS:RADIUS")
+            t, _, _ = step_time(c, nx, ny, grains, ranks, 2, a.imbalance, radius=radius)
+            print(f"| {name} | {nx} x {ny} | {grains:.0f} | {ranks} | {steps} | {t * 1e3:.2f} ms | {1 / t:.1f} | "
+                  f"{t * steps:.0f} s ({t * steps / 60:.1f} min) |")
     if a.table:
         dx = 2.3e-4
         D = 3e-3

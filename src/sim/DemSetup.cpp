@@ -329,14 +329,16 @@ void checkGrains(const SceneTable& pt, DemSetup& d, double length, double height
         if (!(p.r > 0.0))
             pt.fail(where(p), "particle " + std::to_string(p.id) + " has radius " + shortNum(p.r) +
                                   " m (allowed (0, inf))");
-        const double in = 0.9 * p.r; // allowed: wall overlaps up to 10 % of the radius
+        // allowed: wall overlaps up to 20 % of the radius (a settled bed 0.16 m deep,
+        // cases/jet_bed_wide.toml, presses its lowest grains 10.4 % of r into the floor at k_n = 1.1e5 N/m)
+        const double in = 0.8 * p.r;
         if (!(p.x - in >= 0 && p.x + in <= length && p.y - in >= 0 && p.y + in <= height))
             pt.fail(where(p),
                     "particle " + std::to_string(p.id) + " at (" + shortNum(p.x) + ", " + shortNum(p.y) +
                         ") m with r = " + shortNum(p.r) + " m is not inside the domain [0, " +
                         shortNum(length) + "] x [0, " + shortNum(height) + "] m (particles.source = \"" +
                         d.source +
-                        "\"; allowed: centre within 0.9 r of the box, wall overlaps up to 10 % of r)");
+                        "\"; allowed: centre within 0.8 r of the box, wall overlaps up to 20 % of r)");
         d.rmin = std::min(d.rmin, p.r);
         d.rmax = std::max(d.rmax, p.r);
     }

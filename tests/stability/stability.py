@@ -739,9 +739,9 @@ def main():
            note=("jet squeezed past the grain: Mach up to %.2g; the mass rings by up to %.1f %%"
                  % (float(np.max(r["series"]["max_mach"])), 100 * float(np.max(np.abs(r["series"]["mass_drift"])))))
            if r["code"] == 0 else "")
-    r = S.lbdem(touch, "touch_wall11", ["--set", f"particles.grain.9.x={0.89 * rr!r}"])
-    S.refused("grain 0.11 r into the left wall", "[[particles.grain]] 9 at x = 0.89 r", r,
-              ["particles.grain.9", "10 % of r"], bound="wall overlap <= 0.1 r")
+    r = S.lbdem(touch, "touch_wall21", ["--set", f"particles.grain.9.x={0.79 * rr!r}"])
+    S.refused("grain 0.21 r into the left wall", "[[particles.grain]] 9 at x = 0.79 r", r,
+              ["particles.grain.9", "20 % of r"], bound="wall overlap <= 0.2 r")
 
     total = time.time() - t_start
     S.report(total)
