@@ -109,12 +109,15 @@ int main(int argc, char** argv) {
                     dem, comm, particles ? seconds / fluidSeconds - 1.0 : 0.0);
                 if (const lbdem::coupling::CouplingStats* c = sim.couplingStats()) {
                     const double n = static_cast<double>(sim.step() - stepsBefore);
-                    std::printf(
-                        "# rank 0 map: %ld links, %ld solid cells; per step %.1f circles mapped again, "
-                        "%.1f columns re-marked, %.3f full maps, %.1f cells refilled\n",
-                        c->links, c->solidCells, (c->discsMoved - before.discsMoved) / n,
-                        (c->columnsRemapped - before.columnsRemapped) / n,
-                        (c->fullRemaps - before.fullRemaps) / n, (c->refilled - before.refilled) / n);
+                    std::printf("# rank 0 map: %ld links, %ld solid cells; per step %.1f circles mapped "
+                                "again (%.1f of "
+                                "them over the same cells: wall distances only), %.1f columns re-marked, "
+                                "%.3f full maps, "
+                                "%.1f cells refilled\n",
+                                c->links, c->solidCells, (c->discsMoved - before.discsMoved) / n,
+                                (c->distancesOnly - before.distancesOnly) / n,
+                                (c->columnsRemapped - before.columnsRemapped) / n,
+                                (c->fullRemaps - before.fullRemaps) / n, (c->refilled - before.refilled) / n);
                 }
                 std::fflush(stdout);
             }

@@ -217,6 +217,17 @@ void SolidCoupling::linkRows(int k, int gx, int& ylo, int& yhi) const {
     yhi = std::min(yhi, rows_ - 1);
 }
 
+double SolidCoupling::wallDistance(const Disc& d, bool ring, int gx, int gy, int i) {
+    const double px = gx - d.x, py = gy - d.y;
+    const double a = cx[i] * cx[i] + cy[i] * cy[i];
+    const double b = 2.0 * (cx[i] * px + cy[i] * py);
+    const double cc = px * px + py * py - d.r * d.r;
+    const double disc = std::max(0.0, b * b - 4.0 * a * cc);
+    if (!ring) // first crossing of the ray x_f + t c_i with the circle, t in (0, 1]
+        return std::clamp((-b - std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0);
+    return std::clamp((-b + std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0); // a ring's wall: the ray leaves it
+}
+
 // The links of a fluid cell: one per direction whose neighbour is solid (a particle's circle: the
 // first crossing of the ray with it; a ring: the ray leaves the circle), in direction order.
 void SolidCoupling::linkCell(std::vector<Link>& out, int lx, int y) const {
@@ -229,20 +240,8 @@ void SolidCoupling::linkCell(std::vector<Link>& out, int lx, int y) const {
         if (sy < 0 || sy >= rows_) continue;
         const int k = solid_[static_cast<std::size_t>(c + cx[i] * stride_ + cy[i])];
         if (k < 0) continue;
-        const Disc& d = discs_[static_cast<std::size_t>(k)];
-        const double px = gx - d.x, py = gy - d.y;
-        const double a = cx[i] * cx[i] + cy[i] * cy[i];
-        const double b = 2.0 * (cx[i] * px + cy[i] * py);
-        double q;
-        if (k < nDiscs) { // first crossing of the ray x_f + t c_i with the circle, t in (0, 1]
-            const double cc = px * px + py * py - d.r * d.r;
-            const double disc = std::max(0.0, b * b - 4.0 * a * cc);
-            q = std::clamp((-b - std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0);
-        } else { // a ring's wall: the ray leaves the circle (larger root)
-            const double cc = px * px + py * py - d.r * d.r;
-            q = std::clamp((-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * cc))) / (2.0 * a), 1e-6, 1.0);
-        }
-        addLink(out, k, c, lx, gy, i, q);
+        addLink(out, k, c, lx, gy, i,
+                wallDistance(discs_[static_cast<std::size_t>(k)], k >= nDiscs, gx, gy, i));
     }
 }
 
@@ -340,6 +339,7 @@ void SolidCoupling::remap(dem::ParticleStore& p, const PopulationField& f, long 
         findDirtyColumns(p, full);
     }
     markAndLink(f);
+    updateDistances();
     listPartials();
 }
 
@@ -528,14 +528,68 @@ void SolidCoupling::findDirtyColumns(const dem::ParticleStore& p, bool full) {
             const Disc& o = previousDiscs_[static_cast<std::size_t>(k)];
             if (d.x == o.x && d.y == o.y && d.r == o.r) continue;
             movedDisc(k);
-            dirtyDisc(o,
-                      spans_[static_cast<std::size_t>(k)]); // its old place (the span is still the old one)
+            Span& sp = spans_[static_cast<std::size_t>(k)];
+            oldSpan_.x0 = sp.x0;
+            oldSpan_.lo = sp.lo;
+            oldSpan_.hi = sp.hi;
             computeSpan(k);
-            dirtyDisc(d, spans_[static_cast<std::size_t>(k)]); // and the new one
+            if (sameCells(oldSpan_, sp)) { // the same cells: only its links' wall distances change
+                newDistances_.push_back(k);
+                continue;
+            }
+            dirtyDisc(o, oldSpan_); // its old place
+            dirtyDisc(d, sp);       // and the new one
         }
         std::sort(dirtyNow_.begin(), dirtyNow_.end());
     }
     stats_.columnsRemapped += static_cast<long>(dirtyNow_.size());
+}
+
+bool SolidCoupling::sameCells(const Span& a, const Span& b) {
+    // the covered rows of every column either span names (a column outside one's range covers none)
+    const int x0 = std::min(a.x0, b.x0);
+    const int x1 = std::max(a.x0 + static_cast<int>(a.lo.size()), b.x0 + static_cast<int>(b.lo.size()));
+    auto rows = [](const Span& s, int gx, int& lo, int& hi) {
+        const int j = gx - s.x0;
+        lo = 1;
+        hi = 0;
+        if (j < 0 || j >= static_cast<int>(s.lo.size())) return;
+        lo = s.lo[static_cast<std::size_t>(j)];
+        hi = s.hi[static_cast<std::size_t>(j)];
+    };
+    for (int gx = x0; gx < x1; ++gx) {
+        int la, ha, lb, hb;
+        rows(a, gx, la, ha);
+        rows(b, gx, lb, hb);
+        const bool emptyA = la > ha, emptyB = lb > hb;
+        if (emptyA != emptyB || (!emptyA && (la != lb || ha != hb))) return false;
+    }
+    return true;
+}
+
+void SolidCoupling::updateDistances() {
+    // a circle that moved but covers the same cells keeps its solid cells, links, partials and
+    // refills; its links (in the link rows of its columns, one column around) get the wall
+    // distance of its new place, computed as a fresh map would
+    const int nDiscs = static_cast<int>(spans_.size());
+    for (const int k : newDistances_) {
+        const Span& sp = spans_[static_cast<std::size_t>(k)];
+        if (sp.lo.empty()) continue;
+        const Disc& d = discs_[static_cast<std::size_t>(k)];
+        for (int gx = sp.x0; gx < sp.x0 + static_cast<int>(sp.lo.size()); ++gx) {
+            const int lx = gx - frame_.x0;
+            if (lx < 0 || lx >= frame_.nx) continue;
+            int ylo, yhi;
+            linkRows(k, gx, ylo, yhi);
+            std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
+            auto l = std::lower_bound(links.begin(), links.end(), ylo,
+                                      [](const Link& a, int gy) { return a.gy < gy; });
+            for (; l != links.end() && l->gy <= yhi; ++l)
+                if (l->disc == k) l->q = wallDistance(d, k >= nDiscs, gx, l->gy, l->i);
+        }
+    }
+    stats_.distancesOnly += static_cast<long>(newDistances_.size());
+    newDistances_.clear();
 }
 
 void SolidCoupling::markAndLink(const PopulationField& f) {

@@ -241,7 +241,8 @@ void Output::runJson(const std::string& status, const Engines& e, const RunFacts
             d.addNumber("rank0_remaps", static_cast<double>(c.remaps))
                 .addNumber("rank0_full_remaps", static_cast<double>(c.fullRemaps));
             d.addNumber("rank0_columns_remapped", static_cast<double>(c.columnsRemapped))
-                .addNumber("rank0_discs_moved", static_cast<double>(c.discsMoved));
+                .addNumber("rank0_discs_moved", static_cast<double>(c.discsMoved))
+                .addNumber("rank0_discs_moved_same_cells", static_cast<double>(c.distancesOnly));
             d.addNumber("rank0_links", static_cast<double>(c.links))
                 .addNumber("rank0_solid_cells", static_cast<double>(c.solidCells));
             d.addNumber("rank0_cells_refilled", static_cast<double>(c.refilled))

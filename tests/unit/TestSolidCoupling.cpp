@@ -44,7 +44,8 @@ Fill fillAll(SolidCoupling& c, const PopulationField& base, int nx) {
     return out;
 }
 
-// The map after 40 rounds of random moves of a changing subset, with a new layout every 8 rounds
+// The map after 40 rounds of random moves of a changing subset (large ones and creeping ones that
+// mostly keep a circle's cells), with a new layout every 8 rounds
 // (the store rebuilt in another order, one particle gone and one new, nothing moved: a neighbour
 // build; the last round is one) equals a
 // map built afresh: solid cells, links, the link fills and the force partials (by particle and
@@ -71,13 +72,15 @@ TEST(SolidCoupling, IncrementalMapEqualsFreshMap) {
         inc.addRing(33 * kDx, 25 * kDx, 24 * kDx);
         long layout = 0;
         inc.remap(store, f, layout);
-        std::normal_distribution<double> step(0.0, 0.3 * kDx);
+        // moves of 0.3 cells (circles cover other cells) and, every other round, of 0.02 cells (most
+        // cover the same cells: only their wall distances change)
+        std::normal_distribution<double> step(0.0, 0.3 * kDx), creep(0.0, 0.02 * kDx);
         std::int64_t nextId = 200;
         for (int n = 0; n < 40; ++n) {
             const bool build = n % 8 == 7;
             for (int k = 0; k < store.size() && !build; k += 1 + n % 3) { // a changing subset moves
-                store.x[k] += step(rng);
-                store.y[k] += step(rng);
+                store.x[k] += n % 2 ? creep(rng) : step(rng);
+                store.y[k] += n % 2 ? creep(rng) : step(rng);
             }
             if (build) { // a new layout, nothing moved: reversed order, the first particle gone, a new one
                 ParticleStore next;
@@ -117,6 +120,8 @@ TEST(SolidCoupling, IncrementalMapEqualsFreshMap) {
         if (tolerance > 0.0) {
             EXPECT_LT(inc.stats().discsMoved, 40L * 25L);
         }
+        EXPECT_GT(inc.stats().distancesOnly, 10) << "the same-cells path was not exercised";
+        EXPECT_LT(inc.stats().distancesOnly, inc.stats().discsMoved);
     }
 }
 

@@ -10,7 +10,9 @@
 // than `remap_tolerance` cells (0: every move), then it is mapped at its exact position. Only the
 // rows around the circles that moved (their box plus two cells, in their columns; a column keeps a
 // list of such intervals) are marked again, and only the links in those rows rebuilt: a bed at rest
-// costs the link fills alone. Where a circle was last placed travels with the grain (the store's
+// costs the link fills alone. A circle that moved but covers the same cells (most moves of a grain
+// at rest: its edge crossed no cell centre) marks nothing: only its links get their new wall
+// distances. Where a circle was last placed travels with the grain (the store's
 // mapX, mapY: migration and ghosts carry it), so every rank holds or moves it alike; after a
 // neighbour build (migration, new ghosts, a new local order) the map is renumbered by id and only
 // the circles that moved, came or went are marked again.
@@ -52,6 +54,7 @@ using ColumnForce = PartialLoad;
 struct CouplingStats {
     long links = 0, solidCells = 0, refilled = 0, covered = 0;
     long remaps = 0, fullRemaps = 0, columnsRemapped = 0, discsMoved = 0; // cumulative
+    long distancesOnly = 0; // of the circles moved, those that covered the same cells (cumulative)
     std::vector<double> refilledMass, coveredMass; // per local cell (x * ny + y), lattice units, cumulative
 };
 
@@ -222,6 +225,11 @@ private:
     void movedDisc(int k);                             // counts a circle mapped again
     void carryOver(dem::ParticleStore& p);             // a new layout: the map renumbered, then what moved
     void findDirtyColumns(const dem::ParticleStore& p, bool full); // dirtyNow_ and their rows
+    static bool sameCells(const Span& a, const Span& b);           // do two spans cover the same cells?
+    void updateDistances(); // the links of the circles that moved over the same cells
+    /// The wall distance q in (0, 1] along c_i from the fluid cell (gx, gy) to the circle d (a
+    /// particle: the ray's first crossing; a ring: where it leaves the circle).
+    static double wallDistance(const Disc& d, bool ring, int gx, int gy, int i);
     void markAndLink(const PopulationField& f); // the dirty columns' cells, refills and links
     void listPartials();                        // forces_ and the split partials' bookkeeping
     /// Global rows [ylo, yhi] (clipped to the domain) of the links of disc k in global column gx.
@@ -257,6 +265,8 @@ private:
     std::vector<int> oldIndexOfId_, renumber_; // scratch of carryOver
     long mappedLayout_ = -1;
     std::vector<Span> spans_;
+    Span oldSpan_;                  // scratch of findDirtyColumns
+    std::vector<int> newDistances_; // circles moved over the same cells (findDirtyColumns)
     std::vector<std::array<double, 3>> rings_;
     std::vector<SolidCell> earlyRefill_, lateRefill_;
     std::vector<std::array<int, 2>> edgeCells_, ghostCells_;
