@@ -24,7 +24,8 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "mpi"))
-from common import TWO_GRAINS, changes, check, readable, tree  # noqa: E402
+from common import TWO_GRAINS, changes, check, tree  # noqa: E402
+from lbdem import checkpoints, read_run, readable, snapshots  # noqa: E402
 
 GRAINS = TWO_GRAINS.replace("steps = 10", "steps = 20")
 HEAD = TWO_GRAINS.split("[[particles.grain]]")[0]  # [domain] and [particles] up to the grains
@@ -194,8 +195,8 @@ def main():
     S.ok(code == 0, f"reference particle run completes (exit {code})")
     if code != 0:
         print(msg[:800])
-    ck_good = sorted(glob.glob(os.path.join(good, "checkpoint_*.h5")))[-1]
-    ck_gr = sorted(glob.glob(os.path.join(gr, "checkpoint_*.h5")))[-1]
+    ck_good = str(checkpoints(good)[-1])
+    ck_gr = str(checkpoints(gr)[-1])
     S.ok(os.path.exists(os.path.join(good, "lbdem_files.txt")), "a run folder holds lbdem_files.txt")
 
     def copy_run(name, src=good):
@@ -218,7 +219,7 @@ def main():
     write(os.path.join(f, "run.json"), '{"program": "paraview", "manifest": "lbdem_files.txt"}\n')
     S.case("--overwrite, run.json of another program", [pois, "--overwrite", "--out", f], needles=["not an lbdem run record"], out=None)
     f = copy_run("legacy")
-    rec = json.load(open(os.path.join(f, "run.json")))
+    rec = read_run(f)
     rec.pop("manifest", None)
     write(os.path.join(f, "run.json"), json.dumps(rec))
     S.case("--overwrite, a record without a file list", [pois, "--overwrite", "--out", f], needles=["kept no list of its files"], out=None)
@@ -260,7 +261,7 @@ def main():
     S.case("--overwrite, an unlisted file with an lbdem name", [pois, "--overwrite", "--out", f],
            needles=["snapshot_99999999.h5", "not in lbdem_files.txt"], out=None)
     f = copy_run("linkedfile")
-    snap = sorted(glob.glob(os.path.join(f, "snapshot_*.h5")))[0]
+    snap = str(snapshots(f)[0])
     os.remove(snap)
     os.symlink(os.path.join(W, "sentinel.txt"), snap)
     S.case("--overwrite, a listed file replaced by a link", [pois, "--overwrite", "--out", f], needles=[os.path.basename(snap)], out=None)
@@ -589,7 +590,7 @@ def main():
         S.ok(p.returncode == 5, f"stop ({name}): exit status 5 from the launcher (got {p.returncode}, {seconds:.1f} s after the signal)")
         S.ok(len(ckpts) == 1 and readable(os.path.join(out, ckpts[0])), f"stop ({name}): one checkpoint, readable ({ckpts})")
         S.ok(not [n for n in names if n.endswith(".tmp")], f"stop ({name}): no .tmp file left")
-        rec = json.load(open(os.path.join(out, "run.json"))) if os.path.exists(os.path.join(out, "run.json")) else {}
+        rec = read_run(out) if os.path.exists(os.path.join(out, "run.json")) else {}
         S.ok(rec.get("status") == "interrupted", f"stop ({name}): run.json says interrupted")
         changed = changes(before, tree(W, skip={out, full}))
         S.ok(not changed, f"stop ({name}): nothing else changed ({changed[:4]})")

@@ -8,7 +8,6 @@ METIS blocks of 8 cells (decomposition.kind = "metis"): the blocks are re-partit
 measured costs, and the results are still those of uniform strips.
 """
 import argparse
-import json
 import os
 import shutil
 import sys
@@ -17,6 +16,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 from common import check, run  # noqa: E402
 from jet_erosion import reduced_jet  # noqa: E402
 from restart import identical  # noqa: E402
+from lbdem import read_run  # noqa: E402
 
 STEPS = 4000
 
@@ -35,7 +35,7 @@ def balanced(a, label, n, args, reference, final, fails):
     check(eq, f"{label}: final snapshot byte for byte that of uniform strips ({names[:5]}, max {worst:g})", fails)
     check(open(os.path.join(reference, "series.csv")).read() == open(os.path.join(out, "series.csv")).read(),
           f"{label}: series.csv identical", fails)
-    return json.load(open(os.path.join(out, "run.json")))
+    return read_run(out)
 
 
 def main():
@@ -63,7 +63,7 @@ def main():
                         + sets, plain, final, fails)
         if info is not None:
             check(info.get("rebalances", 0) >= 1, f"-np {np_}: the strips moved {info.get('rebalances', 0)} time(s), "
-                  f"now {info['strips']} (uniform: {json.load(open(os.path.join(plain, 'run.json')))['strips']})", fails)
+                  f"now {info['strips']} (uniform: {read_run(plain)['strips']})", fails)
     metis = ["--set", 'decomposition.kind="metis"', "--set", "decomposition.block=8"]
     for np_ in (2, 3):
         info = balanced(a, f"METIS -np {np_}: rebalanced blocks", np_,

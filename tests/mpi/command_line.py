@@ -6,17 +6,14 @@ created or changed, by sha256 before and after each case; an existing output fol
 replaced without --overwrite; --check prints the derived quantities and writes nothing; --help
 documents the options."""
 import argparse
-import glob
-import json
 import hashlib
 import os
 import shutil
 import sys
 
-import h5py
-
 sys.path.insert(0, os.path.dirname(__file__))
 from common import TWO_GRAINS, changes, check, run, tree  # noqa: E402
+from lbdem import read_run, read_snapshot, snapshots  # noqa: E402
 
 
 def digest(folder):
@@ -231,12 +228,10 @@ def main():
         check(code == 0 and n in so, f"--check prints '{n}'", fails)
     code, so, se = run(a.mpirun, a.lbdem, 1, ["--version"])
     check(code == 0 and so.startswith("lbdem ") and "(commit " in so, f"--version prints the version and commit ({so.strip()})", fails)
-    record = json.load(open(os.path.join(a.work, "existing", "run.json")))
+    record = read_run(os.path.join(a.work, "existing"))
     check(record.get("version") and record.get("git_commit") and record.get("manifest") == "lbdem_files.txt",
           "run.json records the version, the git commit and the file list", fails)
-    with h5py.File(sorted(glob.glob(os.path.join(a.work, "existing", "snapshot_*.h5")))[0], "r") as f:
-        v = f.attrs.get("lbdem_version")
-        v = v.decode() if isinstance(v, bytes) else str(v)
+    v = str(read_snapshot(snapshots(os.path.join(a.work, "existing"))[0], fields=(), tables=False).version)
     check(v.startswith("lbdem ") and "commit" in v, f"snapshots carry the root attribute lbdem_version ({v})", fails)
     code, so, se = run(a.mpirun, a.lbdem, 1, ["--help"])
     for n in ["--set", "--out", "--check", "--overwrite", "exit codes"]:

@@ -1,11 +1,11 @@
-"""Shared helpers for the Python-driven tests: run lbdem under mpirun, read snapshots."""
-import glob
+"""Shared helpers for the Python-driven tests: run lbdem under mpirun, compare folders. The outputs
+are read with the lbdem package (io/python), which importing this module puts on sys.path."""
 import hashlib
 import os
 import subprocess
+import sys
 
-import h5py
-import numpy as np
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "io", "python"))
 
 
 def run(mpirun, lbdem, np_, args, timeout=600):
@@ -35,40 +35,10 @@ steps = 10
 """
 
 
-def readable(path):
-    """Does every dataset of an HDF5 file read?"""
-    try:
-        with h5py.File(path, "r") as f:
-            f.visititems(lambda n, o: o[()] if isinstance(o, h5py.Dataset) else None)
-        return True
-    except Exception:  # noqa: BLE001
-        return False
-
-
-def snapshots(folder):
-    return sorted(glob.glob(os.path.join(folder, "snapshot_*.h5")))
-
-
-def fields(path):
-    with h5py.File(path, "r") as f:
-        return {k: np.array(f["fields"][k]) for k in f["fields"].keys()}
-
-
 def check(cond, msg, failures):
     print(("ok    " if cond else "FAIL  ") + msg)
     if not cond:
         failures.append(msg)
-
-
-def datasets(path, groups=("fields", "particles", "bonds")):
-    """Every dataset of the given groups of an lbdem HDF5 file, as {"group/name": array}."""
-    out = {}
-    with h5py.File(path, "r") as f:
-        for g in groups:
-            if g in f:
-                for k in f[g].keys():
-                    out[g + "/" + k] = np.array(f[g][k])
-    return out
 
 
 def write_validation_csv(path, case, rows, bound, order, ranks=2):

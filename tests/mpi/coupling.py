@@ -14,7 +14,8 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import check, datasets, run, snapshots  # noqa: E402
+from common import check, run  # noqa: E402
+from lbdem import datasets, read_series, snapshots  # noqa: E402
 
 SCENE = """
 [domain]
@@ -130,7 +131,7 @@ def main():
             return 1
     s1 = snapshots(os.path.join(a.work, "np1"))
     ser1 = open(os.path.join(a.work, "np1", "series.csv")).read()
-    d = np.genfromtxt(os.path.join(a.work, "np1", "series.csv"), delimiter=",", names=True)
+    d = read_series(os.path.join(a.work, "np1", "series.csv"))
     x0, x1 = d["p0_x"][0], d["p0_x"][-1]
     check(x0 < 0.4 and x1 > 0.45, f"disc 0 crosses x = 0.4 m (the -np 3 edge): {x0:.3f} -> {x1:.3f} m", failures)
     check(d["p2_x"][0] > 0.6 and d["p2_x"][-1] < 0.6, "disc 2 crosses x = 0.6 m (the -np 2 edge)", failures)
@@ -150,7 +151,7 @@ def main():
     code, so, se = run(a.mpirun, a.lbdem, 2, [box, "--out", os.path.join(a.work, "box"), "--quiet"])
     check(code == 0, f"closed box at -np 2 runs (exit {code})", failures)
     if code == 0:
-        b = np.genfromtxt(os.path.join(a.work, "box", "series.csv"), delimiter=",", names=True)
+        b = read_series(os.path.join(a.work, "box", "series.csv"))
         check(b["covered_mass"][-1] > 0 and b["refilled_mass"][-1] > 0, "the disc covers and uncovers cells", failures)
         check(np.max(np.abs(b["mass_balance_drift"])) < 1e-4,
               f"mass bookkeeping (fluid + covered - refilled) holds to {np.max(np.abs(b['mass_balance_drift'])):.1e}",

@@ -9,10 +9,9 @@ import argparse
 import os
 import sys
 
-import numpy as np
-
 sys.path.insert(0, os.path.dirname(__file__))
 from common import check, run  # noqa: E402
+from lbdem import read_series  # noqa: E402
 
 BED = """
 [domain]
@@ -137,7 +136,7 @@ def main():
         if code != 0:
             print(so[-2000:], se[-2000:])
             return 1
-        d = np.genfromtxt(os.path.join(out, "series.csv"), delimiter=",", names=True)
+        d = read_series(os.path.join(out, "series.csv"))
         bonds = d["intact_bonds"][0] + d["broken_bonds"][0]
         result[c] = (float(d["eroded_mass_fraction"][-1]), float(d["intact_bonds"][-1]), float(bonds))
         print(f"      C = {c:g} N: eroded mass fraction {result[c][0]:.4f}, intact bonds {result[c][1]:.0f} of "

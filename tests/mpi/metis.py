@@ -23,39 +23,27 @@ grains erode and the discs span several blocks of 5-7 cells (column loads cut by
 at -np 2, 3 and 4; and the jet continues on blocks from a strips checkpoint and back. Bad
 decomposition keys are refused (exit code 2). Rebalanced blocks: tests/mpi/balance.py."""
 import argparse
-import glob
-import json
 import os
 import shutil
 import sys
 
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import check, run, snapshots  # noqa: E402
+from common import check, run  # noqa: E402
 from rank_invariance import SCENES  # noqa: E402
 import coupling  # noqa: E402
 import jet_erosion  # noqa: E402
 import particles  # noqa: E402
+import lbdem  # noqa: E402
+from lbdem import snapshots  # noqa: E402
 
 METIS = ['--set', 'decomposition.kind="metis"']
 
 
 def content(path):
-    """Every dataset (bytes) and attribute of an HDF5 file, by name."""
-    out = {}
-
-    def visit(name, obj):
-        for k, v in obj.attrs.items():
-            out[name + "@" + k] = np.array(v).tobytes()
-        if isinstance(obj, h5py.Dataset):
-            out[name] = np.array(obj).tobytes()
-    with h5py.File(path, "r") as f:
-        for k, v in f.attrs.items():
-            out["@" + k] = np.array(v).tobytes()
-        f.visititems(visit)
-    return out
+    """Every dataset (bytes) and attribute of an HDF5 file, by name ("group/name", "object@attribute")."""
+    return {k: v.tobytes() for k, v in lbdem.datasets(path, attributes=True).items()}
 
 
 def corners(info):
@@ -89,7 +77,7 @@ def run_checked(a, label, n, args, fails):
     code, _, se = run(a.mpirun, a.lbdem, n, args + ["--quiet"])
     check(code == 0, f"{label} (exit {code}) {se.strip()[-300:] if code else ''}", fails)
     out = args[args.index("--out") + 1]
-    return json.load(open(os.path.join(out, "run.json"))) if code == 0 else None
+    return lbdem.read_run(out) if code == 0 else None
 
 
 def reference(ref, bed=False):
@@ -174,12 +162,12 @@ def particle_scenes(a, fails):
                                      block, files, want, fails)
             if info is None:
                 continue
-            with h5py.File(snapshots(out)[0], "r") as f0, h5py.File(snapshots(out)[-1], "r") as f1:
-                r0, r1 = np.array(f0["particles/rank"]), np.array(f1["particles/rank"])
-                across = 0
-                if "bonds" in f1:
-                    i, j, ok = (np.array(f1["bonds"][k]) for k in ("i", "j", "intact"))
-                    across = int(np.count_nonzero((r1[i] != r1[j]) & (ok == 1)))
+            s0, s1 = (lbdem.read_snapshot(s, fields=()) for s in (snapshots(out)[0], snapshots(out)[-1]))
+            r0, r1 = s0.particles["rank"], s1.particles["rank"]
+            across = 0
+            if s1.bonds is not None:
+                i, j, ok = (s1.bonds[k] for k in ("i", "j", "intact"))
+                across = int(np.count_nonzero((r1[i] != r1[j]) & (ok == 1)))
             check(not differ and info["decomposition"] == "metis" and len(set(r1)) == n
                   and (across > 0 or name != "face"),
                   f"{name} -np {n}: {info['blocks_x']} x {info['blocks_y']} blocks of {block}, by rank "
@@ -212,7 +200,7 @@ def coupled_scenes(a, fails):
         if run_checked(a, f"coupled {name}: strips at -np 1", 1, [scene, "--out", ref] + extra, fails) is None:
             continue
         files, want, series = reference(ref)
-        rows = np.genfromtxt(os.path.join(ref, "series.csv"), delimiter=",", names=True)
+        rows = lbdem.read_series(os.path.join(ref, "series.csv"))
         what = (f"covered {rows['covered_mass'][-1]:.3g} and refilled {rows['refilled_mass'][-1]:.3g} kg/m, "
                 f"{int(rows['broken_bonds'][-1])} of {int(rows['broken_bonds'][-1] + rows['intact_bonds'][-1])} bonds "
                 f"broken, {int(rows['eroded_count'][-1])} grains eroded")
@@ -277,7 +265,7 @@ def main():
             check(code == 0, f"{name}: METIS blocks at -np {n} (exit {code}) {se.strip()[-300:] if code else ''}", fails)
             if code:
                 continue
-            info = json.load(open(os.path.join(out, "run.json")))
+            info = lbdem.read_run(out)
             diagonal, most = corners(info)
             most_ranks = max(most_ranks, most)
             check(info["decomposition"] == "metis" and diagonal > 0,

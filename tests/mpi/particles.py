@@ -18,13 +18,11 @@ import argparse
 import os
 import shutil
 import sys
-import xml.etree.ElementTree as ET
-
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import check, datasets, run, snapshots  # noqa: E402
+from common import check, run  # noqa: E402
+from lbdem import datasets, read_xdmf, snapshots  # noqa: E402
 
 SETTLE = """
 [domain]
@@ -238,19 +236,14 @@ def main():
     check(moved > 0.02, f"grains travelled up to {moved * 1000:.0f} mm, across the strip edges", failures)
 
     # 5. XDMF names existing datasets of the stated sizes
-    xmf = s1[-1].replace(".h5", ".xmf")
-    root = ET.parse(xmf).getroot()
-    grids = {g.get("Name"): g for g in root.iter("Grid")}
+    grids = {g.name: g for g in read_xdmf(s1[-1].with_suffix(".xmf"))}
     ok = "particles" in grids and "bonds" in grids
-    ok = ok and grids["particles"].find("Topology").get("TopologyType") == "Polyvertex"
-    ok = ok and grids["bonds"].find("Topology").get("TopologyType") == "Polyline"
-    with h5py.File(s1[-1], "r") as f:
-        for item in root.iter("DataItem"):
-            if item.get("Format") != "HDF":
-                continue
-            path = item.text.strip().split(":")[1]
-            dims = tuple(int(d) for d in item.get("Dimensions").split())
-            ok = ok and path in f and f[path].shape == dims
+    ok = ok and grids["particles"].topology == "Polyvertex"
+    ok = ok and grids["bonds"].topology == "Polyline"
+    data = datasets(s1[-1])
+    for g in grids.values():
+        for item in g.items:
+            ok = ok and item.dataset in data and data[item.dataset].shape == item.dims
     check(ok and os.path.exists(os.path.join(a.work, "face_1", "particles.xmf"))
           and os.path.exists(os.path.join(a.work, "face_1", "bonds.xmf")),
           "XDMF: particles (Polyvertex) and bonds (Polyline) grids name existing datasets of the stated size; "

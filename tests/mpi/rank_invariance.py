@@ -11,7 +11,8 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import check, fields, run, snapshots  # noqa: E402
+from common import check, run  # noqa: E402
+from lbdem import read_snapshot, snapshots  # noqa: E402
 
 SCENES = {
     "jet": """
@@ -116,7 +117,7 @@ def main():
                 continue
             snaps = snapshots(out)
             series = open(os.path.join(out, "series.csv")).read()
-            data = [fields(s) for s in snaps]
+            data = [read_snapshot(s).fields for s in snaps]
             if ref is None:
                 ref = (snaps, series, data)
                 check(len(snaps) >= 2, f"{name}: {len(snaps)} snapshots written", failures)

@@ -15,7 +15,6 @@ leaving, the solid map moving, neighbour builds): the cases issue 6 names.
 """
 import argparse
 import glob
-import json
 import os
 import shutil
 import signal
@@ -23,31 +22,22 @@ import subprocess
 import sys
 import time
 
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 from common import check, run  # noqa: E402
 from jet_erosion import reduced_jet  # noqa: E402
+import lbdem  # noqa: E402
 
 STEPS = 6000           # 0.3 s at dt = 5e-5 s
 SETS = ["--set", "bonds.strength=2.0", "--set", "output.snapshot_interval=0.1",
         "--set", "checkpoint.every_steps=1000", "--set", "checkpoint.at_end=true", "--quiet"]
 
 
-def datasets(path, skip=("particles/rank",)):
-    out = {}
-    with h5py.File(path, "r") as f:
-        def visit(name, obj):
-            if isinstance(obj, h5py.Dataset) and name not in skip:
-                out[name] = np.array(obj)
-        f.visititems(visit)
-    return out
-
-
 def identical(a, b):
-    """(bitwise equal, largest absolute difference, names that differ) over every dataset."""
-    da, db = datasets(a), datasets(b)
+    """(bitwise equal, largest absolute difference, names that differ) over every dataset but the
+    owning ranks of the particles."""
+    da, db = (lbdem.datasets(f, skip=("particles/rank",)) for f in (a, b))
     if da.keys() != db.keys():
         return False, float("inf"), sorted(set(da) ^ set(db))
     worst, names = 0.0, []
@@ -109,9 +99,9 @@ def main():
     if code != 0:
         print(so[-3000:], se[-3000:])
         return 1
-    ckpts = sorted(glob.glob(os.path.join(ref, "checkpoint_*.h5")))
+    ckpts = lbdem.checkpoints(ref)
     check(len(ckpts) == STEPS // 1000, f"{STEPS // 1000} checkpoints with checkpoint.keep = 10 (got {len(ckpts)})", fails)
-    series = np.genfromtxt(os.path.join(ref, "series.csv"), delimiter=",", names=True)
+    series = lbdem.read_series(os.path.join(ref, "series.csv"))
     mid = 3000
     row = series[series["step"] == mid][0]
     last = series[-1]
@@ -141,7 +131,7 @@ def main():
               f"pairs, bonds) byte for byte the reference's (differ: {(names + namesc)[:5]}, max {worst:g})", fails)
         check(open(os.path.join(same, "series.csv")).read() == ref_series,
               f"-np 2 restart from step {k}: series.csv (rows up to {k} copied, then continued) identical", fails)
-        info = json.load(open(os.path.join(same, "run.json")))
+        info = lbdem.read_run(same)
         check(info.get("restarted_at_step") == k and info.get("status") == "completed", "run.json records the restart", fails)
 
     # 3. restart at another rank count
@@ -172,7 +162,7 @@ def main():
     so, se = p.communicate(timeout=120)
     check(p.returncode == 5, f"SIGUSR1: exit code 5 (got {p.returncode}) after {time.time() - t0:.1f} s", fails)
     check("SIGUSR1 received" in so + se and "--restart" in so + se, "SIGUSR1: says where it stopped and how to go on", fails)
-    info = json.load(open(os.path.join(sig, "run.json"))) if os.path.exists(os.path.join(sig, "run.json")) else {}
+    info = lbdem.read_run(sig) if os.path.exists(os.path.join(sig, "run.json")) else {}
     check(info.get("status") == "interrupted" and os.path.exists(info.get("last_checkpoint", "")),
           f"SIGUSR1: run.json 'interrupted' with its last checkpoint (stopped at step {info.get('last_step')})", fails)
     check(os.path.exists(os.path.join(sig, "series.csv")), "SIGUSR1: series.csv closed", fails)
@@ -208,7 +198,7 @@ def main():
     files = sorted(glob.glob(os.path.join(kill, "snapshot_*.h5")) + glob.glob(os.path.join(kill, "checkpoint_*.h5")))
     for f in files:
         try:
-            datasets(f)
+            lbdem.datasets(f)
             readable += 1
         except Exception as e:  # noqa: BLE001
             print(f"      unreadable: {f}: {e}")

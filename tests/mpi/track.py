@@ -8,25 +8,19 @@ On the settling disc (cases/settling_disc.toml, 0.4 s, the disc tracked):
 4. series.csv then has no tracked columns and its rows at the usual cadence.
 """
 import argparse
-import csv
 import os
 import shutil
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
 from common import run  # noqa: E402
+from lbdem import read_series, read_track  # noqa: E402
 
 
 def check(cond, msg):
     if not cond:
         print("FAIL  " + msg)
         sys.exit(1)
-
-
-def table(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    return rows[0], rows[1:]
 
 
 def main():
@@ -52,17 +46,19 @@ def main():
     tracked = go(2, "tracked", "--set", f"output.track_interval={every2}")
     tracked1 = go(1, "tracked1", "--set", f"output.track_interval={every2}")
 
-    head_s, rows_s = table(os.path.join(inline, "series.csv"))
-    head_t, rows_t = table(os.path.join(tracked, "track.csv"))
-    cols = [head_s.index(c) for c in head_t]
+    rows_s = read_series(inline)
+    rows_t = read_track(tracked)
+    head_s, head_t = list(rows_s.dtype.names), list(rows_t.dtype.names)
     check(head_t[:2] == ["time", "step"] and all(c.startswith("p0_") for c in head_t[2:]),
           f"track.csv header {head_t}")
     check(len(rows_t) == len(rows_s) and len(rows_t) > 100, f"{len(rows_t)} track rows, {len(rows_s)} series rows")
-    same = all([r[c] for c in cols] == t for r, t in zip(rows_s, rows_t))
+    # bit for bit: both files print every double with 17 digits, so equal bits are equal text
+    same = all(c in head_s and rows_s[c].tobytes() == rows_t[c].tobytes() for c in head_t)
     check(same, "track.csv differs from the tracked columns of series.csv at the same steps")
     print(f"ok    track.csv: {len(rows_t)} rows, the tracked columns of series.csv bit for bit")
 
-    head_p, rows_p = table(os.path.join(tracked, "series.csv"))
+    rows_p = read_series(tracked)
+    head_p = rows_p.dtype.names
     check(not any(c.startswith("p0_") for c in head_p), "series.csv still has tracked columns")
     check(len(rows_p) < len(rows_t) / 5, f"series.csv has {len(rows_p)} rows at its own cadence")
     print(f"ok    series.csv: {len(rows_p)} rows, no tracked columns")

@@ -8,16 +8,15 @@ and a message saying the output failed, not a crash.
 """
 import argparse
 import glob
-import json
 import os
 import shutil
 import subprocess
 import sys
 
-import h5py
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import check, readable, run  # noqa: E402
+from common import check, run  # noqa: E402
+from lbdem import read_run, readable, snapshots  # noqa: E402
 
 CAVITY = """
 [domain]
@@ -109,8 +108,9 @@ def main():
         check(not missing, f"{name}: the message names {needles} (missing {missing})", fails)
         if code != 3 or missing:
             print("      message was: " + msg.strip()[:800])
-        unstable = glob.glob(os.path.join(out, "snapshot_*_unstable.h5"))
-        good = sorted(set(glob.glob(os.path.join(out, "snapshot_*.h5"))) - set(unstable))
+        listed = snapshots(out, unstable=True) if os.path.isdir(out) else []
+        unstable = [f for f in listed if f.name.endswith("_unstable.h5")]
+        good = [f for f in listed if f not in unstable]
         check(len(unstable) == 1 and readable(unstable[0]), f"{name}: snapshot_STEP_unstable.h5 written", fails)
         check(good and all(readable(g) for g in good), f"{name}: the {len(good)} good snapshot(s) read", fails)
         series_xmf = os.path.join(out, "series.xmf") if os.path.exists(os.path.join(out, "series.xmf")) \
@@ -118,7 +118,7 @@ def main():
         text = open(series_xmf).read() if os.path.exists(series_xmf) else ""
         check("unstable" not in text and all(os.path.basename(g) in text for g in good),
               f"{name}: the XDMF series lists the good snapshots only", fails)
-        info = json.load(open(os.path.join(out, "run.json"))) if os.path.exists(os.path.join(out, "run.json")) else {}
+        info = read_run(out) if os.path.exists(os.path.join(out, "run.json")) else {}
         check(info.get("status") == "unstable" and os.path.exists(os.path.join(out, "series.csv")),
               f"{name}: run.json 'unstable', series.csv closed", fails)
 

@@ -19,8 +19,6 @@ Cost: about 40 s at -np 2 on 2 cores.
   reference.py --lbdem build/lbdem --mpirun cluster/mpirun.sh --cases cases --work DIR [--record]
 """
 import argparse
-import csv
-import glob
 import hashlib
 import json
 import os
@@ -28,10 +26,11 @@ import shutil
 import subprocess
 import sys
 
-import h5py
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "io", "python"))
+import lbdem  # noqa: E402
 BED = os.path.join(HERE, "jet_bed_small.h5")      # cases/jet_bed_small.toml, run at -np 2 with 10ac4e5
 SETTLED = os.path.join(HERE, "settle_bed.h5")    # cases/settle_bed.toml, likewise
 
@@ -53,20 +52,18 @@ def scenes(cases):
 def digest_file(path):
     """{dataset path: sha256 of its bytes, dtype and shape} for every dataset of an HDF5 file."""
     out = {}
-    with h5py.File(path, "r") as f:
-        def visit(name, obj):
-            if isinstance(obj, h5py.Dataset):
-                a = np.ascontiguousarray(obj[()])
-                h = hashlib.sha256(str((a.dtype.str, a.shape)).encode())
-                h.update(a.tobytes())
-                out[name] = h.hexdigest()
-        f.visititems(visit)
+    for name, a in lbdem.datasets(path).items():
+        a = np.ascontiguousarray(a)
+        h = hashlib.sha256(str((a.dtype.str, a.shape)).encode())
+        h.update(a.tobytes())
+        out[name] = h.hexdigest()
     return out
 
 
 def digests(folder):
     out = {}
-    for p in sorted(glob.glob(os.path.join(folder, "snapshot_*.h5")) + glob.glob(os.path.join(folder, "bed.h5"))):
+    bed = os.path.join(folder, "bed.h5")
+    for p in lbdem.snapshots(folder) + ([bed] if os.path.exists(bed) else []):
         out[os.path.basename(p)] = digest_file(p)
     series = os.path.join(folder, "series.csv")
     out["series.csv"] = hashlib.sha256(open(series, "rb").read()).hexdigest()
@@ -76,9 +73,8 @@ def digests(folder):
 def series_diff(ref, new):
     """The columns of two series.csv files that differ, with their largest absolute difference."""
     def load(p):
-        with open(p) as f:
-            rows = list(csv.reader(f))
-        return rows[0], np.array([[float(x) for x in r] for r in rows[1:]])
+        s = lbdem.read_series(p)
+        return list(s.dtype.names), np.array([s[c] for c in s.dtype.names]).T
     (h0, a0), (h1, a1) = load(ref), load(new)
     if h0 != h1 or a0.shape != a1.shape:
         return [f"columns or rows differ: {len(h0)} x {len(a0)} against {len(h1)} x {len(a1)}"]

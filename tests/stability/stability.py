@@ -26,7 +26,6 @@ only if they crash or stop being wrong.
 Run: stability.py --lbdem build/lbdem --mpirun cluster/mpirun.sh --work DIR --report OUT.md
 """
 import argparse
-import json
 import math
 import os
 import re
@@ -34,12 +33,12 @@ import shutil
 import sys
 import time
 
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "mpi"))
 from common import check, run  # noqa: E402
 from jet_erosion import BED, JET  # noqa: E402
+from lbdem import read_particles, read_run, read_series  # noqa: E402
 
 NP = 2
 RHO_S, RHO_F, G = 2230.0, 847.0, 9.81
@@ -174,14 +173,11 @@ def series(out):
     p = os.path.join(out, "series.csv")
     if not os.path.exists(p):
         return None
-    d = np.genfromtxt(p, delimiter=",", names=True)
-    return np.atleast_1d(d)
+    return read_series(p)
 
 
 def particles(h5):
-    with h5py.File(h5, "r") as f:
-        p = f["particles"]
-        return {k: np.array(p[k]) for k in p.keys()}
+    return read_particles(h5)
 
 
 def masses(p):
@@ -253,7 +249,7 @@ class Suite:
         wall = time.time() - t
         r = {"code": code, "msg": so + se, "wall": wall, "out": out, "series": series(out)}
         js = os.path.join(out, "run.json")
-        r["json"] = json.load(open(js)) if os.path.exists(js) else {}
+        r["json"] = read_run(js) if os.path.exists(js) else {}
         return r
 
     # one row of the table; `drift_key` names the series column whose |max| is the mass figure

@@ -7,17 +7,16 @@ torque on the disc per metre T = -4 pi rho nu Omega R1^2 R2^2 / (R2^2 - R1^2). R
 error and the L2 error of u_theta (cells between R1 + dx and R2 - dx) with their orders and
 wall times; asserts the finest torque error < 1 %, the finest profile error < 1 % and orders >= 1.5."""
 import argparse
-import glob
 import math
 import os
 import sys
 import time
 
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mpi"))
 from common import check, run, write_validation_csv  # noqa: E402
+from lbdem import read_series, read_snapshot, snapshots  # noqa: E402
 
 R1, R2, OMEGA, NU, RHO = 0.01, 0.02, 1.0, 1.0e-4, 1000.0
 
@@ -91,11 +90,10 @@ def main():
         if code != 0:
             print(so[-1500:], se[-1500:])
             continue
-        d = np.genfromtxt(os.path.join(out, "series.csv"), delimiter=",", names=True)
+        d = read_series(os.path.join(out, "series.csv"))
         torque = d["p0_fluid_torque"][-1]
-        snap = sorted(glob.glob(os.path.join(out, "snapshot_*.h5")))[-1]
-        with h5py.File(snap, "r") as f:
-            ux, uy = np.array(f["fields/ux"]), np.array(f["fields/uy"])
+        snap = read_snapshot(snapshots(out)[-1], fields=("ux", "uy"), tables=False)
+        ux, uy = snap.fields["ux"], snap.fields["uy"]
         ny, nx = ux.shape
         c = (2 * R2 + 0.008) / 2  # the centre as the scene places it
         X, Y = np.meshgrid((np.arange(nx) + 0.5) * dx - c, (np.arange(ny) + 0.5) * dx - c)

@@ -13,6 +13,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mpi"))
 from common import check, run, write_validation_csv  # noqa: E402
+from lbdem import read_series  # noqa: E402
 
 CD_REF, CL_REF = 5.5795, 0.010618
 
@@ -38,7 +39,7 @@ def main():
         if code != 0:
             print(so[-1500:], se[-1500:])
             continue
-        d = np.genfromtxt(os.path.join(out, "series.csv"), delimiter=",", names=True)
+        d = read_series(os.path.join(out, "series.csv"))
         cd = 2 * d["p0_fluid_fx"][-1] / (1.0 * 0.2 ** 2 * 0.1)
         cl = 2 * d["p0_fluid_fy"][-1] / (1.0 * 0.2 ** 2 * 0.1)
         cells = 2.2 / (0.1 / n) * 0.41 / (0.1 / n)

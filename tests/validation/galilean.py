@@ -13,6 +13,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mpi"))
 from common import check, run, write_validation_csv  # noqa: E402
+from lbdem import read_series  # noqa: E402
 
 
 def scene(dx, moving):
@@ -76,7 +77,7 @@ def main():
             if code != 0:
                 print(so[-1500:], se[-1500:])
                 return 1
-            d = np.genfromtxt(os.path.join(out, "series.csv"), delimiter=",", names=True)
+            d = read_series(os.path.join(out, "series.csv"))
             forces[case] = (d["time"], d["p0_fluid_fx"])
         t, fa = forces["rest"]
         fb = forces["moving"][1]

@@ -21,6 +21,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mpi"))
 from common import check, run, write_validation_csv  # noqa: E402
+from lbdem import read_series  # noqa: E402
 
 TRANSLATING = """
 [domain]
@@ -93,7 +94,7 @@ def main():
         out = os.path.join(a.work, f"t{n}")
         code, wall = lbdem([scene, "--out", out, "--set", f"domain.dx={0.01 / n!r}"])
         check(code == 0, f"translating disc D/dx = {n} runs", failures)
-        d = np.genfromtxt(os.path.join(out, "series.csv"), delimiter=",", names=True)
+        d = read_series(os.path.join(out, "series.csv"))
         t, f = d["time"], d["p0_fluid_fx"]
         m = (t >= 0.6) & (t <= 1.0)
         k = max(1, int(round(0.05 / (t[1] - t[0]))))
@@ -119,7 +120,7 @@ def main():
         code, wall = lbdem([a.settling, "--out", out, "--set", f"domain.dx={2.5e-3 / n!r}",
                             "--set", "run.end_time=2.6", "--set", "output.snapshot_interval=0"])
         check(code == 0, f"settling disc D/dx = {n} runs", failures)
-        d = np.genfromtxt(os.path.join(out, "series.csv"), delimiter=",", names=True)
+        d = read_series(os.path.join(out, "series.csv"))
         t, v = d["time"], d["p0_vy"]
         m = (t >= 2.0) & (t <= 2.6)
         vels.append(float(np.mean(v[m])))

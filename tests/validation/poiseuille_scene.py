@@ -11,7 +11,8 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mpi"))
-from common import check, fields, run, snapshots  # noqa: E402
+from common import check, run  # noqa: E402
+from lbdem import read_snapshot, snapshots  # noqa: E402
 
 BOUND = 2e-3
 
@@ -32,7 +33,7 @@ def main():
         if code:
             print(se)
             return 1
-        data[n] = [fields(s) for s in snapshots(out)]
+        data[n] = [read_snapshot(s).fields for s in snapshots(out)]
     last = data[2][-1]
     ux = last["ux"]
     ny = ux.shape[0]
