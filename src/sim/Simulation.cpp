@@ -188,6 +188,7 @@ const coupling::CouplingStats* Simulation::couplingStats() const {
         t.fullRemaps = b.fullRemaps;
         t.columnsRemapped += b.columnsRemapped;
         t.discsMoved += b.discsMoved;
+        t.distancesOnly += b.distancesOnly;
     }
     return &t;
 }
