@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# The jet erosion test in one command: prepares the bed if it is missing (deposit, settle, trim),
-# runs the jet scene on it and makes the figures (io/plot.py) in the run folder.
+# The jet erosion test in one command: runs the jet scene (lbdem itself prepares its bed when it is
+# missing: particles.prepare) and makes the figures (io/plot.py) in the run folder. This script
+# adds the figures, the beds of other seeds and --bed-only; `mpirun -np 2 build/lbdem
+# cases/jet_erosion_small.toml` alone runs the same job.
 #
 # usage: cluster/jet.sh [small|full] [-np N] [--bed-seed S] [--bed-only] [lbdem options, e.g. --set bonds.strength=1 --out DIR]
 #   --bed-seed S: another realisation of the bed (particles.generate.seed = S), kept in runs/<bed scene>_seedS/
@@ -37,7 +39,8 @@ if [[ -n $bed_seed ]]; then
   bed_args=(--set "particles.generate.seed=$bed_seed" --out "$bed_dir")
 fi
 bed=$bed_dir/bed.h5
-if [[ ! -f $bed ]]; then
+# the scene's own bed is prepared by lbdem (particles.prepare); another seed's or --bed-only here
+if [[ ! -f $bed && ( -n $bed_seed || $bed_only == 1 ) ]]; then
   echo "=== preparing the bed: cases/$bed_scene.toml -> $bed"
   "$script_dir/mpirun.sh" -np "$np" "$build/lbdem" "cases/$bed_scene.toml" --overwrite --quiet "${bed_args[@]+"${bed_args[@]}"}"
 fi

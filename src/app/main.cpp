@@ -68,6 +68,9 @@ SIGTERM/SIGINT/SIGUSR1 after writing a checkpoint (continue with --restart); 1 o
 stopping: send SIGTERM or Ctrl-C to cluster/mpirun.sh (it forwards SIGUSR1 to mpirun), or
 SIGUSR1 to mpirun; Open MPI's mpirun aborts the job on SIGTERM/SIGINT and exits 1.
 
+inputs: a scene whose particles.file is missing and that names particles.prepare (the scene
+that writes it) runs that scene first, on the same ranks, into the file's folder, and says so.
+
 scene keys: see README.md and the commented scenes in cases/.
 )";
 
@@ -155,6 +158,122 @@ void report(lbdem::Simulation& sim, const lbdem::RunStats& st, double wall, long
     log::result(split);
 }
 
+/// Runs a scene to its end and prints its closing lines. A rebalance (balance.every_steps) ends a
+/// segment at a checkpoint; the next one continues from it on the new strips or blocks.
+lbdem::RunStats runScene(const lbdem::Scene& scene, lbdem::RunOptions opt, int rank) {
+    using namespace lbdem;
+    RunStats st;
+    double wall = 0.0;
+    long steps = 0;
+    while (true) {
+        Simulation sim(MPI_COMM_WORLD, scene, opt);
+        // fault injection for tests (tests/hostile): LBDEM_FAULT_RANK_ERROR=R makes rank R alone
+        // fail here, while the other ranks go on into the run's collective calls
+        if (const char* r = std::getenv("LBDEM_FAULT_RANK_ERROR"); r && std::atoi(r) == rank)
+            throw SceneError(
+                log::cat("fault injection (LBDEM_FAULT_RANK_ERROR): an error on rank ", rank, " only"));
+        if (opt.rebalances == 0)
+            log::info(log::cat("lbdem: ", scene.name(), " on ", sim.blocks().ranks(), " rank(s)\n",
+                               sim.summary(), "  output         ", opt.outDir.string()));
+        else
+            log::info("balance: continuing on\n" + sim.decompositionSummary());
+        if (opt.restart.empty())
+            sim.initialise();
+        else
+            sim.restore(opt.restart);
+        st = sim.run();
+        wall += st.wallSeconds;
+        steps += st.steps;
+        if (!st.rebalance) {
+            report(sim, st, wall, steps);
+            return st;
+        }
+        log::info(log::cat("balance: rebalancing: measured imbalance ", st.imbalance, ", expected ",
+                           st.predictedImbalance, " on the new partition"));
+        opt.restart = st.lastCheckpoint;
+        opt.columnWeights = st.columnWeights;
+        opt.blockWeights = st.blockWeights;
+        opt.rankShares = st.rankShares;
+        ++opt.rebalances;
+    }
+}
+
+/// The scene that prepares a missing bed: particles.prepare (source "bed"), a scene file relative
+/// to this scene's folder that writes particles.file (its output.bed, in the file's folder).
+/// Returns an empty path when there is nothing to prepare.
+std::filesystem::path preparer(const lbdem::Scene& scene, std::filesystem::path& bed) {
+    namespace fs = std::filesystem;
+    const lbdem::SceneTable root = scene.root();
+    if (!root.has("particles")) return {};
+    const lbdem::SceneTable pt = scene["particles"];
+    if (!pt.has("prepare") || pt.text("source", "") != "bed") return {};
+    bed = pt.text("file", "");
+    if (bed.empty() || fs::exists(bed)) return {};
+    const std::string name = pt.text("prepare", "");
+    const fs::path file = fs::path(scene.name()).parent_path() / name;
+    if (!fs::is_regular_file(file))
+        pt.fail("prepare", "'" + name + "': no such scene file (looked for " + file.string() +
+                               ", relative to the scene's folder)");
+    return file;
+}
+
+/// Runs the scenes that prepare this one's missing input first (theirs before them), on the same
+/// ranks, each into the folder of the file it must write, and checks that it wrote it. With
+/// `check`, validates them instead and says what a run would prepare.
+void prepareInputs(const lbdem::Scene& scene, const lbdem::RunOptions& opt, int rank, int depth,
+                   bool check = false) {
+    namespace fs = std::filesystem;
+    using namespace lbdem;
+    if (!opt.restart.empty()) return; // a checkpoint holds the particles
+    fs::path bed;
+    const fs::path file = preparer(scene, bed);
+    if (file.empty()) return;
+    constexpr int kMaxDepth = 8;
+    if (depth >= kMaxDepth)
+        scene["particles"].fail("prepare", log::cat("prepares scenes ", kMaxDepth,
+                                                    " deep; is there a loop of particles.prepare?"));
+    const Scene prep = Scene::fromFile(file);
+    const std::string writes = prep["output"].text("bed", "");
+    if (writes != bed.filename().string())
+        scene["particles"].fail("prepare", "'" + file.string() + "' writes output.bed = \"" + writes +
+                                               "\", not the " + bed.filename().string() +
+                                               " that particles.file = \"" + bed.string() + "\" names");
+    RunOptions p;
+    p.outDir = bed.parent_path().empty() ? fs::path(".") : bed.parent_path();
+    p.overwrite = opt.overwrite;
+    p.commandLine = opt.commandLine;
+    p.commandLine.push_back("(particles.prepare: " + file.string() + ")");
+    if (check) {
+        fs::path before;
+        if (!preparer(prep, before).empty()) { // its own input is missing too: check that first
+            log::result(log::cat(scene.name(), ": particles.file = \"", bed.string(),
+                                 "\" is missing; a run prepares it with ", file.string(),
+                                 ", whose own particles.file is missing too"));
+            prepareInputs(prep, p, rank, depth + 1, true);
+            return;
+        }
+        RunOptions c;
+        c.checkOnly = true;
+        Simulation sim(MPI_COMM_WORLD, prep, c);
+        log::result(log::cat(scene.name(), ": particles.file = \"", bed.string(),
+                             "\" is missing; a run prepares it first with ", file.string(),
+                             " (particles.prepare) into ", p.outDir.string(), "\n", prep.name(), ": valid\n",
+                             sim.summary(), scene.name(), ": check it again once the bed is there"));
+        return;
+    }
+    log::result(log::cat("lbdem: ", bed.string(), " is missing: preparing it with ", file.string(),
+                         " (particles.prepare of ", scene.name(), ") in ", p.outDir.string()));
+    prepareInputs(prep, p, rank, depth + 1);
+    const RunStats st = runScene(prep, p, rank);
+    if (st.stoppedBySignal)
+        throw SceneError("stopped while preparing " + bed.string() + " with " + file.string() +
+                         "; run the command again to prepare it afresh (with --overwrite)");
+    if (!fs::exists(bed))
+        throw SceneError(file.string() + " (particles.prepare of " + scene.name() +
+                         ") ended without writing " + bed.string());
+    log::result(log::cat("lbdem: prepared ", bed.string(), "; now ", scene.name()));
+}
+
 /// How this rank's part of the run ended: the exit code, the message (for an error) and whether
 /// MPI can still be shut down cleanly (not after an output failure: parallel HDF5 holds files it
 /// could not close).
@@ -203,48 +322,19 @@ Outcome runMain(int argc, char** argv, int rank, std::filesystem::path& outDir) 
         outDir = opt.outDir;
         for (int i = 0; i < argc; ++i) opt.commandLine.emplace_back(argv[i]);
         if (args.check) {
+            std::filesystem::path bed;
+            if (!preparer(scene, bed).empty()) { // the bed is not there yet: check what prepares it
+                prepareInputs(scene, opt, rank, 0, true);
+                return {};
+            }
             RunOptions check;
             check.checkOnly = true;
             Simulation sim(MPI_COMM_WORLD, scene, check);
             log::result(scene.name() + ": valid\n" + sim.summary());
             return {};
         }
-        // a rebalance (balance.every_steps) ends a segment at a checkpoint; the next one continues
-        // from it on the new strips
-        RunStats st;
-        double wall = 0.0;
-        long steps = 0;
-        while (true) {
-            Simulation sim(MPI_COMM_WORLD, scene, opt);
-            // fault injection for tests (tests/hostile): LBDEM_FAULT_RANK_ERROR=R makes rank R alone
-            // fail here, while the other ranks go on into the run's collective calls
-            if (const char* r = std::getenv("LBDEM_FAULT_RANK_ERROR"); r && std::atoi(r) == rank)
-                throw SceneError(
-                    log::cat("fault injection (LBDEM_FAULT_RANK_ERROR): an error on rank ", rank, " only"));
-            if (opt.rebalances == 0)
-                log::info(log::cat("lbdem: ", scene.name(), " on ", sim.blocks().ranks(), " rank(s)\n",
-                                   sim.summary(), "  output         ", opt.outDir.string()));
-            else
-                log::info("balance: continuing on\n" + sim.decompositionSummary());
-            if (opt.restart.empty())
-                sim.initialise();
-            else
-                sim.restore(opt.restart);
-            st = sim.run();
-            wall += st.wallSeconds;
-            steps += st.steps;
-            if (!st.rebalance) {
-                report(sim, st, wall, steps);
-                break;
-            }
-            log::info(log::cat("balance: rebalancing: measured imbalance ", st.imbalance, ", expected ",
-                               st.predictedImbalance, " on the new partition"));
-            opt.restart = st.lastCheckpoint;
-            opt.columnWeights = st.columnWeights;
-            opt.blockWeights = st.blockWeights;
-            opt.rankShares = st.rankShares;
-            ++opt.rebalances;
-        }
+        prepareInputs(scene, opt, rank, 0);
+        const RunStats st = runScene(scene, opt, rank);
         return {st.stoppedBySignal ? 5 : 0, {}, false};
     } catch (const SceneError& e) {
         return {2, e.what(), false};

@@ -216,6 +216,10 @@ namespace {
 /// bed or the generator (d.particles, d.inputFile, d.trimHeight).
 void readGrains(const SceneTable& pt, DemSetup& d, double length, double height) {
     d.source = pt.choice("source", {"grains", "csv", "bed", "generate"});
+    // the scene that writes a missing bed (run by the command line first: src/app/Prepare.cpp)
+    const std::string prepare = pt.text("prepare", "");
+    if (!prepare.empty() && d.source != "bed")
+        pt.fail("prepare", "names the scene that writes particles.file; it needs particles.source = \"bed\"");
     if (d.source == "grains") {
         for (const SceneTable& g : pt.tableArray("grain")) {
             dem::ParticleSpec p;

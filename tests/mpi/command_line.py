@@ -4,7 +4,7 @@ option), and writes nothing: no output folder, and no file of the work folder (t
 grain CSVs and beds, a sentinel and an earlier output folder under runs/, the run's current folder)
 created or changed, by sha256 before and after each case; an existing output folder is never
 replaced without --overwrite; --check prints the derived quantities and writes nothing; --help
-documents the options."""
+documents the options; particles.prepare runs the scene that writes a missing bed first, once."""
 import argparse
 import hashlib
 import os
@@ -64,6 +64,15 @@ def main():
     outside = scene("outside.toml", grains.replace("x = 0.012", "x = 0.0195"))
     csv_bad = dem_scene("csvbad.toml", '"csv"', 'file = "' + scene("bad.csv", "x,y,r\n0.005,0.005,0.0015\n0.01,0.01,1.5mm\n") + '"\n')
     bed_missing = dem_scene("bedmissing.toml", '"bed"', 'file = "' + os.path.join(a.work, "nobed.h5") + '"\n')
+    # particles.prepare: the scene that writes a missing bed (run first by lbdem)
+    prep_bed = scene("prepbed.toml", TWO_GRAINS + '[output]\nbed = "bed.h5"\n')
+    prep_other = scene("prepother.toml", TWO_GRAINS + '[output]\nbed = "other.h5"\n')
+    prepared = os.path.join(a.work, "prepared", "bed.h5")
+    prep_good = dem_scene("prepgood.toml", '"bed"', f'file = "{prepared}"\nprepare = "prepbed.toml"\n')
+    prep_nofile = dem_scene("prepnofile.toml", '"bed"', 'file = "' + os.path.join(a.work, "nobed2.h5") +
+                            '"\nprepare = "nope_bed.toml"\n')
+    prep_wrong = dem_scene("prepwrong.toml", '"bed"', 'file = "' + os.path.join(a.work, "nobed3.h5") +
+                           '"\nprepare = "prepother.toml"\n')
     truncated = scene("truncated.h5", "HDF\x89 not really")
     bed_truncated = dem_scene("bedtrunc.toml", '"bed"', 'file = "' + truncated + '"\n')
     with_fluid = scene("withfluid.toml", grains + "[fluid]\ndensity = 1000.0\nviscosity = 1e-6\ntau = 0.8\n"
@@ -115,6 +124,10 @@ def main():
     case("too few columns in a grain CSV", [csv_short], ["particles.file", "short.csv", "line 2", "x, y, r"])
     case("missing bed file", [bed_missing], ["particles.file", "nobed.h5"])
     case("truncated bed file", [bed_truncated], ["particles.file", "truncated.h5", "HDF5"])
+    case("prepare without a bed source", [dem_good, "--set", 'particles.prepare="prepbed.toml"'],
+         ["particles.prepare", 'particles.source = "bed"'])
+    case("prepare names no scene file", [prep_nofile], ["particles.prepare", "nope_bed.toml", "no such scene file"])
+    case("prepare writes another bed", [prep_wrong], ["particles.prepare", "prepother.toml", "other.h5", "nobed3.h5"])
     case("unknown tangential law", [dem_good, "--set", "contact.tangential=\"sticky\""], ["contact.tangential", "viscous"])
     case("unknown damping law", [damping], ["contact.damping", "critical", "allowed: calibrated, textbook"])
     case("unknown grain kind", [grain_kind], ["particles.grain.0.kind", "floating", "allowed: free, fixed, driven"])
@@ -214,6 +227,24 @@ def main():
     code, so, se = run(a.mpirun, a.lbdem, 1, [good, "--out", foreign, "--overwrite"])
     check(code == 2 and open(os.path.join(foreign, "thesis.tex")).read() == "precious",
           "--overwrite refuses a folder that is not an lbdem output folder", fails)
+
+    # particles.prepare: a missing bed is prepared first (and said so), then the scene runs on it;
+    # --check says what a run would prepare and writes nothing; once the bed is there, no preparation
+    code, so, se = run(a.mpirun, a.lbdem, 2, ["--check", prep_good])
+    check(code == 0 and "prepbed.toml" in so and "is missing" in so and not os.path.exists(prepared),
+          "--check of a scene with a missing bed names its particles.prepare and writes nothing", fails)
+    out = os.path.join(a.work, "prepgood_out")
+    code, so, se = run(a.mpirun, a.lbdem, 2, [prep_good, "--out", out])
+    check(code == 0 and os.path.isfile(prepared) and os.path.isfile(os.path.join(out, "run.json")),
+          "a scene with a missing bed and particles.prepare prepares it, then runs", fails)
+    check("is missing: preparing it with" in so + se and "prepbed.toml" in so + se,
+          "the preparation is announced", fails)
+    check(os.path.isfile(os.path.join(os.path.dirname(prepared), "lbdem_files.txt")),
+          "the bed's folder is an lbdem output folder (its file list)", fails)
+    bed_before = digest(os.path.dirname(prepared))
+    code, so, se = run(a.mpirun, a.lbdem, 2, [prep_good, "--out", out, "--overwrite", "--quiet"])
+    check(code == 0 and "preparing" not in so + se and digest(os.path.dirname(prepared)) == bed_before,
+          "with the bed there, nothing is prepared and the bed's folder is unchanged", fails)
 
     # a grain CSV and the DEM summary
     csv_good = dem_scene("csvgood.toml", '"csv"', 'file = "' + scene("good.csv", "x,y,r,kind,vx,vy,omega\n"
