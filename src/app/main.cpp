@@ -9,7 +9,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -48,6 +50,10 @@ options:
   --check               validate the scene, print the derived quantities (lattice size, dt, tau,
                         lattice inlet velocity, Mach, memory per rank) and exit without running
   --quiet               no progress lines (results and warnings still print)
+  --log FILE            also write everything rank 0 prints (progress lines too, quiet or not) to
+                        FILE, opened once the output folder is ready (listed in its lbdem_files.txt
+                        when FILE is in it); an existing FILE is refused unless it is an lbdem log
+                        and --overwrite is given (replaced) or --restart (continued)
   --help                this text
   --version             the version and the git commit of this build
 
@@ -77,9 +83,9 @@ scene keys: see README.md and the commented scenes in cases/.
 struct Args {
     std::string scene;
     std::vector<std::string> sets;
-    std::string out, restart;
+    std::string out, restart, log;
     bool overwrite = false, check = false, quiet = false, help = false;
-    bool outGiven = false, restartGiven = false, version = false;
+    bool outGiven = false, restartGiven = false, version = false, logGiven = false;
 };
 
 Args parse(int argc, char** argv) {
@@ -108,6 +114,10 @@ Args parse(int argc, char** argv) {
             a.restart = value("--restart"), a.restartGiven = true;
         else if (s.rfind("--restart=", 0) == 0)
             a.restart = s.substr(10), a.restartGiven = true;
+        else if (s == "--log")
+            a.log = value("--log"), a.logGiven = true;
+        else if (s.rfind("--log=", 0) == 0)
+            a.log = s.substr(6), a.logGiven = true;
         else if (s == "--set")
             a.sets.push_back(value("--set"));
         else if (s.rfind("--set=", 0) == 0)
@@ -124,6 +134,10 @@ Args parse(int argc, char** argv) {
     if (a.outGiven && a.out.empty())
         throw lbdem::SceneError(
             "--out '': the output folder name is empty; give a folder, e.g. --out runs/test");
+    if (a.logGiven && a.log.empty())
+        throw lbdem::SceneError(
+            "--log '': the log file name is empty; give a file, e.g. --log runs/test/log.txt");
+    if (a.logGiven && a.check) throw lbdem::SceneError("--log with --check: --check writes nothing");
     if (a.restartGiven && a.restart.empty())
         throw lbdem::SceneError(
             "--restart '': empty; give a checkpoint_STEP.h5 file or the run folder holding it");
@@ -158,15 +172,74 @@ void report(lbdem::Simulation& sim, const lbdem::RunStats& st, double wall, long
     log::result(split);
 }
 
+/// --log FILE: rank 0's lines are kept in memory until the run's output folder is ready (so that
+/// bad input writes nothing and FILE may lie in that folder), then go to FILE line by line.
+class LogFile {
+public:
+    static constexpr const char* kHeader = "# lbdem log: ";
+    /// Refuses, before anything is written, a FILE that lbdem must not write.
+    LogFile(const std::string& file, bool overwrite, bool restart) : file_(file), append_(restart) {
+        namespace fs = std::filesystem;
+        if (file_.empty()) return;
+        if (fs::is_directory(file_)) throw lbdem::SceneError("--log " + file + ": is a folder, not a file");
+        if (fs::exists(file_)) {
+            std::ifstream in(file_);
+            std::string first;
+            std::getline(in, first);
+            if (first.rfind(kHeader, 0) != 0)
+                throw lbdem::SceneError("--log " + file +
+                                        ": the file exists and is not an lbdem log (its first "
+                                        "line is not '" +
+                                        std::string(kHeader) +
+                                        "...'): lbdem never changes a file it did not write; name another");
+            if (!overwrite && !restart)
+                throw lbdem::SceneError("--log " + file +
+                                        ": an lbdem log is there already; --overwrite "
+                                        "replaces it, --restart continues it, or name another file");
+        }
+        lbdem::log::copyTo(&buffer_);
+    }
+    /// The output folder `outDir` is ready: FILE is opened (listed in the folder's file list when
+    /// it lies in it) and what was kept is written.
+    void open(const std::filesystem::path& outDir, const std::vector<std::string>& commandLine, int rank) {
+        namespace fs = std::filesystem;
+        if (file_.empty() || opened_) return;
+        opened_ = true;
+        if (rank != 0) return;
+        const fs::path folder = file_.parent_path().empty() ? fs::path(".") : file_.parent_path();
+        std::error_code ec;
+        if (fs::exists(outDir) && fs::equivalent(folder, outDir, ec))
+            lbdem::io::recordOutput(outDir, {file_.filename().string()});
+        const bool continuing = append_ && fs::exists(file_);
+        out_.open(file_, continuing ? std::ios::app : std::ios::trunc);
+        if (!out_) throw lbdem::io::OutputError("--log " + file_.string() + ": cannot be written");
+        if (!continuing) {
+            std::string line = kHeader;
+            for (const auto& a : commandLine) line += a + " ";
+            out_ << line << "\n";
+        }
+        out_ << buffer_.str() << std::flush;
+        lbdem::log::copyTo(&out_);
+    }
+
+private:
+    std::filesystem::path file_;
+    bool append_, opened_ = false;
+    std::ostringstream buffer_;
+    std::ofstream out_;
+};
+
 /// Runs a scene to its end and prints its closing lines. A rebalance (balance.every_steps) ends a
 /// segment at a checkpoint; the next one continues from it on the new strips or blocks.
-lbdem::RunStats runScene(const lbdem::Scene& scene, lbdem::RunOptions opt, int rank) {
+lbdem::RunStats runScene(const lbdem::Scene& scene, lbdem::RunOptions opt, int rank,
+                         LogFile* logFile = nullptr) {
     using namespace lbdem;
     RunStats st;
     double wall = 0.0;
     long steps = 0;
     while (true) {
         Simulation sim(MPI_COMM_WORLD, scene, opt);
+        if (logFile) logFile->open(opt.outDir, opt.commandLine, rank); // the folder is ready now
         // fault injection for tests (tests/hostile): LBDEM_FAULT_RANK_ERROR=R makes rank R alone
         // fail here, while the other ranks go on into the run's collective calls
         if (const char* r = std::getenv("LBDEM_FAULT_RANK_ERROR"); r && std::atoi(r) == rank)
@@ -333,8 +406,9 @@ Outcome runMain(int argc, char** argv, int rank, std::filesystem::path& outDir) 
             log::result(scene.name() + ": valid\n" + sim.summary());
             return {};
         }
+        static LogFile logFile(args.log, args.overwrite, !args.restart.empty()); // lives to the last line
         prepareInputs(scene, opt, rank, 0);
-        const RunStats st = runScene(scene, opt, rank);
+        const RunStats st = runScene(scene, opt, rank, &logFile);
         return {st.stoppedBySignal ? 5 : 0, {}, false};
     } catch (const SceneError& e) {
         return {2, e.what(), false};

@@ -4,7 +4,8 @@ option), and writes nothing: no output folder, and no file of the work folder (t
 grain CSVs and beds, a sentinel and an earlier output folder under runs/, the run's current folder)
 created or changed, by sha256 before and after each case; an existing output folder is never
 replaced without --overwrite; --check prints the derived quantities and writes nothing; --help
-documents the options; particles.prepare runs the scene that writes a missing bed first, once."""
+documents the options; particles.prepare runs the scene that writes a missing bed first, once;
+--log keeps the log in a file and never replaces one lbdem did not write."""
 import argparse
 import hashlib
 import os
@@ -124,6 +125,12 @@ def main():
     case("too few columns in a grain CSV", [csv_short], ["particles.file", "short.csv", "line 2", "x, y, r"])
     case("missing bed file", [bed_missing], ["particles.file", "nobed.h5"])
     case("truncated bed file", [bed_truncated], ["particles.file", "truncated.h5", "HDF5"])
+    foreign_log = scene("notes.txt", "my notes, not a log\n")
+    case("--log onto a file lbdem did not write", [good, "--log", foreign_log, "--overwrite"],
+         ["--log", "notes.txt", "not an lbdem log"])
+    case("--log onto a folder", [good, "--log", a.work], ["--log", "is a folder"])
+    case("--log with --check", [good, "--check", "--log", os.path.join(a.work, "check.log")],
+         ["--log with --check"])
     case("prepare without a bed source", [dem_good, "--set", 'particles.prepare="prepbed.toml"'],
          ["particles.prepare", 'particles.source = "bed"'])
     case("prepare names no scene file", [prep_nofile], ["particles.prepare", "nope_bed.toml", "no such scene file"])
@@ -245,6 +252,23 @@ def main():
     code, so, se = run(a.mpirun, a.lbdem, 2, [prep_good, "--out", out, "--overwrite", "--quiet"])
     check(code == 0 and "preparing" not in so + se and digest(os.path.dirname(prepared)) == bed_before,
           "with the bed there, nothing is prepared and the bed's folder is unchanged", fails)
+
+    # --log: the whole log (progress lines too, --quiet or not) in a file of the output folder, listed
+    # there; refused again without --overwrite, replaced with it
+    out = os.path.join(a.work, "logged")
+    log = os.path.join(out, "log.txt")
+    code, so, se = run(a.mpirun, a.lbdem, 2, [good, "--out", out, "--quiet", "--log", log, "--set", "run.end_time=0.01"])
+    text = open(log).read() if os.path.isfile(log) else ""
+    check(code == 0 and text.startswith("# lbdem log: ") and "lbdem: done" in text and "step " in text,
+          "--log writes the header, the progress lines (despite --quiet) and the closing lines", fails)
+    check("log.txt" in open(os.path.join(out, "lbdem_files.txt")).read(),
+          "--log in the output folder is listed in its lbdem_files.txt", fails)
+    code, so, se = run(a.mpirun, a.lbdem, 1, [good, "--out", os.path.join(a.work, "logged2"), "--log", log])
+    check(code == 2 and "--overwrite" in so + se and open(log).read() == text,
+          "an existing lbdem log is refused without --overwrite and left as it was", fails)
+    code, so, se = run(a.mpirun, a.lbdem, 2, [good, "--out", out, "--overwrite", "--log", log, "--set", "run.end_time=0.02"])
+    check(code == 0 and os.path.isfile(log) and open(log).read() != text and open(log).read().count("# lbdem log: ") == 1,
+          "--overwrite replaces the run and its log", fails)
 
     # a grain CSV and the DEM summary
     csv_good = dem_scene("csvgood.toml", '"csv"', 'file = "' + scene("good.csv", "x,y,r,kind,vx,vy,omega\n"

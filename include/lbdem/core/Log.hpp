@@ -14,6 +14,8 @@ void info(const std::string& msg);   // rank 0, suppressed by --quiet
 void result(const std::string& msg); // rank 0, always (figures of merit, self-checks)
 void warn(const std::string& msg);   // rank 0, always, to stderr
 void error(const std::string& msg);  // this rank, always, to stderr
+/// Rank 0's lines (info ones too, quiet or not) also go to `out` (the --log file); null: none.
+void copyTo(std::ostream* out);
 
 /// Formats anything streamable: log::info(log::cat("step ", n, " of ", total)).
 template <class... Args> std::string cat(const Args&... args) {
