@@ -53,7 +53,9 @@ DecompositionSetup readDecomposition(const Scene& scene) {
     DecompositionSetup s;
     const SceneTable d = scene["decomposition"];
     s.metis = d.choice("kind", "strips", {"strips", "metis"}) == "metis";
-    s.block = static_cast<int>(d.integer("block", 32, Range::closed(2, 1 << 20)));
+    s.block = static_cast<int>(d.integer("block", 0, Range::closed(0, 1 << 20)));
+    if (s.block == 1)
+        d.fail("block", "= 1 (allowed: 0, the default, chosen by lbdem, or [2, 1048576] cells)");
     // a grain's work per lattice step (its map, links and DEM sub-steps) in cell updates: about 450
     // in the small jet scene here (docs/scaling.md); blocks are weighted by cells and grains
     s.grainCost = d.number("grain_cost", 400.0, Range::closed(0.0, 1e7));

@@ -19,6 +19,26 @@
 
 namespace lbdem {
 
+namespace {
+
+// decomposition.block = 0: about eight blocks a rank, in multiples of 16 cells from 32 to 256.
+// Every block pays for its four halo sides and its own solid-map lists, so small blocks are dear
+// (the full JET scene eroding at -np 2, docs/scaling.md: 30.9 lattice steps/s on blocks of 32,
+// 57.3 on 64, 86.8 on 128, 86.9 on 256); eight a rank leave METIS room to balance. The results
+// are those of any other block size, bit for bit.
+int defaultBlock(int nx, int ny, int ranks) {
+    const double cells = static_cast<double>(nx) * static_cast<double>(ny);
+    int b = static_cast<int>(std::sqrt(cells / (8.0 * ranks))) / 16 * 16;
+    b = std::clamp(b, 32, 256);
+    auto blocks = [&](int s) {
+        return static_cast<long>((nx + s - 1) / s) * static_cast<long>((ny + s - 1) / s);
+    };
+    while (b > 32 && blocks(b) < 8L * ranks) b -= 16;
+    return b;
+}
+
+} // namespace
+
 void Simulation::buildDecomposition(const Scene& scene) {
     const DecompositionSetup& d = config_.decomposition;
     const bool periodicX = setup_.fluid && setup_.boundaries.periodicX();
@@ -26,6 +46,8 @@ void Simulation::buildDecomposition(const Scene& scene) {
         blockLayout_ = std::make_unique<BlockLayout>(BlockLayout::strips(layout_, setup_.ny, periodicX));
         return;
     }
+    if (config_.decomposition.block == 0)
+        config_.decomposition.block = defaultBlock(setup_.nx, setup_.ny, ranks_);
     try {
         std::vector<std::pair<double, double>> grains; // coupled: the initial grain centres, in cells
         if (config_.coupled)

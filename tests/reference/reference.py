@@ -45,7 +45,8 @@ def scenes(cases):
         "bonded_bed": [os.path.join(cases, "bonded_bed.toml"), "--set", f'particles.file="{SETTLED}"'],
         "settling_disc": [os.path.join(cases, "settling_disc.toml"), "--set", "run.end_time=0.5"] + stream,
         "jet_small": [jet, "--set", "run.end_time=0.3"] + bed + stream,
-        "jet_small_metis": [jet, "--set", "run.end_time=0.2", "--set", 'decomposition.kind="metis"'] + bed,
+        "jet_small_metis": [jet, "--set", "run.end_time=0.2", "--set", 'decomposition.kind="metis"',
+                            "--set", "decomposition.block=32"] + bed,  # the recorded blocks (particles/rank)
     }
 
 
