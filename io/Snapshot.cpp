@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iomanip>
 #include <sstream>
+#include <tuple>
 
 namespace lbdem::io {
 
@@ -207,20 +208,13 @@ std::string SnapshotWriter::xdmfGrid(const Entry& e, const std::string& in) cons
         return in + "    <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"" + dims +
                "\">" + e.h5 + ":/fields/" + f + "</DataItem>\n";
     };
-    bool hasUx = false, hasUy = false;
-    for (const auto& f : e.fields) {
+    // No vector of the fluid velocity: an XDMF JOIN of the two-dimensional ux and uy makes
+    // ParaView 5.11's reader fail ("Can't Write Temp Dataset"; with three components declared as
+    // ny x 3 nx it reads without a message but wrong values). ParaView's Calculator makes it:
+    // ux*iHat + uy*jHat.
+    for (const auto& f : e.fields)
         s << in << "  <Attribute Name=\"" << f << "\" AttributeType=\"Scalar\" Center=\"Node\">\n"
           << item(f) << in << "  </Attribute>\n";
-        hasUx |= f == "ux";
-        hasUy |= f == "uy";
-    }
-    if (hasUx && hasUy) {
-        s << in << "  <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n"
-          << in << "    <DataItem ItemType=\"Function\" Function=\"JOIN($0, $1)\" Dimensions=\"" << dims
-          << " 2\">\n"
-          << "  " << item("ux") << "  " << item("uy") << in << "    </DataItem>\n"
-          << in << "  </Attribute>\n";
-    }
     s << in << "</Grid>\n";
     return s.str();
 }
@@ -252,11 +246,19 @@ std::string SnapshotWriter::xdmfParticles(const Entry& e, const std::string& in)
         s << in << "  <Attribute Name=\"" << c << "\" AttributeType=\"Scalar\" Center=\"Node\">\n"
           << item(c, integer ? "Int" : "Float") << in << "  </Attribute>\n";
     }
-    s << in << "  <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n"
-      << in << "    <DataItem ItemType=\"Function\" Function=\"JOIN($0, $1, 0*$1)\" Dimensions=\"" << n
-      << " 3\">\n"
-      << "  " << item("vx", "Float") << "  " << item("vy", "Float") << in << "    </DataItem>\n"
-      << in << "  </Attribute>\n";
+    // vectors of three components from the table's x and y columns: velocity, total and fluid force
+    auto has = [&](const char* c) {
+        return std::find(e.particleColumns.begin(), e.particleColumns.end(), c) != e.particleColumns.end();
+    };
+    for (const auto& [name, cx, cy] : {std::tuple{"velocity", "vx", "vy"}, std::tuple{"force", "fx", "fy"},
+                                       std::tuple{"fluid_force", "hfx", "hfy"}}) {
+        if (std::string(name) != "velocity" && !(has(cx) && has(cy))) continue;
+        s << in << "  <Attribute Name=\"" << name << "\" AttributeType=\"Vector\" Center=\"Node\">\n"
+          << in << "    <DataItem ItemType=\"Function\" Function=\"JOIN($0, $1, 0*$1)\" Dimensions=\"" << n
+          << " 3\">\n"
+          << "  " << item(cx, "Float") << "  " << item(cy, "Float") << in << "    </DataItem>\n"
+          << in << "  </Attribute>\n";
+    }
     s << in << "</Grid>\n";
     return s.str();
 }

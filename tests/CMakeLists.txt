@@ -101,6 +101,14 @@ set_tests_properties(reference.bitwise PROPERTIES TIMEOUT 900)
 add_test(NAME python.package
          COMMAND ${LBDEM_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/python)
+# ParaView (Debian's python3-paraview, pvpython) opens the fluid, particle, bond and snapshot XDMF
+# files of a short coupled run without a message, with the arrays, vectors and times asserted;
+# skipped when pvpython is absent (.ci/run installs it; about 20 s)
+add_test(NAME paraview.open_outputs
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/paraview/open_outputs.py
+                 --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --cases ${PROJECT_SOURCE_DIR}/cases
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/paraview)
+set_tests_properties(paraview.open_outputs PROPERTIES SKIP_RETURN_CODE 77)
 # style: every C++ file formatted as .clang-format says (Debian 12's clang-format 14)
 find_program(LBDEM_CLANG_FORMAT NAMES clang-format clang-format-14)
 if(LBDEM_CLANG_FORMAT)
