@@ -234,10 +234,9 @@ std::string SnapshotWriter::xdmfParticles(const Entry& e, const std::string& in)
     s << in << "<Grid Name=\"particles\" GridType=\"Uniform\">\n"
       << in << "  <Time Value=\"" << e.time
       << "\" />\n"
-      // explicit connectivity: row k of the table is particle k, so /particles/id lists the nodes
+      // one vertex a row of the table, in row order (no connectivity: it depends on no id value)
       << in << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
-      << "\" NodesPerElement=\"1\">\n"
-      << "  " << item("id", "Int") << in << "  </Topology>\n"
+      << "\" NodesPerElement=\"1\" />\n"
       << in << "  <Geometry GeometryType=\"X_Y\">\n"
       << item("x", "Float") << item("y", "Float") << in << "  </Geometry>\n";
     for (const auto& c : e.particleColumns) {

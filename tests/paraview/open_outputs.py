@@ -105,6 +105,9 @@ def main():
     grains = res["particles.xmf"]
     n = len(last.particles["x"])
     check(grains["points"] == n and len(grains["times"]) == len(times), f"particles.xmf: {n} grains at every time")
+    ids = [row[0] for row in grains["arrays"]["id"]["values"]]
+    check(grains["cells"] == n and grains["cell_type"] in (1, 2) and ids == sorted(ids),
+          "the grains are one vertex each, in the table's row order (their topology names no id)")
     check(grains["arrays"].get("r", {}).get("components") == 1, "the grains have r (for the Glyph filter)")
     for vec, cx, cy in (("velocity", "vx", "vy"), ("force", "fx", "fy"), ("fluid_force", "hfx", "hfy")):
         v = grains["arrays"].get(vec, {})
