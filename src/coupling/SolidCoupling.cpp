@@ -496,11 +496,12 @@ void SolidCoupling::carryOver(dem::ParticleStore& p) {
                 spans_[static_cast<std::size_t>(k)] = std::move(oldSpans[static_cast<std::size_t>(o)]);
                 continue;
             }
-            dirtyDisc(b, oldSpans[static_cast<std::size_t>(o)]); // its old place
+            moved(k, b, oldSpans[static_cast<std::size_t>(o)]);
+            continue;
         }
-        movedDisc(k);
+        movedDisc(k); // came: only its new place
         computeSpan(k);
-        dirtyDisc(d, spans_[static_cast<std::size_t>(k)]); // and the new one
+        dirtyDisc(d, spans_[static_cast<std::size_t>(k)]);
     }
     for (int o : gone) dirtyDisc(old[static_cast<std::size_t>(o)], oldSpans[static_cast<std::size_t>(o)]);
     std::sort(dirtyNow_.begin(), dirtyNow_.end());
@@ -527,22 +528,27 @@ void SolidCoupling::findDirtyColumns(const dem::ParticleStore& p, bool full) {
             const Disc& d = discs_[static_cast<std::size_t>(k)];
             const Disc& o = previousDiscs_[static_cast<std::size_t>(k)];
             if (d.x == o.x && d.y == o.y && d.r == o.r) continue;
-            movedDisc(k);
-            Span& sp = spans_[static_cast<std::size_t>(k)];
+            const Span& sp = spans_[static_cast<std::size_t>(k)];
             oldSpan_.x0 = sp.x0;
             oldSpan_.lo = sp.lo;
             oldSpan_.hi = sp.hi;
-            computeSpan(k);
-            if (sameCells(oldSpan_, sp)) { // the same cells: only its links' wall distances change
-                newDistances_.push_back(k);
-                continue;
-            }
-            dirtyDisc(o, oldSpan_); // its old place
-            dirtyDisc(d, sp);       // and the new one
+            moved(k, o, oldSpan_);
         }
         std::sort(dirtyNow_.begin(), dirtyNow_.end());
     }
     stats_.columnsRemapped += static_cast<long>(dirtyNow_.size());
+}
+
+void SolidCoupling::moved(int k, const Disc& was, const Span& wasSpan) {
+    movedDisc(k);
+    computeSpan(k);
+    const Span& now = spans_[static_cast<std::size_t>(k)];
+    if (sameCells(wasSpan, now)) { // the same cells: only its links' wall distances change
+        newDistances_.push_back(k);
+        return;
+    }
+    dirtyDisc(was, wasSpan);                             // its old place
+    dirtyDisc(discs_[static_cast<std::size_t>(k)], now); // and the new one
 }
 
 bool SolidCoupling::sameCells(const Span& a, const Span& b) {

@@ -2,6 +2,7 @@
 
 #include <cassert>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 namespace lbdem::dem {
@@ -75,26 +76,26 @@ void ParticleStore::removeOwned(const std::vector<std::uint8_t>& remove) {
 }
 
 void ParticleStore::packMigrate(int i, std::vector<double>& out) const {
-    const double v[18] = {static_cast<double>(id[i]),
-                          static_cast<double>(motion[i]),
-                          static_cast<double>(eroded[i]),
-                          x[i],
-                          y[i],
-                          vx[i],
-                          vy[i],
-                          w[i],
-                          r[i],
-                          hx[i],
-                          hy[i],
-                          ht[i],
-                          dvx[i],
-                          dvy[i],
-                          dw[i],
-                          x0[i],
-                          y0[i],
-                          mapX[i]};
-    out.insert(out.end(), v, v + 18);
-    out.push_back(mapY[i]);
+    const double v[kMigrateDoubles - 2 * kWalls] = {static_cast<double>(id[i]),
+                                                    static_cast<double>(motion[i]),
+                                                    static_cast<double>(eroded[i]),
+                                                    x[i],
+                                                    y[i],
+                                                    vx[i],
+                                                    vy[i],
+                                                    w[i],
+                                                    r[i],
+                                                    hx[i],
+                                                    hy[i],
+                                                    ht[i],
+                                                    dvx[i],
+                                                    dvy[i],
+                                                    dw[i],
+                                                    x0[i],
+                                                    y0[i],
+                                                    mapX[i],
+                                                    mapY[i]};
+    out.insert(out.end(), std::begin(v), std::end(v));
     for (int s = 0; s < kWalls; ++s) {
         out.push_back(wallHistory[i * kWalls + s].xi);
         out.push_back(wallHistory[i * kWalls + s].theta);

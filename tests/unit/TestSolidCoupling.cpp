@@ -46,8 +46,8 @@ Fill fillAll(SolidCoupling& c, const PopulationField& base, int nx) {
 
 // The map after 40 rounds of random moves of a changing subset (large ones and creeping ones that
 // mostly keep a circle's cells), with a new layout every 8 rounds
-// (the store rebuilt in another order, one particle gone and one new, nothing moved: a neighbour
-// build; the last round is one) equals a
+// (the store rebuilt in another order, one particle gone and one new, the others creeping from the
+// second build on: a neighbour build; the last round is one) equals a
 // map built afresh: solid cells, links, the link fills and the force partials (by particle and
 // column: the order of a column's partials is free).
 TEST(SolidCoupling, IncrementalMapEqualsFreshMap) {
@@ -82,13 +82,15 @@ TEST(SolidCoupling, IncrementalMapEqualsFreshMap) {
                 store.x[k] += n % 2 ? creep(rng) : step(rng);
                 store.y[k] += n % 2 ? creep(rng) : step(rng);
             }
-            if (build) { // a new layout, nothing moved: reversed order, the first particle gone, a new one
+            if (build) { // a new layout: reversed order, the first particle gone, a new one, and
+                         // (after the first build) creeping moves across it, as at a neighbour build
                 ParticleStore next;
+                const bool creepToo = n > 8;
                 for (int k = store.size() - 1; k >= 1; --k) {
                     ParticleSpec s;
                     s.id = store.id[k];
-                    s.x = store.x[k];
-                    s.y = store.y[k];
+                    s.x = store.x[k] + (creepToo ? creep(rng) : 0.0);
+                    s.y = store.y[k] + (creepToo ? creep(rng) : 0.0);
                     s.r = store.r[k];
                     next.addOwned(s);
                     next.mapX.back() = store.mapX[k]; // the circle's place travels with the grain

@@ -226,6 +226,9 @@ private:
     void carryOver(dem::ParticleStore& p);             // a new layout: the map renumbered, then what moved
     void findDirtyColumns(const dem::ParticleStore& p, bool full); // dirtyNow_ and their rows
     static bool sameCells(const Span& a, const Span& b);           // do two spans cover the same cells?
+    /// Disc k moved from `was` (covering wasSpan): its new span, then its links' distances only
+    /// (the same cells) or its old and new places marked again. Every map (a step, a new layout).
+    void moved(int k, const Disc& was, const Span& wasSpan);
     void updateDistances(); // the links of the circles that moved over the same cells
     /// The wall distance q in (0, 1] along c_i from the fluid cell (gx, gy) to the circle d (a
     /// particle: the ray's first crossing; a ring: where it leaves the circle).
