@@ -3,8 +3,8 @@
 // the same lattice without particles. Prints lattice steps/s, MLUPS, the time split per stage and
 // the cost of coupling plus DEM relative to the fluid update. Never passes or fails.
 //
-// usage: mpirun -np N lbdem-bench-coupled --bed BED.h5 [--steps 200] [--repeat 3] [--dx 2.3e-4]
-// output (rank 0): '#' lines and 'RESULT key=value ...' lines (case=fluid and case=coupled).
+// usage: mpirun -np N lbdem-bench-coupled --bed BED.h5 [--steps 200] [--repeat 3] [--dx 2.3e-4] [--set
+// key=value]... output (rank 0): '#' lines and 'RESULT key=value ...' lines (case=fluid and case=coupled).
 #include <mpi.h>
 
 #include <algorithm>
@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
     long steps = 200;
     int repeat = 3;
     double dx = 2.3e-4;
+    std::vector<std::string> sets; // --set key=value: scene overrides of the coupled case
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&]() -> std::string {
@@ -62,6 +63,8 @@ int main(int argc, char** argv) {
             repeat = std::max(1, std::atoi(next().c_str()));
         else if (a == "--dx")
             dx = std::atof(next().c_str());
+        else if (a == "--set")
+            sets.push_back(next());
         else {
             if (rank == 0) std::fprintf(stderr, "lbdem-bench-coupled: unknown option %s\n", a.c_str());
             MPI_Abort(MPI_COMM_WORLD, 2);
@@ -77,7 +80,8 @@ int main(int argc, char** argv) {
         double fluidSeconds = 0.0;
         for (const bool particles : {false, true}) {
             const lbdem::Scene scene =
-                lbdem::Scene::fromString(sceneText(bed, dx, particles), "bench-coupled");
+                lbdem::Scene::fromString(sceneText(bed, dx, particles), "bench-coupled",
+                                         particles ? sets : std::vector<std::string>{});
             lbdem::Simulation sim(MPI_COMM_WORLD, scene, lbdem::RunOptions{});
             sim.initialise();
             for (int k = 0; k < 20; ++k) sim.advance(); // warm-up
@@ -113,11 +117,14 @@ int main(int argc, char** argv) {
                                 "again (%.1f of "
                                 "them over the same cells: wall distances only), %.1f columns re-marked, "
                                 "%.3f full maps, "
-                                "%.1f cells refilled\n",
+                                "%.1f cells refilled; %.1f columns' links filled, %.1f of them during the "
+                                "kernel before\n",
                                 c->links, c->solidCells, (c->discsMoved - before.discsMoved) / n,
                                 (c->distancesOnly - before.distancesOnly) / n,
                                 (c->columnsRemapped - before.columnsRemapped) / n,
-                                (c->fullRemaps - before.fullRemaps) / n, (c->refilled - before.refilled) / n);
+                                (c->fullRemaps - before.fullRemaps) / n, (c->refilled - before.refilled) / n,
+                                (c->columnFills - before.columnFills) / n,
+                                (c->columnFillsAhead - before.columnFillsAhead) / n);
                 }
                 std::fflush(stdout);
             }

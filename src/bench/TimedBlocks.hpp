@@ -29,7 +29,7 @@ inline TimedBlocks timeBlocks(Simulation& sim, long steps, int repeat) {
         MPI_Barrier(MPI_COMM_WORLD);
         b.before = sim.timers();
         const double start = MPI_Wtime();
-        for (long k = 0; k < steps; ++k) sim.advance();
+        for (long k = 0; k < steps; ++k) sim.advance(k + 1 == steps); // as a run between outputs
         MPI_Barrier(MPI_COMM_WORLD);
         b.seconds = MPI_Wtime() - start;
         MPI_Bcast(&b.seconds, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);

@@ -632,6 +632,12 @@ std::vector<KeySpec> makeKeys() {
          .meaning = "a cell a grain uncovers: the equilibrium at the wall velocity and the neighbours' mean "
                     "density, plus the non-equilibrium part of the neighbour along the grain's normal "
                     "(extrapolated), or not (equilibrium, the rule before)"},
+        {.key = "coupling.fill_ahead",
+         .type = T::Boolean,
+         .fallback = "true",
+         .section = "particles",
+         .meaning = "between two steps no output reads: fill the next step's links while this step's kernel "
+                    "writes their populations (the same results; false: the plain order, for comparisons)"},
         {.key = "coupling.ring[].x",
          .type = T::Number,
          .unit = "m",

@@ -36,6 +36,8 @@ SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, con
     oldColumn_.assign(static_cast<std::size_t>(frame.ny) + 2, -1);
     movedPerColumn_.assign(static_cast<std::size_t>(frame.nx), 0.0);
     columnSplit_.assign(static_cast<std::size_t>(frame.nx), 0);
+    ahead_.assign(static_cast<std::size_t>(frame.nx), 0);
+    done_.assign(static_cast<std::size_t>(frame.nx), 0);
     const std::size_t owned = static_cast<std::size_t>(frame.nx) * static_cast<std::size_t>(frame.ny);
     stats_.coveredMass.assign(owned, 0.0);
     stats_.refilledMass.assign(owned, 0.0);
@@ -186,7 +188,10 @@ void SolidCoupling::markRows(int lx, int y0, int y1, const PopulationField& f) {
         if (own) change += (now >= 0) - (before >= 0);
         if (before < 0 && now >= 0 && own) {
             ++stats_.covered;
-            stats_.coveredMass[static_cast<std::size_t>(lx * ny + y)] += density(f, base + y);
+            if (deferBooking_)
+                coveredNow_.push_back({base + y, lx, y, now});
+            else
+                stats_.coveredMass[static_cast<std::size_t>(lx * ny + y)] += density(f, base + y);
         } else if (before >= 0 && now < 0) {
             const SolidCell s{base + y, lx, y, before};
             if (!own) { // a ghost cell: refilled by the block owning it
@@ -347,9 +352,42 @@ void SolidCoupling::remap(dem::ParticleStore& p, const PopulationField& f, long 
         placeDiscs(p, full);
         findDirtyColumns(p, full);
     }
+    std::fill(done_.begin(), done_.end(), 0);
+    std::fill(ahead_.begin(), ahead_.end(), 0);
     markAndLink(f);
     updateDistances();
     listPartials();
+}
+
+void SolidCoupling::remapAhead(dem::ParticleStore& p, const PopulationField& f, long layout) {
+    coveredNow_.clear();
+    deferBooking_ = true;
+    remap(p, f, layout);
+    deferBooking_ = false;
+}
+
+void SolidCoupling::bookCovered(const PopulationField& f) {
+    for (const SolidCell& s : coveredNow_)
+        stats_.coveredMass[static_cast<std::size_t>(s.lx * frame_.ny + s.y)] += density(f, s.cell);
+    coveredNow_.clear();
+}
+
+void SolidCoupling::planAhead() {
+    const int nx = frame_.nx;
+    std::fill(ahead_.begin(), ahead_.end(), 0);
+    if (frame_.y0 > 0 || frame_.ny < rows_) return; // a block cutting columns
+    for (int lx = kEdgeWidth; lx < nx - kEdgeWidth; ++lx)
+        ahead_[static_cast<std::size_t>(lx)] = !links_[static_cast<std::size_t>(lx)].empty();
+    // a fill of column lx reads and writes cells of columns lx - 1 .. lx + 1
+    auto keepOut = [&](int column) {
+        for (int lx = std::max(column - 1, 0); lx <= std::min(column + 1, nx - 1); ++lx)
+            ahead_[static_cast<std::size_t>(lx)] = 0;
+    };
+    for (const SolidCell& s : earlyRefill_) keepOut(s.lx);
+    for (const SolidCell& s : lateRefill_) keepOut(s.lx);
+    for (const SolidCell& s : coveredNow_) keepOut(s.lx);
+    for (int c : watched_)
+        if (solid_[static_cast<std::size_t>(c)] >= 0) keepOut(c / stride_ - 1);
 }
 
 SolidCoupling::Disc SolidCoupling::placed(dem::ParticleStore& p, int k) const {

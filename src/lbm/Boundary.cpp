@@ -191,6 +191,17 @@ std::size_t BoundaryLinks::linkCount() const {
     return n;
 }
 
+std::vector<int> BoundaryLinks::wholeCellReads() const {
+    std::vector<int> cells;
+    for (const auto& p : pressure_) {
+        cells.insert(cells.end(), p.links.target.begin(), p.links.target.end());
+        cells.insert(cells.end(), p.afterHalo.target.begin(), p.afterHalo.target.end());
+    }
+    std::sort(cells.begin(), cells.end());
+    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    return cells;
+}
+
 void BoundaryLinks::fillLocal(PopulationField& f, long step) const {
     for (std::size_t k = 0; k < wall_.size(); ++k) {
         const int d = wall_.dir[k];

@@ -10,6 +10,7 @@ CouplingSetup readCoupling(const Scene& scene, const FluidSetup& fluid) {
     s.hydraulicRatio = c.number("hydraulic_radius");
     s.remapTolerance = c.number("remap_tolerance");
     s.refill = c.choice("refill");
+    s.fillAhead = c.boolean("fill_ahead");
     for (const SceneTable& r : c.tableArray("ring"))
         s.rings.push_back({r.number("x"), r.number("y"), r.number("r")});
     // periodic x: the lattice wraps, the particles do not; the run stops one whose particles come

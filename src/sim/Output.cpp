@@ -247,6 +247,8 @@ io::JsonObject Output::describe(const Engines& e, const RunFacts& facts) const {
                 .addNumber("rank0_solid_cells", static_cast<double>(c.solidCells));
             d.addNumber("rank0_cells_refilled", static_cast<double>(c.refilled))
                 .addNumber("rank0_cells_covered", static_cast<double>(c.covered));
+            d.addNumber("rank0_column_fills", static_cast<double>(c.columnFills))
+                .addNumber("rank0_column_fills_ahead", static_cast<double>(c.columnFillsAhead));
         }
     }
     j.add("derived", d.str(2));

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iomanip>
 #include <sstream>
+#include <stdexcept>
 
 #include "lbdem/core/Log.hpp"
 #include "lbdem/core/Signals.hpp"
@@ -189,6 +190,8 @@ const coupling::CouplingStats* Simulation::couplingStats() const {
         t.columnsRemapped += b.columnsRemapped;
         t.discsMoved += b.discsMoved;
         t.distancesOnly += b.distancesOnly;
+        t.columnFills += b.columnFills;
+        t.columnFillsAhead += b.columnFillsAhead;
     }
     return &t;
 }
@@ -244,21 +247,28 @@ void Simulation::initialise(const InitialState& state) {
     counters_.massInitial = totalMass();
 }
 
-void Simulation::advance() {
+void Simulation::advance(bool observed) {
     if (!setup_.fluid) {
         advanceParticles(time());
         ++counters_.step;
         return;
     }
     if (config_.coupled) {
-        advanceCoupled();
+        advanceCoupled(!observed);
         return;
     }
     lattice_->step(counters_.step, timers_);
     ++counters_.step;
 }
 
+void Simulation::requireSettled(const char* what) const {
+    if (aheadPending_)
+        throw std::logic_error(std::string("Simulation: ") + what +
+                               " after advance(false): the lattice holds the next step's map and fills");
+}
+
 double Simulation::totalMass() {
+    requireSettled("totalMass");
     if (!setup_.fluid) return 0.0;
     if (config_.coupled) { // fluid cells only, one running sum per column (as FluidLattice::columnMass)
         const std::vector<double> sums =
@@ -291,6 +301,7 @@ void Simulation::localFields() {
 }
 
 std::vector<double> Simulation::gather(const std::string& field) {
+    requireSettled("gather");
     localFields();
     const std::vector<double>* src = field == "rho"  ? &rho_
                                      : field == "ux" ? &ux_
@@ -332,6 +343,7 @@ void Simulation::checkHealth(double ulb) {
 }
 
 void Simulation::writeSeriesRow() {
+    requireSettled("a series row");
     ScopedStage t(timers_, Stage::Diagnostics);
     std::vector<double> row;
     // each group's values, in the order of its names (seriesColumns): a mismatch is a bug
@@ -405,6 +417,7 @@ Engines Simulation::engines() {
 }
 
 fs::path Simulation::writeSnapshot(const std::string& tag) {
+    if (tag != "_unstable") requireSettled("a snapshot"); // the state at a trip: as it is
     if (!output_.enabled()) return {};
     ScopedStage t(timers_, Stage::Output);
     localFields();
@@ -416,6 +429,7 @@ void Simulation::writeRunJson(const std::string& status, const RunStats* stats) 
 }
 
 fs::path Simulation::writeCheckpoint() {
+    requireSettled("a checkpoint");
     ScopedStage timer(timers_, Stage::Output);
     return checkpoints_.write(engines());
 }
@@ -443,7 +457,9 @@ RunStats Simulation::run() {
     }
     // checkpoints need an output folder; the stop signals (lbdem/core/Signals.hpp) and the wall
     // clock are polled together every kPoll steps, and before the first (a signal that came during
-    // the set-up), in one small reduction, so every rank stops at the same step
+    // the set-up), in one small reduction, so every rank stops at the same step. The poll comes one
+    // step before the step that acts on it (a multiple of kPoll), so that only a step that must
+    // stop or write a checkpoint is observed (advance(true)); the last step polls and acts at once
     const bool checkpoints = output_.enabled();
     constexpr long kPoll = 10;
     if (!checkpoints && config_.balance.everySteps > 0 && ranks_ > 1)
@@ -477,8 +493,19 @@ RunStats Simulation::run() {
         bool unusedDue = false;
         if (const int signal = counters_.step < total ? poll(start, false, unusedDue) : 0; signal != 0)
             stopBySignal(signal);
+        int polledSignal = 0;          // polled at the step before a multiple of kPoll
+        bool polledCheckpoint = false; // and the wall clock's checkpoint
+        // a step whose end nothing reads may begin the next one (advance(false))
+        auto observedAt = [&](long s) {
+            auto every = [&](long e) { return e > 0 && s % e == 0; };
+            return s >= total || every(seriesEvery) || every(snapEvery) ||
+                   (every(kPoll) && (polledSignal != 0 || polledCheckpoint)) ||
+                   every(config_.watchdog.everySteps) ||
+                   (checkpoints && every(config_.checkpoint.everySteps)) ||
+                   (checkpoints && ranks_ > 1 && every(config_.balance.everySteps));
+        };
         while (counters_.step < total && !stats.stoppedBySignal) {
-            advance();
+            advance(observedAt(counters_.step + 1));
             if (particles_ && dem_.checkBondsEvery > 0 && counters_.step % dem_.checkBondsEvery == 0)
                 checkBonds();
             if (config_.watchdog.everySteps > 0 && counters_.step % config_.watchdog.everySteps == 0)
@@ -498,10 +525,16 @@ RunStats Simulation::run() {
                 ((config_.checkpoint.everySteps > 0 && counters_.step % config_.checkpoint.everySteps == 0) ||
                  (last && config_.checkpoint.atEnd));
             int signal = 0;
-            if (counters_.step % kPoll == 0 || last) {
-                bool timeForCheckpoint = false;
-                signal = poll(now, last, timeForCheckpoint);
-                due = due || (checkpoints && timeForCheckpoint);
+            if (last) {
+                bool unused = false;
+                signal = poll(now, true, unused);
+            } else if (counters_.step % kPoll == 0) {
+                signal = polledSignal;
+                due = due || (checkpoints && polledCheckpoint);
+                polledSignal = 0;
+                polledCheckpoint = false;
+            } else if ((counters_.step + 1) % kPoll == 0) {
+                polledSignal = poll(now, false, polledCheckpoint);
             }
             if (signal != 0) {
                 stopBySignal(signal);

@@ -7,6 +7,7 @@
 namespace lbdem {
 
 bool Simulation::checkBalance(RunStats& stats) {
+    requireSettled("the balance check");
     const Balance::Decision d =
         balance_.check(counters_.step, timers_, layout_, *blockLayout_, [&] { return balanceWork(); });
     if (!d.rebalance) return false;

@@ -82,12 +82,17 @@ void Simulation::buildLattice() {
         if (config_.coupling.refill == "equilibrium")
             blockCouplings_.back()->setRefill(coupling::SolidCoupling::Refill::Equilibrium);
         b.setSolidMask(&blockCouplings_.back()->solid());
+        blockCouplings_.back()->setWatchedCells(b.boundaryWholeCellReads());
     }
+    // the next step's fills during this step's kernel: strips (a METIS block cuts columns: ghost
+    // rows, split partials)
+    aheadAllowed_ = config_.coupling.fillAhead && !config_.decomposition.metis;
     blockRefill_ = std::make_unique<BlockRefill>(comm_, *blockLayout_);
 }
 
 // The coupled step, in order (STYLE "the step, in one place"):
-//  1. map the particles onto each block: solid cells, refills scheduled, links;
+//  1. map the particles onto each block: solid cells, refills scheduled, links (unless the last
+//     step made this map ahead, see below);
 //  2. start the halo (all nine populations); domain boundaries; on a strip whose neighbours are
 //     other ranks, the refills and link fills that need no halo data and the interior columns;
 //  3. finish the halo; the other refills, and the refilled cells that other blocks hold as ghosts
@@ -100,23 +105,39 @@ void Simulation::buildLattice() {
 //     the ghosts' full-step velocities for the next map.
 // Every value a block reads is the one it reads on any other decomposition (the boundary rules read
 // the cells before their refill everywhere).
-void Simulation::advanceCoupled() {
+//
+// Ahead (`ahead`: no one reads the state between this step and the next; coupling.fill_ahead, on
+// strips): a link fill reads populations the kernel wrote a whole sweep
+// before, which have left the core's caches, and costs several times what it costs with them hot
+// (docs/performance.md). So the kernel waits: steps 2-3 do the fills alone, then 4 and 5, then the
+// next step's map, then the kernel sweeps the columns and fills the next step's links of column
+// x - 1 as soon as it has written column x (SolidCoupling::planAhead: the columns whose fill has
+// then the inputs it would have after the next step's halo, boundaries and refills). The next step
+// skips its map and those fills. The same arithmetic in the same order: the same bits.
+void Simulation::advanceCoupled(bool ahead) {
     dem::ParticleStore& store = particles_->store();
     LatticeBlocks& lattice = *lattice_;
     const std::vector<PopulationField*>& f = lattice.current();
     const std::size_t n = lattice.size();
+    ahead = ahead && aheadAllowed_;
     // a strip between other ranks' strips does its inner work while the halo travels
     auto early = [&](std::size_t k) {
         const StripFrame& fr = lattice[k].frame();
         return lattice.overlap(k) == BlockHalo::Overlap::Sides && !fr.haloBelow && !fr.haloAbove;
     };
-    // link fills and kernel interleaved by blocks of kColumns columns [x0, x1) of block k
+    // link fills and kernel interleaved by blocks of kColumns columns [x0, x1) of block k; ahead,
+    // the fills alone
     constexpr int kColumns = 2;
     double fills = 0.0, kernel = 0.0;
     auto fillAndUpdate = [&](std::size_t k, int x0, int x1) {
         coupling::SolidCoupling& c = *blockCouplings_[k];
         FluidLattice& b = lattice[k];
         double ta = wallSeconds();
+        if (ahead) {
+            c.fillColumns(*f[k], x0, x1);
+            fills += wallSeconds() - ta;
+            return;
+        }
         for (int a = x0; a < x1; a += kColumns) {
             const int e = std::min(a + kColumns, x1);
             c.fillColumns(*f[k], a, e);
@@ -129,7 +150,9 @@ void Simulation::advanceCoupled() {
     };
 
     const double t0 = wallSeconds();
-    for (std::size_t k = 0; k < n; ++k) blockCouplings_[k]->remap(store, *f[k], counters_.neighbourBuilds);
+    if (!aheadPending_)
+        for (std::size_t k = 0; k < n; ++k)
+            blockCouplings_[k]->remap(store, *f[k], counters_.neighbourBuilds);
     const double t1 = wallSeconds();
     timers_.add(Stage::SolidMap, t1 - t0);
     lattice.halo().start(f);
@@ -164,17 +187,15 @@ void Simulation::advanceCoupled() {
     const double t5 = wallSeconds();
     fills += t5 - t4;
     for (std::size_t k = 0; k < n; ++k)
-        if (early(k)) {
+        if (!early(k))
+            fillAndUpdate(k, 0, lattice[k].frame().nx);
+        else if (!ahead) {
             const double ta = wallSeconds();
             lattice[k].updateEdges();
             kernel += wallSeconds() - ta;
-        } else {
-            fillAndUpdate(k, 0, lattice[k].frame().nx);
         }
-    lattice.swap();
+    if (!ahead) lattice.swap();
     const double t6 = wallSeconds();
-    timers_.add(Stage::Links, fills);
-    timers_.add(Stage::Interior, kernel);
     blockLoads_.clear();
     for (const auto& c : blockCouplings_)
         blockLoads_.push_back(
@@ -186,6 +207,38 @@ void Simulation::advanceCoupled() {
     for (long k = 0; k < config_.time.substeps; ++k) advanceParticles(t + static_cast<double>(k) * dem_.dt);
     // ghosts carry half-step velocities after a DEM step; the lattice needs the full-step ones
     exchange_->forward(*particles_);
+    aheadPending_ = ahead;
+    if (ahead) {
+        // the next step's map, then the kernel with the next step's fills one column behind it
+        const double ta = wallSeconds();
+        for (std::size_t k = 0; k < n; ++k) {
+            blockCouplings_[k]->remapAhead(store, *f[k], counters_.neighbourBuilds);
+            blockCouplings_[k]->planAhead();
+        }
+        const double tb = wallSeconds();
+        timers_.add(Stage::SolidMap, tb - ta);
+        double sweepFills = 0.0;
+        for (std::size_t k = 0; k < n; ++k) {
+            coupling::SolidCoupling& c = *blockCouplings_[k];
+            FluidLattice& b = lattice[k];
+            PopulationField& next = b.next();
+            const int nx = b.frame().nx;
+            for (int x = 0; x < nx; ++x) {
+                b.updateColumns(x, x + 1);
+                if (x == 0) continue;
+                const double tf = wallSeconds();
+                if (c.fillAhead(next, x - 1)) sweepFills += wallSeconds() - tf;
+            }
+        }
+        lattice.swap();
+        const std::vector<PopulationField*>& written = lattice.current();
+        for (std::size_t k = 0; k < n; ++k) blockCouplings_[k]->bookCovered(*written[k]);
+        const double tc = wallSeconds();
+        fills += sweepFills;
+        kernel += tc - tb - sweepFills;
+    }
+    timers_.add(Stage::Links, fills);
+    timers_.add(Stage::Interior, kernel);
     ++counters_.step;
 }
 

@@ -6,6 +6,7 @@
 namespace lbdem {
 
 void Simulation::checkWatchdog() {
+    requireSettled("the watchdog");
     ScopedStage timer(timers_, Stage::Diagnostics);
     Watchdog::Probe p;
     if (setup_.fluid) p.mach = localMaxSpeed(p.cellX, p.cellY) * std::sqrt(3.0);

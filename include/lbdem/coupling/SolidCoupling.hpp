@@ -43,6 +43,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "lbdem/core/Units.hpp"
@@ -59,6 +60,9 @@ struct CouplingStats {
     long links = 0, solidCells = 0, refilled = 0, covered = 0;
     long remaps = 0, fullRemaps = 0, columnsRemapped = 0, discsMoved = 0; // cumulative
     long distancesOnly = 0; // of the circles moved, those that covered the same cells (cumulative)
+    long columnFills = 0,
+         columnFillsAhead =
+             0; // columns whose links were filled, and of them during the kernel before (cumulative)
     std::vector<double> refilledMass, coveredMass; // per local cell (x * ny + y), lattice units, cumulative
 };
 
@@ -89,6 +93,33 @@ public:
     /// cells. `layout` counts the changes of the store's layout (neighbour builds): a new value
     /// renumbers the map by the store's ids.
     void remap(dem::ParticleStore& p, const PopulationField& f, long layout);
+
+    // --- the next step's fills during this step's kernel (Simulation::advanceCoupled) ---
+    /// The map of the next step made before this step's kernel has written `f`: the same as
+    /// remap(), but the mass of the newly covered cells is booked later, by bookCovered(f) once
+    /// the kernel has written them.
+    void remapAhead(dem::ParticleStore& p, const PopulationField& f, long layout);
+    void bookCovered(const PopulationField& f);
+    /// After remapAhead: chooses the columns whose link fills can run as soon as the kernel has
+    /// written their right neighbour column, with the same inputs and the same bits as after the
+    /// next step's halo, boundaries and refills. A chosen column reads and writes only columns
+    /// [lx - 1, lx + 1] of this frame away from its edges (kEdgeWidth: the halo sends the edge
+    /// columns and the edge fills read ghosts), and none of its reads or writes meets a cell
+    /// refilled or newly covered by this map or a solid cell a boundary rule reads whole (the
+    /// `watched` cells: the inward nodes of pressure boundaries). A frame cutting columns (a
+    /// METIS block: ghost rows, split partials) chooses none.
+    void planAhead();
+    /// The link fill of column lx if planAhead chose it; the fills of the next step then skip it.
+    /// True if it filled.
+    bool fillAhead(PopulationField& f, int lx) {
+        if (!ahead_[static_cast<std::size_t>(lx)]) return false;
+        fillColumn(f, lx);
+        done_[static_cast<std::size_t>(lx)] = 1;
+        ++stats_.columnFillsAhead;
+        return true;
+    }
+    /// Cells (PopulationField indexing) whose every population a boundary rule reads.
+    void setWatchedCells(std::vector<int> cells) { watched_ = std::move(cells); }
     /// Before the interior update, the work that needs no halo data, in two parts so that the link
     /// fills of a block of columns run just before the kernel updates that block (its populations
     /// are then in cache): first the refills, then the fills of links starting in local columns
@@ -221,6 +252,8 @@ private:
     };
     static std::size_t slot(int lx) { return static_cast<std::size_t>(lx + 1); } // column lx in [-1, nx]
     void fillColumn(PopulationField& f, int lx) {
+        if (done_[static_cast<std::size_t>(lx)]) return; // filled during the last kernel (fillAhead)
+        ++stats_.columnFills;
         if (columnSplit_[static_cast<std::size_t>(lx)])
             fillColumnT<true>(f, lx);
         else
@@ -311,6 +344,11 @@ private:
     std::vector<double> movedPerColumn_; // circles mapped again, by centre column (load balance)
     double movedInFrame_ = 0.0;          // and those whose centre lies in the frame
     Refill refillMode_ = Refill::Extrapolated;
+    bool deferBooking_ = false;         // remapAhead: newly covered cells booked by bookCovered
+    std::vector<SolidCell> coveredNow_; // and those cells
+    std::vector<std::uint8_t> ahead_;   // per local column: filled during the kernel (planAhead)
+    std::vector<std::uint8_t> done_;    // per local column: filled already for this map
+    std::vector<int> watched_;          // cells a boundary rule reads whole
 };
 
 } // namespace lbdem::coupling

@@ -60,6 +60,9 @@ public:
     void fillAfterHalo(PopulationField& f) const;
 
     std::size_t linkCount() const;
+    /// The cells whose every population a rule reads (the inward nodes of the pressure links;
+    /// the other rules read one population, the one leaving the domain).
+    std::vector<int> wholeCellReads() const;
 
 private:
     struct Links { // f_dir[ghost] = rule(f at target)

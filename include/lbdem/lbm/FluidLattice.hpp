@@ -25,6 +25,8 @@ public:
     const CollisionParams& collision() const { return params_; }
     StoreMode stores() const { return stores_; } // Cached or Streaming
     PopulationField& current() { return *src_; }
+    /// The field the update writes (current() after the swap).
+    PopulationField& next() { return *dst_; }
     const PopulationField& current() const { return *src_; }
 
     /// Sets every interior cell to equilibrium at (rho, ux, uy)(global x, y).
@@ -72,6 +74,7 @@ public:
     bool allFinite() const;
 
     std::size_t boundaryLinkCount() const { return links_.linkCount(); }
+    std::vector<int> boundaryWholeCellReads() const { return links_.wholeCellReads(); }
     std::size_t bytes() const { return a_.bytes() + b_.bytes(); }
 
 private:

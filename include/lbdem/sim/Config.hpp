@@ -19,6 +19,7 @@ struct CouplingSetup {
     double hydraulicRatio = 0.8;              // coupling.hydraulic_radius, R_h / r
     double remapTolerance = 1e-2;             // coupling.remap_tolerance, lattice cells
     std::string refill = "extrapolated";      // coupling.refill: uncovered cells, see SolidCoupling::Refill
+    bool fillAhead = true;                    // coupling.fill_ahead: next step's fills during the kernel
     std::vector<std::array<double, 3>> rings; // coupling.ring: x, y, r (m)
     bool periodicParticles = false;           // the lattice wraps in x (the particles do not)
 };

@@ -74,7 +74,10 @@ public:
 
     /// Advances one step: the fluid (halo start, boundaries, interior, halo finish, edges), then
     /// the particles (kick-drift, neighbour build or ghost update, pair forces, reactions, sums, kick).
-    void advance();
+    /// `observed` = false: nothing reads the lattice or the solid map before the next advance(),
+    /// so a coupled step may begin the next one (its map and link fills, during this step's
+    /// kernel; coupling.fill_ahead); the particles are read as always. The same bits either way.
+    void advance(bool observed = true);
     /// Diagnostics of the particles, the same at every rank count: total kinetic energy (J/m),
     /// intact bonds, eroded count and eroded mass fraction.
     struct ParticleDiagnostics {
@@ -119,7 +122,10 @@ private:
     /// The blocks: strips from layout_, or METIS blocks (a SceneError names decomposition.block).
     void buildDecomposition(const Scene& scene);
     void buildLattice();
-    void advanceCoupled();
+    void advanceCoupled(bool ahead);
+    /// Throws std::logic_error if the last step began the next one (advance(false)): what reads
+    /// the lattice or the map must follow an observed step.
+    void requireSettled(const char* what) const;
     /// The covered and refilled mass so far (lattice units), summed in the strips' order.
     void couplingMass(double& covered, double& refilled);
     /// The largest lattice speed of this rank's cells and the global cell where it is reached
@@ -170,6 +176,8 @@ private:
     double lastKinetic_ = 0, lastEroded_ = 0;
     long lastIntactBonds_ = 0;
     bool restarted_ = false;
+    bool aheadAllowed_ = false; // coupling.fill_ahead on strips with ordinary stores
+    bool aheadPending_ = false; // the last step made this step's map and some of its link fills
     StageTimers timers_;
     std::vector<double> rho_, ux_, uy_, p_, columnScratch_;
 };
