@@ -304,12 +304,12 @@ void Checkpoints::check(const io::CheckpointReader& r) const {
                 want, ": restart with the scene (and --set values) the checkpoint was written with"));
     };
     // every other key of the scene must be the one the checkpoint was written with; the run's
-    // length, output, checkpoints, balance, decomposition, watchdog, the update's stores and the
-    // scene that prepares the bed (no bit depends on them) may change
-    const auto differ =
-        io::sceneDifferences(r.text("scene"), config_.resolvedScene,
-                             {"run.end_time", "run.steps", "output.", "checkpoint.", "balance.",
-                              "decomposition.", "watchdog.", "scene.", "fluid.stores", "particles.prepare"});
+    // length, output, checkpoints, balance, decomposition, watchdog, the update's stores, the order
+    // of the link fills and the scene that prepares the bed (no bit depends on them) may change
+    const auto differ = io::sceneDifferences(r.text("scene"), config_.resolvedScene,
+                                             {"run.end_time", "run.steps", "output.", "checkpoint.",
+                                              "balance.", "decomposition.", "watchdog.", "scene.",
+                                              "fluid.stores", "coupling.fill_ahead", "particles.prepare"});
     if (!differ.empty()) {
         std::string list;
         for (std::size_t k = 0; k < differ.size() && k < 8; ++k) list += "\n  " + differ[k];
@@ -317,9 +317,8 @@ void Checkpoints::check(const io::CheckpointReader& r) const {
         throw SceneError(
             "--restart: " + file.string() + " was written with another scene; these keys differ:" + list +
             "\nrestart with the scene (and --set values) the checkpoint was written with (only run.end_time, "
-            "output.*, checkpoint.*, balance.*, decomposition.*, watchdog.*, fluid.stores and "
-            "particles.prepare may "
-            "change)");
+            "output.*, checkpoint.*, balance.*, decomposition.*, watchdog.*, fluid.stores, "
+            "coupling.fill_ahead and particles.prepare may change)");
     }
     same("a fluid (has_fluid)", static_cast<double>(r.integer("has_fluid")), config_.fluid.fluid ? 1.0 : 0.0);
     same("particles (has_particles)", static_cast<double>(r.integer("has_particles")),

@@ -4,13 +4,19 @@ A 6 cm x 1.5 cm bed of ~100 grains (D = 2.4-3.6 mm) is deposited and saved once;
 1.5 m/s then runs 0.45 s on it (0.15 s ramp) at C = 0 and at C = 50 N (Bond number B ~ 520 for the
 mean grain). Checks: C = 0 erodes more than 5 % of the bed mass and breaks nothing (no bonds);
 C = 50 N erodes less than a tenth of that and keeps more than 99 % of its bonds intact.
+
+The link fills done during the kernel before (coupling.fill_ahead, the default): most of the C = 0
+run's column fills are done so (run.json), and the same run with coupling.fill_ahead = false
+gives every snapshot and series.csv byte for byte.
 """
+import glob
+import json
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(__file__))
 from common import arguments, check, run  # noqa: E402
-from lbdem import read_series  # noqa: E402
+from lbdem import datasets, read_series  # noqa: E402
 
 BED = """
 [domain]
@@ -136,6 +142,35 @@ def main():
         result[c] = (float(d["eroded_mass_fraction"][-1]), float(d["intact_bonds"][-1]), float(bonds))
         print(f"      C = {c:g} N: eroded mass fraction {result[c][0]:.4f}, intact bonds {result[c][1]:.0f} of "
               f"{result[c][2]:.0f}")
+    # the plain order of the step gives the same bytes
+    plain = os.path.join(a.work, "c0_plain")
+    code, so, se = run(a.mpirun, a.lbdem, 2, [jet_scene, "--out", plain, "--overwrite", "--quiet",
+                                              "--set", "bonds.strength=0.0", "--set", "coupling.fill_ahead=false"])
+    check(code == 0, "C = 0 with coupling.fill_ahead = false runs", failures)
+    ahead = os.path.join(a.work, "c0")
+    snaps = sorted(os.path.basename(f) for f in glob.glob(os.path.join(ahead, "snapshot_*.h5")))
+    same = code == 0 and snaps and open(os.path.join(ahead, "series.csv"), "rb").read() == \
+        open(os.path.join(plain, "series.csv"), "rb").read()
+    for name in snaps:
+        if not same:
+            break
+        da, db = (datasets(os.path.join(d, name), skip=("particles/rank",)) for d in (ahead, plain))
+        same = da.keys() == db.keys() and all(da[k].tobytes() == db[k].tobytes() for k in da)
+    check(same, f"C = 0: series.csv and the {len(snaps)} snapshots byte for byte with coupling.fill_ahead = false",
+          failures)
+    facts = json.load(open(os.path.join(ahead, "run.json")))
+
+    def find(o, key):
+        if isinstance(o, dict):
+            for k, v in o.items():
+                found = v if k == key else find(v, key)
+                if found is not None:
+                    return found
+        return None
+
+    fills, early = find(facts, "rank0_column_fills"), find(facts, "rank0_column_fills_ahead")
+    check(fills and early and early > 0.5 * fills,
+          f"C = 0: most column fills done during the kernel before ({early} of {fills} on rank 0)", failures)
     e0, e50 = result[0.0][0], result[50.0][0]
     check(e0 > 0.05, f"C = 0: the jet erodes the bed ({100 * e0:.1f} % > 5 %)", failures)
     check(result[0.0][2] == 0, "C = 0: no bonds at all", failures)
