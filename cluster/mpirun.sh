@@ -11,7 +11,10 @@
 # ranks to be killed (orte/mca/ess/hnp/ess_hnp_module.c, clean_abort); SIGTERM and SIGINT cannot
 # be added to ess_base_forward_signals. SIGUSR1 is forwarded reliably; one that arrives before the
 # ranks exist is lost, so it is sent again every LBDEM_RESEND seconds (default 2) until mpirun ends
-# (lbdem ignores the repeats). If a SIGTERM reaches mpirun itself anyway (a batch system signalling
+# (lbdem ignores the repeats). A rank that gets SIGUSR1 before its main() has installed lbdem's
+# handler (while the loader maps its libraries) dies of it, so the first one waits until every
+# process mpirun has started catches SIGUSR1 (SigCgt in /proc), at most LBDEM_FIRST_SIGNAL_MS
+# (default 2000) after mpirun started. If a SIGTERM reaches mpirun itself anyway (a batch system signalling
 # every process), the ranks have odls_base_sigkill_timeout x 2 seconds (default 1 x 2) before
 # mpirun's SIGKILL; OMPI_MCA_odls_base_sigkill_timeout=20 gives them more, but then mpirun waits
 # that long after every non-zero exit (2 x 20 s for a refused scene), so it is not set here.
@@ -29,13 +32,25 @@ flags=()
 [ "$np" -gt "$(nproc)" ] && flags+=(--oversubscribe)
 
 set -m  # mpirun in a process group of its own: a Ctrl-C on the terminal reaches this script only
+started=$(date +%s%N)
 mpirun "${flags[@]}" "${args[@]}" "$@" </dev/null &
 pid=$!
 set +m
 sent=0
+ranks_catch_usr1() {  # mpirun has children and each has a handler for SIGUSR1 (bit 10 of SigCgt)
+  local kids c mask
+  kids=$(cat /proc/"$pid"/task/*/children 2>/dev/null)
+  [ -n "$kids" ] || return 1
+  for c in $kids; do
+    mask=$(sed -n 's/^SigCgt:[[:space:]]*//p' /proc/"$c"/status 2>/dev/null)
+    [ -n "$mask" ] && (( (16#$mask >> 9) & 1 )) || return 1
+  done
+}
 forward() {
   [ "$sent" = 1 ] && return
   sent=1
+  local deadline=$(( started + ${LBDEM_FIRST_SIGNAL_MS:-2000} * 1000000 ))
+  until ranks_catch_usr1 || [ "$(date +%s%N)" -ge "$deadline" ]; do sleep 0.05; done
   kill -USR1 "$pid" 2>/dev/null
   ( while sleep "${LBDEM_RESEND:-2}"; kill -0 "$pid" 2>/dev/null; do kill -USR1 "$pid" 2>/dev/null; done ) \
     </dev/null >/dev/null 2>&1 &

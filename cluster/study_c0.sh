@@ -22,6 +22,7 @@ declare -A rows=(
   [rh07]="--set coupling.hydraulic_radius=0.7"
   [rh09]="--set coupling.hydraulic_radius=0.9"
   [ramp002]="--set boundary.top.1.ramp_time=0.02"
+  [ramp005]="--set boundary.top.1.ramp_time=0.05"
   [c20]="--set fluid.lattice_speed=20.0"
   [viscous10_norolling]="--set 'contact.tangential=\"viscous\"' --set contact.gamma_s=10.0 --set contact.rolling_friction=0.0"
   [dx032]="--set domain.dx=3.2e-4"
@@ -29,6 +30,9 @@ declare -A rows=(
   [h50]="@h50"
   [h90]="@h90"
 )
+# ramp002, ramp005: the jet's start, 0.02 and 0.05 s against the scene's 0.2 s (the lattice fluid's
+# sound speed is c/sqrt(3) = 5.8 m/s; the box's acoustic time is about 0.03 s, the scene's comment
+# says: 0.05 s is the sharpest start that stays longer than it)
 # dx032, dx025: the lattice spacing (the small scene's 0.4 mm gives D/dx = 6-9; 0.32 and 0.25 mm
 # divide its box and give 7.5-11 and 9.6-14.4; 0.32 mm cost 2.8 times the baseline's runs, 0.25 mm
 # about 4-6 times)
@@ -36,7 +40,7 @@ declare -A rows=(
 # higher; the bed, its surface and the jet stay as they are
 declare -A heights=([small,h50]="0.090 0.084" [small,h90]="0.130 0.124" [full,h50]="0.130 0.124"
   [full,h90]="0.170 0.164")
-order=(baseline refill_equilibrium viscous10 friction05 rh07 rh09 ramp002 c20 viscous10_norolling h50 h90 dx032
+order=(baseline refill_equilibrium viscous10 friction05 rh07 rh09 ramp002 ramp005 c20 viscous10_norolling h50 h90 dx032
   dx025)
 what=${1:?usage: cluster/study_c0.sh list | ROW [small|full] | all [small|full]}
 size=${2:-small}
