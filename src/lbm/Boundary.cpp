@@ -225,12 +225,18 @@ void BoundaryLinks::fillLocal(PopulationField& f, long step) const {
 
 void BoundaryLinks::fillPressure(PopulationField& f, const Links& links, const PressureSegment& seg) const {
     const double rhoW = seg.rho;
+    int last = -1; // the links of one inward node come in a row: its moments once
+    double rho = 1.0, ux = 0.0, uy = 0.0;
     for (std::size_t k = 0; k < links.size(); ++k) {
         const int b = links.target[k];
-        double rho, jx, jy;
-        f.moments(b, rho, jx, jy);
-        // post-collision momentum carries the full force; the velocity is half a step behind
-        const double ux = jx / rho - 0.5 * gx_, uy = jy / rho - 0.5 * gy_;
+        if (b != last) {
+            double jx, jy;
+            f.moments(b, rho, jx, jy);
+            // post-collision momentum carries the full force; the velocity is half a step behind
+            ux = jx / rho - 0.5 * gx_;
+            uy = jy / rho - 0.5 * gy_;
+            last = b;
+        }
         const int d = links.dir[k];
         const double cu = cx[d] * ux + cy[d] * uy;
         const double un = ux * seg.nx + uy * seg.ny;
