@@ -14,8 +14,8 @@
 # (lbdem ignores the repeats). A rank that gets SIGUSR1 before its main() has installed lbdem's
 # handler (while the loader maps its libraries) dies of it, so the first one waits until every
 # process mpirun has started catches SIGUSR1 (SigCgt in /proc), at most LBDEM_FIRST_SIGNAL_MS
-# (default 2000) after mpirun started. If a SIGTERM reaches mpirun itself anyway (a batch system signalling
-# every process), the ranks have odls_base_sigkill_timeout x 2 seconds (default 1 x 2) before
+# (default 2000) after mpirun started. If a SIGTERM reaches mpirun itself anyway (a batch system
+# signalling every process), the ranks have odls_base_sigkill_timeout x 2 seconds (default 1 x 2) before
 # mpirun's SIGKILL; OMPI_MCA_odls_base_sigkill_timeout=20 gives them more, but then mpirun waits
 # that long after every non-zero exit (2 x 20 s for a refused scene), so it is not set here.
 set -uo pipefail

@@ -3,8 +3,9 @@
 // the same lattice without particles. Prints lattice steps/s, MLUPS, the time split per stage and
 // the cost of coupling plus DEM relative to the fluid update. Never passes or fails.
 //
-// usage: mpirun -np N lbdem-bench-coupled --bed BED.h5 [--steps 200] [--repeat 3] [--dx 2.3e-4] [--set
-// key=value]... output (rank 0): '#' lines and 'RESULT key=value ...' lines (case=fluid and case=coupled).
+// usage: mpirun -np N lbdem-bench-coupled --bed BED.h5 [--steps 200] [--repeat 3] [--dx 2.3e-4]
+//        [--set key=value]...   (overrides of the coupled case's scene, e.g. coupling.fill_ahead=false)
+// output (rank 0): '#' lines and 'RESULT key=value ...' lines (case=fluid and case=coupled).
 #include <mpi.h>
 
 #include <algorithm>

@@ -144,11 +144,11 @@ void SolidCoupling::dirtyDisc(const Disc& d, const Span& sp) {
                static_cast<int>(std::ceil(d.y + d.r)) + 2);
 }
 
-void SolidCoupling::markColumn(int lx, const PopulationField& f) {
-    for (const Rows& r : dirtyRows_[slot(lx)]) markRows(lx, r.lo, r.hi, f); // rows increasing
+void SolidCoupling::markColumn(int lx) {
+    for (const Rows& r : dirtyRows_[slot(lx)]) markRows(lx, r.lo, r.hi); // rows increasing
 }
 
-void SolidCoupling::markRows(int lx, int y0, int y1, const PopulationField& f) {
+void SolidCoupling::markRows(int lx, int y0, int y1) {
     const int nx = frame_.nx, ny = frame_.ny, gx = frame_.x0 + lx, Y0 = frame_.y0;
     const int base = (lx + 1) * stride_ + 1;
     int* col = solid_.data() + base; // col[y], local row y in [-1, ny]
@@ -188,10 +188,7 @@ void SolidCoupling::markRows(int lx, int y0, int y1, const PopulationField& f) {
         if (own) change += (now >= 0) - (before >= 0);
         if (before < 0 && now >= 0 && own) {
             ++stats_.covered;
-            if (deferBooking_)
-                coveredNow_.push_back({base + y, lx, y, now});
-            else
-                stats_.coveredMass[static_cast<std::size_t>(lx * ny + y)] += density(f, base + y);
+            coveredNow_.push_back({base + y, lx, y, now}); // its mass: bookCovered
         } else if (before >= 0 && now < 0) {
             const SolidCell s{base + y, lx, y, before};
             if (!own) { // a ghost cell: refilled by the block owning it
@@ -330,8 +327,14 @@ void SolidCoupling::restore(dem::ParticleStore& p, const PopulationField& f, lon
 
 // The map in four steps: the discs where the particles are (or where they were mapped, within the
 // tolerance), the columns that must be mapped again, those columns marked (solid cells, covered
-// mass, refills) and their links rebuilt, then the step's per-(particle, column) partials.
+// mass, refills) and their links rebuilt, then the step's per-(particle, column) partials
+// (remapAhead); then the mass of the newly covered cells (bookCovered).
 void SolidCoupling::remap(dem::ParticleStore& p, const PopulationField& f, long layout) {
+    remapAhead(p, layout);
+    bookCovered(f);
+}
+
+void SolidCoupling::remapAhead(dem::ParticleStore& p, long layout) {
     const int n = p.size();
     ++stats_.remaps;
     // the first map is made afresh; after a change of the store's layout (a neighbour build:
@@ -352,18 +355,11 @@ void SolidCoupling::remap(dem::ParticleStore& p, const PopulationField& f, long 
         placeDiscs(p, full);
         findDirtyColumns(p, full);
     }
+    coveredNow_.clear();
     std::fill(done_.begin(), done_.end(), 0);
-    std::fill(ahead_.begin(), ahead_.end(), 0);
-    markAndLink(f);
+    markAndLink();
     updateDistances();
     listPartials();
-}
-
-void SolidCoupling::remapAhead(dem::ParticleStore& p, const PopulationField& f, long layout) {
-    coveredNow_.clear();
-    deferBooking_ = true;
-    remap(p, f, layout);
-    deferBooking_ = false;
 }
 
 void SolidCoupling::bookCovered(const PopulationField& f) {
@@ -646,7 +642,7 @@ void SolidCoupling::updateDistances() {
     newDistances_.clear();
 }
 
-void SolidCoupling::markAndLink(const PopulationField& f) {
+void SolidCoupling::markAndLink() {
     const int nx = frame_.nx;
     // "was solid" = solid in the last map, kept exact in every column changed now or last time
     // (elsewhere the map has not changed since)
@@ -689,7 +685,7 @@ void SolidCoupling::markAndLink(const PopulationField& f) {
         const std::size_t numbers =
             std::max(discs_.size(), previousDiscs_.size()); // with the gone after the rings
         if (discSlot_.size() < numbers) discSlot_.resize(numbers, -1);
-        for (int column : dirtyNow_) markColumn(column - 1, f);
+        for (int column : dirtyNow_) markColumn(column - 1);
         for (int column : dirtyNow_)
             if (column >= 1 && column <= nx) linkColumn(column - 1);
         // refills in cell order (columns increasing: dirtyNow_ is sorted; rows increasing)

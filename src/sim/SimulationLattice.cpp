@@ -212,7 +212,7 @@ void Simulation::advanceCoupled(bool ahead) {
         // the next step's map, then the kernel with the next step's fills one column behind it
         const double ta = wallSeconds();
         for (std::size_t k = 0; k < n; ++k) {
-            blockCouplings_[k]->remapAhead(store, *f[k], counters_.neighbourBuilds);
+            blockCouplings_[k]->remapAhead(store, counters_.neighbourBuilds);
             blockCouplings_[k]->planAhead();
         }
         const double tb = wallSeconds();

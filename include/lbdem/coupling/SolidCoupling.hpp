@@ -60,9 +60,8 @@ struct CouplingStats {
     long links = 0, solidCells = 0, refilled = 0, covered = 0;
     long remaps = 0, fullRemaps = 0, columnsRemapped = 0, discsMoved = 0; // cumulative
     long distancesOnly = 0; // of the circles moved, those that covered the same cells (cumulative)
-    long columnFills = 0,
-         columnFillsAhead =
-             0; // columns whose links were filled, and of them during the kernel before (cumulative)
+    // columns whose links were filled, and of them those filled during the kernel before (cumulative)
+    long columnFills = 0, columnFillsAhead = 0;
     std::vector<double> refilledMass, coveredMass; // per local cell (x * ny + y), lattice units, cumulative
 };
 
@@ -95,13 +94,13 @@ public:
     void remap(dem::ParticleStore& p, const PopulationField& f, long layout);
 
     // --- the next step's fills during this step's kernel (Simulation::advanceCoupled) ---
-    /// The map of the next step made before this step's kernel has written `f`: the same as
-    /// remap(), but the mass of the newly covered cells is booked later, by bookCovered(f) once
-    /// the kernel has written them.
-    void remapAhead(dem::ParticleStore& p, const PopulationField& f, long layout);
+    /// The map of the next step, made before this step's kernel has written the populations: the
+    /// same as remap(), but the mass of the newly covered cells is booked later, by bookCovered(f)
+    /// once the kernel has written them (remap() is remapAhead() then bookCovered()).
+    void remapAhead(dem::ParticleStore& p, long layout);
     void bookCovered(const PopulationField& f);
-    /// After remapAhead: chooses the columns whose link fills can run as soon as the kernel has
-    /// written their right neighbour column, with the same inputs and the same bits as after the
+    /// After remapAhead and before any fillAhead: chooses the columns whose link fills can run as soon as the
+    /// kernel has written their right neighbour column, with the same inputs and the same bits as after the
     /// next step's halo, boundaries and refills. A chosen column reads and writes only columns
     /// [lx - 1, lx + 1] of this frame away from its edges (kEdgeWidth: the halo sends the edge
     /// columns and the edge fills read ghosts), and none of its reads or writes meets a cell
@@ -276,15 +275,15 @@ private:
     /// The wall distance q in (0, 1] along c_i from the fluid cell (gx, gy) to the circle d (a
     /// particle: the ray's first crossing; a ring: where it leaves the circle).
     static double wallDistance(const Disc& d, bool ring, int gx, int gy, int i);
-    void markAndLink(const PopulationField& f); // the dirty columns' cells, refills and links
-    void listPartials();                        // forces_ and the split partials' bookkeeping
+    void markAndLink();  // the dirty columns' cells, refills and links
+    void listPartials(); // forces_ and the split partials' bookkeeping
     /// Global rows [ylo, yhi] (clipped to the domain) of the links of disc k in global column gx.
     void linkRows(int k, int gx, int& ylo, int& yhi) const;
     void refill(PopulationField& f, const std::vector<SolidCell>& cells);
     void computeSpan(int k);
     /// Marks the column lx in [-1, nx] afresh, books its covered cells and schedules its refills.
-    void markColumn(int lx, const PopulationField& f);
-    void markRows(int lx, int y0, int y1, const PopulationField& f); // one interval of it (local rows)
+    void markColumn(int lx);
+    void markRows(int lx, int y0, int y1); // one interval of it (local rows)
     /// Rebuilds the links that start in local column lx in [0, nx), in its changed rows.
     void linkColumn(int lx);
     void linkCell(std::vector<Link>& out, int lx, int y) const; // the links of cell (lx, y)
@@ -344,8 +343,7 @@ private:
     std::vector<double> movedPerColumn_; // circles mapped again, by centre column (load balance)
     double movedInFrame_ = 0.0;          // and those whose centre lies in the frame
     Refill refillMode_ = Refill::Extrapolated;
-    bool deferBooking_ = false;         // remapAhead: newly covered cells booked by bookCovered
-    std::vector<SolidCell> coveredNow_; // and those cells
+    std::vector<SolidCell> coveredNow_; // newly covered by the last map, until bookCovered
     std::vector<std::uint8_t> ahead_;   // per local column: filled during the kernel (planAhead)
     std::vector<std::uint8_t> done_;    // per local column: filled already for this map
     std::vector<int> watched_;          // cells a boundary rule reads whole
