@@ -43,29 +43,26 @@ SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, con
     stats_.refilledMass.assign(owned, 0.0);
 }
 
-void SolidCoupling::addLink(std::vector<Link>& out, int disc, int cell, int lx, int gy, int i,
-                            double q) const {
+void SolidCoupling::addLink(std::vector<Link>& out, int disc, int cell, int lx, int gy, int i, double q) {
     const int nx = frame_.nx;
     Link l;
-    l.cell = cell;
-    l.partial = -1; // set once the column's discs are known (linkColumn)
-    l.disc = disc;
-    l.gy = gy;
-    l.i = static_cast<std::uint8_t>(i);
     l.q = q;
+    l.cell = cell;
+    l.partial = 0; // set once the column's discs are known (linkColumn)
+    l.i = static_cast<std::uint8_t>(i);
     auto blocked = [&](int dx, int dy) { // a particle's cell or the bottom/top domain edge
         const int yy = gy + dy;
         if (yy < 0 || yy >= rows_) return true;
         return solid_[static_cast<std::size_t>(cell + dx * stride_ + dy)] >= 0;
     };
-    l.pinched =
-        static_cast<std::uint8_t>((blocked(0, 1) && blocked(0, -1)) || (blocked(1, 0) && blocked(-1, 0)));
+    const bool pinched = (blocked(0, 1) && blocked(0, -1)) || (blocked(1, 0) && blocked(-1, 0));
     const int sx2 = lx - cx[i], sy2 = gy - cy[i];
     const int c2 = cell - cx[i] * stride_ - cy[i];
-    l.second = (sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < rows_ && solid_[static_cast<std::size_t>(c2)] < 0)
-                   ? c2
-                   : -1;
+    const bool second =
+        sx2 >= -1 && sx2 <= nx && sy2 >= 0 && sy2 < rows_ && solid_[static_cast<std::size_t>(c2)] < 0;
+    l.flags = static_cast<std::uint8_t>((pinched ? kPinched : 0) | (second ? kSecond : 0));
     out.push_back(l);
+    linkDiscs_.push_back(disc);
 }
 
 // Per column the rows a circle covers are an interval (the chord), found from sqrt and then
@@ -232,7 +229,7 @@ double SolidCoupling::wallDistance(const Disc& d, bool ring, int gx, int gy, int
 
 // The links of a fluid cell: one per direction whose neighbour is solid (a particle's circle: the
 // first crossing of the ray with it; a ring: the ray leaves the circle), in direction order.
-void SolidCoupling::linkCell(std::vector<Link>& out, int lx, int y) const {
+void SolidCoupling::linkCell(std::vector<Link>& out, int lx, int y) {
     const int gx = frame_.x0 + lx, gy = frame_.y0 + y;
     const int c = (lx + 1) * stride_ + y + 1;
     if (solid_[static_cast<std::size_t>(c)] >= 0) return;
@@ -261,6 +258,13 @@ void SolidCoupling::linkColumn(int lx) {
     stats_.links -= static_cast<long>(links.size());
     oldLinks_.swap(links);
     links.clear();
+    linkDiscs_.clear();
+    oldParts_.assign(parts.begin(), parts.end());
+    // the old links from..to are kept, with their discs
+    auto keep = [&](std::vector<Link>::const_iterator from, std::vector<Link>::const_iterator to) {
+        for (auto l = from; l != to; ++l) linkDiscs_.push_back(oldParts_[l->partial]);
+        links.insert(links.end(), from, to);
+    };
     std::size_t ol = 0;
     const std::vector<Rows>& dirty = dirtyRows_[slot(lx)];
     // the rows where a fluid cell can have a solid neighbour: the link rows of the circles that
@@ -281,31 +285,33 @@ void SolidCoupling::linkColumn(int lx) {
         for (++r; r < dirty.size() && std::max(dirty[r].lo - 1, 0) <= b; ++r)
             b = std::max(b, std::min(dirty[r].hi + 1, ny - 1));
         if (a > b) continue;
-        const int ga = frame_.y0 + a, gb = frame_.y0 + b;
+        const int ca = cellOf(lx, frame_.y0 + a), cb = cellOf(lx, frame_.y0 + b);
         // the old links below the interval are kept, those in it built again
-        const auto first = oldLinks_.begin() + static_cast<std::ptrdiff_t>(ol);
+        const auto first = oldLinks_.cbegin() + static_cast<std::ptrdiff_t>(ol);
         const auto keepEnd =
-            std::lower_bound(first, oldLinks_.end(), ga, [](const Link& l, int gy) { return l.gy < gy; });
-        links.insert(links.end(), first, keepEnd);
+            std::lower_bound(first, oldLinks_.cend(), ca, [](const Link& l, int c) { return l.cell < c; });
+        keep(first, keepEnd);
         ol = static_cast<std::size_t>(
-            std::upper_bound(keepEnd, oldLinks_.end(), gb, [](int gy, const Link& l) { return gy < l.gy; }) -
-            oldLinks_.begin());
+            std::upper_bound(keepEnd, oldLinks_.cend(), cb, [](int c, const Link& l) { return c < l.cell; }) -
+            oldLinks_.cbegin());
         for (int y = a; y <= b; ++y)
             if (nearRows_[static_cast<std::size_t>(y)]) linkCell(links, lx, y);
     }
-    links.insert(links.end(), oldLinks_.begin() + static_cast<std::ptrdiff_t>(ol), oldLinks_.end());
+    keep(oldLinks_.cbegin() + static_cast<std::ptrdiff_t>(ol), oldLinks_.cend());
     // the partials: the discs with links in this column (a change of them, or on a block of
     // their links, lists the step's partials again)
-    oldParts_.assign(parts.begin(), parts.end());
     parts.clear();
-    for (Link& l : links) {
-        int& slotOf = discSlot_[static_cast<std::size_t>(l.disc)];
+    for (std::size_t j = 0; j < links.size(); ++j) {
+        const int k = linkDiscs_[j];
+        int& slotOf = discSlot_[static_cast<std::size_t>(k)];
         if (slotOf < 0) {
             slotOf = static_cast<int>(parts.size());
-            parts.push_back(l.disc);
+            parts.push_back(k);
         }
-        l.partial = slotOf;
+        links[j].partial = static_cast<std::uint16_t>(slotOf);
     }
+    if (parts.size() > 65536)
+        throw std::logic_error("SolidCoupling: more than 65536 particles with links in one column");
     for (const int k : parts) discSlot_[static_cast<std::size_t>(k)] = -1;
     stats_.links += static_cast<long>(links.size());
     if (parts != oldParts_ || frame_.y0 > 0 || frame_.ny < rows_) partialsChanged_ = true;
@@ -523,7 +529,6 @@ void SolidCoupling::carryOver(dem::ParticleStore& p) {
     for (int& owner : solid_)
         if (owner >= 0) owner = renumber_[static_cast<std::size_t>(owner)];
     for (std::size_t lx = 0; lx < links_.size(); ++lx) {
-        for (Link& l : links_[lx]) l.disc = renumber_[static_cast<std::size_t>(l.disc)];
         for (int& k : partials_[lx]) k = renumber_[static_cast<std::size_t>(k)];
     }
     partialsChanged_ = true; // their local indices
@@ -632,10 +637,12 @@ void SolidCoupling::updateDistances() {
             int ylo, yhi;
             linkRows(k, gx, ylo, yhi);
             std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
-            auto l = std::lower_bound(links.begin(), links.end(), ylo,
-                                      [](const Link& a, int gy) { return a.gy < gy; });
-            for (; l != links.end() && l->gy <= yhi; ++l)
-                if (l->disc == k) l->q = wallDistance(d, k >= nDiscs, gx, l->gy, l->i);
+            const std::vector<int>& parts = partials_[static_cast<std::size_t>(lx)];
+            const int clo = cellOf(lx, ylo), chi = cellOf(lx, yhi);
+            auto l = std::lower_bound(links.begin(), links.end(), clo,
+                                      [](const Link& a, int c) { return a.cell < c; });
+            for (; l != links.end() && l->cell <= chi; ++l)
+                if (parts[l->partial] == k) l->q = wallDistance(d, k >= nDiscs, gx, rowOf(lx, l->cell), l->i);
         }
     }
     stats_.distancesOnly += static_cast<long>(newDistances_.size());
@@ -809,6 +816,7 @@ struct DirectionTerms {
     }
 };
 constexpr DirectionTerms kDirection;
+
 } // namespace
 
 template <bool Record> void SolidCoupling::fillColumnT(PopulationField& f, int lx) {
@@ -826,32 +834,41 @@ template <bool Record> void SolidCoupling::fillColumnT(PopulationField& f, int l
     }
     const DirectionTerms& D = kDirection;
     const std::vector<Link>& links = links_[static_cast<std::size_t>(lx)];
+    const int* parts = partials_[static_cast<std::size_t>(lx)].data();
+    const int rowBase = frame_.y0 - (lx + 1) * stride - 1; // a cell's global row: cell + rowBase
     const Disc* discs = discs_.data();
     ColumnForce* forces = forces_.data() + offset;
     const std::size_t n = links.size();
-    constexpr std::size_t kAhead = 12; // the populations a link reads are rarely in cache: prefetch
+    const Link* ls = links.data();
+    constexpr std::size_t kAhead = 12;      // the populations a link reads are rarely in cache: prefetch
+    constexpr std::size_t kLinksAhead = 64; // and the link records further ahead (4 a line)
+    // the sums of the partial of the current run of links (a partial's sum in link order, as if
+    // added in its slot)
+    int current = -1;
+    double sx = 0.0, sy = 0.0, st = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
+        if (k % 4 == 0 && k + kLinksAhead < n) __builtin_prefetch(ls + k + kLinksAhead);
         if (k + kAhead < n) {
-            const Link& a = links[k + kAhead];
+            const Link& a = ls[k + kAhead];
             __builtin_prefetch(dir[a.i] + a.cell);
             __builtin_prefetch(dir[opp[a.i]] + a.cell);
-            if (a.second >= 0) __builtin_prefetch(dir[a.i] + a.second);
+            if (a.flags & kSecond) __builtin_prefetch(dir[a.i] + a.cell - toSolid[a.i]);
         }
-        const Link& l = links[k];
+        const Link& l = ls[k];
         const int i = l.i, o = opp[i];
-        const double cxi = D.cx[i], cyi = D.cy[i];
-        const Disc& d = discs[l.disc];
+        const double cxi = D.cx[i], cyi = D.cy[i], q = l.q;
+        const Disc& d = discs[parts[l.partial]];
         // wall point relative to the centre, and the wall velocity there
-        const double rx = gx - d.x + l.q * cxi, ry = l.gy - d.y + l.q * cyi;
+        const double rx = gx - d.x + q * cxi, ry = static_cast<double>(l.cell + rowBase) - d.y + q * cyi;
         const double uwx = d.ux - d.w * ry, uwy = d.uy + d.w * rx;
         const double fi = dir[i][l.cell];
         // 2 w rho0 (c_o . u_w) / c_s^2; none from a pinched cell (see the header)
-        const double cu = l.pinched ? 0.0 : D.wall[i] * (cxi * uwx + cyi * uwy);
+        const double cu = (l.flags & kPinched) ? 0.0 : D.wall[i] * (cxi * uwx + cyi * uwy);
         double v;
-        if (l.q >= 0.5)
-            v = (fi + (2.0 * l.q - 1.0) * dir[o][l.cell] + cu) / (2.0 * l.q);
-        else if (l.second >= 0)
-            v = 2.0 * l.q * fi + (1.0 - 2.0 * l.q) * dir[i][l.second] + cu;
+        if (q >= 0.5)
+            v = (fi + (2.0 * q - 1.0) * dir[o][l.cell] + cu) / (2.0 * q);
+        else if (l.flags & kSecond)
+            v = 2.0 * q * fi + (1.0 - 2.0 * q) * dir[i][l.cell - toSolid[i]] + cu;
         else
             v = fi + cu; // no second fluid node (thin gap, touching discs): half-way bounce-back
         dir[o][l.cell + toSolid[i]] = v;
@@ -861,17 +878,32 @@ template <bool Record> void SolidCoupling::fillColumnT(PopulationField& f, int l
         // (no links there), where it would press touching grains together
         const double fx = (cxi - uwx) * fi + (cxi + uwx) * v - D.restX[i];
         const double fy = (cyi - uwy) * fi + (cyi + uwy) * v - D.restY[i];
-        ColumnForce& out = forces[l.partial];
         const double t = rx * fy - ry * fx;
-        out.fx += fx;
-        out.fy += fy;
-        out.t += t;
+        if (l.partial != current) {
+            if (current >= 0) {
+                forces[current].fx = sx;
+                forces[current].fy = sy;
+                forces[current].t = st;
+            }
+            current = l.partial;
+            sx = forces[current].fx;
+            sy = forces[current].fy;
+            st = forces[current].t;
+        }
+        sx += fx;
+        sy += fy;
+        st += t;
         if constexpr (Record) { // a split partial's terms, for the owner's sum in row order
             const std::size_t p = static_cast<std::size_t>(offset + l.partial);
             if (partialSplit_[p])
                 linkLoads_[static_cast<std::size_t>(partialLoadStart_[p] + partialTermsDone_[p]++)] = {fx, fy,
                                                                                                        t};
         }
+    }
+    if (current >= 0) {
+        forces[current].fx = sx;
+        forces[current].fy = sy;
+        forces[current].t = st;
     }
 }
 

@@ -226,16 +226,18 @@ public:
                  const std::vector<double>& refilledMass);
 
 private:
-    struct Link {             // 32 bytes: the wall point and its velocity are recomputed in the fill
-        int cell;             // fluid cell x_f
-        int second;           // x_f - c_i, or -1 if not a fluid cell (fallback: half-way bounce-back)
-        int partial;          // this link's (particle, column): index into its column's partials
-        int disc;             // the disc (or ring) of the solid cell x_f + c_i
-        int gy;               // global row of x_f
-        std::uint8_t i;       // direction from x_f into the solid
-        std::uint8_t pinched; // x_f has no fluid neighbour on both sides along x or along y
-        double q;             // wall distance along the link, (0, 1]
+    // 16 bytes: the fill streams them (the wall point and its velocity are recomputed there). The
+    // fluid cell's row and the second node x_f - c_i follow from the cell and the direction, the
+    // disc from the partial (partials_ of the column).
+    struct Link {
+        double q;              // wall distance along the link, (0, 1]
+        int cell;              // fluid cell x_f
+        std::uint16_t partial; // this link's (particle, column): index into its column's partials
+        std::uint8_t i;        // direction from x_f into the solid
+        std::uint8_t flags;    // kPinched, kSecond
     };
+    static constexpr std::uint8_t kPinched = 1; // x_f has no fluid neighbour on both sides along x or along y
+    static constexpr std::uint8_t kSecond = 2;  // x_f - c_i is a fluid cell (else half-way bounce-back)
     struct SolidCell {
         int cell;
         int lx, y; // local column, row
@@ -286,8 +288,12 @@ private:
     void markRows(int lx, int y0, int y1); // one interval of it (local rows)
     /// Rebuilds the links that start in local column lx in [0, nx), in its changed rows.
     void linkColumn(int lx);
-    void linkCell(std::vector<Link>& out, int lx, int y) const; // the links of cell (lx, y)
-    void addLink(std::vector<Link>& out, int disc, int cell, int lx, int gy, int i, double q) const;
+    void linkCell(std::vector<Link>& out, int lx,
+                  int y); // the links of cell (lx, y), their discs in linkDiscs_
+    void addLink(std::vector<Link>& out, int disc, int cell, int lx, int gy, int i, double q);
+    /// The local column cell of global row gy, and the global row of a cell of column lx.
+    int cellOf(int lx, int gy) const { return (lx + 1) * stride_ + gy - frame_.y0 + 1; }
+    int rowOf(int lx, int cell) const { return cell - (lx + 1) * stride_ - 1 + frame_.y0; }
     /// Global columns [gxa, gxb] (clipped to [-1, nx]) and global rows [ya, yb] (clipped to the
     /// frame's rows and ghost rows within the domain) to map again.
     void dirtyRange(int gxa, int gxb, int ya, int yb);
@@ -323,6 +329,7 @@ private:
     std::vector<std::vector<Rows>> dirtyRows_;    // per column: the rows to map again now (sorted, disjoint)
     std::vector<std::vector<Rows>> previousRows_; // and those of the last map
     std::vector<Link> oldLinks_;                  // scratch: a column's last links
+    std::vector<int> linkDiscs_;                  // scratch of linkColumn: the disc of each of its links
     std::vector<int> columnDiscStart_, columnDiscs_; // CSR: discs whose span meets column lx + 1
     std::vector<std::vector<Link>> links_;           // per local column, order: row, direction
     std::vector<int> discSlot_;                      // scratch of linkColumn: per disc, -1 or its partial
