@@ -27,6 +27,7 @@ declare -A rows=(
   [viscous10_norolling]="--set 'contact.tangential=\"viscous\"' --set contact.gamma_s=10.0 --set contact.rolling_friction=0.0"
   [dx032]="--set domain.dx=3.2e-4"
   [dx025]="--set domain.dx=2.5e-4"
+  [dx015]="--set domain.dx=1.5e-4"
   [h50]="@h50"
   [h90]="@h90"
 )
@@ -35,13 +36,15 @@ declare -A rows=(
 # says: 0.05 s is the sharpest start that stays longer than it)
 # dx032, dx025: the lattice spacing (the small scene's 0.4 mm gives D/dx = 6-9; 0.32 and 0.25 mm
 # divide its box and give 7.5-11 and 9.6-14.4; 0.32 mm cost 2.8 times the baseline's runs, 0.25 mm
-# about 4-6 times)
+# about 4-6 times); dx015 is for the full scene: 0.15 mm against its 0.23 mm gives D/dx = 16-24
+# (mean 20) against 10.4-15.6, 1753 x 1000 cells, 3.6 times the cost of a run (a second of jet in
+# about 25 min at -np 2: --set run.end_time=1.0)
 # the nozzle-to-bed distance H: the domain (and the top wall under the nozzle) 20 mm lower or
 # higher; the bed, its surface and the jet stay as they are
 declare -A heights=([small,h50]="0.090 0.084" [small,h90]="0.130 0.124" [full,h50]="0.130 0.124"
   [full,h90]="0.170 0.164")
 order=(baseline refill_equilibrium viscous10 friction05 rh07 rh09 ramp002 ramp005 c20 viscous10_norolling h50 h90 dx032
-  dx025)
+  dx025 dx015)
 what=${1:?usage: cluster/study_c0.sh list | ROW [small|full] | all [small|full]}
 size=${2:-small}
 shift $(( $# < 2 ? $# : 2 ))
