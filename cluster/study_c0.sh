@@ -37,8 +37,8 @@ declare -A rows=(
 # dx032, dx025: the lattice spacing (the small scene's 0.4 mm gives D/dx = 6-9; 0.32 and 0.25 mm
 # divide its box and give 7.5-11 and 9.6-14.4; 0.32 mm cost 2.8 times the baseline's runs, 0.25 mm
 # about 4-6 times); dx015 is for the full scene: 0.15 mm against its 0.23 mm gives D/dx = 16-24
-# (mean 20) against 10.4-15.6, 1753 x 1000 cells, 3.6 times the cost of a run (a second of jet in
-# about 25 min at -np 2: --set run.end_time=1.0)
+# (mean 20) against 10.4-15.6, 1754 x 1000 cells: the first second of jet took 1058 s at -np 2
+# (--set run.end_time=1.0), the 5 s would take about 1.5 h
 # the nozzle-to-bed distance H: the domain (and the top wall under the nozzle) 20 mm lower or
 # higher; the bed, its surface and the jet stay as they are
 declare -A heights=([small,h50]="0.090 0.084" [small,h90]="0.130 0.124" [full,h50]="0.130 0.124"

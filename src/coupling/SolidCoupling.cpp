@@ -308,10 +308,10 @@ void SolidCoupling::linkColumn(int lx) {
             slotOf = static_cast<int>(parts.size());
             parts.push_back(k);
         }
+        if (slotOf > 65535)
+            throw std::logic_error("SolidCoupling: more than 65536 particles with links in one column");
         links[j].partial = static_cast<std::uint16_t>(slotOf);
     }
-    if (parts.size() > 65536)
-        throw std::logic_error("SolidCoupling: more than 65536 particles with links in one column");
     for (const int k : parts) discSlot_[static_cast<std::size_t>(k)] = -1;
     stats_.links += static_cast<long>(links.size());
     if (parts != oldParts_ || frame_.y0 > 0 || frame_.ny < rows_) partialsChanged_ = true;
@@ -816,7 +816,6 @@ struct DirectionTerms {
     }
 };
 constexpr DirectionTerms kDirection;
-
 } // namespace
 
 template <bool Record> void SolidCoupling::fillColumnT(PopulationField& f, int lx) {
@@ -840,14 +839,8 @@ template <bool Record> void SolidCoupling::fillColumnT(PopulationField& f, int l
     ColumnForce* forces = forces_.data() + offset;
     const std::size_t n = links.size();
     const Link* ls = links.data();
-    constexpr std::size_t kAhead = 12;      // the populations a link reads are rarely in cache: prefetch
-    constexpr std::size_t kLinksAhead = 64; // and the link records further ahead (4 a line)
-    // the sums of the partial of the current run of links (a partial's sum in link order, as if
-    // added in its slot)
-    int current = -1;
-    double sx = 0.0, sy = 0.0, st = 0.0;
+    constexpr std::size_t kAhead = 12; // the populations a link reads are rarely in cache: prefetch
     for (std::size_t k = 0; k < n; ++k) {
-        if (k % 4 == 0 && k + kLinksAhead < n) __builtin_prefetch(ls + k + kLinksAhead);
         if (k + kAhead < n) {
             const Link& a = ls[k + kAhead];
             __builtin_prefetch(dir[a.i] + a.cell);
@@ -878,32 +871,17 @@ template <bool Record> void SolidCoupling::fillColumnT(PopulationField& f, int l
         // (no links there), where it would press touching grains together
         const double fx = (cxi - uwx) * fi + (cxi + uwx) * v - D.restX[i];
         const double fy = (cyi - uwy) * fi + (cyi + uwy) * v - D.restY[i];
+        ColumnForce& out = forces[l.partial];
         const double t = rx * fy - ry * fx;
-        if (l.partial != current) {
-            if (current >= 0) {
-                forces[current].fx = sx;
-                forces[current].fy = sy;
-                forces[current].t = st;
-            }
-            current = l.partial;
-            sx = forces[current].fx;
-            sy = forces[current].fy;
-            st = forces[current].t;
-        }
-        sx += fx;
-        sy += fy;
-        st += t;
+        out.fx += fx;
+        out.fy += fy;
+        out.t += t;
         if constexpr (Record) { // a split partial's terms, for the owner's sum in row order
             const std::size_t p = static_cast<std::size_t>(offset + l.partial);
             if (partialSplit_[p])
                 linkLoads_[static_cast<std::size_t>(partialLoadStart_[p] + partialTermsDone_[p]++)] = {fx, fy,
                                                                                                        t};
         }
-    }
-    if (current >= 0) {
-        forces[current].fx = sx;
-        forces[current].fy = sy;
-        forces[current].t = st;
     }
 }
 

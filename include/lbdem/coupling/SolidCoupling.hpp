@@ -288,8 +288,8 @@ private:
     void markRows(int lx, int y0, int y1); // one interval of it (local rows)
     /// Rebuilds the links that start in local column lx in [0, nx), in its changed rows.
     void linkColumn(int lx);
-    void linkCell(std::vector<Link>& out, int lx,
-                  int y); // the links of cell (lx, y), their discs in linkDiscs_
+    /// The links of cell (lx, y), their discs in linkDiscs_.
+    void linkCell(std::vector<Link>& out, int lx, int y);
     void addLink(std::vector<Link>& out, int disc, int cell, int lx, int gy, int i, double q);
     /// The local column cell of global row gy, and the global row of a cell of column lx.
     int cellOf(int lx, int gy) const { return (lx + 1) * stride_ + gy - frame_.y0 + 1; }
