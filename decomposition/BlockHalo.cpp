@@ -29,7 +29,7 @@ BlockHalo::BlockHalo(MPI_Comm comm, const BlockLayout& layout, const std::vector
     // every rank walks every block's ghosts in the same order: sender and receiver agree on it
     for (int id = 0; id < layout.blocks(); ++id) {
         const int q = layout.owner(id);
-        const StripFrame fr = layout.frame(id);
+        const BlockFrame fr = layout.frame(id);
         for (int gx = -1; gx <= fr.nx; ++gx)
             for (int gy = -1; gy <= fr.ny; ++gy) {
                 const bool outX = gx < 0 || gx >= fr.nx, outY = gy < 0 || gy >= fr.ny;
@@ -41,7 +41,7 @@ BlockHalo::BlockHalo(MPI_Comm comm, const BlockLayout& layout, const std::vector
                 const int sx = (X + NX) % NX, sy = (Y + NY) % NY;
                 const int src = layout.blockAt(sx, sy), p = layout.owner(src);
                 if (q != rank && p != rank) continue;
-                const StripFrame fs = layout.frame(src);
+                const BlockFrame fs = layout.frame(src);
                 const bool full =
                     allNine || (X == sx && Y == sy && (X == 0 || X == NX - 1 || Y == 0 || Y == NY - 1));
                 for (int i = 0; i < d2q9::Q; ++i) {

@@ -138,77 +138,29 @@ PartitionMetrics BlockGraph::strips(int parts, int minWidth) const {
     return m;
 }
 
-void BlockLayout::setCuts(std::vector<int> xs, std::vector<int> ys) {
-    xs_ = std::move(xs);
-    ys_ = std::move(ys);
+BlockLayout::BlockLayout(std::vector<int> xs, std::vector<int> ys, const std::vector<int>& owners, int ranks,
+                         bool periodicX, bool periodicY)
+    : periodicX_(periodicX), periodicY_(periodicY), xs_(std::move(xs)), ys_(std::move(ys)), owner_(owners),
+      owned_(static_cast<std::size_t>(ranks)) {
     bx_ = static_cast<int>(xs_.size()) - 1;
     by_ = static_cast<int>(ys_.size()) - 1;
     nx_ = xs_.back();
     ny_ = ys_.back();
+    if (static_cast<int>(owner_.size()) != blocks())
+        throw std::logic_error("BlockLayout: " + std::to_string(owner_.size()) + " owners for " +
+                               std::to_string(blocks()) + " blocks");
     columnOf_.resize(static_cast<std::size_t>(nx_));
     rowOf_.resize(static_cast<std::size_t>(ny_));
     for (int i = 0; i < bx_; ++i)
         for (int x = columnStart(i); x < columnStart(i + 1); ++x) columnOf_[static_cast<std::size_t>(x)] = i;
     for (int j = 0; j < by_; ++j)
         for (int y = rowStart(j); y < rowStart(j + 1); ++y) rowOf_[static_cast<std::size_t>(y)] = j;
-}
-
-namespace {
-std::vector<int> uniformCuts(int n, int block) {
-    std::vector<int> cuts;
-    for (int c = 0; c < n; c += block) cuts.push_back(c);
-    cuts.push_back(n);
-    return cuts;
-}
-} // namespace
-
-BlockLayout::BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY,
-                         const std::vector<std::pair<double, double>>& points, double pointCost)
-    : block_(block), periodicX_(periodicX), periodicY_(periodicY), owned_(static_cast<std::size_t>(ranks)) {
-    setCuts(uniformCuts(nx, block), uniformCuts(ny, block));
-    if (blocks() < ranks)
-        throw std::invalid_argument("blocks of " + std::to_string(block) + " cells cut the " +
-                                    std::to_string(nx) + " x " + std::to_string(ny) + " lattice into " +
-                                    std::to_string(blocks()) + " blocks, fewer than the " +
-                                    std::to_string(ranks) + " ranks");
-    owner_ = BlockGraph(nx, ny, block, 1.0, points, pointCost).partition(ranks);
     for (int id = 0; id < blocks(); ++id) owned_[static_cast<std::size_t>(owner(id))].push_back(id);
 }
 
-BlockLayout::BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY,
-                         const std::vector<double>& blockCost, const std::vector<double>& shares)
-    : BlockLayout(nx, ny, block, 1, periodicX, periodicY) {
-    if (static_cast<int>(blockCost.size()) != blocks())
-        throw std::invalid_argument("BlockLayout: " + std::to_string(blockCost.size()) + " block costs for " +
-                                    std::to_string(blocks()) + " blocks");
-    if (blocks() < ranks)
-        throw std::invalid_argument("blocks of " + std::to_string(block) + " cells cut the lattice into " +
-                                    std::to_string(blocks()) + " blocks, fewer than the " +
-                                    std::to_string(ranks) + " ranks");
-    BlockGraph g(nx, ny, block, 1.0, {}, 0.0);
-    g.setCosts(blockCost);
-    owner_ = g.partition(ranks, shares);
-    owned_.assign(static_cast<std::size_t>(ranks), {});
-    for (int id = 0; id < blocks(); ++id) owned_[static_cast<std::size_t>(owner(id))].push_back(id);
-}
-
-BlockLayout BlockLayout::strips(const StripLayout& strips, int ny, bool periodicX) {
-    BlockLayout l;
-    l.periodicX_ = periodicX;
-    l.setCuts(strips.starts(), {0, ny});
-    const int ranks = strips.ranks();
-    l.owner_.resize(static_cast<std::size_t>(ranks));
-    l.owned_.resize(static_cast<std::size_t>(ranks));
-    for (int r = 0; r < ranks; ++r) {
-        l.owner_[static_cast<std::size_t>(r)] = r;
-        l.owned_[static_cast<std::size_t>(r)] = {r};
-    }
-    return l;
-}
-
-StripFrame BlockLayout::frame(int id) const {
+BlockFrame BlockLayout::frame(int id) const {
     const int i = id / by_, j = id % by_;
-    StripFrame f;
+    BlockFrame f;
     f.x0 = columnStart(i);
     f.y0 = rowStart(j);
     f.nx = columnStart(i + 1) - f.x0;

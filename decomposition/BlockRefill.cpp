@@ -70,7 +70,7 @@ void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const st
     };
     // what this rank's refilled ring cells are to other blocks: copies here, messages to peers
     for (std::size_t k = 0; k < mine.size(); ++k) {
-        const StripFrame fa = layout_.frame(mine[k]);
+        const BlockFrame fa = layout_.frame(mine[k]);
         for (const auto& [lx, ly] : *edge[k]) {
             const int gx = fa.x0 + lx, gy = fa.y0 + ly;
             for (int ox = -1; ox <= 1; ++ox)
@@ -85,7 +85,7 @@ void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const st
                             gx * NY + gy);
                         continue;
                     }
-                    const StripFrame fb = layout_.frame(b); // the ghost image of (gx, gy) in block b
+                    const BlockFrame fb = layout_.frame(b); // the ghost image of (gx, gy) in block b
                     const int bx = gx + (wx - gx - ox) - fb.x0, by = gy + (wy - gy - oy) - fb.y0;
                     copy(*fields[k], lx, ly,
                          *fields[static_cast<std::size_t>(local_[static_cast<std::size_t>(b)])], bx, by);
@@ -94,7 +94,7 @@ void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const st
     }
     // the ghost cells that other ranks refill
     for (std::size_t k = 0; k < mine.size(); ++k) {
-        const StripFrame fb = layout_.frame(mine[k]);
+        const BlockFrame fb = layout_.frame(mine[k]);
         for (const auto& [lx, ly] : *ghost[k]) {
             int wx = fb.x0 + lx, wy = fb.y0 + ly;
             if (!wrap(wx, wy)) continue; // outside the domain: a boundary rule's cell
@@ -123,7 +123,7 @@ void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const st
         for (std::size_t c = 0; c < p.send.size(); ++c) {
             const int gx = static_cast<int>(p.send[c] / NY), gy = static_cast<int>(p.send[c] % NY);
             const int b = layout_.blockAt(gx, gy);
-            const StripFrame fa = layout_.frame(b);
+            const BlockFrame fa = layout_.frame(b);
             const PopulationField& f = *fields[static_cast<std::size_t>(local_[static_cast<std::size_t>(b)])];
             for (int i = 0; i < d2q9::Q; ++i)
                 p.sendBuf[c * d2q9::Q + static_cast<std::size_t>(i)] = f.at(i, gx - fa.x0, gy - fa.y0);

@@ -21,7 +21,7 @@ StoreMode chooseStores(MPI_Comm comm, const BlockLayout& layout, int rank, Store
     }
     double bytes = 0.0;
     for (int id : layout.owned(rank)) {
-        const StripFrame f = layout.frame(id);
+        const BlockFrame f = layout.frame(id);
         bytes += 2.0 * d2q9::Q * sizeof(double) * (f.nx + 2.0) * (f.ny + 2.0);
     }
     MPI_Comm node = MPI_COMM_NULL;
@@ -68,7 +68,7 @@ LatticeBlocks::LatticeBlocks(MPI_Comm comm, const BlockLayout& layout, const Col
     for (std::size_t k = 0; k < blocks_.size(); ++k)
         for (int row = 0; row < blocks_[k]->frame().ny; ++row) rowRuns_.push_back({static_cast<int>(k), row});
     std::sort(rowRuns_.begin(), rowRuns_.end(), [&](const RowRun& a, const RowRun& b) {
-        const StripFrame &fa = blocks_[static_cast<std::size_t>(a.block)]->frame(),
+        const BlockFrame &fa = blocks_[static_cast<std::size_t>(a.block)]->frame(),
                          &fb = blocks_[static_cast<std::size_t>(b.block)]->frame();
         return fa.y0 + a.row != fb.y0 + b.row ? fa.y0 + a.row < fb.y0 + b.row : fa.x0 < fb.x0;
     });
@@ -113,8 +113,8 @@ void LatticeBlocks::step(long step, StageTimers& timers) {
     timers.add(Stage::Edges, wallSeconds() - t3);
 }
 
-std::vector<StripFrame> LatticeBlocks::frames() const {
-    std::vector<StripFrame> out;
+std::vector<BlockFrame> LatticeBlocks::frames() const {
+    std::vector<BlockFrame> out;
     for (const auto& b : blocks_) out.push_back(b->frame());
     return out;
 }

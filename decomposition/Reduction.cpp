@@ -18,7 +18,7 @@ blockColumnSums(MPI_Comm comm, const BlockLayout& layout, int channels,
         std::fill(mine.begin(), mine.end(), 0.0);
         for (std::size_t k = 0; k < ids.size(); ++k) {
             if (ids[k] % layout.blocksY() != row) continue;
-            const StripFrame f = layout.frame(ids[k]);
+            const BlockFrame f = layout.frame(ids[k]);
             for (int c = 0; c < channels; ++c)
                 std::copy_n(sums.begin() + c * nx + f.x0, f.nx, mine.begin() + c * nx + f.x0);
             continueBlock(k, mine.data() + f.x0, nx);
@@ -69,7 +69,7 @@ std::vector<double> gatherRowMajor(MPI_Comm comm, const BlockLayout& layout,
     auto runs = [&](int r) {
         std::vector<Run> out;
         for (int id : layout.owned(r)) {
-            const StripFrame f = layout.frame(id);
+            const BlockFrame f = layout.frame(id);
             for (int y = 0; y < f.ny; ++y) out.push_back({f.y0 + y, f.x0, f.nx});
         }
         std::sort(out.begin(), out.end(),

@@ -289,8 +289,7 @@ lbdem::RunStats runScene(const lbdem::Scene& scene, lbdem::RunOptions opt, int r
         log::info(log::cat("balance: rebalancing: measured imbalance ", st.imbalance, ", expected ",
                            st.predictedImbalance, " on the new partition"));
         opt.restart = st.lastCheckpoint;
-        opt.columnWeights = st.columnWeights;
-        opt.blockWeights = st.blockWeights;
+        opt.unitWeights = st.unitWeights;
         opt.rankShares = st.rankShares;
         ++opt.rebalances;
     }

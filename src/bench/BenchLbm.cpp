@@ -36,8 +36,8 @@
 
 #include "lbdem/core/Timer.hpp"
 #include "lbdem/decomposition/LatticeBlocks.hpp"
+#include "lbdem/decomposition/Partitioner.hpp"
 #include "lbdem/decomposition/Reduction.hpp"
-#include "lbdem/decomposition/StripLayout.hpp"
 #include "lbdem/lbm/Boundary.hpp"
 #include "lbdem/lbm/Collision.hpp"
 #include "lbdem/lbm/FluidLattice.hpp"
@@ -349,8 +349,9 @@ struct LbmResult {
 class PeriodicLattice {
 public:
     PeriodicLattice(MPI_Comm comm, int n, const CollisionParams& collision, StoreMode stores)
-        : comm_(comm), n_(n), layout_(n, commSize(comm)), spec_(periodicBox(n)),
-          blocks_(BlockLayout::strips(layout_, n, spec_.periodicX())),
+        : comm_(comm), n_(n), spec_(periodicBox(n)),
+          strips_(stripPartitioner(n, n, commSize(comm), spec_.periodicX(), 2, 0)),
+          blocks_(strips_->layout(strips_->owners({}, {}))),
           fluid_(std::make_unique<LatticeBlocks>(comm, blocks_, collision, spec_, false, 1, stores)) {
         // A shear wave ux(y) so the arithmetic is that of a real flow (no constant-state shortcuts).
         const double k = 2.0 * std::numbers::pi / n;
@@ -368,7 +369,7 @@ public:
     }
 
     long step() const { return step_; }
-    const StripLayout& layout() const { return layout_; }
+    std::string describe() const { return strips_->describe(blocks_); }
     std::size_t bytes() const { return fluid_->bytes(); }
     StoreMode stores() const { return fluid_->stores(); }
     double maxSpeed() const {
@@ -393,8 +394,8 @@ private:
     }
     MPI_Comm comm_;
     int n_;
-    StripLayout layout_;
     BoundarySpec spec_;
+    std::unique_ptr<Partitioner> strips_;
     BlockLayout blocks_;
     std::unique_ptr<LatticeBlocks> fluid_;
     StageTimers timers_;
@@ -420,7 +421,7 @@ LbmResult benchmarkSize(MPI_Comm comm, int n, const Options& o) {
     LbmResult r;
     r.size = n;
     r.stores = lattice.stores();
-    r.strips = lattice.layout().describe();
+    r.strips = lattice.describe();
     r.bytesPerRank = lattice.bytes();
 
     // Warm-up: doubling chunks until one lasts a tenth of the target (at least 50 ms), which also
@@ -554,7 +555,7 @@ int run(int argc, char** argv) {
     for (int n : o.sizes) {
         LbmResult r = benchmarkSize(comm, n, o);
         if (rank == 0) {
-            std::printf("# %dx%d: strips %s, %.1f MiB of populations on rank 0, stores %s; %ld steps (+%ld "
+            std::printf("# %dx%d: %s, %.1f MiB of populations on rank 0, stores %s; %ld steps (+%ld "
                         "warm-up) in %.3f s, %.1f MLUPS\n",
                         n, n, r.strips.c_str(), static_cast<double>(r.bytesPerRank) / 1048576.0,
                         name(r.stores), r.steps, r.warmupSteps, r.seconds, r.mlups);

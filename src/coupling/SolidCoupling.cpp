@@ -18,7 +18,7 @@ double density(const PopulationField& f, int c) {
 }
 } // namespace
 
-SolidCoupling::SolidCoupling(const StripFrame& frame, double hydraulicRatio, const UnitConverter& units,
+SolidCoupling::SolidCoupling(const BlockFrame& frame, double hydraulicRatio, const UnitConverter& units,
                              double remapTolerance, int domainRows, double margin)
     : frame_(frame), ratio_(hydraulicRatio), units_(units), tolerance_(remapTolerance), stride_(frame.ny + 2),
       rows_(domainRows < 0 ? frame.ny : domainRows), margin_(margin), rowLo_(std::max(-1, -frame.y0)),
@@ -473,8 +473,8 @@ void SolidCoupling::movedDisc(int k) {
     const Disc& d = discs_[static_cast<std::size_t>(k)];
     const int lx = static_cast<int>(std::lround(d.x)) - frame_.x0;
     const int ly = static_cast<int>(std::lround(d.y)) - frame_.y0;
-    if (lx >= 0 && lx < frame_.nx) movedPerColumn_[static_cast<std::size_t>(lx)] += 1.0;
-    if (lx >= 0 && lx < frame_.nx && ly >= 0 && ly < frame_.ny) movedInFrame_ += 1.0;
+    if (lx >= 0 && lx < frame_.nx && ly >= 0 && ly < frame_.ny)
+        movedPerColumn_[static_cast<std::size_t>(lx)] += 1.0;
 }
 
 // A new layout: the same particles (most of them) under new local indices. The last map's discs,

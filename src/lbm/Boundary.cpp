@@ -61,7 +61,7 @@ std::string BoundarySpec::validate() const {
     return {};
 }
 
-BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const StripFrame& fr, double gx, double gy)
+BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const BlockFrame& fr, double gx, double gy)
     : gx_(gx), gy_(gy) {
     const int S = fr.ny + 2;
     auto idx = [&](int x, int y) { return (x + 1) * S + (y + 1); };

@@ -8,7 +8,7 @@ namespace lbdem {
 
 using namespace d2q9;
 
-FluidLattice::FluidLattice(const StripFrame& frame, const CollisionParams& collision,
+FluidLattice::FluidLattice(const BlockFrame& frame, const CollisionParams& collision,
                            const BoundarySpec& boundaries, StoreMode stores)
     : frame_(frame), params_(collision), stores_(stores == StoreMode::Streaming ? stores : StoreMode::Cached),
       kernel_(selectStreamCollide(collision, stores_)), a_(frame.nx, frame.ny), b_(frame.nx, frame.ny),

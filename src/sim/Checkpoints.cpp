@@ -285,7 +285,7 @@ void Checkpoints::couplingMassPlane(const Engines& e, bool refilled, std::vector
 
 std::vector<double> Checkpoints::couplingMassCells(const Engines& e, std::size_t block,
                                                    const std::vector<double>& plane) const {
-    const StripFrame& fr = (*e.couplings)[block]->frame();
+    const BlockFrame& fr = (*e.couplings)[block]->frame();
     std::vector<double> cells(static_cast<std::size_t>(fr.nx) * static_cast<std::size_t>(fr.ny));
     e.lattice->unplane(plane, [&](std::size_t k, int x, int y, double v) {
         if (k == block)

@@ -54,7 +54,7 @@ BalanceSetup readBalance(const Scene& scene) {
 DecompositionSetup readDecomposition(const Scene& scene) {
     DecompositionSetup s;
     const SceneTable d = scene["decomposition"];
-    s.metis = d.choice("kind") == "metis";
+    s.kind = d.choice("kind");
     s.block = static_cast<int>(d.integer("block"));
     if (s.block == 1)
         d.fail("block", "= 1 (allowed: 0, the default, chosen by lbdem, or [2, 1048576] cells)");

@@ -170,25 +170,8 @@ io::JsonObject Output::describe(const Engines& e, const RunFacts& facts) const {
     io::JsonObject j;
     j.add("scene", config_.resolvedScene);
     j.addNumber("ranks", comm_.size());
-    std::string strips = "[";
-    for (int r = 0; r < comm_.size(); ++r)
-        strips += (r ? ", " : "") + std::string("[") + std::to_string(e.strips->begin(r)) + ", " +
-                  std::to_string(e.strips->end(r)) + "]";
-    if (config_.decomposition.metis) {
-        std::string per = "[";
-        for (int r = 0; r < comm_.size(); ++r)
-            per += (r ? ", " : "") + std::to_string(e.blocks->owned(r).size());
-        std::string owners = "[";
-        for (int id = 0; id < e.blocks->blocks(); ++id)
-            owners += (id ? ", " : "") + std::to_string(e.blocks->owner(id));
-        j.addString("decomposition", "metis")
-            .addNumber("block", config_.decomposition.block)
-            .add("blocks_per_rank", per + "]");
-        j.addNumber("blocks_x", e.blocks->blocksX()).addNumber("blocks_y", e.blocks->blocksY());
-        j.add("block_owners", owners + "]"); // by block id = i * blocks_y + j
-    } else {
-        j.addString("decomposition", "strips").add("strips", strips + "]");
-    }
+    j.addString("decomposition", e.partitioner->kind());
+    for (const auto& [key, value] : e.partitioner->record(*e.blocks)) j.add(key, value);
     double halo = 0.0;
     for (double b : facts.haloBytes) halo += b;
     if (!options_.checkOnly) j.addNumber("halo_bytes_per_step", halo); // (--check: no lattice, no halo)

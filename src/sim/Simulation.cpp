@@ -53,26 +53,11 @@ double availableMemoryBytes() {
     }
     return have;
 }
-StripLayout makeLayout(const Scene& scene, const FluidSetup& s, const DemSetup& dem, int ranks, bool coupled,
-                       const std::vector<double>& weights, const std::vector<double>& shares) {
-    try {
-        // coupled: two edge columns on each side (late link fills), so at least four per strip;
-        // strips balanced by weights (a rebalance) stay as wide as the particles' ghost range
-        int minWidth = coupled ? 4 : 2;
-        if (!weights.empty() && dem.enabled)
-            minWidth = std::max(minWidth, static_cast<int>(std::ceil(dem.ghostRange / s.dx)));
-        return StripLayout(s.nx, ranks, weights, minWidth, shares);
-    } catch (const std::invalid_argument& e) {
-        throw SceneError(scene.name() + ": " + e.what());
-    }
-}
 } // namespace
 
 Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
     : comm_(comm), mpi_(comm), rank_(mpi_.rank()), ranks_(mpi_.size()), config_(readConfig(scene)),
       setup_(config_.fluid), dem_(config_.dem), watchdog_(config_, mpi_), balance_(config_, mpi_),
-      layout_(makeLayout(scene, setup_, dem_, ranks_, setup_.fluid && dem_.enabled, options.columnWeights,
-                         options.rankShares)),
       options_(std::move(options)), output_(config_, mpi_, options_),
       checkpoints_(config_, mpi_, options_.outDir) {
     const bool coupled = config_.coupled;
@@ -84,22 +69,22 @@ Simulation::Simulation(MPI_Comm comm, const Scene& scene, RunOptions options)
         haloBytes_ = mpi_.allGather(static_cast<double>(lattice_->halo().bytesPerExchange()));
     }
     if (dem_.enabled) {
-        if (ranks_ > 1 && !config_.decomposition.metis)
-            for (int r = 0; r < ranks_; ++r)
-                if (layout_.width(r) * setup_.dx < dem_.ghostRange)
-                    throw SceneError(
-                        scene.name() + ": strip " + std::to_string(r) + " is " +
-                        std::to_string(layout_.width(r) * setup_.dx) +
-                        " m wide, narrower than the particle ghost range " + std::to_string(dem_.ghostRange) +
-                        (dem_.ghostRange > 2.0 * dem_.rmax + dem_.skin * (1.0 + 1e-12)
-                             ? " m (2 r_max + the reach of an intact bond: bonds.gap x D_min + "
-                               "bonds.strength / "
-                               "k_nb + skin/2; a weaker bonds.strength or a stiffer bonds.normal_stiffness "
-                               "shortens it)"
-                             : " m (2 r_max + dem.skin)") +
-                        ": use at most " +
-                        std::to_string(std::max(1, static_cast<int>(setup_.length / dem_.ghostRange))) +
-                        " ranks for this scene");
+        int narrow = 0;
+        const int width = partitioner_->narrowestPart(*blockLayout_, narrow);
+        if (ranks_ > 1 && width > 0 && width * setup_.dx < dem_.ghostRange)
+            throw SceneError(
+                scene.name() + ": strip " + std::to_string(narrow) + " is " +
+                std::to_string(width * setup_.dx) + " m wide, narrower than the particle ghost range " +
+                std::to_string(dem_.ghostRange) +
+                (dem_.ghostRange > 2.0 * dem_.rmax + dem_.skin * (1.0 + 1e-12)
+                     ? " m (2 r_max + the reach of an intact bond: bonds.gap x D_min + "
+                       "bonds.strength / "
+                       "k_nb + skin/2; a weaker bonds.strength or a stiffer bonds.normal_stiffness "
+                       "shortens it)"
+                     : " m (2 r_max + dem.skin)") +
+                ": use at most " +
+                std::to_string(std::max(1, static_cast<int>(setup_.length / dem_.ghostRange))) +
+                " ranks for this scene");
         particles_ = std::make_unique<dem::ParticleSystem>(dem_.laws, dem_.walls, dem_.density,
                                                            dem_.reducedGravity, dem_.erosionThreshold, rank_);
         particles_->setGeometry(dem_.rmax, dem_.skin);
@@ -133,13 +118,16 @@ double Simulation::estimatedBytesPerRank(double* cells, double* grains) const {
     // macroscopic fields and output buffers (4 doubles), the solid map and links of a coupled scene
     // (an int and about 2 doubles a cell); the particles: each rank holds the scene's list of every
     // grain and its own share with contacts, bonds and history (about 1 kB a grain in all)
-    double c = 0.0;
-    if (setup_.fluid) {
-        for (int r = 0; r < ranks_; ++r)
-            c = std::max(c, static_cast<double>(layout_.width(r) + 2) * (setup_.ny + 2));
-        if (config_.decomposition.metis)
-            c = 1.5 * static_cast<double>(setup_.nx) * setup_.ny / ranks_; // blocks: imbalance bound
-    }
+    double c = 0.0; // the cells of the largest rank's frames, with their ghost rings
+    if (setup_.fluid)
+        for (int r = 0; r < ranks_; ++r) {
+            double cr = 0.0;
+            for (int id : blockLayout_->owned(r)) {
+                const BlockFrame f = blockLayout_->frame(id);
+                cr += static_cast<double>(f.nx + 2) * (f.ny + 2);
+            }
+            c = std::max(c, cr);
+        }
     const double perCell = 144.0 + 32.0 + (config_.coupled ? 20.0 : 0.0);
     const double g = dem_.enabled ? static_cast<double>(dem_.particles.size()) : 0.0;
     if (cells) *cells = c;
@@ -332,11 +320,15 @@ void Simulation::checkHealth(double ulb) {
         else
             s << "lattice speed " << ulb << " above the lattice sound speed";
         s << watchdog_.causes(true);
-        if (firstBad < ranks_ && config_.decomposition.metis)
-            s << " (first on rank " << firstBad << ")";
-        else if (firstBad < ranks_)
-            s << " (first on rank " << firstBad << ", columns " << layout_.begin(firstBad) << "-"
-              << layout_.end(firstBad) - 1 << ")";
+        if (firstBad < ranks_) {
+            s << " (first on rank " << firstBad;
+            const std::vector<int>& part = blockLayout_->owned(firstBad);
+            if (part.size() == 1 && blockLayout_->blocksY() == 1) { // a strip: its columns
+                const BlockFrame f = blockLayout_->frame(part[0]);
+                s << ", columns " << f.x0 << "-" << f.x0 + f.nx - 1;
+            }
+            s << ")";
+        }
         s << "; the last snapshot written before this step is intact";
         throw UnstableRun(s.str());
     }
@@ -412,8 +404,8 @@ void Simulation::writeTrackRow() {
 }
 
 Engines Simulation::engines() {
-    return {rank_,           &layout_,         blockLayout_.get(), lattice_.get(), particles_.get(),
-            exchange_.get(), &blockCouplings_, &counters_};
+    return {rank_,           partitioner_.get(), blockLayout_.get(), lattice_.get(), particles_.get(),
+            exchange_.get(), &blockCouplings_,   &counters_};
 }
 
 fs::path Simulation::writeSnapshot(const std::string& tag) {

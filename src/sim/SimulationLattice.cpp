@@ -39,30 +39,37 @@ int defaultBlock(int nx, int ny, int ranks) {
 
 } // namespace
 
+// The one place that asks decomposition.kind: it makes the partitioner, and everything after goes
+// through it (Partitioner.hpp) and the layout it makes.
 void Simulation::buildDecomposition(const Scene& scene) {
-    const DecompositionSetup& d = config_.decomposition;
+    DecompositionSetup& d = config_.decomposition;
     const bool periodicX = setup_.fluid && setup_.boundaries.periodicX();
-    if (!config_.decomposition.metis) {
-        blockLayout_ = std::make_unique<BlockLayout>(BlockLayout::strips(layout_, setup_.ny, periodicX));
-        return;
-    }
-    if (config_.decomposition.block == 0)
-        config_.decomposition.block = defaultBlock(setup_.nx, setup_.ny, ranks_);
     try {
+        if (d.kind == "metis") {
+            if (d.block == 0) d.block = defaultBlock(setup_.nx, setup_.ny, ranks_);
+            partitioner_ = metisPartitioner(setup_.nx, setup_.ny, d.block, ranks_, periodicX,
+                                            setup_.boundaries.periodicY(), d.grainCost);
+        } else {
+            // coupled: two edge columns on each side (late link fills), so at least four per strip;
+            // strips balanced on measured weights (a rebalance) stay as wide as the particles' ghost range
+            partitioner_ =
+                stripPartitioner(setup_.nx, setup_.ny, ranks_, periodicX, config_.coupled ? 4 : 2,
+                                 dem_.enabled ? static_cast<int>(std::ceil(dem_.ghostRange / setup_.dx)) : 0);
+        }
         std::vector<std::pair<double, double>> grains; // coupled: the initial grain centres, in cells
         if (config_.coupled)
             for (const dem::ParticleSpec& p : dem_.particles)
                 grains.push_back({p.x / setup_.dx, p.y / setup_.dx});
-        if (!options_.blockWeights.empty()) // a rebalance: the costs measured so far
-            blockLayout_ = std::make_unique<BlockLayout>(setup_.nx, setup_.ny, config_.decomposition.block,
-                                                         ranks_, periodicX, setup_.boundaries.periodicY(),
-                                                         options_.blockWeights, options_.rankShares);
-        else
-            blockLayout_ =
-                std::make_unique<BlockLayout>(setup_.nx, setup_.ny, config_.decomposition.block, ranks_,
-                                              periodicX, setup_.boundaries.periodicY(), grains, d.grainCost);
+        // a rebalance: the costs measured so far, and the ranks' shares
+        const std::vector<double> weights =
+            options_.unitWeights.empty() ? partitioner_->initialWeights(grains) : options_.unitWeights;
+        blockLayout_ = std::make_unique<BlockLayout>(
+            partitioner_->layout(partitioner_->owners(weights, options_.rankShares)));
     } catch (const std::invalid_argument& e) {
-        scene["decomposition"].fail("block", std::string(e.what()) + ": use a smaller block or fewer ranks");
+        if (d.kind == "metis")
+            scene["decomposition"].fail("block",
+                                        std::string(e.what()) + ": use a smaller block or fewer ranks");
+        throw SceneError(scene.name() + ": " + e.what());
     }
 }
 
@@ -84,9 +91,13 @@ void Simulation::buildLattice() {
         b.setSolidMask(&blockCouplings_.back()->solid());
         blockCouplings_.back()->setWatchedCells(b.boundaryWholeCellReads());
     }
-    // the next step's fills during this step's kernel: strips (a METIS block cuts columns: ghost
-    // rows, split partials)
-    aheadAllowed_ = config_.coupling.fillAhead && !config_.decomposition.metis;
+    // the next step's fills during this step's kernel need frames of whole columns (one row of
+    // blocks: strips, or METIS blocks as tall as the lattice): planAhead keeps a fill away from the
+    // two side edges, whose ghosts the next step's halo brings, but a frame with ghost rows above or
+    // below would need that of its top and bottom rows too, in every column, and the links of a
+    // partial split across blocks (SolidCoupling's split partials) are summed by the reduction in
+    // an order the fills ahead would have to keep across frames
+    aheadAllowed_ = config_.coupling.fillAhead && blockLayout_->blocksY() == 1;
     blockRefill_ = std::make_unique<BlockRefill>(comm_, *blockLayout_);
 }
 
@@ -122,7 +133,7 @@ void Simulation::advanceCoupled(bool ahead) {
     ahead = ahead && aheadAllowed_;
     // a strip between other ranks' strips does its inner work while the halo travels
     auto early = [&](std::size_t k) {
-        const StripFrame& fr = lattice[k].frame();
+        const BlockFrame& fr = lattice[k].frame();
         return lattice.overlap(k) == BlockHalo::Overlap::Sides && !fr.haloBelow && !fr.haloAbove;
     };
     // link fills and kernel interleaved by blocks of kColumns columns [x0, x1) of block k; ahead,
@@ -271,7 +282,7 @@ std::size_t Simulation::fluidBytes() const {
 double Simulation::localCells() const {
     double n = 0.0;
     for (int id : blockLayout_->owned(rank_)) {
-        const StripFrame f = blockLayout_->frame(id);
+        const BlockFrame f = blockLayout_->frame(id);
         n += static_cast<double>(f.nx) * f.ny;
     }
     return n;
@@ -286,13 +297,7 @@ std::string Simulation::decompositionSummary() const {
     }
     const std::string halo =
         haloBytes_.empty() ? "" : log::cat(", halo ", total, " bytes per step (by rank: ", per, ")");
-    if (!config_.decomposition.metis) return "  strips         " + layout_.describe() + halo + "\n";
-    std::string counts;
-    for (int r = 0; r < ranks_; ++r) counts += log::cat(r ? " " : "", blockLayout_->owned(r).size());
-    return log::cat("  decomposition  METIS blocks of ", config_.decomposition.block, " x ",
-                    config_.decomposition.block, " cells: ", blockLayout_->blocks(), " (",
-                    blockLayout_->blocksX(), " x ", blockLayout_->blocksY(), "), by rank: ", counts, halo,
-                    "\n");
+    return "  decomposition  " + partitioner_->describe(*blockLayout_) + halo + "\n";
 }
 
 } // namespace lbdem

@@ -40,7 +40,7 @@ TEST(Boundary, ClosedBoxConservesMass) {
     const int nx = 24, ny = 16;
     BoundarySpec b = box(nx, ny, BoundaryKind::Wall, BoundaryKind::Wall);
     b.sides[3][0].ux = 0.05; // lid-driven cavity: a moving wall injects no mass either
-    StripFrame fr{0, nx, ny, true, true};
+    BlockFrame fr{0, nx, ny, true, true};
     CollisionParams p;
     p.sNu = 1.0 / 0.6;
     FluidLattice f(fr, p, b);
@@ -59,7 +59,7 @@ TEST(Boundary, ClosedBoxConservesMass) {
 TEST(Boundary, PeriodicYKeepsMassWhileWallsDecayTheFlow) {
     const int nx = 12, ny = 20;
     const BoundarySpec b = box(nx, ny, BoundaryKind::Wall, BoundaryKind::Periodic);
-    StripFrame fr{0, nx, ny, true, true};
+    BlockFrame fr{0, nx, ny, true, true};
     CollisionParams p;
     p.sNu = 1.0 / 0.7;
     FluidLattice f(fr, p, b);
@@ -94,7 +94,7 @@ TEST(Boundary, BlockedBackflowStopsInflowOnlyAtTheOutlet) {
         b.sides[3][0].kind = BoundaryKind::Pressure;
         b.sides[3][0].rho = 1.0;
         b.sides[3][0].blockBackflow = block;
-        StripFrame fr{0, nx, ny, true, true};
+        BlockFrame fr{0, nx, ny, true, true};
         CollisionParams p;
         p.sNu = 1.0 / 0.6;
         FluidLattice f(fr, p, b);

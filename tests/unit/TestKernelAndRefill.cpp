@@ -113,7 +113,7 @@ TEST(PiecesRefill, UncoveredCellsGetTheWallVelocityEquilibriumAtTheMeanFluidDens
     using namespace lbdem::dem;
     constexpr int NX = 30, NY = 30;
     constexpr double kDx = 1e-3, kDt = 1e-4;
-    const lbdem::StripFrame frame{0, NX, NY, true, true};
+    const lbdem::BlockFrame frame{0, NX, NY, true, true};
     PopulationField f(NX, NY);
     // a density that varies from cell to cell, so the neighbours' mean is not any one of them
     for (int x = -1; x <= NX; ++x)
@@ -181,7 +181,7 @@ TEST(PiecesRefill, ExtrapolatedRefillAddsTheNormalNeighboursNonEquilibrium) {
     using namespace lbdem::dem;
     constexpr int NX = 30, NY = 30;
     constexpr double kDx = 1e-3, kDt = 1e-4;
-    const lbdem::StripFrame frame{0, NX, NY, true, true};
+    const lbdem::BlockFrame frame{0, NX, NY, true, true};
     auto field = [&] {
         PopulationField f(NX, NY);
         for (int x = -1; x <= NX; ++x)

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "lbdem/decomposition/ParticleDomain.hpp"
+#include "lbdem/decomposition/Partitioner.hpp"
 
 namespace {
 
@@ -18,16 +19,17 @@ constexpr double kDx = 0.5;
 double gapTo(const lbdem::BlockLayout& l, int id, double x, double y) {
     const double inf = std::numeric_limits<double>::infinity();
     const int i = id / l.blocksY(), j = id % l.blocksY();
-    const double x0 = i == 0 ? -inf : i * l.block() * kDx,
-                 x1 = i + 1 == l.blocksX() ? inf : (i + 1) * l.block() * kDx;
-    const double y0 = j == 0 ? -inf : j * l.block() * kDx,
-                 y1 = j + 1 == l.blocksY() ? inf : (j + 1) * l.block() * kDx;
+    const double x0 = i == 0 ? -inf : l.columnStart(i) * kDx,
+                 x1 = i + 1 == l.blocksX() ? inf : l.columnStart(i + 1) * kDx;
+    const double y0 = j == 0 ? -inf : l.rowStart(j) * kDx,
+                 y1 = j + 1 == l.blocksY() ? inf : l.rowStart(j + 1) * kDx;
     return std::hypot(std::max({x0 - x, x - x1, 0.0}), std::max({y0 - y, y - y1, 0.0}));
 }
 
 TEST(ParticleDomain, StripsOwnAndGhostAsTheirEdgesSay) {
-    const lbdem::StripLayout strips(40, 4); // [0,10) [10,20) [20,30) [30,40) cells of 0.5 m
-    const auto d = lbdem::ParticleDomain::blocks(lbdem::BlockLayout::strips(strips, 10, false), kDx);
+    const auto strips = lbdem::stripPartitioner(40, 10, 4, false, 2, 0); // [0,10) [10,20) [20,30) [30,40)
+    const auto d =
+        lbdem::ParticleDomain::blocks(strips->layout(strips->owners({}, {})), kDx); // cells of 0.5 m
     EXPECT_EQ(d.ownerOf(-3.0, 100.0), 0); // outside: the nearest strip
     EXPECT_EQ(d.ownerOf(4.99, 0.0), 0);
     EXPECT_EQ(d.ownerOf(5.0, 0.0), 1); // an edge belongs to the strip to its right
@@ -45,7 +47,9 @@ TEST(ParticleDomain, StripsOwnAndGhostAsTheirEdgesSay) {
 }
 
 TEST(ParticleDomain, BlocksMatchBruteForce) {
-    const lbdem::BlockLayout l(37, 23, 4, 5, false, false); // 10 x 6 blocks, the last ones smaller
+    const auto metis =
+        lbdem::metisPartitioner(37, 23, 4, 5, false, false, 0.0); // 10 x 6 blocks, the last smaller
+    const lbdem::BlockLayout l = metis->layout(metis->owners(metis->initialWeights({}), {}));
     const auto d = lbdem::ParticleDomain::blocks(l, kDx);
     std::mt19937 gen(3);
     std::uniform_real_distribution<double> ux(-2.0, 37 * kDx + 2.0), uy(-2.0, 23 * kDx + 2.0);

@@ -382,7 +382,7 @@ TEST(PiecesCoupling, EveryLinkFillAndTheForceOfOneDiscMatchTheFormulas) {
     namespace q9 = lbdem::d2q9;
     constexpr int NX = 30, NY = 30;
     constexpr double kDx = 1e-3, kDt = 1e-4;
-    const lbdem::StripFrame frame{0, NX, NY, true, true};
+    const lbdem::BlockFrame frame{0, NX, NY, true, true};
     lbdem::PopulationField f(NX, NY);
     std::mt19937_64 rng(17);
     std::uniform_real_distribution<double> jitter(-0.01, 0.01);

@@ -12,7 +12,7 @@
 namespace {
 
 using lbdem::PopulationField;
-using lbdem::StripFrame;
+using lbdem::BlockFrame;
 using lbdem::coupling::SolidCoupling;
 using lbdem::dem::ParticleSpec;
 using lbdem::dem::ParticleStore;
@@ -51,7 +51,7 @@ Fill fillAll(SolidCoupling& c, const PopulationField& base, int nx) {
 // map built afresh: solid cells, links, the link fills and the force partials (by particle and
 // column: the order of a column's partials is free).
 TEST(SolidCoupling, IncrementalMapEqualsFreshMap) {
-    const StripFrame frame{3, 60, 50, false, false}; // a strip with ghost columns on both sides
+    const BlockFrame frame{3, 60, 50, false, false}; // a strip with ghost columns on both sides
     PopulationField f(frame.nx, frame.ny);
     fillField(f);
     std::mt19937_64 rng(7);
@@ -137,7 +137,7 @@ double population(int i, int x, int y) {
            (1.0 + 1e-3 * std::sin(0.37 * x + 0.11 * y + i) + 1e-4 * std::cos(0.05 * x * y));
 }
 
-void fillGlobal(PopulationField& f, const StripFrame& fr) {
+void fillGlobal(PopulationField& f, const BlockFrame& fr) {
     for (int i = 0; i < lbdem::d2q9::Q; ++i)
         for (int x = -1; x <= fr.nx; ++x)
             for (int y = -1; y <= fr.ny; ++y) f.at(i, x, y) = population(i, fr.x0 + x, fr.y0 + y);
@@ -150,7 +150,7 @@ void fillGlobal(PopulationField& f, const StripFrame& fr) {
 // order, is the strip's bit for bit.
 TEST(SolidCoupling, BlocksCutAStripLikeItsColumns) {
     constexpr int NX = 40, NY = 36, B = 7;
-    const StripFrame strip{0, NX, NY, true, true};
+    const BlockFrame strip{0, NX, NY, true, true};
     ParticleStore store;
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> ux(3 * kDx, 37.0 * kDx), uy(0.5 * kDx, 35.5 * kDx),
@@ -179,7 +179,7 @@ TEST(SolidCoupling, BlocksCutAStripLikeItsColumns) {
     int splits = 0, ghostSolid = 0;
     for (int x0 = 0; x0 < NX; x0 += B)
         for (int y0 = 0; y0 < NY; y0 += B) {
-            StripFrame fr{x0, std::min(B, NX - x0), std::min(B, NY - y0), x0 == 0, x0 + B >= NX};
+            BlockFrame fr{x0, std::min(B, NX - x0), std::min(B, NY - y0), x0 == 0, x0 + B >= NX};
             fr.y0 = y0;
             fr.haloBelow = y0 > 0;
             fr.haloAbove = y0 + B < NY;

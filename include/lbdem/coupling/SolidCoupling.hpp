@@ -71,7 +71,7 @@ public:
     /// `domainRows`: the lattice's rows (-1: the frame's, a strip). `margin` (cells): how far a
     /// particle may move between two layouts; between them the block looks only at the particles
     /// that can come within reach (-1: at every particle, for tests).
-    SolidCoupling(const StripFrame& frame, double hydraulicRatio, const UnitConverter& units,
+    SolidCoupling(const BlockFrame& frame, double hydraulicRatio, const UnitConverter& units,
                   double remapTolerance = 0.0, int domainRows = -1, double margin = -1.0);
 
     /// A fixed ring: the cells outside the circle of centre (x, y) and radius r (m) are wall, with
@@ -146,7 +146,7 @@ public:
     const std::vector<int>& splitFirst() const { return partialLoadStart_; }
     const std::vector<int>& splitCount() const { return partialLoadCount_; }
     const std::vector<LinkLoad>& linkLoads() const { return linkLoads_; }
-    const StripFrame& frame() const { return frame_; }
+    const BlockFrame& frame() const { return frame_; }
     /// The link fills of the links starting in local columns [x0, x1), after the halo and the
     /// exchange of refilled cells.
     void fillColumns(PopulationField& f, int x0, int x1) {
@@ -188,7 +188,7 @@ public:
         double x, y, ux, uy, w;
     };
     /// Work per local column for the load balance: fluid cells, links now, and circles mapped
-    /// again since the last call (which resets that count).
+    /// again since the last call whose centre lies in the frame (which resets that count).
     void columnWork(std::vector<double>& fluidCells, std::vector<double>& links, std::vector<double>& moved) {
         fluidCells.assign(static_cast<std::size_t>(frame_.nx), 0.0);
         links.assign(static_cast<std::size_t>(frame_.nx), 0.0);
@@ -203,12 +203,6 @@ public:
             links[static_cast<std::size_t>(lx)] =
                 static_cast<double>(links_[static_cast<std::size_t>(lx)].size());
         }
-    }
-    /// Blocks: circles mapped again since the last call whose centre lies in this frame (resets).
-    double takeMovedInFrame() {
-        const double n = movedInFrame_;
-        movedInFrame_ = 0.0;
-        return n;
     }
     /// The `layout` value of the last remap (a neighbour build since then renumbers the map next time).
     long mappedLayout() const { return mappedLayout_; }
@@ -299,7 +293,7 @@ private:
     void dirtyRange(int gxa, int gxb, int ya, int yb);
     void dirtyDisc(const Disc& d, const Span& sp); // around a circle, placed by d and its span sp
 
-    StripFrame frame_;
+    BlockFrame frame_;
     double ratio_;
     UnitConverter units_; // SI to lattice units (positions, radii, velocities)
     double tolerance_;
@@ -348,7 +342,6 @@ private:
     CouplingStats stats_;
     const std::vector<MappedDisc>* restoring_ = nullptr; // set during restore()
     std::vector<double> movedPerColumn_; // circles mapped again, by centre column (load balance)
-    double movedInFrame_ = 0.0;          // and those whose centre lies in the frame
     Refill refillMode_ = Refill::Extrapolated;
     std::vector<SolidCell> coveredNow_; // newly covered by the last map, until bookCovered
     std::vector<std::uint8_t> ahead_;   // per local column: filled during the kernel (planAhead)

@@ -6,7 +6,8 @@
 // and METIS, no MPI: every rank can build the same partition from the same inputs.
 //
 // BlockLayout is the solver's decomposition, strips and METIS blocks alike: the blocks, their frames
-// and owners; lbdem-partition (docs/scaling.md) compares partitions with strips.
+// and owners, as a Partitioner made them; lbdem-partition (docs/scaling.md) compares partitions with
+// strips.
 #pragma once
 
 #include <string>
@@ -51,34 +52,21 @@ private:
     std::vector<double> edgeBytes_;  // per adjncy entry
 };
 
-/// This rank's part of the lattice and the particle domain, whatever the decomposition: a grid of
-/// rectangular blocks (block column i spans global columns [columnStart(i), columnStart(i + 1)),
+/// This rank's part of the lattice and the particle domain, whatever the partitioner (Partitioner.hpp):
+/// a grid of rectangular blocks (block column i spans global columns [columnStart(i), columnStart(i + 1)),
 /// block row j rows [rowStart(j), rowStart(j + 1)); id = i * blocksY + j), each owned by one rank.
-/// Two ways to cut it (decomposition.kind):
-///  - strips(): one full-height block per rank, block r the StripLayout's strip r. A strip holds
-///    whole columns, so the halo never wraps y: a periodic y is the frame's own boundary rule;
-///  - METIS: blocks of `block` x `block` cells (the last row and column of blocks may be smaller),
-///    owned as METIS partitions them (vertex weight: the block's cells, plus `pointCost` cells'
-///    worth for each point (x, y in cells: the grains of a coupled scene) in it).
-/// Deterministic: every rank computes the same layout from the same inputs.
+/// A strip is one full-height block per rank (the halo never wraps y: a periodic y is the frame's own
+/// boundary rule); METIS blocks are the partitioner's units. Deterministic: every rank computes the
+/// same layout from the same inputs.
 class BlockLayout {
 public:
-    /// METIS blocks. Throws std::invalid_argument when there are fewer blocks than ranks,
-    /// std::runtime_error if METIS fails.
-    BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY,
-                const std::vector<std::pair<double, double>>& points = {}, double pointCost = 0.0);
-    /// The same with measured costs per block and the ranks' shares of the work (their speeds),
-    /// as the load balance gives them.
-    BlockLayout(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY,
-                const std::vector<double>& blockCost, const std::vector<double>& shares);
-    /// Strips: the strips of `strips` over `ny` rows, strip r owned by rank r.
-    static BlockLayout strips(const StripLayout& strips, int ny, bool periodicX);
+    /// Blocks cut at `xs` and `ys` (first 0, last nx or ny), block id owned by `owners[id]` of `ranks`;
+    /// the halo wraps x (y) where `periodicX` (`periodicY`).
+    BlockLayout(std::vector<int> xs, std::vector<int> ys, const std::vector<int>& owners, int ranks,
+                bool periodicX, bool periodicY);
 
     int nx() const { return nx_; }
     int ny() const { return ny_; }
-    /// decomposition.block of METIS blocks (0: strips).
-    int block() const { return block_; }
-    bool isStrips() const { return block_ == 0; }
     int blocksX() const { return bx_; }
     int blocksY() const { return by_; }
     int blocks() const { return bx_ * by_; }
@@ -92,7 +80,7 @@ public:
         return columnOf_[static_cast<std::size_t>(x)] * by_ + rowOf_[static_cast<std::size_t>(y)];
     }
     /// Where block `id` sits, with the sides the halo fills (a neighbour block or the periodic image).
-    StripFrame frame(int id) const;
+    BlockFrame frame(int id) const;
     /// The blocks of `rank`, ascending ids.
     const std::vector<int>& owned(int rank) const { return owned_[static_cast<std::size_t>(rank)]; }
     bool periodicX() const { return periodicX_; }
@@ -100,11 +88,7 @@ public:
     bool periodicY() const { return periodicY_; }
 
 private:
-    BlockLayout() = default;
-    /// Block column and row cuts (first 0, last nx or ny) and the lookup tables from them.
-    void setCuts(std::vector<int> xs, std::vector<int> ys);
-
-    int nx_ = 0, ny_ = 0, block_ = 0, bx_ = 0, by_ = 0;
+    int nx_ = 0, ny_ = 0, bx_ = 0, by_ = 0;
     bool periodicX_ = false, periodicY_ = false;
     std::vector<int> xs_, ys_;          // cuts: bx_ + 1 and by_ + 1 entries
     std::vector<int> columnOf_, rowOf_; // global column (row) -> block column (row)

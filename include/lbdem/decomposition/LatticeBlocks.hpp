@@ -63,7 +63,7 @@ public:
     };
     const std::vector<RowRun>& rowRuns() const { return rowRuns_; }
     /// The frames of this rank's blocks (owned order).
-    std::vector<StripFrame> frames() const;
+    std::vector<BlockFrame> frames() const;
     /// Density and velocity (lattice units) of this rank's cells in the global row-major order;
     /// `paint(k, rho, ux, uy)` may change block k's row-major fields first (solid cells).
     using Paint =

@@ -51,7 +51,7 @@ struct BoundarySpec {
 class BoundaryLinks {
 public:
     BoundaryLinks() = default;
-    BoundaryLinks(const BoundarySpec& spec, const StripFrame& frame, double gx, double gy);
+    BoundaryLinks(const BoundarySpec& spec, const BlockFrame& frame, double gx, double gy);
 
     /// Fills every ghost value that needs only this frame's interior (call before the update).
     void fillLocal(PopulationField& f, long step) const;

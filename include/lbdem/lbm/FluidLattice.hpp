@@ -16,12 +16,12 @@ namespace lbdem {
 
 class FluidLattice {
 public:
-    FluidLattice(const StripFrame& frame, const CollisionParams& collision, const BoundarySpec& boundaries,
+    FluidLattice(const BlockFrame& frame, const CollisionParams& collision, const BoundarySpec& boundaries,
                  StoreMode stores = StoreMode::Cached);
     FluidLattice(const FluidLattice&) = delete; // src_/dst_ point into this object
     FluidLattice& operator=(const FluidLattice&) = delete;
 
-    const StripFrame& frame() const { return frame_; }
+    const BlockFrame& frame() const { return frame_; }
     const CollisionParams& collision() const { return params_; }
     StoreMode stores() const { return stores_; } // Cached or Streaming
     PopulationField& current() { return *src_; }
@@ -78,7 +78,7 @@ public:
     std::size_t bytes() const { return a_.bytes() + b_.bytes(); }
 
 private:
-    StripFrame frame_;
+    BlockFrame frame_;
     CollisionParams params_;
     StoreMode stores_;
     StreamCollideFn kernel_;

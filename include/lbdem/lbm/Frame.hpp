@@ -1,11 +1,11 @@
-// The rectangle of the global lattice that one strip or block holds: the frame every per-rank
-// piece of the fluid (populations, boundary links, solid map, halo) is laid out in.
+// The rectangle of the global lattice that one block holds (a strip is one full-height block): the
+// frame every per-rank piece of the fluid (populations, boundary links, solid map, halo) is laid out in.
 #pragma once
 
 namespace lbdem {
 
-/// Where one strip or block sits in the global lattice (a strip spans all rows: y0 = 0).
-struct StripFrame {
+/// Where one block sits in the global lattice (a strip, a full-height block, spans all rows: y0 = 0).
+struct BlockFrame {
     int x0 = 0;                   // global x of local column 0
     int nx = 0;                   // local columns
     int ny = 0;                   // local rows

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "lbdem/core/Timer.hpp"
-#include "lbdem/decomposition/BlockPartition.hpp"
 #include "lbdem/decomposition/Comm.hpp"
+#include "lbdem/decomposition/Partitioner.hpp"
 #include "lbdem/sim/Config.hpp"
 
 namespace lbdem {
@@ -26,30 +26,25 @@ class Balance {
 public:
     Balance(const Config& config, const Comm& comm);
 
-    /// The work this rank did since the last check, by global column (strips: nx entries) or by
-    /// block id (METIS), zero where it is another rank's: cells (the kernel updates solid ones
+    /// The work this rank did since the last check, by the partitioner's unit (strips: a column;
+    /// METIS: a block), zero where it is another rank's: cells (the kernel updates solid ones
     /// too), solid links, circles mapped again, grains (owned, by centre) x sub-steps.
     struct Work {
         std::vector<double> cells, links, moved, grains;
     };
     struct Decision {
         bool rebalance = false;
-        std::vector<double> columnWeights, rankShares, blockWeights; // as RunOptions takes them
+        std::vector<double> unitWeights, rankShares; // as RunOptions takes them
         double imbalance = 1.0, predicted = 1.0;
     };
     /// Every balance.every_steps steps (collective): the measured imbalance of the ranks' compute
     /// time since the last check (`now`: this rank's stage timers) and, above balance.threshold,
     /// the weights of a partition predicted better by 2 %. `work` is asked for only then (it
     /// resets the coupling's counters).
-    Decision check(long step, const StageTimers& now, const StripLayout& stripLayout,
-                   const BlockLayout& blockLayout, const std::function<Work()>& work);
+    Decision check(long step, const StageTimers& now, const Partitioner& partitioner,
+                   const BlockLayout& layout, const std::function<Work()>& work);
 
 private:
-    Decision onStrips(long step, const double* times, double compute, double imbalance, bool always,
-                      const StripLayout& layout, const Work& w) const;
-    Decision onBlocks(long step, const double* times, double compute, double imbalance, bool always,
-                      const BlockLayout& layout, const Work& w) const;
-
     const Config& config_;
     const Comm& comm_;
     StageTimers last_; // at the last check

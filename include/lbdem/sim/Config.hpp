@@ -43,9 +43,9 @@ struct BalanceSetup {
 };
 
 struct DecompositionSetup {
-    bool metis = false;       // decomposition.kind = "metis" (else strips)
-    int block = 0;            // decomposition.block, cells (0: chosen from the lattice and the ranks)
-    double grainCost = 400.0; // decomposition.grain_cost, cell updates per grain and lattice step
+    std::string kind = "strips"; // decomposition.kind: "strips" or "metis" (buildDecomposition reads it)
+    int block = 0;               // decomposition.block, cells (0: chosen from the lattice and the ranks)
+    double grainCost = 400.0;    // decomposition.grain_cost, cell updates per grain and lattice step
 };
 
 struct Config {

@@ -12,7 +12,7 @@
 
 #include "lbdem/core/Timer.hpp"
 #include "lbdem/decomposition/BlockPartition.hpp"
-#include "lbdem/decomposition/StripLayout.hpp"
+#include "lbdem/decomposition/Partitioner.hpp"
 #include "lbdem/io/Snapshot.hpp"
 
 namespace lbdem {
@@ -29,11 +29,10 @@ class SolidCoupling;
 struct RunOptions {
     std::filesystem::path outDir; // empty: no files at all (tests)
     bool overwrite = false;
-    std::filesystem::path restart;     // a checkpoint file to continue from (empty: start afresh)
-    std::vector<double> columnWeights; // strip layout balanced by these column costs (empty: uniform)
-    std::vector<double> rankShares;    // and these shares per rank (measured speeds; empty: equal)
-    std::vector<double>
-        blockWeights;   // METIS blocks weighted by these measured costs (empty: cells and grains)
+    std::filesystem::path restart; // a checkpoint file to continue from (empty: start afresh)
+    // the partition made on these measured costs of the partitioner's units (strips: columns; METIS:
+    // blocks; empty: the first partition's weights) and shares per rank (measured speeds; empty: equal)
+    std::vector<double> unitWeights, rankShares;
     int rebalances = 0; // how many times this run has been rebalanced so far
     std::vector<std::string> commandLine;
     bool checkOnly = false; // --check: validate and summarise, allocate no lattice
@@ -50,10 +49,10 @@ struct RunStats {
     bool stoppedEarly = false; // the settling criterion ended the run
     int stoppedBySignal = 0;   // SIGTERM, SIGINT or SIGUSR1 stopped the run after a checkpoint
     std::filesystem::path lastCheckpoint;
-    // the strips should be rebalanced: continue from lastCheckpoint with these column weights
+    // the partition should be rebalanced: continue from lastCheckpoint with these unit weights
     bool rebalance = false;
-    std::vector<double> columnWeights, rankShares, blockWeights;
-    double imbalance = 0.0, predictedImbalance = 0.0; // measured now; expected with the new strips
+    std::vector<double> unitWeights, rankShares;
+    double imbalance = 0.0, predictedImbalance = 0.0; // measured now; expected on the new partition
     StageTimers timers;                               // this rank
 };
 
@@ -70,7 +69,7 @@ struct RunCounters {
 /// This rank's engines (null where the scene has none) and the counters.
 struct Engines {
     int rank = 0;
-    const StripLayout* strips = nullptr; // the strips (also under METIS blocks: the initial split)
+    const Partitioner* partitioner = nullptr; // what made the blocks (run.json describes them through it)
     const BlockLayout* blocks = nullptr;
     LatticeBlocks* lattice = nullptr; // no fluid, or --check
     dem::ParticleSystem* particles = nullptr;
@@ -82,7 +81,7 @@ struct Engines {
     std::vector<io::FieldBox> fieldBoxes() const {
         std::vector<io::FieldBox> boxes;
         for (int id : blocks->owned(rank)) {
-            const StripFrame f = blocks->frame(id);
+            const BlockFrame f = blocks->frame(id);
             boxes.push_back({f.x0, f.y0, f.nx, f.ny});
         }
         return boxes;

@@ -19,7 +19,7 @@
 #include "lbdem/decomposition/Comm.hpp"
 #include "lbdem/decomposition/LatticeBlocks.hpp"
 #include "lbdem/decomposition/ParticleExchange.hpp"
-#include "lbdem/decomposition/StripLayout.hpp"
+#include "lbdem/decomposition/Partitioner.hpp"
 #include "lbdem/lbm/FluidLattice.hpp"
 #include "lbdem/sim/Balance.hpp"
 #include "lbdem/sim/Checkpoints.hpp"
@@ -119,7 +119,7 @@ private:
     void checkHealth(double maxLatticeSpeed);
     void advanceParticles(double time);
     // the decomposition and the lattice's steps (SimulationLattice.cpp)
-    /// The blocks: strips from layout_, or METIS blocks (a SceneError names decomposition.block).
+    /// The partitioner and the blocks it makes (a SceneError names decomposition.block).
     void buildDecomposition(const Scene& scene);
     void buildLattice();
     void advanceCoupled(bool ahead);
@@ -139,7 +139,7 @@ private:
     /// Every balance.every_steps steps (collective, Balance): true with the weights of a better
     /// partition in `stats`.
     bool checkBalance(RunStats& stats);
-    /// This rank's work since the last check, by global column (strips) or block (METIS).
+    /// This rank's work since the last check, by the partitioner's unit.
     Balance::Work balanceWork();
     /// The watchdog's reduction (every watchdog.every_steps steps): throws UnstableRun on a trip.
     void checkWatchdog();
@@ -158,11 +158,12 @@ private:
     DemSetup& dem_;     // config_.dem
     Watchdog watchdog_; // the checks of the state (checkWatchdog probes this rank's)
     Balance balance_;   // the load balance (balanceWork gives it this rank's work)
-    StripLayout layout_;
     RunOptions options_;
-    Output output_;                            // the files: folder, snapshots, series.csv, run.json, the bed
-    Checkpoints checkpoints_;                  // checkpoint files, the restart check and restore
-    std::unique_ptr<BlockLayout> blockLayout_; // strips or METIS blocks
+    Output output_;           // the files: folder, snapshots, series.csv, run.json, the bed
+    Checkpoints checkpoints_; // checkpoint files, the restart check and restore
+    std::unique_ptr<Partitioner>
+        partitioner_; // strips or METIS (buildDecomposition: the one place that asks)
+    std::unique_ptr<BlockLayout> blockLayout_; // the blocks it made
     std::unique_ptr<LatticeBlocks> lattice_;   // this rank's blocks of the fluid (null: no fluid)
     std::vector<double> haloBytes_;            // sent per step, by rank
     std::unique_ptr<dem::ParticleSystem> particles_;
@@ -179,7 +180,7 @@ private:
     bool aheadAllowed_ = false; // coupling.fill_ahead on strips with ordinary stores
     bool aheadPending_ = false; // the last step made this step's map and some of its link fills
     StageTimers timers_;
-    std::vector<double> rho_, ux_, uy_, p_, columnScratch_;
+    std::vector<double> rho_, ux_, uy_, p_;
 };
 
 } // namespace lbdem

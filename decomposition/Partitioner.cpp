@@ -1,0 +1,206 @@
+#include "lbdem/decomposition/Partitioner.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "lbdem/decomposition/StripLayout.hpp"
+
+namespace lbdem {
+
+Partitioner::Partitioner(std::vector<int> xs, std::vector<int> ys, int ranks)
+    : xs_(std::move(xs)), ys_(std::move(ys)), ranks_(ranks) {
+    columnOf_.resize(static_cast<std::size_t>(xs_.back()));
+    rowOf_.resize(static_cast<std::size_t>(ys_.back()));
+    for (std::size_t i = 0; i + 1 < xs_.size(); ++i)
+        for (int x = xs_[i]; x < xs_[i + 1]; ++x)
+            columnOf_[static_cast<std::size_t>(x)] = static_cast<int>(i);
+    for (std::size_t j = 0; j + 1 < ys_.size(); ++j)
+        for (int y = ys_[j]; y < ys_[j + 1]; ++y) rowOf_[static_cast<std::size_t>(y)] = static_cast<int>(j);
+}
+
+std::vector<int> Partitioner::ownersIn(const BlockLayout& layout) const {
+    std::vector<int> o(static_cast<std::size_t>(units()));
+    const int rows = static_cast<int>(ys_.size()) - 1;
+    for (int u = 0; u < units(); ++u)
+        o[static_cast<std::size_t>(u)] = layout.owner(
+            layout.blockAt(xs_[static_cast<std::size_t>(u / rows)], ys_[static_cast<std::size_t>(u % rows)]));
+    return o;
+}
+
+namespace {
+
+std::vector<int> cuts(int n, int block) {
+    std::vector<int> c;
+    for (int v = 0; v < n; v += block) c.push_back(v);
+    c.push_back(n);
+    return c;
+}
+
+// "[a, b, c]": a JSON list
+std::string list(const std::vector<int>& v) {
+    std::string s = "[";
+    for (std::size_t k = 0; k < v.size(); ++k) {
+        if (k) s += ", ";
+        s += std::to_string(v[k]);
+    }
+    s += "]";
+    return s;
+}
+
+// The 1-D partitioner: columns, owned in contiguous runs (StripLayout), one full-height frame a rank.
+// A strip holds whole columns, so a periodic y is its own boundary rule and the halo never wraps y.
+class Strips final : public Partitioner {
+public:
+    Strips(int nx, int ny, int ranks, bool periodicX, int minWidth, int weightedMinWidth)
+        : Partitioner(cuts(nx, 1), {0, ny}, ranks), nx_(nx), ny_(ny), periodicX_(periodicX),
+          minWidth_(minWidth), weightedMinWidth_(std::max(minWidth, weightedMinWidth)) {}
+
+    std::string kind() const override { return "strips"; }
+    std::vector<double> initialWeights(const std::vector<std::pair<double, double>>&) const override {
+        return {};
+    }
+    std::vector<int> owners(const std::vector<double>& weights,
+                            const std::vector<double>& shares) const override {
+        const StripLayout l(nx_, ranks(), weights, weights.empty() ? minWidth_ : weightedMinWidth_, shares);
+        std::vector<int> o(static_cast<std::size_t>(nx_));
+        for (int r = 0; r < ranks(); ++r)
+            for (int x = l.begin(r); x < l.end(r); ++x) o[static_cast<std::size_t>(x)] = r;
+        return o;
+    }
+    BlockLayout layout(const std::vector<int>& owners) const override {
+        std::vector<int> starts{0}, frameOwners{owners.front()};
+        for (int x = 1; x < nx_; ++x)
+            if (owners[static_cast<std::size_t>(x)] != owners[static_cast<std::size_t>(x) - 1]) {
+                starts.push_back(x);
+                frameOwners.push_back(owners[static_cast<std::size_t>(x)]);
+            }
+        starts.push_back(nx_);
+        for (std::size_t r = 0; r < frameOwners.size(); ++r)
+            if (frameOwners[r] != static_cast<int>(r) ||
+                frameOwners.size() != static_cast<std::size_t>(ranks()))
+                throw std::logic_error("strips: the owners are not one run of columns a rank in rank order");
+        return BlockLayout(std::move(starts), {0, ny_}, frameOwners, ranks(), periodicX_, false);
+    }
+    bool unitsAreFrames() const override { return false; }
+    std::string describe(const BlockLayout& l) const override {
+        std::string s = "strips";
+        for (int r = 0; r < l.ranks(); ++r) {
+            s += " [";
+            s += std::to_string(l.columnStart(r));
+            s += ",";
+            s += std::to_string(l.columnStart(r + 1));
+            s += ")";
+        }
+        return s;
+    }
+    std::vector<std::pair<std::string, std::string>> record(const BlockLayout& l) const override {
+        std::string s = "[";
+        for (int r = 0; r < l.ranks(); ++r) {
+            if (r) s += ", ";
+            s += list({l.columnStart(r), l.columnStart(r + 1)});
+        }
+        s += "]";
+        return {{"strips", s}};
+    }
+    int narrowestPart(const BlockLayout& l, int& rank) const override {
+        int w = nx_ + 1;
+        for (int r = 0; r < l.ranks(); ++r)
+            if (l.columnStart(r + 1) - l.columnStart(r) < w) {
+                w = l.columnStart(r + 1) - l.columnStart(r);
+                rank = r;
+            }
+        return w;
+    }
+
+private:
+    int nx_, ny_;
+    bool periodicX_;
+    int minWidth_, weightedMinWidth_;
+};
+
+// The graph partitioner: square blocks, each a frame, owned as METIS k-way splits the block graph.
+class Metis final : public Partitioner {
+public:
+    Metis(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY, double grainCost)
+        : Partitioner(cuts(nx, block), cuts(ny, block), ranks), nx_(nx), ny_(ny), block_(block),
+          periodicX_(periodicX), periodicY_(periodicY), grainCost_(grainCost) {
+        if (units() < ranks)
+            throw std::invalid_argument("blocks of " + std::to_string(block) + " cells cut the " +
+                                        std::to_string(nx) + " x " + std::to_string(ny) + " lattice into " +
+                                        std::to_string(units()) + " blocks, fewer than the " +
+                                        std::to_string(ranks) + " ranks");
+    }
+
+    std::string kind() const override { return "metis"; }
+    std::vector<double> initialWeights(const std::vector<std::pair<double, double>>& grains) const override {
+        // a block's cells (one unit of cost each) and grainCost cells' worth for each grain in it
+        const int by = static_cast<int>(cutsY().size()) - 1;
+        std::vector<double> w(static_cast<std::size_t>(units()));
+        for (int u = 0; u < units(); ++u) {
+            const int i = u / by, j = u % by;
+            w[static_cast<std::size_t>(u)] =
+                1.0 * (cutsX()[static_cast<std::size_t>(i) + 1] - cutsX()[static_cast<std::size_t>(i)]) *
+                (cutsY()[static_cast<std::size_t>(j) + 1] - cutsY()[static_cast<std::size_t>(j)]);
+        }
+        for (const auto& [x, y] : grains)
+            w[static_cast<std::size_t>(unitAt(std::clamp(static_cast<int>(x), 0, nx_ - 1),
+                                              std::clamp(static_cast<int>(y), 0, ny_ - 1)))] += grainCost_;
+        return w;
+    }
+    // METIS gives every rank an equal share: the ranks' speeds enter the balance's prediction, not
+    // the partition (with them the partitions oscillated from one check to the next: docs/scaling.md)
+    std::vector<int> owners(const std::vector<double>& weights, const std::vector<double>&) const override {
+        if (ranks() <= 1) return std::vector<int>(static_cast<std::size_t>(units()), 0);
+        if (static_cast<int>(weights.size()) != units())
+            throw std::invalid_argument("METIS blocks: " + std::to_string(weights.size()) + " weights for " +
+                                        std::to_string(units()) + " blocks");
+        BlockGraph g(nx_, ny_, block_, 1.0, {}, 0.0);
+        g.setCosts(weights);
+        return g.partition(ranks());
+    }
+    BlockLayout layout(const std::vector<int>& owners) const override {
+        return BlockLayout(cutsX(), cutsY(), owners, ranks(), periodicX_, periodicY_);
+    }
+    bool unitsAreFrames() const override { return true; }
+    std::string describe(const BlockLayout& l) const override {
+        std::string counts;
+        for (int r = 0; r < l.ranks(); ++r) {
+            if (r) counts += " ";
+            counts += std::to_string(l.owned(r).size());
+        }
+        return "METIS blocks of " + std::to_string(block_) + " x " + std::to_string(block_) +
+               " cells: " + std::to_string(l.blocks()) + " (" + std::to_string(l.blocksX()) + " x " +
+               std::to_string(l.blocksY()) + "), by rank: " + counts;
+    }
+    std::vector<std::pair<std::string, std::string>> record(const BlockLayout& l) const override {
+        std::vector<int> per, owner;
+        for (int r = 0; r < l.ranks(); ++r) per.push_back(static_cast<int>(l.owned(r).size()));
+        for (int id = 0; id < l.blocks(); ++id) owner.push_back(l.owner(id));
+        return {{"block", std::to_string(block_)},
+                {"blocks_per_rank", list(per)},
+                {"blocks_x", std::to_string(l.blocksX())},
+                {"blocks_y", std::to_string(l.blocksY())},
+                {"block_owners", list(owner)}}; // by block id = i * blocks_y + j
+    }
+    int narrowestPart(const BlockLayout&, int&) const override { return 0; }
+
+private:
+    int nx_, ny_, block_;
+    bool periodicX_, periodicY_;
+    double grainCost_;
+};
+
+} // namespace
+
+std::unique_ptr<Partitioner> stripPartitioner(int nx, int ny, int ranks, bool periodicX, int minWidth,
+                                              int weightedMinWidth) {
+    if (ranks < 1) throw std::invalid_argument("strip layout: at least one rank is needed");
+    return std::make_unique<Strips>(nx, ny, ranks, periodicX, minWidth, weightedMinWidth);
+}
+
+std::unique_ptr<Partitioner> metisPartitioner(int nx, int ny, int block, int ranks, bool periodicX,
+                                              bool periodicY, double grainCost) {
+    return std::make_unique<Metis>(nx, ny, block, ranks, periodicX, periodicY, grainCost);
+}
+
+} // namespace lbdem
