@@ -10,7 +10,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
 packages=(build-essential cmake openmpi-bin libopenmpi-dev libeigen3-dev libhdf5-openmpi-dev libmetis-dev
           libgtest-dev libtoml11-dev nlohmann-json3-dev python3-numpy python3-h5py python3-matplotlib
-          python3-pytest)
+          python3-pytest python3-venv python3-pip python3-setuptools python3-wheel)
 tools=()  # installed with their recommended packages (xauth with xvfb, ParaView's own)
 if [ "${1:-}" = "--tests" ]; then
   tools=(python3-paraview xvfb)

@@ -118,6 +118,13 @@ set_tests_properties(reference.bitwise PROPERTIES TIMEOUT 900)
 add_test(NAME python.package
          COMMAND ${LBDEM_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/python)
+# The README's Python install command, run as written (twice) in a fresh folder with a copy of
+# io/python; then lbdem and its readers import from that venv with matplotlib unimportable, and the
+# console scripts answer --help (about 40 s)
+add_test(NAME python.install
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/install/python_venv.py
+                 --readme ${PROJECT_SOURCE_DIR}/README.md --package ${PROJECT_SOURCE_DIR}/io/python
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/python_install)
 # ParaView (Debian's python3-paraview, pvpython) opens the fluid, particle, bond and snapshot XDMF
 # files of a short coupled run without a message, with the arrays, vectors and times asserted, no
 # XDMF names a checkpoint, and io/render_jet.py renders a PNG of it on Xvfb; skipped when pvpython
