@@ -146,19 +146,25 @@ else()
   message(STATUS "clang-format not found: the style.clang_format test is left out (apt-get install clang-format)")
 endif()
 
-# The layers: a wrong-way include does not compile (each probe is built on its own, on demand).
-foreach(probe LbmIncludesIo:lbdem_lbm:lbdem/io/Snapshot.hpp DemIncludesMpi:lbdem_dem:mpi.h
-              CouplingIncludesDecomposition:lbdem_coupling:lbdem/decomposition/BlockHalo.hpp)
-  string(REPLACE ":" ";" parts ${probe})
+# The layers: a wrong-way include does not compile, whatever the compiler's wording: each probe,
+# built against the lower layer alone, must fail naming the header, and the same file built with
+# the header's include root given (its control) must compile (tests/layers/probe.cmake; each is
+# built on its own, on demand).
+# name|the lower layer|the target that gives the header's root|the header
+foreach(probe "LbmIncludesIo|lbdem_lbm|lbdem_io|lbdem/io/Snapshot.hpp" "DemIncludesMpi|lbdem_dem|MPI::MPI_CXX|mpi.h"
+              "CouplingIncludesDecomposition|lbdem_coupling|lbdem_decomposition|lbdem/decomposition/BlockHalo.hpp")
+  string(REPLACE "|" ";" parts ${probe})
   list(GET parts 0 name)
   list(GET parts 1 lib)
-  list(GET parts 2 header)
+  list(GET parts 2 root)
+  list(GET parts 3 header)
   add_library(layer_probe_${name} OBJECT EXCLUDE_FROM_ALL layers/${name}.cpp)
   target_link_libraries(layer_probe_${name} PRIVATE ${lib})
+  add_library(layer_control_${name} OBJECT EXCLUDE_FROM_ALL layers/${name}.cpp)
+  target_link_libraries(layer_control_${name} PRIVATE ${lib} ${root})
   add_test(NAME layers.${name}
-           COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layer_probe_${name})
-  string(REPLACE "." "\\." header_re ${header})
-  set_tests_properties(layers.${name} PROPERTIES PASS_REGULAR_EXPRESSION "${header_re}: No such file or directory")
+           COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DPROBE=layer_probe_${name}
+                   -DCONTROL=layer_control_${name} -DHEADER=${header} -P ${CMAKE_CURRENT_SOURCE_DIR}/layers/probe.cmake)
 endforeach()
 
 # The installed package: find_package(lbdem) and lbdem::lbdem from another CMake project.
