@@ -167,7 +167,11 @@ foreach(probe "LbmIncludesIo|lbdem_lbm|lbdem_io|lbdem/io/Snapshot.hpp" "DemInclu
                    -DCONTROL=layer_control_${name} -DHEADER=${header} -P ${CMAKE_CURRENT_SOURCE_DIR}/layers/probe.cmake)
 endforeach()
 
-# The installed package: find_package(lbdem) and lbdem::lbdem from another CMake project.
+# The installed package: find_package(lbdem) and lbdem::lbdem from a C++-only CMake project,
+# installed portable (LBDEM_NATIVE=OFF): this build tree when it is, else a portable build of the
+# source in build/tests/install/lbdem (without tests: the first time about as long as this build
+# without its tests, then only what changed).
 add_test(NAME install.find_package
-         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/install.sh ${PROJECT_BINARY_DIR}
-                 ${CMAKE_CURRENT_BINARY_DIR}/install ${LBDEM_MPIRUN})
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/install ${LBDEM_MPIRUN} ${CMAKE_CXX_COMPILER})
+set_tests_properties(install.find_package PROPERTIES TIMEOUT 3600)
