@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """The figures of the jet erosion test: the command line of lbdem.plot (io/python/lbdem/plot.py).
 
-Run `/usr/bin/python3 io/plot.py --help`; the same as `python3 -m lbdem.plot` or, after
-`pip install -e io/python`, `lbdem-plot`. Importing this file gives the module's functions.
+Run `/usr/bin/python3 io/plot.py --help`; the same as `python3 -m lbdem.plot` or,
+after the README's install into build/python, `build/python/bin/lbdem-plot`. Importing this
+file gives the module's functions.
 """
 import os
 import sys

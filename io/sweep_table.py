@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """A markdown table of the runs of a sweep: the command line of lbdem.sweep_table (io/python/lbdem/sweep_table.py).
 
-Run `/usr/bin/python3 io/sweep_table.py --help`; the same as `python3 -m lbdem.sweep_table` or, after
-`pip install -e io/python`, `lbdem-sweep-table`. Importing this file gives the module's functions.
+Run `/usr/bin/python3 io/sweep_table.py --help`; the same as `python3 -m lbdem.sweep_table` or,
+after the README's install into build/python, `build/python/bin/lbdem-sweep-table`. Importing this
+file gives the module's functions.
 """
 import os
 import sys

@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """docs/validation.md from the validation tables: the command line of lbdem.validation_report (io/python/lbdem/validation_report.py).
 
-Run `/usr/bin/python3 io/validation_report.py --help`; the same as `python3 -m lbdem.validation_report` or, after
-`pip install -e io/python`, `lbdem-validation-report`. Importing this file gives the module's functions.
+Run `/usr/bin/python3 io/validation_report.py --help`; the same as `python3 -m lbdem.validation_report` or,
+after the README's install into build/python, `build/python/bin/lbdem-validation-report`. Importing this
+file gives the module's functions.
 """
 import os
 import sys
