@@ -118,6 +118,13 @@ set_tests_properties(reference.bitwise PROPERTIES TIMEOUT 900)
 add_test(NAME python.package
          COMMAND ${LBDEM_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/python)
+# The README's Python install command, run as written (twice) in a fresh folder with a copy of
+# io/python; then lbdem and its readers import from that venv with matplotlib unimportable, and the
+# console scripts answer --help (about 40 s)
+add_test(NAME python.install
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/install/python_venv.py
+                 --readme ${PROJECT_SOURCE_DIR}/README.md --package ${PROJECT_SOURCE_DIR}/io/python
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/python_install)
 # ParaView (Debian's python3-paraview, pvpython) opens the fluid, particle, bond and snapshot XDMF
 # files of a short coupled run without a message, with the arrays, vectors and times asserted, no
 # XDMF names a checkpoint, and io/render_jet.py renders a PNG of it on Xvfb; skipped when pvpython
@@ -139,22 +146,32 @@ else()
   message(STATUS "clang-format not found: the style.clang_format test is left out (apt-get install clang-format)")
 endif()
 
-# The layers: a wrong-way include does not compile (each probe is built on its own, on demand).
-foreach(probe LbmIncludesIo:lbdem_lbm:lbdem/io/Snapshot.hpp DemIncludesMpi:lbdem_dem:mpi.h
-              CouplingIncludesDecomposition:lbdem_coupling:lbdem/decomposition/BlockHalo.hpp)
-  string(REPLACE ":" ";" parts ${probe})
+# The layers: a wrong-way include does not compile, whatever the compiler's wording: each probe,
+# built against the lower layer alone, must fail naming the header, and the same file built with
+# the header's include root given (its control) must compile (tests/layers/probe.cmake; each is
+# built on its own, on demand).
+# name|the lower layer|the target that gives the header's root|the header
+foreach(probe "LbmIncludesIo|lbdem_lbm|lbdem_io|lbdem/io/Snapshot.hpp" "DemIncludesMpi|lbdem_dem|MPI::MPI_CXX|mpi.h"
+              "CouplingIncludesDecomposition|lbdem_coupling|lbdem_decomposition|lbdem/decomposition/BlockHalo.hpp")
+  string(REPLACE "|" ";" parts ${probe})
   list(GET parts 0 name)
   list(GET parts 1 lib)
-  list(GET parts 2 header)
+  list(GET parts 2 root)
+  list(GET parts 3 header)
   add_library(layer_probe_${name} OBJECT EXCLUDE_FROM_ALL layers/${name}.cpp)
   target_link_libraries(layer_probe_${name} PRIVATE ${lib})
+  add_library(layer_control_${name} OBJECT EXCLUDE_FROM_ALL layers/${name}.cpp)
+  target_link_libraries(layer_control_${name} PRIVATE ${lib} ${root})
   add_test(NAME layers.${name}
-           COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layer_probe_${name})
-  string(REPLACE "." "\\." header_re ${header})
-  set_tests_properties(layers.${name} PROPERTIES PASS_REGULAR_EXPRESSION "${header_re}: No such file or directory")
+           COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DPROBE=layer_probe_${name}
+                   -DCONTROL=layer_control_${name} -DHEADER=${header} -P ${CMAKE_CURRENT_SOURCE_DIR}/layers/probe.cmake)
 endforeach()
 
-# The installed package: find_package(lbdem) and lbdem::lbdem from another CMake project.
+# The installed package: find_package(lbdem) and lbdem::lbdem from a C++-only CMake project,
+# installed portable (LBDEM_NATIVE=OFF): this build tree when it is, else a portable build of the
+# source in build/tests/install/lbdem (without tests: the first time about as long as this build
+# without its tests, then only what changed).
 add_test(NAME install.find_package
-         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/install.sh ${PROJECT_BINARY_DIR}
-                 ${CMAKE_CURRENT_BINARY_DIR}/install ${LBDEM_MPIRUN})
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/install ${LBDEM_MPIRUN} ${CMAKE_CXX_COMPILER})
+set_tests_properties(install.find_package PROPERTIES TIMEOUT 3600)
