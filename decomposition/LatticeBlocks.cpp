@@ -1,7 +1,5 @@
 #include "lbdem/decomposition/LatticeBlocks.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -9,48 +7,66 @@
 namespace lbdem {
 namespace {
 
-// The store mode for Auto: streaming when the populations of every rank on this node (both fields,
-// ghosts included) exceed a quarter of the last-level cache. Measured on the 2-core VM (L3 reported
-// as 480 MiB, shared with other tenants): at one rank 600^2 (52 MB) runs 1.6x faster with ordinary
-// stores, 864^2 (108 MB) breaks even, 1000^2 and up run 1.1-1.2x faster streaming.
-StoreMode chooseStores(MPI_Comm comm, const BlockLayout& layout, int rank, StoreMode asked,
-                       std::string& why) {
-    if (asked != StoreMode::Auto) {
-        why = std::string("fluid.stores = \"") + name(asked) + "\"";
-        return asked;
-    }
-    double bytes = 0.0;
-    for (int id : layout.owned(rank)) {
-        const BlockFrame f = layout.frame(id);
-        bytes += 2.0 * d2q9::Q * sizeof(double) * (f.nx + 2.0) * (f.ny + 2.0);
-    }
-    MPI_Comm node = MPI_COMM_NULL;
-    MPI_Comm_split_type(comm, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &node);
-    double nodeBytes = bytes;
-    MPI_Allreduce(&bytes, &nodeBytes, 1, MPI_DOUBLE, MPI_SUM, node);
-    MPI_Comm_free(&node);
-    long cache = -1;
-#ifdef _SC_LEVEL3_CACHE_SIZE
-    cache = sysconf(_SC_LEVEL3_CACHE_SIZE);
-#endif
-    if (cache <= 0) cache = 32L << 20; // unknown: a typical server's
-    const double threshold = 0.25 * static_cast<double>(cache);
-    const StoreMode m = nodeBytes > threshold ? StoreMode::Streaming : StoreMode::Cached;
-    std::ostringstream s;
-    s << "auto: " << nodeBytes / 1048576.0 << " MiB of populations on this node "
-      << (m == StoreMode::Streaming ? ">" : "<=") << " " << threshold / 1048576.0
-      << " MiB, a quarter of the last-level cache";
-    why = s.str();
-    return m;
+// The store mode for Auto, chosen by measurement on this very lattice: which mode is faster depends on
+// the host, not only on the size. On the Intel Xeon VM streaming stores gained 14-36 % from 1000^2 up
+// (and lost 1.6x at 600^2); on the AMD EPYC VM they lost half the speed at 2000^2 (92 against 202
+// MLUPS at -np 1), where a rule by size (a quarter of the last-level cache) chose them. So every rank
+// sweeps its blocks in both modes, cache and stream alternating (kPairs pairs, each sample long enough
+// to time: at least kSample seconds), all ranks at once (they share the memory), and the slowest
+// rank's time of each sample counts; streaming is kept only if its median is kMargin faster than the
+// cache's, so that the default is never slower than "cache" by more than the trial's own noise. The
+// populations are the rest state for the trial; the run's initial state or checkpoint overwrites them.
+constexpr int kPairs = 5;
+constexpr double kSample = 2e-3, kMargin = 0.95;
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
 }
 
 } // namespace
+
+void LatticeBlocks::measureStores(MPI_Comm comm) {
+    for (auto& b : blocks_)
+        b->initialise([](int, int, double& rho, double& ux, double& uy) {
+            rho = 1.0;
+            ux = uy = 0.0;
+        });
+    auto sweeps = [&](StoreMode m, int n) {
+        for (auto& b : blocks_) b->setStores(m);
+        MPI_Barrier(comm);
+        const double t0 = wallSeconds();
+        for (int k = 0; k < n; ++k)
+            for (auto& b : blocks_) b->updateColumns(0, b->frame().nx);
+        double t = wallSeconds() - t0;
+        MPI_Allreduce(MPI_IN_PLACE, &t, 1, MPI_DOUBLE, MPI_MAX, comm);
+        return t;
+    };
+    sweeps(StoreMode::Cached, 1); // warm-up: pages touched, the clock up
+    const double one = sweeps(StoreMode::Cached, 1);
+    const int n = static_cast<int>(std::clamp(std::ceil(kSample / std::max(one, 1e-9)), 1.0, 1e5));
+    std::vector<double> cache, stream;
+    for (int p = 0; p < kPairs; ++p) {
+        cache.push_back(sweeps(StoreMode::Cached, n) / n);
+        stream.push_back(sweeps(StoreMode::Streaming, n) / n);
+    }
+    storesTrial_ = {median(cache), median(stream)};
+    stores_ = storesTrial_[1] < kMargin * storesTrial_[0] ? StoreMode::Streaming : StoreMode::Cached;
+    for (auto& b : blocks_) b->setStores(stores_);
+    std::ostringstream s;
+    s << "auto: measured on this lattice, a sweep " << 1e3 * storesTrial_[0] << " ms with cache, "
+      << 1e3 * storesTrial_[1] << " ms with stream (medians of " << kPairs << " alternating samples of " << n
+      << " sweep(s), the slowest rank's; stream kept only if "
+      << static_cast<int>(std::lround(100 * (1 - kMargin))) << " % faster)";
+    storesReason_ = s.str();
+}
 
 LatticeBlocks::LatticeBlocks(MPI_Comm comm, const BlockLayout& layout, const CollisionParams& collision,
                              const BoundarySpec& boundaries, bool allNine, int edgeWidth, StoreMode stores) {
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
-    stores_ = chooseStores(comm, layout, rank, stores, storesReason_);
+    stores_ = stores == StoreMode::Auto ? StoreMode::Cached : stores;
+    storesReason_ = std::string("fluid.stores = \"") + name(stores) + "\"";
     for (int id : layout.owned(rank)) {
         blocks_.push_back(std::make_unique<FluidLattice>(layout.frame(id), collision, boundaries, stores_));
         blocks_.back()->setEdgeWidth(edgeWidth);
@@ -58,6 +74,7 @@ LatticeBlocks::LatticeBlocks(MPI_Comm comm, const BlockLayout& layout, const Col
         fields_.push_back(&blocks_.back()->current());
     }
     halo_ = std::make_unique<BlockHalo>(comm, layout, fields_, allNine);
+    if (stores == StoreMode::Auto) measureStores(comm);
     for (std::size_t k = 0; k < blocks_.size(); ++k) {
         BlockHalo::Overlap o = halo_->overlap(k);
         if (o == BlockHalo::Overlap::Sides && blocks_[k]->frame().nx < 2 * edgeWidth)
@@ -80,11 +97,10 @@ void LatticeBlocks::initialise(const std::function<void(int, int, double&, doubl
 
 void LatticeBlocks::step(long step, StageTimers& timers) {
     const std::vector<PopulationField*>& f = current();
-    const double t0 = wallSeconds();
+    StageClock clock(timers, Stage::Boundaries);
     halo_->start(f);
     for (auto& b : blocks_) b->fillLocalGhosts(step);
-    const double t1 = wallSeconds();
-    timers.add(Stage::Boundaries, t1 - t0);
+    clock.to(Stage::Interior);
     for (std::size_t k = 0; k < blocks_.size(); ++k) {
         FluidLattice& b = *blocks_[k];
         if (overlap_[k] == BlockHalo::Overlap::Local) {
@@ -94,11 +110,9 @@ void LatticeBlocks::step(long step, StageTimers& timers) {
             b.updateInterior();
         }
     }
-    const double t2 = wallSeconds();
-    timers.add(Stage::Interior, t2 - t1);
+    clock.to(Stage::HaloWait);
     halo_->finish(f);
-    const double t3 = wallSeconds();
-    timers.add(Stage::HaloWait, t3 - t2);
+    clock.to(Stage::Edges);
     for (std::size_t k = 0; k < blocks_.size(); ++k) {
         FluidLattice& b = *blocks_[k];
         if (overlap_[k] == BlockHalo::Overlap::Sides) {
@@ -110,7 +124,6 @@ void LatticeBlocks::step(long step, StageTimers& timers) {
         }
     }
     swap();
-    timers.add(Stage::Edges, wallSeconds() - t3);
 }
 
 std::vector<BlockFrame> LatticeBlocks::frames() const {

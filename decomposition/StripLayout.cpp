@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <sstream>
 #include <stdexcept>
 
 namespace lbdem {
@@ -44,17 +43,6 @@ StripLayout::StripLayout(int nx, int ranks, const std::vector<double>& weights, 
         const int hi = nx - (ranks - r) * minWidth;
         starts_[static_cast<std::size_t>(r)] = std::clamp(b, lo, hi);
     }
-}
-
-int StripLayout::owner(int x) const {
-    const auto it = std::upper_bound(starts_.begin(), starts_.end(), x);
-    return static_cast<int>(it - starts_.begin()) - 1;
-}
-
-std::string StripLayout::describe() const {
-    std::ostringstream s;
-    for (int r = 0; r < ranks(); ++r) s << (r ? " " : "") << "[" << begin(r) << "," << end(r) << ")";
-    return s.str();
 }
 
 } // namespace lbdem

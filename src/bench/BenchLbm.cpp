@@ -63,8 +63,8 @@ options:
   --steps N            fixed number of timed steps per size (after a short warm-up)
   --collision mrt|bgk  collision model (default mrt, s_nu = 1)
   --stores auto|cache|stream
-                       how the update writes: ordinary or non-temporal stores, or chosen by the
-                       lattice's size (default auto, as lbdem's fluid.stores); the same bits
+                       how the update writes: ordinary or non-temporal stores, or chosen by timing
+                       both on the lattice (default auto, as lbdem's fluid.stores); the same bits
   --stream-mib M       size of each STREAM array in MiB, per rank (default 64; at least 64
                        keeps it out of cache)
   --stream-reps R      STREAM repetitions, best one kept (default 5, after one untimed pass)

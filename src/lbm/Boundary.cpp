@@ -184,13 +184,6 @@ BoundaryLinks::BoundaryLinks(const BoundarySpec& spec, const BlockFrame& fr, dou
     }
 }
 
-std::size_t BoundaryLinks::linkCount() const {
-    std::size_t n = wall_.size() + copyLocal_.size() + copyAfterHalo_.size();
-    for (const auto& v : velocity_) n += v.links.size();
-    for (const auto& p : pressure_) n += p.links.size() + p.afterHalo.size();
-    return n;
-}
-
 std::vector<int> BoundaryLinks::wholeCellReads() const {
     std::vector<int> cells;
     for (const auto& p : pressure_) {

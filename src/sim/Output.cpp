@@ -195,7 +195,11 @@ io::JsonObject Output::describe(const Engines& e, const RunFacts& facts) const {
         .addNumber("track_every_steps", static_cast<double>(config_.fluid.output.trackEvery));
     if (e.lattice) {
         d.addNumber("memory_per_rank_bytes", static_cast<double>(e.lattice->bytes()));
-        d.addString("stores", name(e.lattice->stores()));
+        d.addString("stores", name(e.lattice->stores()))
+            .addString("stores_reason", e.lattice->storesReason());
+        if (e.lattice->storesTrial()[0] > 0)
+            d.addNumber("stores_trial_cache_seconds", e.lattice->storesTrial()[0])
+                .addNumber("stores_trial_stream_seconds", e.lattice->storesTrial()[1]);
     } else if (config_.fluid.fluid) {
         d.addNumber("memory_per_rank_bytes", facts.estimatedBytesPerRank);
     }
@@ -256,6 +260,9 @@ void Output::runJson(const std::string& status, const Engines& e, const RunFacts
         cmd += (i ? ", " : "") + io::jsonQuote(options_.commandLine[i]);
     j.add("command_line", cmd + "]");
     j.add(describe(e, facts));
+    io::JsonObject loop; // the run loop's plug-ins in the order they act, each with its interval in steps
+    for (const auto& [name, every] : facts.plugins) loop.addNumber(name, static_cast<double>(every));
+    j.add("run_loop", loop.str(2));
     if (stats) {
         j.addNumber("steps_done", static_cast<double>(stats->steps));
         j.addNumber("last_step", static_cast<double>(e.counters->step));

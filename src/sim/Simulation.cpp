@@ -13,6 +13,7 @@
 #include "lbdem/core/Signals.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
 #include "lbdem/decomposition/Reduction.hpp"
+#include "lbdem/sim/Plugins.hpp"
 
 namespace lbdem {
 
@@ -205,8 +206,10 @@ std::string Simulation::summary() const {
 }
 
 io::JsonObject Simulation::describe() {
-    return output_.describe(engines(), {haloBytes_, config_.coupled ? couplingStats() : nullptr,
-                                        lattice_ ? 0.0 : estimatedBytesPerRank()});
+    return output_.describe(engines(), {haloBytes_,
+                                        config_.coupled ? couplingStats() : nullptr,
+                                        lattice_ ? 0.0 : estimatedBytesPerRank(),
+                                        {}});
 }
 
 void Simulation::initialise(const InitialState& state) {
@@ -379,9 +382,7 @@ void Simulation::writeSeriesRow() {
     if (particles_) {
         checkParticles();
         const ParticleDiagnostics d = particleDiagnostics();
-        lastKinetic_ = d.kinetic;
-        lastEroded_ = d.erodedMassFraction;
-        lastIntactBonds_ = d.intactBonds;
+        lastDiagnostics_ = d;
         put(series::kParticles,
             {d.kinetic, static_cast<double>(d.intactBonds), static_cast<double>(d.brokenBonds),
              static_cast<double>(d.eroded), d.erodedMassFraction, d.maxOverlap,
@@ -416,8 +417,11 @@ fs::path Simulation::writeSnapshot(const std::string& tag) {
     return output_.snapshot(engines(), {&rho_, &ux_, &uy_, &p_}, tag);
 }
 
-void Simulation::writeRunJson(const std::string& status, const RunStats* stats) {
-    output_.runJson(status, engines(), {haloBytes_, config_.coupled ? couplingStats() : nullptr}, stats);
+void Simulation::writeRunJson(const std::string& status, const RunStats* stats, const Plugins* plugins) {
+    Output::RunFacts facts{haloBytes_, config_.coupled ? couplingStats() : nullptr, 0.0, {}};
+    if (plugins)
+        for (const auto& p : *plugins) facts.plugins.push_back({p->name(), p->every()});
+    output_.runJson(status, engines(), facts, stats);
 }
 
 fs::path Simulation::writeCheckpoint() {
@@ -433,135 +437,42 @@ void Simulation::restore(const fs::path& file) {
     output_.restarted(engines(), file);
 }
 
+// The loop over the step and the plug-ins (Plugins.hpp): each step is observed (advance(true)) when
+// the run ends after it or a plug-in will read its end; after it, every plug-in due acts in turn, until
+// one stops the run.
 RunStats Simulation::run() {
-    writeRunJson("running", nullptr);
-    const long total = setup_.steps;
-    const long seriesEvery = setup_.output.seriesEvery;
-    const long trackEvery = setup_.output.trackEvery;
-    const long snapEvery = setup_.output.snapshotEvery;
+    const Plugins plugins = runPlugins(*this);
+    writeRunJson("running", nullptr, &plugins);
     RunStats stats;
     stats.massInitial = counters_.massInitial;
-    if (!restarted_) {
-        if (config_.watchdog.everySteps > 0) checkWatchdog(); // the initial state too
-        writeSnapshot();
-        writeSeriesRow();
-        if (trackEvery > 0) writeTrackRow();
-    }
-    // checkpoints need an output folder; the stop signals (lbdem/core/Signals.hpp) and the wall
-    // clock are polled together every kPoll steps, and before the first (a signal that came during
-    // the set-up), in one small reduction, so every rank stops at the same step. The poll comes one
-    // step before the step that acts on it (a multiple of kPoll), so that only a step that must
-    // stop or write a checkpoint is observed (advance(true)); the last step polls and acts at once
-    const bool checkpoints = output_.enabled();
-    constexpr long kPoll = 10;
-    if (!checkpoints && config_.balance.everySteps > 0 && ranks_ > 1)
-        log::warn("balance.every_steps is set, but the run has no output folder (output.enabled = false): a "
-                  "rebalance continues from a checkpoint, so the run keeps its first partition");
+    RunContext c{*this, stats, setup_.steps};
+    c.start = c.lastCheckpoint = wallSeconds();
     const long firstStep = counters_.step;
-    const double start = wallSeconds();
-    double lastReport = start, lastCheckpoint = start;
-    auto poll = [&](double now, bool last, bool& timeForCheckpoint) {
-        int flags[2] = {signals::stopRequested(),
-                        checkpoints && rank_ == 0 && config_.checkpoint.everyMinutes > 0 &&
-                            now - lastCheckpoint >= 60.0 * config_.checkpoint.everyMinutes};
-        mpi_.max(flags, 2);
-        timeForCheckpoint = flags[1] != 0 && !last;
-        if (last && flags[0] != 0)
-            log::result(log::cat("lbdem: ", signals::name(flags[0]),
-                                 " received at the last step: the run is complete"));
-        return last ? 0 : flags[0];
-    };
-    auto stopBySignal = [&](int signal) {
-        stats.stoppedBySignal = signal;
-        if (checkpoints) stats.lastCheckpoint = writeCheckpoint();
-        log::result(log::cat("lbdem: ", signals::name(signal), " received: stopped at step ", counters_.step,
-                             " (t = ", time(), " s)",
-                             checkpoints
-                                 ? log::cat(" after writing ", stats.lastCheckpoint.string(),
-                                            "; continue with --restart ", stats.lastCheckpoint.string())
-                                 : std::string(" (no output folder: no checkpoint)")));
+    auto observed = [&](long s) {
+        bool read = s >= c.total;
+        for (const auto& p : plugins) read = read || p->reads(s);
+        return read;
     };
     try {
-        bool unusedDue = false;
-        if (const int signal = counters_.step < total ? poll(start, false, unusedDue) : 0; signal != 0)
-            stopBySignal(signal);
-        int polledSignal = 0;          // polled at the step before a multiple of kPoll
-        bool polledCheckpoint = false; // and the wall clock's checkpoint
-        // a step whose end nothing reads may begin the next one (advance(false))
-        auto observedAt = [&](long s) {
-            auto every = [&](long e) { return e > 0 && s % e == 0; };
-            return s >= total || every(seriesEvery) || every(snapEvery) ||
-                   (every(kPoll) && (polledSignal != 0 || polledCheckpoint)) ||
-                   every(config_.watchdog.everySteps) ||
-                   (checkpoints && every(config_.checkpoint.everySteps)) ||
-                   (checkpoints && ranks_ > 1 && every(config_.balance.everySteps));
-        };
-        while (counters_.step < total && !stats.stoppedBySignal) {
-            advance(observedAt(counters_.step + 1));
-            if (particles_ && dem_.checkBondsEvery > 0 && counters_.step % dem_.checkBondsEvery == 0)
-                checkBonds();
-            if (config_.watchdog.everySteps > 0 && counters_.step % config_.watchdog.everySteps == 0)
-                checkWatchdog();
-            bool last = counters_.step == total;
-            if (!last && particles_ && dem_.stopKineticEnergy >= 0 && counters_.step % seriesEvery == 0 &&
-                time() >= dem_.stopAfter && particleDiagnostics().kinetic < dem_.stopKineticEnergy) {
-                last = true;
-                stats.stoppedEarly = true;
-            }
-            if (counters_.step % seriesEvery == 0 || last) writeSeriesRow();
-            if (trackEvery > 0 && (counters_.step % trackEvery == 0 || last)) writeTrackRow();
-            if ((snapEvery > 0 && counters_.step % snapEvery == 0) || last) writeSnapshot();
-            const double now = wallSeconds();
-            bool due =
-                checkpoints &&
-                ((config_.checkpoint.everySteps > 0 && counters_.step % config_.checkpoint.everySteps == 0) ||
-                 (last && config_.checkpoint.atEnd));
-            int signal = 0;
-            if (last) {
-                bool unused = false;
-                signal = poll(now, true, unused);
-            } else if (counters_.step % kPoll == 0) {
-                signal = polledSignal;
-                due = due || (checkpoints && polledCheckpoint);
-                polledSignal = 0;
-                polledCheckpoint = false;
-            } else if ((counters_.step + 1) % kPoll == 0) {
-                polledSignal = poll(now, false, polledCheckpoint);
-            }
-            if (signal != 0) {
-                stopBySignal(signal);
-                break;
-            }
-            if (due) {
-                stats.lastCheckpoint = writeCheckpoint();
-                lastCheckpoint = wallSeconds();
-            }
-            if (checkpoints && !last && config_.balance.everySteps > 0 && ranks_ > 1 &&
-                counters_.step % config_.balance.everySteps == 0 && checkBalance(stats)) {
-                stats.lastCheckpoint = writeCheckpoint();
-                stats.rebalance = true;
-                break;
-            }
-            if (now - lastReport > 5.0 && rank_ == 0) {
-                lastReport = now;
-                const double rate = static_cast<double>(counters_.step - firstStep) / (now - start);
-                // the particle figures are those of the last series row (collective there)
-                log::info(log::cat("step ", counters_.step, "/", total, "  t = ", time(), " s  wall ",
-                                   std::setprecision(3), now - start, " s  ", rate, " steps/s  ETA ",
-                                   static_cast<double>(total - counters_.step) / rate, " s",
-                                   particles_
-                                       ? log::cat("  eroded ", lastEroded_, "  intact bonds ",
-                                                  lastIntactBonds_, "  kinetic energy ", lastKinetic_, " J/m")
-                                       : std::string()));
-            }
-            if (last) break;
+        for (const auto& p : plugins)
+            if (!c.stop) p->start(c, !restarted_);
+        while (counters_.step < c.total && !c.stop && !c.last) {
+            advance(observed(counters_.step + 1));
+            c.last = counters_.step == c.total;
+            for (const auto& p : plugins)
+                if (!c.stop && p->due(c, counters_.step)) p->after(c);
         }
     } catch (const UnstableRun&) {
         writeUnstableSnapshot();
         output_.closeSeries();
-        writeRunJson("unstable", nullptr);
+        writeRunJson("unstable", nullptr, &plugins);
         throw;
     }
+    finish(stats, c.start, firstStep, plugins);
+    return stats;
+}
+
+void Simulation::finish(RunStats& stats, double start, long firstStep, const Plugins& plugins) {
     stats.wallSeconds = wallSeconds() - start;
     stats.steps = counters_.step - firstStep;
     stats.mlups = setup_.fluid && stats.wallSeconds > 0
@@ -581,8 +492,7 @@ RunStats Simulation::run() {
     writeRunJson(stats.stoppedBySignal ? "interrupted"
                  : stats.rebalance     ? "rebalancing"
                                        : "completed",
-                 &stats);
-    return stats;
+                 &stats, &plugins);
 }
 
 } // namespace lbdem

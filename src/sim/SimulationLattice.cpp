@@ -136,53 +136,44 @@ void Simulation::advanceCoupled(bool ahead) {
         const BlockFrame& fr = lattice[k].frame();
         return lattice.overlap(k) == BlockHalo::Overlap::Sides && !fr.haloBelow && !fr.haloAbove;
     };
+    StageClock clock(timers_, Stage::SolidMap);
     // link fills and kernel interleaved by blocks of kColumns columns [x0, x1) of block k; ahead,
     // the fills alone
     constexpr int kColumns = 2;
-    double fills = 0.0, kernel = 0.0;
     auto fillAndUpdate = [&](std::size_t k, int x0, int x1) {
         coupling::SolidCoupling& c = *blockCouplings_[k];
         FluidLattice& b = lattice[k];
-        double ta = wallSeconds();
+        clock.to(Stage::Links);
         if (ahead) {
             c.fillColumns(*f[k], x0, x1);
-            fills += wallSeconds() - ta;
             return;
         }
         for (int a = x0; a < x1; a += kColumns) {
             const int e = std::min(a + kColumns, x1);
+            clock.to(Stage::Links);
             c.fillColumns(*f[k], a, e);
-            const double tb = wallSeconds();
-            fills += tb - ta;
+            clock.to(Stage::Interior);
             b.updateColumns(a, e);
-            ta = wallSeconds();
-            kernel += ta - tb;
         }
     };
 
-    const double t0 = wallSeconds();
     if (!aheadPending_)
         for (std::size_t k = 0; k < n; ++k)
             blockCouplings_[k]->remap(store, *f[k], counters_.neighbourBuilds);
-    const double t1 = wallSeconds();
-    timers_.add(Stage::SolidMap, t1 - t0);
+    clock.to(Stage::Boundaries);
     lattice.halo().start(f);
     for (std::size_t k = 0; k < n; ++k) lattice[k].fillLocalGhosts(counters_.step);
-    const double t2 = wallSeconds();
-    timers_.add(Stage::Boundaries, t2 - t1);
     for (std::size_t k = 0; k < n; ++k)
         if (early(k)) {
-            const double ta = wallSeconds();
+            clock.to(Stage::Links);
             blockCouplings_[k]->applyEarlyRefills(*f[k]);
-            fills += wallSeconds() - ta;
             const int w = lattice[k].edgeWidth();
             fillAndUpdate(k, w, lattice[k].frame().nx - w);
         }
-    const double t3 = wallSeconds();
+    clock.to(Stage::HaloWait);
     lattice.halo().finish(f);
     for (std::size_t k = 0; k < n; ++k) lattice[k].fillAfterHalo();
-    const double t4 = wallSeconds();
-    timers_.add(Stage::HaloWait, t4 - t3);
+    clock.to(Stage::Links);
     refillEdge_.resize(n);
     refillGhost_.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
@@ -195,61 +186,53 @@ void Simulation::advanceCoupled(bool ahead) {
     blockRefill_->exchange(f, refillEdge_, refillGhost_);
     for (std::size_t k = 0; k < n; ++k)
         if (early(k)) blockCouplings_[k]->applyLateLinks(*f[k]);
-    const double t5 = wallSeconds();
-    fills += t5 - t4;
     for (std::size_t k = 0; k < n; ++k)
         if (!early(k))
             fillAndUpdate(k, 0, lattice[k].frame().nx);
         else if (!ahead) {
-            const double ta = wallSeconds();
+            clock.to(Stage::Interior);
             lattice[k].updateEdges();
-            kernel += wallSeconds() - ta;
         }
     if (!ahead) lattice.swap();
-    const double t6 = wallSeconds();
+    clock.to(Stage::ForceReduce);
     blockLoads_.clear();
     for (const auto& c : blockCouplings_)
         blockLoads_.push_back(
             {&c->forces(), &c->split(), &c->splitFirst(), &c->splitCount(), &c->linkLoads(), c->frame().y0});
     const UnitConverter u = setup_.units();
     exchange_->reduceHydro(*particles_, blockLoads_, u.forceToSI(1.0), u.forceToSI(1.0) * setup_.dx);
-    timers_.add(Stage::ForceReduce, wallSeconds() - t6);
+    clock.pause(); // the sub-steps time their own stages
     const double t = time();
     for (long k = 0; k < config_.time.substeps; ++k) advanceParticles(t + static_cast<double>(k) * dem_.dt);
     // ghosts carry half-step velocities after a DEM step; the lattice needs the full-step ones
+    clock.to(Stage::DemComm);
     exchange_->forward(*particles_);
     aheadPending_ = ahead;
     if (ahead) {
         // the next step's map, then the kernel with the next step's fills one column behind it
-        const double ta = wallSeconds();
+        clock.to(Stage::SolidMap);
         for (std::size_t k = 0; k < n; ++k) {
             blockCouplings_[k]->remapAhead(store, counters_.neighbourBuilds);
             blockCouplings_[k]->planAhead();
         }
-        const double tb = wallSeconds();
-        timers_.add(Stage::SolidMap, tb - ta);
-        double sweepFills = 0.0;
         for (std::size_t k = 0; k < n; ++k) {
             coupling::SolidCoupling& c = *blockCouplings_[k];
             FluidLattice& b = lattice[k];
             PopulationField& next = b.next();
             const int nx = b.frame().nx;
+            clock.to(Stage::Interior);
             for (int x = 0; x < nx; ++x) {
                 b.updateColumns(x, x + 1);
-                if (x == 0) continue;
-                const double tf = wallSeconds();
-                if (c.fillAhead(next, x - 1)) sweepFills += wallSeconds() - tf;
+                if (x == 0 || !c.aheadAt(x - 1)) continue;
+                clock.to(Stage::Links);
+                c.fillAhead(next, x - 1);
+                clock.to(Stage::Interior);
             }
         }
         lattice.swap();
         const std::vector<PopulationField*>& written = lattice.current();
         for (std::size_t k = 0; k < n; ++k) blockCouplings_[k]->bookCovered(*written[k]);
-        const double tc = wallSeconds();
-        fills += sweepFills;
-        kernel += tc - tb - sweepFills;
     }
-    timers_.add(Stage::Links, fills);
-    timers_.add(Stage::Interior, kernel);
     ++counters_.step;
 }
 

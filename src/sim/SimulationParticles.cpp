@@ -34,10 +34,9 @@ std::uint64_t keyHash(std::int64_t lo, std::int64_t hi) {
 void Simulation::advanceParticles(double time) {
     dem::ParticleSystem& p = *particles_;
     const double dt = dem_.dt;
-    const double tk = wallSeconds();
+    StageClock clock(timers_, Stage::DemIntegrate);
     p.kickDrift(dt);
-    double t0 = wallSeconds();
-    timers_.add(Stage::DemIntegrate, t0 - tk);
+    clock.to(Stage::DemComm);
     const double moved = ranks_ > 1 ? globalMax(comm_, p.maxDisplacementSq()) : p.maxDisplacementSq();
     // a particle gone non-finite or further than the ghost range in one go: stop here, on every rank
     if (!(moved <= dem_.ghostRange * dem_.ghostRange)) checkParticles();
@@ -45,17 +44,13 @@ void Simulation::advanceParticles(double time) {
         neighbourBuild();
     else
         exchange_->forward(p);
-    double t1 = wallSeconds();
-    timers_.add(Stage::DemComm, t1 - t0);
+    clock.to(Stage::DemPairs);
     p.computePairForces(time + dt);
-    double t2 = wallSeconds();
-    timers_.add(Stage::DemPairs, t2 - t1);
+    clock.to(Stage::DemComm);
     exchange_->reverse(p);
-    double t3 = wallSeconds();
-    timers_.add(Stage::DemComm, t3 - t2);
+    clock.to(Stage::DemIntegrate);
     p.sumForces();
     p.kick(dt);
-    timers_.add(Stage::DemIntegrate, wallSeconds() - t3);
 }
 
 void Simulation::neighbourBuild() {

@@ -17,7 +17,6 @@ TEST(StripLayout, UniformStripsCoverAndBalance) {
             covered = l.end(r);
         }
         EXPECT_EQ(covered, 101);
-        for (int x = 0; x < 101; ++x) EXPECT_TRUE(x >= l.begin(l.owner(x)) && x < l.end(l.owner(x)));
     }
 }
 

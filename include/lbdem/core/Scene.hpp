@@ -46,7 +46,6 @@ struct Range {
     static Range closed(double a, double b) { return {a, b, false, false}; }
     static Range open(double a, double b) { return {a, b, true, true}; }
     static Range atLeast(double a) { return {a, std::numeric_limits<double>::infinity(), false, true}; }
-    static Range greaterThan(double a) { return {a, std::numeric_limits<double>::infinity(), true, true}; }
     bool contains(double v) const;
     std::string text() const;
 };

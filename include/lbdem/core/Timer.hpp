@@ -66,4 +66,28 @@ private:
     double start_;
 };
 
+/// The scoped timer of a step whose stages follow one another or interleave (the link fills and the
+/// kernel, column by column): to(s) charges the time since the last switch to the stage then running
+/// and starts s, one clock read a switch; pause() charges it and runs none (a part that times its own
+/// stages comes next); the destructor charges the last stage.
+class StageClock {
+public:
+    StageClock(StageTimers& timers, Stage s) : timers_(timers), stage_(s), since_(wallSeconds()) {}
+    ~StageClock() { to(Stage::Count); }
+    StageClock(const StageClock&) = delete;
+    StageClock& operator=(const StageClock&) = delete;
+    void to(Stage s) {
+        const double now = wallSeconds();
+        if (stage_ != Stage::Count) timers_.add(stage_, now - since_);
+        since_ = now;
+        stage_ = s;
+    }
+    void pause() { to(Stage::Count); }
+
+private:
+    StageTimers& timers_;
+    Stage stage_;
+    double since_;
+};
+
 } // namespace lbdem

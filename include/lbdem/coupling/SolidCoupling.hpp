@@ -108,6 +108,8 @@ public:
     /// `watched` cells: the inward nodes of pressure boundaries). A frame cutting columns (a
     /// METIS block: ghost rows, split partials) chooses none.
     void planAhead();
+    /// Did planAhead choose column lx?
+    bool aheadAt(int lx) const { return ahead_[static_cast<std::size_t>(lx)] != 0; }
     /// The link fill of column lx if planAhead chose it; the fills of the next step then skip it.
     /// True if it filled.
     bool fillAhead(PopulationField& f, int lx) {

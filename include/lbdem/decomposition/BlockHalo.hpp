@@ -43,7 +43,6 @@ public:
                                             : Overlap::Remote;
     }
     std::size_t bytesPerExchange() const; // sent by this rank
-    int neighbourRanks() const { return static_cast<int>(peers_.size()); }
 
 private:
     struct Ref { // one population of one owned block: fields[block]->dir(0)[offset]

@@ -9,6 +9,7 @@
 
 #include <mpi.h>
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <string>
@@ -25,9 +26,9 @@ class LatticeBlocks {
 public:
     /// `allNine`: the halo carries every population of a ghost cell (coupled scenes). `edgeWidth`:
     /// the columns on each side of a strip that wait for the halo (FluidLattice::setEdgeWidth).
-    /// `stores`: how the update writes (StoreMode); Auto streams when the populations of all the
-    /// ranks on this node exceed a quarter of the last-level cache (the crossover measured on the
-    /// 2-core VM of docs/performance.md), so that the choice is the same on every rank of a node.
+    /// `stores`: how the update writes (StoreMode); Auto times both modes on these very blocks, all
+    /// ranks at once, and keeps streaming only where it is clearly faster (measureStores), the same
+    /// choice on every rank. Collective.
     LatticeBlocks(MPI_Comm comm, const BlockLayout& layout, const CollisionParams& collision,
                   const BoundarySpec& boundaries, bool allNine = false, int edgeWidth = 1,
                   StoreMode stores = StoreMode::Auto);
@@ -61,7 +62,6 @@ public:
     struct RowRun { // one row of one block, in global row-major order
         int block, row;
     };
-    const std::vector<RowRun>& rowRuns() const { return rowRuns_; }
     /// The frames of this rank's blocks (owned order).
     std::vector<BlockFrame> frames() const;
     /// Density and velocity (lattice units) of this rank's cells in the global row-major order;
@@ -88,6 +88,9 @@ public:
     /// The store mode of the update (Cached or Streaming) and why, for the log and run.json.
     StoreMode stores() const { return stores_; }
     const std::string& storesReason() const { return storesReason_; }
+    /// Auto's trial: seconds a sweep of this rank's blocks took with cache and with stream stores
+    /// (medians, the slowest rank's; zero when the mode was given).
+    const std::array<double, 2>& storesTrial() const { return storesTrial_; }
 
 private:
     std::vector<std::unique_ptr<FluidLattice>> blocks_;
@@ -97,8 +100,12 @@ private:
     std::vector<BlockHalo::Overlap> overlap_;
     std::vector<RowRun> rowRuns_;
     std::vector<double> r_, x_, y_; // scratch: one block's fields
+    /// Auto: both modes timed on the rest state (overwritten by the run's initial state after).
+    void measureStores(MPI_Comm comm);
+
     StoreMode stores_ = StoreMode::Cached;
     std::string storesReason_;
+    std::array<double, 2> storesTrial_{};
 };
 
 } // namespace lbdem

@@ -22,10 +22,6 @@ public:
     int begin(int rank) const { return starts_[static_cast<std::size_t>(rank)]; }
     int end(int rank) const { return starts_[static_cast<std::size_t>(rank) + 1]; }
     int width(int rank) const { return end(rank) - begin(rank); }
-    /// The rank whose strip holds global column x (x in [0, nx)).
-    int owner(int x) const;
-    const std::vector<int>& starts() const { return starts_; }
-    std::string describe() const;
 
 private:
     std::vector<int> starts_; // ranks + 1 entries, starts_[0] = 0, starts_[ranks] = nx

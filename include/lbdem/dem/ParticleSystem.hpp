@@ -64,7 +64,6 @@ public:
     const LawParams& laws() const { return laws_; }
     const WallSpec& walls() const { return walls_; }
     int rank() const { return rank_; }
-    void setDt(double dt) { laws_.dt = dt; }
 
     // --- neighbour build (after migration and ghost borders) ---
     /// Largest radius anywhere (all ranks): fixes the cell size together with the skin.

@@ -58,8 +58,6 @@ public:
     /// Fills the ghost values that depend on halo data (periodic-y corners of the ghost columns,
     /// pressure links whose inward node is a ghost cell).
     void fillAfterHalo(PopulationField& f) const;
-
-    std::size_t linkCount() const;
     /// The cells whose every population a rule reads (the inward nodes of the pressure links;
     /// the other rules read one population, the one leaving the domain).
     std::vector<int> wholeCellReads() const;

@@ -24,6 +24,11 @@ public:
     const BlockFrame& frame() const { return frame_; }
     const CollisionParams& collision() const { return params_; }
     StoreMode stores() const { return stores_; } // Cached or Streaming
+    /// Another store mode for the update (the same bits in either).
+    void setStores(StoreMode stores) {
+        stores_ = stores == StoreMode::Streaming ? stores : StoreMode::Cached;
+        kernel_ = selectStreamCollide(params_, stores_);
+    }
     PopulationField& current() { return *src_; }
     /// The field the update writes (current() after the swap).
     PopulationField& next() { return *dst_; }
@@ -73,7 +78,6 @@ public:
     /// Is every interior population finite? (cheap watchdog)
     bool allFinite() const;
 
-    std::size_t boundaryLinkCount() const { return links_.linkCount(); }
     std::vector<int> boundaryWholeCellReads() const { return links_.wholeCellReads(); }
     std::size_t bytes() const { return a_.bytes() + b_.bytes(); }
 

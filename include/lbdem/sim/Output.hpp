@@ -64,6 +64,7 @@ public:
         std::vector<double> haloBytes;                     // sent per step, by rank
         const coupling::CouplingStats* coupling = nullptr; // rank 0's solid-map counters
         double estimatedBytesPerRank = 0.0;                // --check: no lattice to measure
+        std::vector<std::pair<std::string, long>> plugins; // the run loop's plug-ins and their intervals
     };
     /// The run as set up (run.json and --check --json): the resolved scene, the ranks and the
     /// decomposition, the halo bytes and the derived quantities.

@@ -27,6 +27,7 @@
 #include "lbdem/sim/DemSetup.hpp"
 #include "lbdem/sim/FluidSetup.hpp"
 #include "lbdem/sim/Output.hpp"
+#include "lbdem/sim/Plugins.hpp"
 #include "lbdem/sim/RunState.hpp"
 #include "lbdem/sim/Watchdog.hpp"
 
@@ -94,8 +95,27 @@ public:
     /// This rank's solid-map counters (links now, discs moved so far, ...); null without coupling.
     const coupling::CouplingStats* couplingStats() const;
     long substeps() const { return config_.time.substeps; }
-    /// Runs to the scene's end with diagnostics and output; returns the statistics.
+    /// Runs to the scene's end with diagnostics and output: the loop over the step and the run's
+    /// plug-ins (Plugins.hpp); returns the statistics.
     RunStats run();
+
+    // What the run loop's plug-ins call (Plugins.hpp); collective unless said otherwise.
+    const Config& config() const { return config_; }
+    const Comm& comm() const { return mpi_; }
+    /// Does the run write files (an output folder: snapshots, series, checkpoints)?
+    bool hasOutputFolder() const { return output_.enabled(); }
+    /// A snapshot of the state (settled: not after advance(false)); returns the file.
+    std::filesystem::path writeSnapshot(const std::string& tag = "");
+    /// A series.csv row (its checks too: the fluid's health, the mass drift, the particles).
+    void writeSeriesRow();
+    /// A track.csv row (output.track_interval): the tracked grains' values, nothing global.
+    void writeTrackRow();
+    /// The watchdog's reduction (every watchdog.every_steps steps): throws UnstableRun on a trip.
+    void checkWatchdog();
+    /// Every balance.every_steps steps (Balance): true with the weights of a better partition in `stats`.
+    bool checkBalance(RunStats& stats);
+    /// The particle diagnostics of the last series row (no reduction).
+    const ParticleDiagnostics& lastDiagnostics() const { return lastDiagnostics_; }
 
     /// Global field in SI units, row-major [ny][nx], on rank 0 (empty elsewhere):
     /// "rho" (kg/m^3), "ux", "uy" (m/s), "pressure" (Pa, gauge).
@@ -109,11 +129,10 @@ private:
     /// Refuses a scene whose ranks on a node need more than 90 % of its available memory (collective).
     void checkMemory() const;
     void localFields();
-    std::filesystem::path writeSnapshot(const std::string& tag = "");
-    void writeSeriesRow();
-    /// A track.csv row (output.track_interval): the tracked grains' values, nothing global.
-    void writeTrackRow();
-    void writeRunJson(const std::string& status, const RunStats* stats);
+    /// run.json with its status, the statistics (at the end) and the run loop's plug-ins.
+    void writeRunJson(const std::string& status, const RunStats* stats, const Plugins* plugins = nullptr);
+    /// The run's end: its statistics, the bond check, the bed, the final mass, run.json.
+    void finish(RunStats& stats, double start, long firstStep, const Plugins& plugins);
     /// The view of this rank's engines and the counters the parts read and write.
     Engines engines();
     void checkHealth(double maxLatticeSpeed);
@@ -136,13 +155,8 @@ private:
     void neighbourBuild();
     void initialiseParticles();
     void checkParticles();
-    /// Every balance.every_steps steps (collective, Balance): true with the weights of a better
-    /// partition in `stats`.
-    bool checkBalance(RunStats& stats);
     /// This rank's work since the last check, by the partitioner's unit.
     Balance::Work balanceWork();
-    /// The watchdog's reduction (every watchdog.every_steps steps): throws UnstableRun on a trip.
-    void checkWatchdog();
     /// The first owned particle that is non-finite or outside the domain (-1: none). Local.
     int findBadParticle() const;
     /// After UnstableRun: snapshot_STEP_unstable.h5 beside the good ones (best effort).
@@ -174,8 +188,7 @@ private:
     std::vector<const BlockRefill::Cells*> refillEdge_, refillGhost_;
     mutable std::unique_ptr<coupling::CouplingStats> blockStats_; // the blocks' counters, summed
     RunCounters counters_; // step, initial mass, totals: what a checkpoint carries besides the engines
-    double lastKinetic_ = 0, lastEroded_ = 0;
-    long lastIntactBonds_ = 0;
+    ParticleDiagnostics lastDiagnostics_; // of the last series row (the progress line)
     bool restarted_ = false;
     bool aheadAllowed_ = false; // coupling.fill_ahead on strips with ordinary stores
     bool aheadPending_ = false; // the last step made this step's map and some of its link fills
