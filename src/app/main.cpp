@@ -2,10 +2,8 @@
 // 4 output failure (disk, HDF5), 5 stopped by a signal after a checkpoint, 1 anything else.
 #include <mpi.h>
 
-#include <sys/resource.h>
 #include <time.h>
 
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -564,14 +562,6 @@ int main(int argc, char** argv) {
     // to poll (Open MPI's MPI_Init leaves these handlers in place)
     lbdem::signals::installStopHandlers();
     const lbdem::MpiSession mpi(argc, argv);
-    // fault injection for tests (tests/mpi/watchdog.py): LBDEM_FAULT_FILE_SIZE=BYTES limits every
-    // file this process writes, as a full disk would (writes then fail with EFBIG)
-    if (const char* limit = std::getenv("LBDEM_FAULT_FILE_SIZE")) {
-        const rlim_t bytes = static_cast<rlim_t>(std::strtoull(limit, nullptr, 10));
-        const rlimit r{bytes, bytes};
-        std::signal(SIGXFSZ, SIG_IGN);
-        setrlimit(RLIMIT_FSIZE, &r);
-    }
     lbdem::log::setRank(mpi.rank());
     std::filesystem::path outDir;
     const Outcome outcome = runMain(argc, argv, mpi.rank(), outDir);

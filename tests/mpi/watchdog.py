@@ -117,15 +117,17 @@ def main():
         check(info.get("status") == "unstable" and os.path.exists(os.path.join(out, "series.csv")),
               f"{name}: run.json 'unstable', series.csv closed", fails)
 
-    # a full disk: every file lbdem writes is limited to 200 kB (LBDEM_FAULT_FILE_SIZE), so the
-    # first snapshot (4 fields of 100 x 100 doubles, 320 kB) cannot be written
+    # a full disk: every file lbdem writes is limited to about 200 kB, so the first snapshot (4 fields
+    # of 100 x 100 doubles, 320 kB) cannot be written. The limit is set for the lbdem processes only,
+    # by a wrapper each rank runs under mpirun: POSIX sh counts `ulimit -f` in 512-byte blocks (dash,
+    # Debian's /bin/sh, and bash in POSIX mode; plain bash counts 1024), and SIGXFSZ, ignored by the
+    # trap, stays ignored across the exec, so a write past the limit fails with EFBIG as on a full disk
     out = os.path.join(a.work, "full_disk")
-
-    env = dict(os.environ, LBDEM_FAULT_FILE_SIZE="200000")  # set by lbdem itself after MPI_Init
-    p = subprocess.run([a.mpirun, "-np", "2", a.lbdem, cavity, "--out", out, "--quiet",
+    limit = ["/bin/sh", "-c", 'trap "" XFSZ; ulimit -f %d; exec "$0" "$@"' % (200000 // 512)]
+    p = subprocess.run([a.mpirun, "-np", "2"] + limit + [a.lbdem, cavity, "--out", out, "--quiet",
                         "--set", "boundary.top.0.velocity=[0.1, 0.0]",
                         "--set", "output.fields=[\"rho\", \"ux\", \"uy\", \"pressure\"]"],
-                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, timeout=300)
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=300)
     msg = p.stdout + p.stderr
     check(p.returncode == 4, f"full disk: exit code 4 (got {p.returncode})", fails)
     check("output failed" in msg and "disk full" in msg and "Segmentation" not in msg and "signal" not in msg,
