@@ -55,8 +55,10 @@ public:
                 v = &it->second;
             } else if (v->is_array() && !part.empty() &&
                        std::all_of(part.begin(), part.end(), [](char c) { return std::isdigit(c); })) {
-                const std::size_t i = std::stoul(part);
-                if (i >= v->as_array().size()) return nullptr;
+                std::size_t i = 0;
+                const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), i);
+                if (ec != std::errc() || i >= v->as_array().size()) return nullptr; // past the end
+                (void)end;
                 v = &v->as_array()[i];
             } else {
                 return nullptr;
@@ -397,9 +399,13 @@ std::vector<long> SceneTable::integerList(std::string_view key, const Given<std:
         missing(key, s, "an array of integers");
     }
     std::string json = "[";
+    std::set<long> seen;
     for (std::size_t i = 0; i < x.size(); ++i) {
         if (!r.contains(static_cast<double>(x[i])))
             fail(key, "element out of range, allowed " + r.text(), r.text());
+        // a list of ids names each once (a grain tracked twice would give two sets of columns)
+        if (!seen.insert(x[i]).second)
+            fail(key, std::to_string(x[i]) + " is listed twice", "each integer in " + r.text() + " once");
         json += (i ? ", " : "") + std::to_string(x[i]);
     }
     data_->used[k] = json + "]";
@@ -552,9 +558,12 @@ void applyOverride(SceneData& d, const std::string& spec) {
     checkSceneSize(valueText, "--set '" + key + "=...'", false);
     toml::value value;
     bool bare = false;
+    std::size_t parsedKeys = 1;
     try {
         std::istringstream in("v = " + valueText + "\n");
-        value = toml::parse(in, "--set").as_table().at("v");
+        const toml::value doc = toml::parse(in, "--set");
+        parsedKeys = doc.as_table().size();
+        value = doc.as_table().at("v");
     } catch (const std::exception&) {
         // a value that starts like an array, inline table or string but does not parse is a typo
         // (an unclosed bracket or quote), not a bare word
@@ -571,16 +580,34 @@ void applyOverride(SceneData& d, const std::string& spec) {
         value = toml::value(valueText); // not TOML: kept as text; a getter that wants a number refuses it
         bare = true;
     }
+    // one --set gives one value: a line break would let its text carry more keys or a table
+    // header into the scene (TOML reads them as lines of their own), or a bare word with a line
+    // break in it
+    const std::size_t brk = valueText.find_first_of("\n\r");
+    if (parsedKeys != 1 || (bare && brk != std::string::npos)) {
+        std::string shown = valueText;
+        for (char& c : shown)
+            if (c == '\n' || c == '\r') c = '|';
+        if (shown.size() > 80) shown = shown.substr(0, 77) + "...";
+        throw SceneError("--set '" + key + "=" + shown + "' (a line break shown as |): the value " +
+                             (parsedKeys != 1 ? "holds more than one TOML value (more keys or a table header "
+                                                "on lines of their own)"
+                                              : "holds a line break") +
+                             "; one --set gives one value to one key: write each key as a --set of its own",
+                         {"--set", key, shown, "one TOML value on one line (an array may span lines)"});
+    }
     toml::value* node = &d.root;
     std::size_t start = 0;
     while (true) {
         const std::size_t dot = key.find('.', start);
         const std::string part =
             key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-        if (node->is_array() &&
+        if (node->is_array() && !part.empty() &&
             std::all_of(part.begin(), part.end(), [](char c) { return std::isdigit(c); })) {
-            const std::size_t i = std::stoul(part);
-            if (i >= node->as_array().size())
+            std::size_t i = 0;
+            const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), i);
+            (void)end;
+            if (ec != std::errc() || i >= node->as_array().size()) // an index beyond size_t is past it too
                 throw SceneError("--set '" + spec + "': index " + part + " is past the end of '" +
                                  key.substr(0, start ? start - 1 : 0) + "'");
             node = &node->as_array()[i];

@@ -513,6 +513,19 @@ def main():
     S.case("--set through a number", [pois, "--check", "--set", "fluid.density.x=1"], needles=["fluid.density", "not a table"], out=None)
     S.case("--set index past the end", [grains, "--check", "--set", "particles.grain.5.r=0.001"], needles=["index 5"], out=None)
 
+    # one command-line value, one value (issue 30): no line break that carries more keys or a table
+    # header into the scene, no index beyond its integer type
+    S.case("--set with a table header after a line break", [pois, "--check", "--set", "fluid.tau=0.6\n[run]\nsteps=5"],
+           needles=["--set 'fluid.tau=0.6|[run]|steps=5'", "more than one TOML value"], out=None)
+    S.case("--set with a second key after a line break", [pois, "--check", "--set", "fluid.tau=0.6\nrun.steps=5"],
+           needles=["--set 'fluid.tau=", "more than one TOML value"], out=None)
+    S.case("--set with a bare word and a line break", [grains, "--check", "--set", "output.bed=bed.h5\n"],
+           needles=["--set 'output.bed=bed.h5|'", "line break"], out=None)
+    S.case("--set index beyond a 64-bit integer", [grains, "--check", "--set", "particles.grain.99999999999999999999.r=0.001"],
+           needles=["index 99999999999999999999", "past the end"], out=None)
+    S.case("output.track listing a grain twice", [grains, "--check", "--set", "output.track=[1, 0, 1]"],
+           needles=["output.track", "1 is listed twice"], out=None)
+
     # ================================================================ 2. no hang: an error on one rank only
     out1 = os.path.join(W, "out_rank1")
     S.case("an error on rank 1 only (rank 0 waits in a collective call)", [pois, "--out", out1], np_=2, code=2,

@@ -88,6 +88,21 @@ TEST(Scene, UnknownBoundaryNameAndBadSetSyntax) {
     EXPECT_NE(errorOf(kChannel, {"=3"}).find("expected key.path=value"), std::string::npos);
 }
 
+TEST(Scene, EachSetGivesOneValueToOneKey) {
+    // a line break that carries a table header or another key
+    EXPECT_NE(errorOf(kChannel, {"fluid.tau=0.6\n[run]\nsteps=5"}).find("more than one TOML value"),
+              std::string::npos);
+    EXPECT_NE(errorOf(kChannel, {"fluid.tau=0.6\nrun.steps=5"}).find("more than one TOML value"),
+              std::string::npos);
+    EXPECT_NE(errorOf(kChannel, {"fluid.collision=bgk\n"}).find("line break"), std::string::npos);
+    // an array index beyond any integer type is past the end, not an exception of the parser
+    EXPECT_NE(errorOf(std::string(kChannel) + "[[extra.t]]\nx = 1\n", {"extra.t.99999999999999999999.x=2"})
+                  .find("index 99999999999999999999 is past the end"),
+              std::string::npos);
+    // a multi-line array is one value
+    EXPECT_NO_THROW(Scene::fromString(kChannel, "test.toml", {"fluid.body_force=[0.0,\n0.0]"}));
+}
+
 TEST(Scene, OverrideChangesValueWithTomlTypes) {
     const Scene s = Scene::fromString(kChannel, "test.toml", {"fluid.tau=0.6", "fluid.collision=\"bgk\""});
     const FluidSetup f = readFluidSetup(s);
