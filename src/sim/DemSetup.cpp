@@ -277,7 +277,11 @@ void readGrains(const SceneTable& pt, DemSetup& d, double length, double height)
                   [](const auto& a, const auto& b) { return a.id < b.id; });
         for (std::size_t k = 0; k < d.particles.size(); ++k)
             if (d.particles[k].id != static_cast<std::int64_t>(k))
-                pt.fail("file", file + ": particle ids are not 0.." + std::to_string(d.particles.size() - 1));
+                pt.fail("file", file + ": particle ids are not 0.." + std::to_string(d.particles.size() - 1) +
+                                    (k > 0 && d.particles[k].id == d.particles[k - 1].id
+                                         ? ": id " + std::to_string(d.particles[k].id) + " appears twice"
+                                         : ": id " + std::to_string(k) + " is missing") +
+                                    " (each id once)");
         if (pt.boolean("at_rest"))
             for (auto& p : d.particles) p.vx = p.vy = p.w = 0.0;
     } else {
@@ -319,7 +323,14 @@ void readGrains(const SceneTable& pt, DemSetup& d, double length, double height)
 
 /// Every grain has a positive radius and lies inside the domain (d.rmin, d.rmax).
 void checkGrains(const SceneTable& pt, DemSetup& d, double length, double height) {
-    if (d.particles.empty()) pt.fail("source", "gives no particles");
+    if (d.particles.empty()) {
+        if (!d.inputFile.empty())
+            pt.fail("file",
+                    d.inputFile +
+                        " holds no particles (its /particles table has no rows): particles.source = \"" +
+                        d.source + "\" needs at least one");
+        pt.fail("source", "gives no particles");
+    }
 
     // every grain inside the domain; a settled bed presses into the walls by a small overlap
     d.rmin = d.particles.front().r;

@@ -497,6 +497,8 @@ def main():
                                    "--set", "particles.at_rest=false"], needles=["infomega.h5", "omega"], out=None)
     S.case("bed: no /particles", [bed("nogroup", groups=False), "--check"], needles=["nogroup.h5"], out=None)
     S.case("bed: ids not dense", [bed("sparse", edit=lambda c: c["id"].__setitem__(1, 5)), "--check"], needles=["sparse.h5", "ids"], out=None)
+    S.case("bed: an id twice", [bed("twice", edit=lambda c: c["id"].__setitem__(1, 0)), "--check"], needles=["twice.h5", "id 0 appears twice"], out=None)
+    S.case("bed: no particles", [bed("nobody", n=0), "--check"], needles=["nobody.h5", "holds no particles"], out=None)
     S.case("bed: negative radius", [bed("negr", edit=lambda c: c["r"].__setitem__(0, -0.001)), "--check"], needles=["negr.h5", "radius"], out=None)
     os.makedirs(os.path.join(inp, "beds", "adir.h5"))
     S.case("bed: a folder", [write(os.path.join(inp, "beds", "adir.toml"), BED_SCENE.format(file=os.path.join(inp, "beds", "adir.h5"))), "--check"],
