@@ -7,6 +7,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cstring>
 #include <regex>
 #include <stdexcept>
@@ -179,6 +180,18 @@ std::string CheckpointReader::text(const std::string& name) const {
     return s;
 }
 
+std::vector<std::uint64_t> CheckpointReader::shape(const std::string& path) const {
+    Handle set{has(path) ? H5Dopen2(fileId_, path.c_str(), H5P_DEFAULT) : -1, H5Dclose};
+    if (set.id < 0) missing(file_, "/" + path);
+    Handle space{H5Dget_space(set.id), H5Sclose};
+    const int rank = H5Sget_simple_extent_ndims(space.id);
+    if (rank < 0 || rank > 8) missing(file_, "/" + path);
+    std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+    if (rank > 0 && H5Sget_simple_extent_dims(space.id, dims.data(), nullptr) != rank)
+        missing(file_, "/" + path);
+    return {dims.begin(), dims.end()};
+}
+
 std::vector<double> CheckpointReader::lattice(const std::string& name, int ny, int nx,
                                               const std::vector<FieldBox>& boxes) const {
     const std::string path = "lattice/" + name;
@@ -292,12 +305,46 @@ std::vector<std::int64_t> CheckpointReader::i64(const std::string& path) const {
     return readAll<std::int64_t>(fileId_, file_, path, H5T_NATIVE_INT64, has(path));
 }
 
-long stepOfFile(const fs::path& file) {
+namespace {
+constexpr long kMaxFileStep = 1000000000000L; // a run has at most 1e12 steps (the key table)
+
+/// The digits of checkpoint_STEP.h5 or snapshot_STEP.h5 ("" if the name is neither).
+std::string stepDigits(const fs::path& file) {
     static const std::regex re(R"((?:checkpoint|snapshot)_(\d+)\.h5)");
     std::smatch m;
     const std::string name = file.filename().string();
-    if (!std::regex_match(name, m, re)) return -1;
-    return std::stol(m[1].str());
+    if (!std::regex_match(name, m, re)) return {};
+    return m[1].str();
+}
+
+/// The step of those digits, or -1 beyond the steps a run may have (or beyond a long).
+long stepOfDigits(const std::string& d) {
+    long step = -1;
+    const auto [end, ec] = std::from_chars(d.data(), d.data() + d.size(), step);
+    if (ec != std::errc() || end != d.data() + d.size() || step > kMaxFileStep) return -1;
+    return step;
+}
+} // namespace
+
+long stepOfFile(const fs::path& file) {
+    const std::string d = stepDigits(file);
+    return d.empty() ? -1 : stepOfDigits(d);
+}
+
+std::string stepNameOutOfRange(const fs::path& dir) {
+    std::error_code ec;
+    std::vector<std::string> bad;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+        const std::string d = stepDigits(e.path());
+        if (!d.empty() && stepOfDigits(d) < 0) bad.push_back(e.path().filename().string());
+    }
+    if (bad.empty()) return {};
+    std::sort(bad.begin(), bad.end());
+    const std::string d = stepDigits(bad.front());
+    return (dir / bad.front()).string() + ": the step number in its name, " +
+           (d.size() > 40 ? d.substr(0, 37) + "..." : d) +
+           ", is beyond the 1e12 steps a run may have: not a file lbdem wrote" +
+           (bad.size() > 1 ? " (" + std::to_string(bad.size()) + " such files)" : "");
 }
 
 std::vector<fs::path> listCheckpoints(const fs::path& dir) {

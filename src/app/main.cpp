@@ -470,6 +470,14 @@ Outcome runMain(int argc, char** argv, int rank, std::filesystem::path& outDir) 
             } else if (!fs::exists(opt.restart)) {
                 throw SceneError("--restart " + args.restart + ": no such checkpoint file or folder");
             }
+            // the run continues in a folder whose checkpoint and snapshot names are read back as
+            // step numbers: one beyond the steps a run may have is refused, named
+            for (const fs::path& dir :
+                 {opt.restart.parent_path().empty() ? fs::path(".") : opt.restart.parent_path(),
+                  fs::path(args.out)})
+                if (!dir.empty() && fs::is_directory(dir))
+                    if (const std::string bad = io::stepNameOutOfRange(dir); !bad.empty())
+                        throw SceneError("--restart " + args.restart + ": " + bad + "; rename or move it");
         }
         if (!args.check)
             opt.outDir = !args.out.empty() ? std::filesystem::path(args.out)

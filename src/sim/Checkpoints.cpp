@@ -21,6 +21,7 @@
 #include <cstring>
 #include <deque>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <type_traits>
@@ -56,6 +57,105 @@ template <class Store> auto stateArrays(Store& s) {
         {"fx", &s.fx},   {"fy", &s.fy},   {"torque", &s.t}, {"hx", &s.hx}, {"hy", &s.hy},   {"ht", &s.ht},
         {"dvx", &s.dvx}, {"dvy", &s.dvy}, {"dw", &s.dw},    {"x0", &s.x0}, {"y0", &s.y0}};
 }
+/// What a checkpoint's particle and pair records hold that this scene cannot continue from: a
+/// length, an id, a kind or a flag out of its range, a grain whose radius or kind is not the
+/// scene's (another bed), a record naming a particle that does not exist ("" if none). One pass
+/// over each array, on the rank that reads it.
+std::string recordProblem(const io::CheckpointReader& r, const DemSetup& dem, bool coupled, long bonds) {
+    const std::vector<dem::ParticleSpec>& scene = dem.particles; // id k at row k (DemSetup)
+    const std::size_t n = scene.size();
+    const std::vector<std::int64_t> ids = r.i64("particles/id"), kind = r.i64("particles/kind"),
+                                    eroded = r.i64("particles/eroded");
+    auto length = [&](const std::string& path, std::size_t have, std::size_t want) {
+        return have == want
+                   ? std::string()
+                   : log::cat("/", path, " holds ", have, " values, not the ", want, " of ", n, " particles");
+    };
+    std::string bad = length("particles/id", ids.size(), n);
+    if (bad.empty()) bad = length("particles/kind", kind.size(), n);
+    if (bad.empty()) bad = length("particles/eroded", eroded.size(), n);
+    std::vector<std::string> names;
+    dem::ParticleStore probe;
+    for (const auto& [name, a] : stateArrays(probe)) names.emplace_back(name);
+    if (coupled) names.insert(names.end(), {"map_x", "map_y", "map_ux", "map_uy", "map_omega"});
+    std::vector<double> radius;
+    for (const auto& name : names) {
+        if (!bad.empty()) break;
+        const std::vector<double> v = r.f64("particles/" + name);
+        bad = length("particles/" + name, v.size(), n);
+        if (name == "r") radius = v;
+    }
+    for (const char* name : {"particles/wall_xi", "particles/wall_theta"})
+        if (bad.empty()) bad = length(name, r.f64(name).size(), n * dem::kWalls);
+    if (!bad.empty()) return bad;
+    std::vector<char> seen(n, 0);
+    static const char* kKinds[3] = {"free", "fixed", "driven"};
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::int64_t id = ids[k];
+        if (id < 0 || id >= static_cast<std::int64_t>(n))
+            return log::cat("/particles/id of row ", k, " is ", id, ", outside the particle ids [0, ", n - 1,
+                            "]");
+        if (seen[static_cast<std::size_t>(id)]++)
+            return log::cat("/particles/id holds particle ", id, " twice (row ", k, ")");
+        const dem::ParticleSpec& p = scene[static_cast<std::size_t>(id)];
+        if (kind[k] < 0 || kind[k] > 2)
+            return log::cat("/particles/kind of particle ", id, " is ", kind[k],
+                            ", not a grain kind (allowed 0 free, 1 fixed, 2 driven)");
+        if (kind[k] != static_cast<std::int64_t>(p.motion))
+            return log::cat("/particles/kind of particle ", id, " is ", kind[k], " (", kKinds[kind[k]],
+                            "), the scene's is ", static_cast<int>(p.motion), " (",
+                            kKinds[static_cast<int>(p.motion)], "): written with other grains (particles.",
+                            dem.source == "grains"     ? "grain"
+                            : dem.source == "generate" ? "generate"
+                                                       : "file",
+                            ")");
+        if (eroded[k] != 0 && eroded[k] != 1)
+            return log::cat("/particles/eroded of particle ", id, " is ", eroded[k], " (allowed 0 or 1)");
+        if (radius[k] != p.r)
+            return log::cat(
+                "/particles/r of particle ", id, " is ", radius[k], " m, the scene's is ", p.r,
+                " m: written with other grains (particles.",
+                dem.source == "grains"     ? "grain"
+                : dem.source == "generate" ? "generate"
+                                           : "file",
+                dem.source == "bed" || dem.source == "csv" ? " = " + dem.inputFile : std::string(), ")");
+    }
+    auto inRange = [&](const std::vector<std::int64_t>& v, const std::string& path, std::int64_t lo,
+                       std::int64_t hi, const char* what) {
+        for (std::size_t k = 0; k < v.size(); ++k)
+            if (v[k] < lo || v[k] > hi)
+                return log::cat("/", path, " of row ", k, " is ", v[k], ", outside [", lo, ", ", hi, "] (",
+                                what, ")");
+        return std::string();
+    };
+    const auto last = static_cast<std::int64_t>(n) - 1;
+    const std::vector<std::int64_t> lo = r.i64("pairs/lo"), hi = r.i64("pairs/hi"),
+                                    bondId = r.i64("pairs/bond_id"), bonded = r.i64("pairs/bonded");
+    for (const char* name : {"pairs/xi", "pairs/theta", "pairs/d0", "pairs/tension", "pairs/shear"})
+        if (bad.empty()) bad = length(name, r.f64(name).size(), lo.size());
+    if (bad.empty()) bad = length("pairs/hi", hi.size(), lo.size());
+    if (bad.empty()) bad = length("pairs/bond_id", bondId.size(), lo.size());
+    if (bad.empty()) bad = length("pairs/bonded", bonded.size(), lo.size());
+    if (bad.empty()) bad = inRange(lo, "pairs/lo", 0, last, "the particle ids");
+    if (bad.empty()) bad = inRange(hi, "pairs/hi", 0, last, "the particle ids");
+    if (bad.empty()) bad = inRange(bonded, "pairs/bonded", 0, 1, "0 or 1");
+    if (bad.empty())
+        bad = inRange(bondId, "pairs/bond_id", -1, bonds - 1, "-1 or a bond id below /state bonds");
+    for (std::size_t k = 0; bad.empty() && k < lo.size(); ++k)
+        if (lo[k] == hi[k]) bad = log::cat("/pairs of row ", k, " pairs particle ", lo[k], " with itself");
+    if (!bad.empty()) return bad;
+    const std::vector<std::int64_t> bId = r.i64("broken_bonds/bond_id"), bLo = r.i64("broken_bonds/lo"),
+                                    bHi = r.i64("broken_bonds/hi");
+    for (const char* name : {"broken_bonds/tension", "broken_bonds/shear", "broken_bonds/time"})
+        if (bad.empty()) bad = length(name, r.f64(name).size(), bId.size());
+    if (bad.empty()) bad = length("broken_bonds/lo", bLo.size(), bId.size());
+    if (bad.empty()) bad = length("broken_bonds/hi", bHi.size(), bId.size());
+    if (bad.empty()) bad = inRange(bLo, "broken_bonds/lo", 0, last, "the particle ids");
+    if (bad.empty()) bad = inRange(bHi, "broken_bonds/hi", 0, last, "the particle ids");
+    if (bad.empty()) bad = inRange(bId, "broken_bonds/bond_id", 0, bonds - 1, "a bond id below /state bonds");
+    return bad;
+}
+
 std::int64_t asInt(std::uint64_t v) {
     std::int64_t r;
     std::memcpy(&r, &v, sizeof r);
@@ -264,6 +364,51 @@ long Checkpoints::validate(const fs::path& file) const {
                 "--restart: " + file.string() + ": " + bad +
                 " is not finite: the checkpoint of a run that went unstable, or a damaged file; it "
                 "cannot be continued");
+        // the counters and the records in their ranges and those of this scene (rank 0 again)
+        if (comm_.rank() == 0) {
+            try {
+                // every counter the restore reads is there, and every lattice plane of this lattice
+                (void)r.number("mass_initial");
+                const std::int64_t builds = r.integer("neighbour_builds");
+                if (builds < 0) bad = log::cat("/state neighbour_builds is ", builds, " (allowed >= 0)");
+                if (bad.empty() && config_.coupled && r.integer("map_layout") < 0)
+                    bad = log::cat("/state map_layout is ", r.integer("map_layout"), " (allowed >= 0)");
+                std::vector<std::string> planes;
+                if (config_.fluid.fluid)
+                    for (const char* f : kPopulation) planes.push_back(std::string("lattice/") + f);
+                if (config_.coupled)
+                    planes.insert(planes.end(), {"lattice/covered_mass", "lattice/refilled_mass"});
+                const std::vector<std::uint64_t> want{static_cast<std::uint64_t>(config_.fluid.ny),
+                                                      static_cast<std::uint64_t>(config_.fluid.nx)};
+                for (const auto& plane : planes)
+                    if (bad.empty() && r.shape(plane) != want) {
+                        std::string dims;
+                        for (const auto d : r.shape(plane))
+                            dims += (dims.empty() ? "" : " x ") + std::to_string(d);
+                        bad = log::cat("/", plane, " is ", dims.empty() ? std::string("a scalar") : dims,
+                                       ", not the ", config_.fluid.ny, " x ", config_.fluid.nx,
+                                       " of this lattice");
+                    }
+                if (bad.empty() && config_.dem.enabled) {
+                    (void)r.number("particle_mass");
+                    (void)r.integer("bond_checksum");
+                }
+                if (bad.empty() && config_.dem.enabled) {
+                    const std::int64_t bonds = r.integer("bonds");
+                    if (bonds < 0 || bonds > std::numeric_limits<std::int32_t>::max())
+                        bad = log::cat("/state bonds is ", bonds, " (allowed [0, 2147483647])");
+                    else
+                        bad = recordProblem(r, config_.dem, config_.coupled, static_cast<long>(bonds));
+                }
+            } catch (const std::runtime_error& e) {
+                bad = e.what();
+            }
+        }
+        failure = bad.empty() ? 0 : 1;
+        comm_.shareOutcome(failure, bad);
+        if (failure)
+            throw SceneError("--restart: " + file.string() + ": " + bad +
+                             "; a damaged file, or the checkpoint of another scene: it cannot be continued");
         return step;
     } catch (const SceneError&) {
         throw;

@@ -352,6 +352,63 @@ def main():
     p = doctored("nan_particle", ck_gr, nan_particle)
     S.case("restart: an infinite particle position", [grains, "--restart", p, "--set", "run.steps=40"], np_=2,
            needles=["/particles/x", "inf"], max_seconds=20)
+
+    # the records of a checkpoint read back: each value in its range and the scene's (issue 30)
+    def set_item(path, k, value):
+        def edit(h):
+            d = h[path]
+            v = d[()]
+            v[k] = value
+            d[...] = v
+        return edit
+    grains_restart = [grains, "--set", "run.steps=40"]
+    for name, path, k, value, needles in (
+            ("a grain kind 7", "particles/kind", 1, 7, ["/particles/kind of particle", "is 7", "allowed 0 free, 1 fixed, 2 driven"]),
+            ("a grain kind that is not the scene's", "particles/kind", 0, 1, ["/particles/kind of particle", "(fixed)", "the scene's is 0 (free)"]),
+            ("a grain radius that is not the scene's", "particles/r", 0, 0.0014, ["/particles/r of particle", "0.0014 m", "the scene's is 0.0015 m"]),
+            ("a particle id twice", "particles/id", 1, 0, ["/particles/id holds particle 0 twice"]),
+            ("a particle id out of range", "particles/id", 1, 9, ["/particles/id of row 1 is 9", "[0, 1]"]),
+            ("an eroded flag of 3", "particles/eroded", 0, 3, ["/particles/eroded of particle", "is 3", "0 or 1"])):
+        p = doctored("records_" + name.replace(" ", "_").replace("'", ""), ck_gr, set_item(path, k, value))
+        S.case(f"restart: {name}", grains_restart + ["--restart", p], np_=2,
+               needles=["--restart", os.path.basename(p)] + needles, max_seconds=20)
+    p = doctored("builds_negative", ck_gr, lambda h: h["state"].attrs.modify("neighbour_builds", np.int64(-3)))
+    S.case("restart: neighbour_builds of -3", grains_restart + ["--restart", p], needles=["neighbour_builds is -3", ">= 0"])
+
+    def short_column(h):
+        v = h["particles/vx"][()]
+        del h["particles/vx"]
+        h["particles"].create_dataset("vx", data=v[:1])
+    p = doctored("short_column", ck_gr, short_column)
+    S.case("restart: a particle column one row short", grains_restart + ["--restart", p],
+           needles=["/particles/vx holds 1 values, not the 2 of 2 particles"])
+
+    def small_plane(h):
+        v = h["lattice/f3"][()]
+        del h["lattice/f3"]
+        h["lattice"].create_dataset("f3", data=v[:-1, :])
+    p = doctored("small_plane", ck_good, small_plane)
+    S.case("restart: a population plane one row short", [pois, "--restart", p, "--set", "run.end_time=0.02"], np_=2,
+           needles=["/lattice/f3 is", "not the"], max_seconds=20)
+    p = doctored("no_mass", ck_good, lambda h: h["state"].attrs.__delitem__("mass_initial"))
+    S.case("restart: the initial mass missing", [pois, "--restart", p, "--set", "run.end_time=0.02"],
+           needles=["mass_initial", "missing"])
+
+    # step numbers in file names read back, beyond their integer type (issue 30)
+    huge = "99999999999999999999"
+    f = copy_run("hugestep")
+    shutil.copy(ck_good, os.path.join(f, f"checkpoint_{huge}.h5"))
+    S.case("restart: a folder holding checkpoint_<20 digits>.h5", [pois, "--restart", f, "--set", "run.end_time=0.02"],
+           needles=[f"checkpoint_{huge}.h5", "beyond the 1e12 steps", "not a file lbdem wrote"], out=None)
+    hugefile = os.path.join(ckdir, "hugename", f"checkpoint_{huge}.h5")
+    os.makedirs(os.path.dirname(hugefile))
+    shutil.copy(ck_good, hugefile)
+    S.case("restart: a checkpoint named with 20 digits", [pois, "--restart", hugefile, "--set", "run.end_time=0.02"],
+           needles=[f"checkpoint_{huge}.h5", "beyond the 1e12 steps"])
+    f = copy_run("hugesnap")
+    shutil.copy(str(snapshots(f)[0]), os.path.join(f, "snapshot_5000000000000.h5"))
+    S.case("restart: a run folder holding snapshot_5000000000000.h5", [pois, "--restart", f, "--set", "run.end_time=0.02"],
+           needles=["snapshot_5000000000000.h5", "beyond the 1e12 steps"], out=None)
     trunc = os.path.join(ckdir, "truncated", "checkpoint_00000010.h5")
     os.makedirs(os.path.dirname(trunc))
     write(trunc, open(ck_good, "rb").read()[:4000], "wb")

@@ -62,6 +62,8 @@ public:
     std::int64_t integer(const std::string& name) const;
     std::string text(const std::string& name) const;
     bool has(const std::string& path) const; // e.g. "particles/x" or "lattice"
+    /// The extent of dataset `path` in each of its dimensions (without reading it).
+    std::vector<std::uint64_t> shape(const std::string& path) const;
     /// The cells of `boxes` in /lattice/NAME, in the row-major order of the global field.
     std::vector<double> lattice(const std::string& name, int ny, int nx,
                                 const std::vector<FieldBox>& boxes) const;
@@ -85,7 +87,11 @@ std::vector<std::string> sceneDifferences(const std::string& written, const std:
 
 /// The checkpoint files of an output folder, oldest first (checkpoint_STEP.h5; no .tmp files).
 std::vector<std::filesystem::path> listCheckpoints(const std::filesystem::path& dir);
-/// The step number in a checkpoint or snapshot file name (-1 if it has none).
+/// The step number in a checkpoint or snapshot file name (-1 if it has none, or one beyond the
+/// 1e12 steps a run may have: not a file lbdem wrote).
 long stepOfFile(const std::filesystem::path& file);
+/// The first checkpoint_STEP.h5 or snapshot_STEP.h5 in `dir` whose STEP is beyond 1e12 (or a
+/// long), with what is wrong, for a refusal; empty if there is none.
+std::string stepNameOutOfRange(const std::filesystem::path& dir);
 
 } // namespace lbdem::io
