@@ -446,6 +446,11 @@ def main():
            needles=["particles.generate.count", "[1, 10000000]"], out=None, max_seconds=5)
     S.case("a generator asked for 1e6 grains that cannot fit", [gen, "--check", "--set", "particles.generate={count=1000000, diameter_min=0.001, diameter_max=0.002}"],
            needles=["particles.generate.count", "at most", "fit"], out=None, max_seconds=5)
+    # a count the densest packing takes but random placement cannot (75 % cover): refused after work
+    # in proportion to what it placed, saying how far it got (issue 30)
+    S.case("a generator asked for 1e6 grains at 75 % cover", [gen, "--check", "--set", "particles.generate={count=1000000, diameter_min=1.954e-5, diameter_max=1.954e-5}"],
+           needles=["particles.generate.count", "placed only", "of 1000000 discs", "% of the box", "per disc placed"],
+           out=None, max_seconds=90)
     S.case("a generator with a tiny diameter in the box (no giant grid)", [gen, "--check", "--set", "particles.generate={count=10, diameter_min=1e-9, diameter_max=1e-9}"],
            code=0, needles=["valid", "10 from generate"], out=None, max_seconds=10)
 

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "DemTestSupport.hpp"
+#include "lbdem/dem/BedGenerator.hpp"
 #include "lbdem/dem/ParticleSystem.hpp"
 
 using namespace lbdem::dem;
@@ -237,4 +238,29 @@ TEST(Dem, SlidingDiscRollsOutAtTwoThirdsOfItsSpeedWithEitherTangentialLaw) {
         const double v = rollOutSpeed(TangentialLaws::indexOf<ViscousTangentialLaw>(), gamma);
         EXPECT_NEAR(v, 0.1 * 2.0 / 3.0, 0.02 * 0.1 * 2.0 / 3.0) << "gamma_s = " << gamma << " N s/m";
     }
+}
+
+TEST(BedGenerator, RefusesACountItCannotPlaceAfterWorkInProportionToWhatItPlaced) {
+    // 2000 unit discs in a 40 x 40 box: 98 % cover, which random placement never reaches
+    PackingRequest q;
+    q.count = 2000;
+    q.dmin = q.dmax = 1.0;
+    q.box = {0.0, 0.0, 40.0, 40.0};
+    q.attemptsBase = 1000;
+    q.attemptsPerDisc = 20;
+    try {
+        randomPacking(q);
+        FAIL() << "placed 2000 discs at 98 % cover";
+    } catch (const std::runtime_error& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("placed only "), std::string::npos) << m;
+        EXPECT_NE(m.find(" of 2000 discs"), std::string::npos) << m;
+        EXPECT_NE(m.find("% of the box"), std::string::npos) << m;
+        EXPECT_NE(m.find("1000 + 20 per disc placed"), std::string::npos) << m;
+    }
+    // a count the box takes is placed, the same on every call
+    q.count = 200;
+    const auto a = randomPacking(q), b = randomPacking(q);
+    ASSERT_EQ(a.size(), 200u);
+    for (std::size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k].x, b[k].x);
 }
