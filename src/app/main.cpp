@@ -2,10 +2,8 @@
 // 4 output failure (disk, HDF5), 5 stopped by a signal after a checkpoint, 1 anything else.
 #include <mpi.h>
 
-#include <sys/resource.h>
 #include <time.h>
 
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -471,6 +469,14 @@ Outcome runMain(int argc, char** argv, int rank, std::filesystem::path& outDir) 
             } else if (!fs::exists(opt.restart)) {
                 throw SceneError("--restart " + args.restart + ": no such checkpoint file or folder");
             }
+            // the run continues in a folder whose checkpoint and snapshot names are read back as
+            // step numbers: one beyond the steps a run may have is refused, named
+            for (const fs::path& dir :
+                 {opt.restart.parent_path().empty() ? fs::path(".") : opt.restart.parent_path(),
+                  fs::path(args.out)})
+                if (!dir.empty() && fs::is_directory(dir))
+                    if (const std::string bad = io::stepNameOutOfRange(dir); !bad.empty())
+                        throw SceneError("--restart " + args.restart + ": " + bad + "; rename or move it");
         }
         if (!args.check)
             opt.outDir = !args.out.empty() ? std::filesystem::path(args.out)
@@ -563,14 +569,6 @@ int main(int argc, char** argv) {
     // to poll (Open MPI's MPI_Init leaves these handlers in place)
     lbdem::signals::installStopHandlers();
     const lbdem::MpiSession mpi(argc, argv);
-    // fault injection for tests (tests/mpi/watchdog.py): LBDEM_FAULT_FILE_SIZE=BYTES limits every
-    // file this process writes, as a full disk would (writes then fail with EFBIG)
-    if (const char* limit = std::getenv("LBDEM_FAULT_FILE_SIZE")) {
-        const rlim_t bytes = static_cast<rlim_t>(std::strtoull(limit, nullptr, 10));
-        const rlimit r{bytes, bytes};
-        std::signal(SIGXFSZ, SIG_IGN);
-        setrlimit(RLIMIT_FSIZE, &r);
-    }
     lbdem::log::setRank(mpi.rank());
     std::filesystem::path outDir;
     const Outcome outcome = runMain(argc, argv, mpi.rank(), outDir);

@@ -352,6 +352,63 @@ def main():
     p = doctored("nan_particle", ck_gr, nan_particle)
     S.case("restart: an infinite particle position", [grains, "--restart", p, "--set", "run.steps=40"], np_=2,
            needles=["/particles/x", "inf"], max_seconds=20)
+
+    # the records of a checkpoint read back: each value in its range and the scene's (issue 30)
+    def set_item(path, k, value):
+        def edit(h):
+            d = h[path]
+            v = d[()]
+            v[k] = value
+            d[...] = v
+        return edit
+    grains_restart = [grains, "--set", "run.steps=40"]
+    for name, path, k, value, needles in (
+            ("a grain kind 7", "particles/kind", 1, 7, ["/particles/kind of particle", "is 7", "allowed 0 free, 1 fixed, 2 driven"]),
+            ("a grain kind that is not the scene's", "particles/kind", 0, 1, ["/particles/kind of particle", "(fixed)", "the scene's is 0 (free)"]),
+            ("a grain radius that is not the scene's", "particles/r", 0, 0.0014, ["/particles/r of particle", "0.0014 m", "the scene's is 0.0015 m"]),
+            ("a particle id twice", "particles/id", 1, 0, ["/particles/id holds particle 0 twice"]),
+            ("a particle id out of range", "particles/id", 1, 9, ["/particles/id of row 1 is 9", "[0, 1]"]),
+            ("an eroded flag of 3", "particles/eroded", 0, 3, ["/particles/eroded of particle", "is 3", "0 or 1"])):
+        p = doctored("records_" + name.replace(" ", "_").replace("'", ""), ck_gr, set_item(path, k, value))
+        S.case(f"restart: {name}", grains_restart + ["--restart", p], np_=2,
+               needles=["--restart", os.path.basename(p)] + needles, max_seconds=20)
+    p = doctored("builds_negative", ck_gr, lambda h: h["state"].attrs.modify("neighbour_builds", np.int64(-3)))
+    S.case("restart: neighbour_builds of -3", grains_restart + ["--restart", p], needles=["neighbour_builds is -3", ">= 0"])
+
+    def short_column(h):
+        v = h["particles/vx"][()]
+        del h["particles/vx"]
+        h["particles"].create_dataset("vx", data=v[:1])
+    p = doctored("short_column", ck_gr, short_column)
+    S.case("restart: a particle column one row short", grains_restart + ["--restart", p],
+           needles=["/particles/vx holds 1 values, not the 2 of 2 particles"])
+
+    def small_plane(h):
+        v = h["lattice/f3"][()]
+        del h["lattice/f3"]
+        h["lattice"].create_dataset("f3", data=v[:-1, :])
+    p = doctored("small_plane", ck_good, small_plane)
+    S.case("restart: a population plane one row short", [pois, "--restart", p, "--set", "run.end_time=0.02"], np_=2,
+           needles=["/lattice/f3 is", "not the"], max_seconds=20)
+    p = doctored("no_mass", ck_good, lambda h: h["state"].attrs.__delitem__("mass_initial"))
+    S.case("restart: the initial mass missing", [pois, "--restart", p, "--set", "run.end_time=0.02"],
+           needles=["mass_initial", "missing"])
+
+    # step numbers in file names read back, beyond their integer type (issue 30)
+    huge = "99999999999999999999"
+    f = copy_run("hugestep")
+    shutil.copy(ck_good, os.path.join(f, f"checkpoint_{huge}.h5"))
+    S.case("restart: a folder holding checkpoint_<20 digits>.h5", [pois, "--restart", f, "--set", "run.end_time=0.02"],
+           needles=[f"checkpoint_{huge}.h5", "beyond the 1e12 steps", "not a file lbdem wrote"], out=None)
+    hugefile = os.path.join(ckdir, "hugename", f"checkpoint_{huge}.h5")
+    os.makedirs(os.path.dirname(hugefile))
+    shutil.copy(ck_good, hugefile)
+    S.case("restart: a checkpoint named with 20 digits", [pois, "--restart", hugefile, "--set", "run.end_time=0.02"],
+           needles=[f"checkpoint_{huge}.h5", "beyond the 1e12 steps"])
+    f = copy_run("hugesnap")
+    shutil.copy(str(snapshots(f)[0]), os.path.join(f, "snapshot_5000000000000.h5"))
+    S.case("restart: a run folder holding snapshot_5000000000000.h5", [pois, "--restart", f, "--set", "run.end_time=0.02"],
+           needles=["snapshot_5000000000000.h5", "beyond the 1e12 steps"], out=None)
     trunc = os.path.join(ckdir, "truncated", "checkpoint_00000010.h5")
     os.makedirs(os.path.dirname(trunc))
     write(trunc, open(ck_good, "rb").read()[:4000], "wb")
@@ -389,6 +446,11 @@ def main():
            needles=["particles.generate.count", "[1, 10000000]"], out=None, max_seconds=5)
     S.case("a generator asked for 1e6 grains that cannot fit", [gen, "--check", "--set", "particles.generate={count=1000000, diameter_min=0.001, diameter_max=0.002}"],
            needles=["particles.generate.count", "at most", "fit"], out=None, max_seconds=5)
+    # a count the densest packing takes but random placement cannot (75 % cover): refused after work
+    # in proportion to what it placed, saying how far it got (issue 30)
+    S.case("a generator asked for 1e6 grains at 75 % cover", [gen, "--check", "--set", "particles.generate={count=1000000, diameter_min=1.954e-5, diameter_max=1.954e-5}"],
+           needles=["particles.generate.count", "placed only", "of 1000000 discs", "% of the box", "per disc placed"],
+           out=None, max_seconds=90)
     S.case("a generator with a tiny diameter in the box (no giant grid)", [gen, "--check", "--set", "particles.generate={count=10, diameter_min=1e-9, diameter_max=1e-9}"],
            code=0, needles=["valid", "10 from generate"], out=None, max_seconds=10)
 
@@ -497,6 +559,8 @@ def main():
                                    "--set", "particles.at_rest=false"], needles=["infomega.h5", "omega"], out=None)
     S.case("bed: no /particles", [bed("nogroup", groups=False), "--check"], needles=["nogroup.h5"], out=None)
     S.case("bed: ids not dense", [bed("sparse", edit=lambda c: c["id"].__setitem__(1, 5)), "--check"], needles=["sparse.h5", "ids"], out=None)
+    S.case("bed: an id twice", [bed("twice", edit=lambda c: c["id"].__setitem__(1, 0)), "--check"], needles=["twice.h5", "id 0 appears twice"], out=None)
+    S.case("bed: no particles", [bed("nobody", n=0), "--check"], needles=["nobody.h5", "holds no particles"], out=None)
     S.case("bed: negative radius", [bed("negr", edit=lambda c: c["r"].__setitem__(0, -0.001)), "--check"], needles=["negr.h5", "radius"], out=None)
     os.makedirs(os.path.join(inp, "beds", "adir.h5"))
     S.case("bed: a folder", [write(os.path.join(inp, "beds", "adir.toml"), BED_SCENE.format(file=os.path.join(inp, "beds", "adir.h5"))), "--check"],
@@ -512,6 +576,19 @@ def main():
     S.case("--out without a value", [pois, "--out"], needles=["--out needs a value"], out=None)
     S.case("--set through a number", [pois, "--check", "--set", "fluid.density.x=1"], needles=["fluid.density", "not a table"], out=None)
     S.case("--set index past the end", [grains, "--check", "--set", "particles.grain.5.r=0.001"], needles=["index 5"], out=None)
+
+    # one command-line value, one value (issue 30): no line break that carries more keys or a table
+    # header into the scene, no index beyond its integer type
+    S.case("--set with a table header after a line break", [pois, "--check", "--set", "fluid.tau=0.6\n[run]\nsteps=5"],
+           needles=["--set 'fluid.tau=0.6|[run]|steps=5'", "more than one TOML value"], out=None)
+    S.case("--set with a second key after a line break", [pois, "--check", "--set", "fluid.tau=0.6\nrun.steps=5"],
+           needles=["--set 'fluid.tau=", "more than one TOML value"], out=None)
+    S.case("--set with a bare word and a line break", [grains, "--check", "--set", "output.bed=bed.h5\n"],
+           needles=["--set 'output.bed=bed.h5|'", "line break"], out=None)
+    S.case("--set index beyond a 64-bit integer", [grains, "--check", "--set", "particles.grain.99999999999999999999.r=0.001"],
+           needles=["index 99999999999999999999", "past the end"], out=None)
+    S.case("output.track listing a grain twice", [grains, "--check", "--set", "output.track=[1, 0, 1]"],
+           needles=["output.track", "1 is listed twice"], out=None)
 
     # ================================================================ 2. no hang: an error on one rank only
     out1 = os.path.join(W, "out_rank1")
