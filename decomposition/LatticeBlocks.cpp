@@ -13,11 +13,12 @@ namespace {
 // MLUPS at -np 1), where a rule by size (a quarter of the last-level cache) chose them. So every rank
 // sweeps its blocks in both modes, cache and stream alternating (kPairs pairs, each sample long enough
 // to time: at least kSample seconds), all ranks at once (they share the memory), and the slowest
-// rank's time of each sample counts; streaming is kept only if its median is kMargin faster than the
-// cache's, so that the default is never slower than "cache" by more than the trial's own noise. The
-// populations are the rest state for the trial; the run's initial state or checkpoint overwrites them.
-constexpr int kPairs = 5;
-constexpr double kSample = 2e-3, kMargin = 0.95;
+// rank's time of each sample counts; streaming is kept only if its median is 10 % below the cache's:
+// the trial's samples scatter by +-10 % on the VMs, and a mode within that of the other gains nothing
+// worth the risk, so that the default is never slower than "cache" beyond the noise (docs/performance.md).
+// The populations are the rest state for the trial; the run's initial state or checkpoint overwrites them.
+constexpr int kPairs = 7;
+constexpr double kSample = 2e-3, kMargin = 0.9;
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());

@@ -343,6 +343,7 @@ struct LbmResult {
     std::string strips;
     std::size_t bytesPerRank = 0; // both population fields of rank 0
     StoreMode stores = StoreMode::Cached;
+    std::string storesReason;
     double waveMeasured = 0, waveExpected = 0;
 };
 
@@ -372,6 +373,7 @@ public:
     std::string describe() const { return strips_->describe(blocks_); }
     std::size_t bytes() const { return fluid_->bytes(); }
     StoreMode stores() const { return fluid_->stores(); }
+    const std::string& storesReason() const { return fluid_->storesReason(); }
     double maxSpeed() const {
         int x = 0, y = 0;
         return globalMax(comm_, fluid_->maxSpeed(x, y));
@@ -421,6 +423,7 @@ LbmResult benchmarkSize(MPI_Comm comm, int n, const Options& o) {
     LbmResult r;
     r.size = n;
     r.stores = lattice.stores();
+    r.storesReason = lattice.storesReason();
     r.strips = lattice.describe();
     r.bytesPerRank = lattice.bytes();
 
@@ -559,6 +562,7 @@ int run(int argc, char** argv) {
                         "warm-up) in %.3f s, %.1f MLUPS\n",
                         n, n, r.strips.c_str(), static_cast<double>(r.bytesPerRank) / 1048576.0,
                         name(r.stores), r.steps, r.warmupSteps, r.seconds, r.mlups);
+            std::printf("# %dx%d stores: %s\n", n, n, r.storesReason.c_str());
         }
         // Compare while the wave is well above round-off; once it has decayed (small lattices, many
         // steps) it must simply have gone too.

@@ -49,7 +49,13 @@ void warn(const std::string& msg) {
     copy("lbdem: warning: " + msg);
 }
 void error(const std::string& msg) {
-    std::cerr << "lbdem: error: " << msg << std::endl;
+    // every failing rank prints its error (a job ended by MPI_Abort agrees on nothing first): one
+    // write of the whole line, so that two ranks' lines never interleave ("lbdem: error: lbdem:
+    // error: ..." when std::cerr wrote the prefix and the message apart)
+    const std::string line = "lbdem: error: " + msg + "\n";
+    std::cerr.flush();
+    std::fwrite(line.data(), 1, line.size(), stderr);
+    std::fflush(stderr);
     copy("lbdem: error: " + msg);
 }
 
