@@ -11,8 +11,8 @@
 
 namespace {
 
-using lbdem::PopulationField;
 using lbdem::BlockFrame;
+using lbdem::PopulationField;
 using lbdem::coupling::SolidCoupling;
 using lbdem::dem::ParticleSpec;
 using lbdem::dem::ParticleStore;
