@@ -11,12 +11,13 @@ namespace {
 // the host, not only on the size. On the Intel Xeon VM streaming stores gained 14-36 % from 1000^2 up
 // (and lost 1.6x at 600^2); on the AMD EPYC VM they lost half the speed at 2000^2 (92 against 202
 // MLUPS at -np 1), where a rule by size (a quarter of the last-level cache) chose them. So every rank
-// sweeps its blocks in both modes, cache and stream alternating (kPairs pairs, each sample long enough
-// to time: at least kSample seconds), all ranks at once (they share the memory), and the slowest
+// runs whole fluid steps of its blocks in both modes, cache and stream alternating (kPairs pairs, each sample
+// long enough to time: at least kSample seconds), all ranks at once (they share the memory), and the slowest
 // rank's time of each sample counts; streaming is kept only if its median is 10 % below the cache's:
 // the trial's samples scatter by +-10 % on the VMs, and a mode within that of the other gains nothing
 // worth the risk, so that the default is never slower than "cache" beyond the noise (docs/performance.md).
-// The populations are the rest state for the trial; the run's initial state or checkpoint overwrites them.
+// The populations are the rest state for the trial, and every one is zero again after it (as
+// allocated): no result depends on the trial.
 constexpr int kPairs = 7;
 constexpr double kSample = 2e-3, kMargin = 0.9;
 
@@ -33,31 +34,36 @@ void LatticeBlocks::measureStores(MPI_Comm comm) {
             rho = 1.0;
             ux = uy = 0.0;
         });
-    auto sweeps = [&](StoreMode m, int n) {
+    // whole fluid steps (halo, boundaries, update, swap): what the run does with the populations the
+    // update wrote (the halo packs them, the boundaries read them) pays for where they went
+    StageTimers scratch;
+    auto steps = [&](StoreMode m, int n) {
         for (auto& b : blocks_) b->setStores(m);
         MPI_Barrier(comm);
         const double t0 = wallSeconds();
-        for (int k = 0; k < n; ++k)
-            for (auto& b : blocks_) b->updateColumns(0, b->frame().nx);
+        for (int k = 0; k < n; ++k) step(0, scratch);
         double t = wallSeconds() - t0;
         MPI_Allreduce(MPI_IN_PLACE, &t, 1, MPI_DOUBLE, MPI_MAX, comm);
         return t;
     };
-    sweeps(StoreMode::Cached, 1); // warm-up: pages touched, the clock up
-    const double one = sweeps(StoreMode::Cached, 1);
+    steps(StoreMode::Cached, 1); // warm-up: pages touched, the clock up
+    const double one = steps(StoreMode::Cached, 1);
     const int n = static_cast<int>(std::clamp(std::ceil(kSample / std::max(one, 1e-9)), 1.0, 1e5));
     std::vector<double> cache, stream;
     for (int p = 0; p < kPairs; ++p) {
-        cache.push_back(sweeps(StoreMode::Cached, n) / n);
-        stream.push_back(sweeps(StoreMode::Streaming, n) / n);
+        cache.push_back(steps(StoreMode::Cached, n) / n);
+        stream.push_back(steps(StoreMode::Streaming, n) / n);
     }
     storesTrial_ = {median(cache), median(stream)};
     stores_ = storesTrial_[1] < kMargin * storesTrial_[0] ? StoreMode::Streaming : StoreMode::Cached;
-    for (auto& b : blocks_) b->setStores(stores_);
+    for (auto& b : blocks_) {
+        b->setStores(stores_);
+        b->clear(); // every population zero again, ghosts too: as allocated, whatever the trial wrote
+    }
     std::ostringstream s;
-    s << "auto: measured on this lattice, a sweep " << 1e3 * storesTrial_[0] << " ms with cache, "
+    s << "auto: measured on this lattice, a step " << 1e3 * storesTrial_[0] << " ms with cache, "
       << 1e3 * storesTrial_[1] << " ms with stream (medians of " << kPairs << " alternating samples of " << n
-      << " sweep(s), the slowest rank's; stream kept only if "
+      << " step(s), the slowest rank's; stream kept only if "
       << static_cast<int>(std::lround(100 * (1 - kMargin))) << " % faster)";
     storesReason_ = s.str();
 }
@@ -75,7 +81,6 @@ LatticeBlocks::LatticeBlocks(MPI_Comm comm, const BlockLayout& layout, const Col
         fields_.push_back(&blocks_.back()->current());
     }
     halo_ = std::make_unique<BlockHalo>(comm, layout, fields_, allNine);
-    if (stores == StoreMode::Auto) measureStores(comm);
     for (std::size_t k = 0; k < blocks_.size(); ++k) {
         BlockHalo::Overlap o = halo_->overlap(k);
         if (o == BlockHalo::Overlap::Sides && blocks_[k]->frame().nx < 2 * edgeWidth)
@@ -90,6 +95,7 @@ LatticeBlocks::LatticeBlocks(MPI_Comm comm, const BlockLayout& layout, const Col
                          &fb = blocks_[static_cast<std::size_t>(b.block)]->frame();
         return fa.y0 + a.row != fb.y0 + b.row ? fa.y0 + a.row < fb.y0 + b.row : fa.x0 < fb.x0;
     });
+    if (stores == StoreMode::Auto) measureStores(comm); // collective
 }
 
 void LatticeBlocks::initialise(const std::function<void(int, int, double&, double&, double&)>& state) {

@@ -104,6 +104,11 @@ int main(int argc, char** argv) {
                 std::printf("# case %s: %d x %d cells, %zu grains, %ld steps per block, median of %d\n",
                             particles ? "coupled" : "fluid", sim.setup().nx, sim.setup().ny,
                             particles ? sim.demSetup().particles.size() : std::size_t{0}, steps, repeat);
+                const std::string summary = sim.summary(); // its stores line: the mode and why
+                const std::size_t at = summary.find("  stores");
+                if (at != std::string::npos)
+                    std::printf("# case %s:%s\n", particles ? "coupled" : "fluid",
+                                summary.substr(at + 1, summary.find('\n', at) - at - 1).c_str());
                 std::printf(
                     "RESULT case=%s ranks=%d cells=%.0f grains=%zu steps=%ld seconds=%.4f steps_per_s=%.2f "
                     "mlups=%.2f collide_stream=%.4f boundaries=%.4f solid_links=%.4f solid_map=%.4f "

@@ -24,6 +24,11 @@ public:
     const BlockFrame& frame() const { return frame_; }
     const CollisionParams& collision() const { return params_; }
     StoreMode stores() const { return stores_; } // Cached or Streaming
+    /// Every population of both fields zero (ghosts too), as allocated.
+    void clear() {
+        a_.clear();
+        b_.clear();
+    }
     /// Another store mode for the update (the same bits in either).
     void setStores(StoreMode stores) {
         stores_ = stores == StoreMode::Streaming ? stores : StoreMode::Cached;

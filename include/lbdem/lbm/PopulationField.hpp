@@ -4,6 +4,7 @@
 // vectorises. Each direction's array starts on a 64-byte boundary.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdlib>
 #include <memory>
@@ -30,6 +31,8 @@ public:
     int stride() const { return stride_; }
     std::size_t cellsWithGhosts() const { return static_cast<std::size_t>(nx_ + 2) * stride_; }
     std::size_t bytes() const { return plane_ * d2q9::Q * sizeof(double); }
+    /// Every population zero, ghosts too (as allocated).
+    void clear() { std::fill(data_.get(), data_.get() + plane_ * d2q9::Q, 0.0); }
 
     int index(int x, int y) const { return (x + 1) * stride_ + (y + 1); }
     double* dir(int i) { return data_.get() + static_cast<std::size_t>(i) * plane_; }
