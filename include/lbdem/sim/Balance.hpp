@@ -1,15 +1,15 @@
-// Balance: the load balance of the strips or blocks. Every balance.every_steps steps the ranks compare their
-// compute time since the last check (the stages that are not exchanges, waits or output). If the largest
-// exceeds the mean by more than balance.threshold, the column costs are measured from the work
-// actually done: per column, cells x t_cell + solid links x t_link + circles mapped again x t_map +
-// grains x t_grain, the unit costs being the ranks' stage times over the work they did. If the strips these
-// weights give (each rank's share in proportion to its measured speed: work per compute second) are predicted
-// better by 2 %, Simulation writes a checkpoint and stops with RunStats::rebalance; the caller
-// (src/app/main.cpp) continues it from that checkpoint on the new strips. Lattice columns and grains thus
-// move between ranks through the restart path, which is bitwise exact at any layout: the results are those of
-// the unbalanced run (tests/mpi/balance.py). On METIS blocks the same measurement gives each block its cost,
-// METIS partitions the blocks on those costs (equal shares: the ranks' speeds enter the prediction only), and
-// the run continues on the new partition the same way.
+// Balance: the load balance, on whatever the Partitioner cuts (strips, METIS blocks). Every
+// balance.every_steps steps the ranks compare their compute time since the last check (the stages that
+// are not exchanges, waits or output). If the largest exceeds the mean by more than balance.threshold,
+// the cost of each of the partitioner's units (a strip's column, a METIS block) is measured from the work
+// actually done: cells x t_cell + solid links x t_link + circles mapped again x t_map + grains x t_grain
+// (+ t_frame where a unit is a frame of its own), the unit costs being the ranks' stage times over the
+// work they did. If the partition the partitioner makes of these weights (strips take each rank's share
+// in proportion to its measured speed; METIS equal shares, the speeds entering the prediction only) is
+// predicted better by 2 %, Simulation writes a checkpoint and stops with RunStats::rebalance; the caller
+// (src/app/main.cpp) continues it from that checkpoint on the new partition. Lattice cells and grains
+// thus move between ranks through the restart path, which is bitwise exact on any layout: the results
+// are those of the unbalanced run (tests/mpi/balance.py).
 #pragma once
 
 #include <functional>
