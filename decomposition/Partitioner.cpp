@@ -7,23 +7,23 @@
 
 namespace lbdem {
 
-Partitioner::Partitioner(std::vector<int> xs, std::vector<int> ys, int ranks)
-    : xs_(std::move(xs)), ys_(std::move(ys)), ranks_(ranks) {
-    columnOf_.resize(static_cast<std::size_t>(xs_.back()));
-    rowOf_.resize(static_cast<std::size_t>(ys_.back()));
-    for (std::size_t i = 0; i + 1 < xs_.size(); ++i)
-        for (int x = xs_[i]; x < xs_[i + 1]; ++x)
-            columnOf_[static_cast<std::size_t>(x)] = static_cast<int>(i);
-    for (std::size_t j = 0; j + 1 < ys_.size(); ++j)
-        for (int y = ys_[j]; y < ys_[j + 1]; ++y) rowOf_[static_cast<std::size_t>(y)] = static_cast<int>(j);
+namespace {
+// The units as one rank's blocks: BlockLayout's cuts and lookups serve the partitioner too.
+BlockLayout unitGrid(std::vector<int> xs, std::vector<int> ys) {
+    const std::vector<int> owners((xs.size() - 1) * (ys.size() - 1), 0);
+    return BlockLayout(std::move(xs), std::move(ys), owners, 1, false, false);
 }
+} // namespace
+
+Partitioner::Partitioner(std::vector<int> xs, std::vector<int> ys, int ranks)
+    : grid_(unitGrid(std::move(xs), std::move(ys))), ranks_(ranks) {}
 
 std::vector<int> Partitioner::ownersIn(const BlockLayout& layout) const {
     std::vector<int> o(static_cast<std::size_t>(units()));
-    const int rows = static_cast<int>(ys_.size()) - 1;
-    for (int u = 0; u < units(); ++u)
-        o[static_cast<std::size_t>(u)] = layout.owner(
-            layout.blockAt(xs_[static_cast<std::size_t>(u / rows)], ys_[static_cast<std::size_t>(u % rows)]));
+    for (int u = 0; u < units(); ++u) {
+        const BlockFrame f = grid_.frame(u);
+        o[static_cast<std::size_t>(u)] = layout.owner(layout.blockAt(f.x0, f.y0));
+    }
     return o;
 }
 
@@ -75,10 +75,10 @@ public:
                 frameOwners.push_back(owners[static_cast<std::size_t>(x)]);
             }
         starts.push_back(nx_);
-        for (std::size_t r = 0; r < frameOwners.size(); ++r)
-            if (frameOwners[r] != static_cast<int>(r) ||
-                frameOwners.size() != static_cast<std::size_t>(ranks()))
-                throw std::logic_error("strips: the owners are not one run of columns a rank in rank order");
+        std::vector<int> inOrder(static_cast<std::size_t>(ranks()));
+        for (int r = 0; r < ranks(); ++r) inOrder[static_cast<std::size_t>(r)] = r;
+        if (frameOwners != inOrder)
+            throw std::logic_error("strips: the owners are not one run of columns a rank in rank order");
         return BlockLayout(std::move(starts), {0, ny_}, frameOwners, ranks(), periodicX_, false);
     }
     bool unitsAreFrames() const override { return false; }
@@ -134,18 +134,7 @@ public:
     std::string kind() const override { return "metis"; }
     std::vector<double> initialWeights(const std::vector<std::pair<double, double>>& grains) const override {
         // a block's cells (one unit of cost each) and grainCost cells' worth for each grain in it
-        const int by = static_cast<int>(cutsY().size()) - 1;
-        std::vector<double> w(static_cast<std::size_t>(units()));
-        for (int u = 0; u < units(); ++u) {
-            const int i = u / by, j = u % by;
-            w[static_cast<std::size_t>(u)] =
-                1.0 * (cutsX()[static_cast<std::size_t>(i) + 1] - cutsX()[static_cast<std::size_t>(i)]) *
-                (cutsY()[static_cast<std::size_t>(j) + 1] - cutsY()[static_cast<std::size_t>(j)]);
-        }
-        for (const auto& [x, y] : grains)
-            w[static_cast<std::size_t>(unitAt(std::clamp(static_cast<int>(x), 0, nx_ - 1),
-                                              std::clamp(static_cast<int>(y), 0, ny_ - 1)))] += grainCost_;
-        return w;
+        return BlockGraph(nx_, ny_, block_, 1.0, grains, grainCost_).costs();
     }
     // METIS gives every rank an equal share: the ranks' speeds enter the balance's prediction, not
     // the partition (with them the partitions oscillated from one check to the next: docs/scaling.md)
@@ -159,7 +148,7 @@ public:
         return g.partition(ranks());
     }
     BlockLayout layout(const std::vector<int>& owners) const override {
-        return BlockLayout(cutsX(), cutsY(), owners, ranks(), periodicX_, periodicY_);
+        return grid().withOwners(owners, ranks(), periodicX_, periodicY_);
     }
     bool unitsAreFrames() const override { return true; }
     std::string describe(const BlockLayout& l) const override {

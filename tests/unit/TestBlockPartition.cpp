@@ -4,6 +4,7 @@
 #include <set>
 
 #include "lbdem/decomposition/BlockPartition.hpp"
+#include "lbdem/decomposition/Partitioner.hpp"
 
 namespace {
 
@@ -39,6 +40,47 @@ TEST(BlockPartition, GrainsWeighTheirBlocksAndColumns) {
     const auto m = g.metrics(g.partition(4), 4);
     EXPECT_LT(m.imbalance, 1.2);
     EXPECT_FALSE(g.strips(64, 4).feasible); // 2 columns each: narrower than 4
+}
+
+// The two partitioners through the one interface: strips are runs of columns in rank order, balanced
+// on the weights; METIS blocks weigh their cells and grains at first; the owners a layout holds are
+// the owners it was made from; a rebalance's weights move the cuts.
+TEST(Partitioner, StripsAndMetisBlocksThroughOneInterface) {
+    const auto strips = lbdem::stripPartitioner(40, 10, 4, false, 2, 6);
+    EXPECT_EQ(strips->units(), 40);
+    EXPECT_TRUE(strips->initialWeights({{3.0, 4.0}}).empty()); // uniform columns
+    const std::vector<int> even = strips->owners({}, {});
+    const lbdem::BlockLayout ls = strips->layout(even);
+    ASSERT_EQ(ls.blocks(), 4);
+    EXPECT_EQ(ls.blocksY(), 1);
+    for (int r = 0; r < 4; ++r) {
+        EXPECT_EQ(ls.columnStart(r), 10 * r);
+        EXPECT_EQ(ls.owned(r), std::vector<int>{r});
+    }
+    EXPECT_EQ(strips->ownersIn(ls), even);
+    int rank = -1;
+    EXPECT_EQ(strips->narrowestPart(ls, rank), 10);
+    // the left half twice as dear: the cuts move left, and no strip is narrower than 6 columns
+    std::vector<double> w(40, 1.0);
+    for (int x = 0; x < 20; ++x) w[static_cast<std::size_t>(x)] = 2.0;
+    const lbdem::BlockLayout lw = strips->layout(strips->owners(w, {}));
+    EXPECT_LT(lw.columnStart(2), 20);
+    EXPECT_GE(strips->narrowestPart(lw, rank), 6);
+    EXPECT_THROW(strips->layout(std::vector<int>(40, 1)), std::logic_error); // not one run a rank
+
+    const auto metis = lbdem::metisPartitioner(37, 23, 8, 3, false, true, 100.0); // 5 x 3 blocks
+    EXPECT_EQ(metis->units(), 15);
+    EXPECT_EQ(metis->unitAt(36, 22), 14);
+    const std::vector<double> w0 = metis->initialWeights({{1.0, 1.0}, {2.0, 2.0}});
+    EXPECT_DOUBLE_EQ(w0[0], 64.0 + 200.0); // 8 x 8 cells and two grains
+    EXPECT_DOUBLE_EQ(w0[14], 5.0 * 7.0);   // the corner block, smaller
+    const std::vector<int> o = metis->owners(w0, {});
+    const lbdem::BlockLayout lm = metis->layout(o);
+    EXPECT_EQ(lm.blocks(), 15);
+    EXPECT_TRUE(lm.periodicY());
+    EXPECT_EQ(metis->ownersIn(lm), o);
+    EXPECT_EQ(metis->narrowestPart(lm, rank), 0); // the parts' width does not matter on blocks
+    EXPECT_THROW(lbdem::metisPartitioner(16, 16, 8, 5, false, false, 0.0), std::invalid_argument); // 4 blocks
 }
 
 } // namespace

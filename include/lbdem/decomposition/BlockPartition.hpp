@@ -40,6 +40,8 @@ public:
     std::vector<int> partition(int parts, const std::vector<double>& shares = {}) const;
     /// Replaces the blocks' costs (measured: the load balance).
     void setCosts(const std::vector<double>& cost) { cost_ = cost; }
+    /// The blocks' costs (by block id = i * blocks in y + j): cells x cellCost plus the points'.
+    const std::vector<double>& costs() const { return cost_; }
     PartitionMetrics metrics(const std::vector<int>& part, int parts) const;
     /// Strips of whole columns balanced on the same costs (StripLayout), measured the same way.
     PartitionMetrics strips(int parts, int minWidth) const;
@@ -64,6 +66,10 @@ public:
     /// the halo wraps x (y) where `periodicX` (`periodicY`).
     BlockLayout(std::vector<int> xs, std::vector<int> ys, const std::vector<int>& owners, int ranks,
                 bool periodicX, bool periodicY);
+    /// The same blocks with other owners.
+    BlockLayout withOwners(const std::vector<int>& owners, int ranks, bool periodicX, bool periodicY) const {
+        return BlockLayout(xs_, ys_, owners, ranks, periodicX, periodicY);
+    }
 
     int nx() const { return nx_; }
     int ny() const { return ny_; }

@@ -88,8 +88,8 @@ public:
     /// The store mode of the update (Cached or Streaming) and why, for the log and run.json.
     StoreMode stores() const { return stores_; }
     const std::string& storesReason() const { return storesReason_; }
-    /// Auto's trial: seconds a sweep of this rank's blocks took with cache and with stream stores
-    /// (medians, the slowest rank's; zero when the mode was given).
+    /// Auto's trial: seconds a fluid step took with cache and with stream stores (medians, the
+    /// slowest rank's; zero when the mode was given).
     const std::array<double, 2>& storesTrial() const { return storesTrial_; }
 
 private:
@@ -100,7 +100,7 @@ private:
     std::vector<BlockHalo::Overlap> overlap_;
     std::vector<RowRun> rowRuns_;
     std::vector<double> r_, x_, y_; // scratch: one block's fields
-    /// Auto: both modes timed on the rest state (overwritten by the run's initial state after).
+    /// Auto: both modes timed by fluid steps of the rest state; every population zero again after.
     void measureStores(MPI_Comm comm);
 
     StoreMode stores_ = StoreMode::Cached;

@@ -49,25 +49,21 @@ public:
     /// range, however many blocks away; tests/mpi/metis.py runs blocks narrower than the range).
     virtual int narrowestPart(const BlockLayout& layout, int& rank) const = 0;
 
-    /// The units: a grid of rectangles, column i of units spanning global columns
-    /// [cutsX()[i], cutsX()[i + 1]), row j rows [cutsY()[j], cutsY()[j + 1]); unit id = i * rows + j.
-    int units() const { return static_cast<int>((xs_.size() - 1) * (ys_.size() - 1)); }
-    const std::vector<int>& cutsX() const { return xs_; }
-    const std::vector<int>& cutsY() const { return ys_; }
+    /// The units: a grid of rectangles (unit id = i * rows + j, as BlockLayout's block ids).
+    int units() const { return grid_.blocks(); }
     /// The unit holding global cell (x, y).
-    int unitAt(int x, int y) const {
-        return columnOf_[static_cast<std::size_t>(x)] * static_cast<int>(ys_.size() - 1) +
-               rowOf_[static_cast<std::size_t>(y)];
-    }
+    int unitAt(int x, int y) const { return grid_.blockAt(x, y); }
     /// The owner of every unit in `layout` (as owners() gave them).
     std::vector<int> ownersIn(const BlockLayout& layout) const;
     int ranks() const { return ranks_; }
 
 protected:
     Partitioner(std::vector<int> xs, std::vector<int> ys, int ranks);
+    /// The units as blocks of one owner (their cuts and lookups: BlockLayout's own).
+    const BlockLayout& grid() const { return grid_; }
 
 private:
-    std::vector<int> xs_, ys_, columnOf_, rowOf_;
+    BlockLayout grid_;
     int ranks_;
 };
 
