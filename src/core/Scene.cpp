@@ -22,6 +22,12 @@ bool Range::contains(double v) const {
     return okLo && okHi;
 }
 
+/// The array index `digits` names, if it is below `size` (an index beyond size_t is past the end too).
+static bool arrayIndex(const std::string& digits, std::size_t size, std::size_t& i) {
+    const std::from_chars_result r = std::from_chars(digits.data(), digits.data() + digits.size(), i);
+    return r.ec == std::errc() && i < size;
+}
+
 static std::string num(double v) {
     if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
     std::ostringstream s;
@@ -56,9 +62,7 @@ public:
             } else if (v->is_array() && !part.empty() &&
                        std::all_of(part.begin(), part.end(), [](char c) { return std::isdigit(c); })) {
                 std::size_t i = 0;
-                const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), i);
-                if (ec != std::errc() || i >= v->as_array().size()) return nullptr; // past the end
-                (void)end;
+                if (!arrayIndex(part, v->as_array().size(), i)) return nullptr; // past the end
                 v = &v->as_array()[i];
             } else {
                 return nullptr;
@@ -605,9 +609,7 @@ void applyOverride(SceneData& d, const std::string& spec) {
         if (node->is_array() && !part.empty() &&
             std::all_of(part.begin(), part.end(), [](char c) { return std::isdigit(c); })) {
             std::size_t i = 0;
-            const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), i);
-            (void)end;
-            if (ec != std::errc() || i >= node->as_array().size()) // an index beyond size_t is past it too
+            if (!arrayIndex(part, node->as_array().size(), i)) // an index beyond size_t is past it too
                 throw SceneError("--set '" + spec + "': index " + part + " is past the end of '" +
                                  key.substr(0, start ? start - 1 : 0) + "'");
             node = &node->as_array()[i];

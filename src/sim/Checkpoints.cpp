@@ -89,6 +89,13 @@ std::string recordProblem(const io::CheckpointReader& r, const DemSetup& dem, bo
         if (bad.empty()) bad = length(name, r.f64(name).size(), n * dem::kWalls);
     if (!bad.empty()) return bad;
     std::vector<char> seen(n, 0);
+    // the key the scene's grains come from, named where a record is not of them
+    const std::string grainsKey =
+        dem.source == "grains" ? std::string("particles.grain")
+        : dem.source == "generate"
+            ? std::string("particles.generate")
+            : "particles.file" +
+                  (dem.source == "bed" || dem.source == "csv" ? " = " + dem.inputFile : std::string());
     static const char* kKinds[3] = {"free", "fixed", "driven"};
     for (std::size_t k = 0; k < n; ++k) {
         const std::int64_t id = ids[k];
@@ -104,21 +111,13 @@ std::string recordProblem(const io::CheckpointReader& r, const DemSetup& dem, bo
         if (kind[k] != static_cast<std::int64_t>(p.motion))
             return log::cat("/particles/kind of particle ", id, " is ", kind[k], " (", kKinds[kind[k]],
                             "), the scene's is ", static_cast<int>(p.motion), " (",
-                            kKinds[static_cast<int>(p.motion)], "): written with other grains (particles.",
-                            dem.source == "grains"     ? "grain"
-                            : dem.source == "generate" ? "generate"
-                                                       : "file",
+                            kKinds[static_cast<int>(p.motion)], "): written with other grains (", grainsKey,
                             ")");
         if (eroded[k] != 0 && eroded[k] != 1)
             return log::cat("/particles/eroded of particle ", id, " is ", eroded[k], " (allowed 0 or 1)");
         if (radius[k] != p.r)
-            return log::cat(
-                "/particles/r of particle ", id, " is ", radius[k], " m, the scene's is ", p.r,
-                " m: written with other grains (particles.",
-                dem.source == "grains"     ? "grain"
-                : dem.source == "generate" ? "generate"
-                                           : "file",
-                dem.source == "bed" || dem.source == "csv" ? " = " + dem.inputFile : std::string(), ")");
+            return log::cat("/particles/r of particle ", id, " is ", radius[k], " m, the scene's is ", p.r,
+                            " m: written with other grains (", grainsKey, ")");
     }
     auto inRange = [&](const std::vector<std::int64_t>& v, const std::string& path, std::int64_t lo,
                        std::int64_t hi, const char* what) {
