@@ -9,8 +9,8 @@ namespace {
 constexpr int kTag = 201;
 } // namespace
 
-BlockHalo::BlockHalo(MPI_Comm comm, const BlockLayout& layout, const std::vector<PopulationField*>& fields,
-                     bool allNine)
+BlockHalo::BlockHalo(MPI_Comm comm, const BlockLayout& layout,
+                     const std::vector<PopulationField<D2Q9>*>& fields, bool allNine)
     : comm_(comm) {
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
@@ -20,7 +20,7 @@ BlockHalo::BlockHalo(MPI_Comm comm, const BlockLayout& layout, const std::vector
     remote_.assign(mine.size(), 0);
     auto ref = [&](int id, int x, int y, int i) {
         const std::size_t k = local.at(id);
-        const PopulationField& f = *fields[k];
+        const PopulationField<D2Q9>& f = *fields[k];
         return Ref{static_cast<int>(k),
                    static_cast<std::size_t>(f.dir(i) - f.dir(0)) + static_cast<std::size_t>(f.index(x, y))};
     };
@@ -82,11 +82,11 @@ std::size_t BlockHalo::bytesPerExchange() const {
     return n;
 }
 
-void BlockHalo::bind(const std::vector<PopulationField*>& fields) {
+void BlockHalo::bind(const std::vector<PopulationField<D2Q9>*>& fields) {
     for (std::size_t k = 0; k < fields.size(); ++k) base_[k] = fields[k]->dir(0);
 }
 
-void BlockHalo::start(const std::vector<PopulationField*>& fields) {
+void BlockHalo::start(const std::vector<PopulationField<D2Q9>*>& fields) {
     bind(fields);
     for (std::size_t n = 0; n < peers_.size(); ++n) {
         Peer& p = peers_[n];
@@ -105,7 +105,7 @@ void BlockHalo::start(const std::vector<PopulationField*>& fields) {
             base_[static_cast<std::size_t>(copyFrom_[k].block)][copyFrom_[k].offset];
 }
 
-void BlockHalo::finish(const std::vector<PopulationField*>& fields) {
+void BlockHalo::finish(const std::vector<PopulationField<D2Q9>*>& fields) {
     bind(fields);
     MPI_Waitall(static_cast<int>(req_.size()), req_.data(), MPI_STATUSES_IGNORE);
     for (const Peer& p : peers_)

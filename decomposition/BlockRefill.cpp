@@ -56,8 +56,8 @@ bool BlockRefill::wrap(int& x, int& y) const {
     return true;
 }
 
-void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const std::vector<const Cells*>& edge,
-                           const std::vector<const Cells*>& ghost) {
+void BlockRefill::exchange(const std::vector<PopulationField<D2Q9>*>& fields,
+                           const std::vector<const Cells*>& edge, const std::vector<const Cells*>& ghost) {
     const std::vector<int>& mine = layout_.owned(rank_);
     const std::int64_t NY = layout_.ny();
     for (Peer& p : peers_) {
@@ -65,7 +65,8 @@ void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const st
         p.recv.clear();
     }
     targets_.clear();
-    auto copy = [](const PopulationField& from, int fx, int fy, PopulationField& to, int tx, int ty) {
+    auto copy = [](const PopulationField<D2Q9>& from, int fx, int fy, PopulationField<D2Q9>& to, int tx,
+                   int ty) {
         for (int i = 0; i < d2q9::Q; ++i) to.at(i, tx, ty) = from.at(i, fx, fy);
     };
     // what this rank's refilled ring cells are to other blocks: copies here, messages to peers
@@ -124,7 +125,8 @@ void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const st
             const int gx = static_cast<int>(p.send[c] / NY), gy = static_cast<int>(p.send[c] % NY);
             const int b = layout_.blockAt(gx, gy);
             const BlockFrame fa = layout_.frame(b);
-            const PopulationField& f = *fields[static_cast<std::size_t>(local_[static_cast<std::size_t>(b)])];
+            const PopulationField<D2Q9>& f =
+                *fields[static_cast<std::size_t>(local_[static_cast<std::size_t>(b)])];
             for (int i = 0; i < d2q9::Q; ++i)
                 p.sendBuf[c * d2q9::Q + static_cast<std::size_t>(i)] = f.at(i, gx - fa.x0, gy - fa.y0);
         }
@@ -138,7 +140,7 @@ void BlockRefill::exchange(const std::vector<PopulationField*>& fields, const st
         const Peer& p = peers_[t.peer];
         const std::size_t c =
             static_cast<std::size_t>(std::lower_bound(p.recv.begin(), p.recv.end(), t.key) - p.recv.begin());
-        PopulationField& f = *fields[static_cast<std::size_t>(t.block)];
+        PopulationField<D2Q9>& f = *fields[static_cast<std::size_t>(t.block)];
         for (int i = 0; i < d2q9::Q; ++i)
             f.at(i, t.x, t.y) = p.recvBuf[c * d2q9::Q + static_cast<std::size_t>(i)];
     }

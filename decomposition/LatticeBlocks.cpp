@@ -103,7 +103,7 @@ void LatticeBlocks::initialise(const std::function<void(int, int, double&, doubl
 }
 
 void LatticeBlocks::step(long step, StageTimers& timers) {
-    const std::vector<PopulationField*>& f = current();
+    const std::vector<PopulationField<D2Q9>*>& f = current();
     StageClock clock(timers, Stage::Boundaries);
     halo_->start(f);
     for (auto& b : blocks_) b->fillLocalGhosts(step);
@@ -176,7 +176,7 @@ void LatticeBlocks::macroscopic(std::vector<double>& rho, std::vector<double>& u
 void LatticeBlocks::populationPlane(int i, std::vector<double>& plane) const {
     plane.clear();
     for (const RowRun& run : rowRuns_) {
-        const PopulationField& f = blocks_[static_cast<std::size_t>(run.block)]->current();
+        const PopulationField<D2Q9>& f = blocks_[static_cast<std::size_t>(run.block)]->current();
         const double* d = f.dir(i);
         for (int x = 0; x < f.nx(); ++x) plane.push_back(d[f.index(x, run.row)]);
     }
@@ -185,7 +185,7 @@ void LatticeBlocks::populationPlane(int i, std::vector<double>& plane) const {
 void LatticeBlocks::setPopulationPlane(int i, const std::vector<double>& plane) {
     std::size_t k = 0;
     for (const RowRun& run : rowRuns_) {
-        PopulationField& f = blocks_[static_cast<std::size_t>(run.block)]->current();
+        PopulationField<D2Q9>& f = blocks_[static_cast<std::size_t>(run.block)]->current();
         double* d = f.dir(i);
         for (int x = 0; x < f.nx(); ++x) d[f.index(x, run.row)] = plane[k++];
     }

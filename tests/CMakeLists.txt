@@ -6,7 +6,7 @@ set(LBDEM_MPIRUN ${PROJECT_SOURCE_DIR}/cluster/mpirun.sh)
 add_executable(lbdem_unit unit/TestScene.cpp unit/TestCollision.cpp unit/TestStripLayout.cpp unit/TestBoundary.cpp
                           unit/TestContactLaw.cpp unit/TestDem.cpp unit/TestSolidCoupling.cpp unit/TestBlockPartition.cpp
                           unit/TestParticleDomain.cpp unit/TestPieces.cpp unit/TestLaws.cpp
-                          unit/TestKernelAndRefill.cpp unit/TestSceneKeys.cpp)
+                          unit/TestKernelAndRefill.cpp unit/TestSceneKeys.cpp unit/TestStencils.cpp)
 target_link_libraries(lbdem_unit PRIVATE lbdem_sim lbdem_dem GTest::gtest GTest::gtest_main)
 target_compile_definitions(lbdem_unit PRIVATE LBDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/unit/data")
 include(GoogleTest)

@@ -4,14 +4,14 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "lbdem/lbm/D2Q9.hpp"
+#include "lbdem/lbm/Stencil.hpp"
 
 namespace lbdem::coupling {
 
 using namespace d2q9;
 
 namespace {
-double density(const PopulationField& f, int c) {
+double density(const PopulationField<D2Q9>& f, int c) {
     double r = 0.0;
     for (int i = 0; i < Q; ++i) r += f.dir(i)[c];
     return r;
@@ -317,7 +317,7 @@ void SolidCoupling::linkColumn(int lx) {
     if (parts != oldParts_ || frame_.y0 > 0 || frame_.ny < rows_) partialsChanged_ = true;
 }
 
-void SolidCoupling::restore(dem::ParticleStore& p, const PopulationField& f, long layout,
+void SolidCoupling::restore(dem::ParticleStore& p, const PopulationField<D2Q9>& f, long layout,
                             const std::vector<MappedDisc>& discs, const std::vector<double>& coveredMass,
                             const std::vector<double>& refilledMass) {
     if (static_cast<int>(discs.size()) != p.size() || stats_.remaps != 0 ||
@@ -335,7 +335,7 @@ void SolidCoupling::restore(dem::ParticleStore& p, const PopulationField& f, lon
 // tolerance), the columns that must be mapped again, those columns marked (solid cells, covered
 // mass, refills) and their links rebuilt, then the step's per-(particle, column) partials
 // (remapAhead); then the mass of the newly covered cells (bookCovered).
-void SolidCoupling::remap(dem::ParticleStore& p, const PopulationField& f, long layout) {
+void SolidCoupling::remap(dem::ParticleStore& p, const PopulationField<D2Q9>& f, long layout) {
     remapAhead(p, layout);
     bookCovered(f);
 }
@@ -368,7 +368,7 @@ void SolidCoupling::remapAhead(dem::ParticleStore& p, long layout) {
     listPartials();
 }
 
-void SolidCoupling::bookCovered(const PopulationField& f) {
+void SolidCoupling::bookCovered(const PopulationField<D2Q9>& f) {
     for (const SolidCell& s : coveredNow_)
         stats_.coveredMass[static_cast<std::size_t>(s.lx * frame_.ny + s.y)] += density(f, s.cell);
     coveredNow_.clear();
@@ -755,7 +755,7 @@ void SolidCoupling::listPartials() {
     linkLoads_.resize(static_cast<std::size_t>(terms));
 }
 
-void SolidCoupling::refill(PopulationField& f, const std::vector<SolidCell>& cells) {
+void SolidCoupling::refill(PopulationField<D2Q9>& f, const std::vector<SolidCell>& cells) {
     for (const SolidCell& s : cells) {
         double rho = 0.0;
         int n = 0;
@@ -818,7 +818,7 @@ struct DirectionTerms {
 constexpr DirectionTerms kDirection;
 } // namespace
 
-template <bool Record> void SolidCoupling::fillColumnT(PopulationField& f, int lx) {
+template <bool Record> void SolidCoupling::fillColumnT(PopulationField<D2Q9>& f, int lx) {
     const int stride = stride_;
     const double gx = frame_.x0 + lx;
     const int offset = partialOffset_[static_cast<std::size_t>(lx)];
@@ -885,21 +885,21 @@ template <bool Record> void SolidCoupling::fillColumnT(PopulationField& f, int l
     }
 }
 
-void SolidCoupling::applyEarlyRefills(PopulationField& f) {
+void SolidCoupling::applyEarlyRefills(PopulationField<D2Q9>& f) {
     refill(f, earlyRefill_);
 }
 
-void SolidCoupling::fillEarlyColumns(PopulationField& f, int x0, int x1) {
+void SolidCoupling::fillEarlyColumns(PopulationField<D2Q9>& f, int x0, int x1) {
     x0 = std::max(x0, kEdgeWidth);
     x1 = std::min(x1, frame_.nx - kEdgeWidth);
     for (int lx = x0; lx < x1; ++lx) fillColumn(f, lx);
 }
 
-void SolidCoupling::applyLateRefills(PopulationField& f) {
+void SolidCoupling::applyLateRefills(PopulationField<D2Q9>& f) {
     refill(f, lateRefill_);
 }
 
-void SolidCoupling::applyLateLinks(PopulationField& f) {
+void SolidCoupling::applyLateLinks(PopulationField<D2Q9>& f) {
     const int nx = frame_.nx;
     for (int lx = 0; lx < nx; ++lx) {
         if (lx == kEdgeWidth && nx - kEdgeWidth > kEdgeWidth) lx = nx - kEdgeWidth; // skip the early columns
@@ -923,7 +923,7 @@ void SolidCoupling::paintSolid(std::vector<double>& rho, std::vector<double>& ux
         }
 }
 
-void SolidCoupling::settleSolid(PopulationField& f) const {
+void SolidCoupling::settleSolid(PopulationField<D2Q9>& f) const {
     for (int lx = -1; lx <= frame_.nx; ++lx)
         for (int y = rowLo_; y <= rowHi_; ++y) {
             const int c = (lx + 1) * stride_ + y + 1;

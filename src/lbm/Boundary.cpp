@@ -195,7 +195,7 @@ std::vector<int> BoundaryLinks::wholeCellReads() const {
     return cells;
 }
 
-void BoundaryLinks::fillLocal(PopulationField& f, long step) const {
+void BoundaryLinks::fillLocal(PopulationField<D2Q9>& f, long step) const {
     for (std::size_t k = 0; k < wall_.size(); ++k) {
         const int d = wall_.dir[k];
         f.dir(d)[wall_.ghost[k]] = f.dir(opp[d])[wall_.target[k]];
@@ -216,7 +216,8 @@ void BoundaryLinks::fillLocal(PopulationField& f, long step) const {
     }
 }
 
-void BoundaryLinks::fillPressure(PopulationField& f, const Links& links, const PressureSegment& seg) const {
+void BoundaryLinks::fillPressure(PopulationField<D2Q9>& f, const Links& links,
+                                 const PressureSegment& seg) const {
     const double rhoW = seg.rho;
     int last = -1; // the links of one inward node come in a row: its moments once
     double rho = 1.0, ux = 0.0, uy = 0.0;
@@ -249,7 +250,7 @@ void BoundaryLinks::fillPressure(PopulationField& f, const Links& links, const P
     }
 }
 
-void BoundaryLinks::fillAfterHalo(PopulationField& f) const {
+void BoundaryLinks::fillAfterHalo(PopulationField<D2Q9>& f) const {
     for (const auto& ps : pressure_) fillPressure(f, ps.afterHalo, ps);
     for (std::size_t k = 0; k < copyAfterHalo_.size(); ++k) {
         const int d = copyAfterHalo_.dir[k];

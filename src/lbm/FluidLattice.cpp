@@ -11,7 +11,7 @@ using namespace d2q9;
 FluidLattice::FluidLattice(const BlockFrame& frame, const CollisionParams& collision,
                            const BoundarySpec& boundaries, StoreMode stores)
     : frame_(frame), params_(collision), stores_(stores == StoreMode::Streaming ? stores : StoreMode::Cached),
-      kernel_(selectStreamCollide(collision, stores_)), a_(frame.nx, frame.ny), b_(frame.nx, frame.ny),
+      kernel_(selectStreamCollide<D2Q9>(collision, stores_)), a_(frame.nx, frame.ny), b_(frame.nx, frame.ny),
       src_(&a_), dst_(&b_), links_(boundaries, frame, collision.gx, collision.gy) {}
 
 void FluidLattice::initialise(const std::function<void(int, int, double&, double&, double&)>& state) {
@@ -31,7 +31,7 @@ void FluidLattice::macroscopic(std::vector<double>& rho, std::vector<double>& ux
     rho.resize(static_cast<std::size_t>(nx) * ny);
     ux.resize(rho.size());
     uy.resize(rho.size());
-    const PopulationField& f = *src_;
+    const PopulationField<D2Q9>& f = *src_;
     for (int x = 0; x < nx; ++x)
         for (int y = 0; y < ny; ++y) {
             const int c = f.index(x, y);
@@ -93,7 +93,7 @@ void FluidLattice::continueMaskedColumnSums(double* sums) const {
 double FluidLattice::maxSpeed(int& xAt, int& yAt) const {
     double u2max = 0.0;
     xAt = yAt = 0;
-    const PopulationField& f = *src_;
+    const PopulationField<D2Q9>& f = *src_;
     for (int x = 0; x < frame_.nx; ++x) {
         const int c0 = f.index(x, 0);
         for (int y = 0; y < frame_.ny; ++y) {

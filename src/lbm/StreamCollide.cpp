@@ -1,26 +1,39 @@
-// The hot loop. One template per (model, forcing) pair; the y loop runs over restrict pointers
-// pre-offset by each direction's pull distance, so it is a plain stream of 9 loads and 9 stores
-// per cell that the compiler vectorises. No branches on cell type: boundaries are ghost values.
+// The hot loop, written once for any stencil L. One template per (stencil, model, forcing, stores);
+// the inner loop runs along the contiguous axis (a 2D column, a 3D line along z) over two restrict
+// base pointers and loop-invariant per-direction offsets (each direction's pull distance), so it is
+// a plain stream of Q loads and Q stores per cell that the compiler vectorises. No branches on cell
+// type: boundaries are ghost values.
 #include <algorithm>
+#include <array>
+#include <cstddef>
 #include <sstream>
+#include <utility>
 
 #if defined(__SSE2__)
 #include <immintrin.h>
 #endif
 
 #include "lbdem/lbm/Collision.hpp"
+#include "lbdem/lbm/Moments.hpp"
 
 namespace lbdem {
 namespace {
 
-struct Cell {
-    double f0, f1, f2, f3, f4, f5, f6, f7, f8;
-};
+/// Calls f(std::integral_constant<int, I>) for I = 0 .. N-1, unrolled at compile time, so that
+/// coefficients taken from constexpr tables with that index are constants (zero terms dropped).
+template <int N, class F> [[gnu::always_inline]] inline void unroll(F&& f) {
+    [&]<int... I>(std::integer_sequence<int, I...>) __attribute__((always_inline)) {
+        (f(std::integral_constant<int, I>{}), ...);
+    }
+    (std::make_integer_sequence<int, N>{});
+}
 
-template <CollisionModel M, bool Force> inline void collide(Cell& c, const CollisionParams& p) {
-    const double rho = c.f0 + c.f1 + c.f2 + c.f3 + c.f4 + c.f5 + c.f6 + c.f7 + c.f8;
-    const double jx = c.f1 - c.f3 + c.f5 - c.f6 - c.f7 + c.f8;
-    const double jy = c.f2 - c.f4 + c.f5 + c.f6 - c.f7 - c.f8;
+// D2Q9: the hand-unrolled Lallemand-Luo MRT and BGK of every 2D result (their bits).
+template <CollisionModel M, bool Force>
+[[gnu::always_inline]] inline void collideD2Q9(std::array<double, 9>& f, const CollisionParams& p) {
+    const double rho = f[0] + f[1] + f[2] + f[3] + f[4] + f[5] + f[6] + f[7] + f[8];
+    const double jx = f[1] - f[3] + f[5] - f[6] - f[7] + f[8];
+    const double jy = f[2] - f[4] + f[5] + f[6] - f[7] - f[8];
     const double invRho = 1.0 / rho;
     double fx = 0.0, fy = 0.0, ux, uy;
     if constexpr (Force) {
@@ -34,12 +47,12 @@ template <CollisionModel M, bool Force> inline void collide(Cell& c, const Colli
     }
     const double uu = ux * ux + uy * uy;
     if constexpr (M == CollisionModel::MRT) {
-        const double e = -4.0 * c.f0 - (c.f1 + c.f2 + c.f3 + c.f4) + 2.0 * (c.f5 + c.f6 + c.f7 + c.f8);
-        const double eps = 4.0 * c.f0 - 2.0 * (c.f1 + c.f2 + c.f3 + c.f4) + (c.f5 + c.f6 + c.f7 + c.f8);
-        const double qx = -2.0 * c.f1 + 2.0 * c.f3 + c.f5 - c.f6 - c.f7 + c.f8;
-        const double qy = -2.0 * c.f2 + 2.0 * c.f4 + c.f5 + c.f6 - c.f7 - c.f8;
-        const double pxx = c.f1 - c.f2 + c.f3 - c.f4;
-        const double pxy = c.f5 - c.f6 + c.f7 - c.f8;
+        const double e = -4.0 * f[0] - (f[1] + f[2] + f[3] + f[4]) + 2.0 * (f[5] + f[6] + f[7] + f[8]);
+        const double eps = 4.0 * f[0] - 2.0 * (f[1] + f[2] + f[3] + f[4]) + (f[5] + f[6] + f[7] + f[8]);
+        const double qx = -2.0 * f[1] + 2.0 * f[3] + f[5] - f[6] - f[7] + f[8];
+        const double qy = -2.0 * f[2] + 2.0 * f[4] + f[5] + f[6] - f[7] - f[8];
+        const double pxx = f[1] - f[2] + f[3] - f[4];
+        const double pxy = f[5] - f[6] + f[7] - f[8];
         // Delta = S (m - m_eq) - (1 - S/2) F_m, post-collision m* = m - Delta, f* = f - M^-1 Delta.
         double dE = p.sE * (e - rho * (-2.0 + 3.0 * uu));
         double dEps = p.sEps * (eps - rho * (1.0 - 3.0 * uu));
@@ -68,15 +81,15 @@ template <CollisionModel M, bool Force> inline void collide(Cell& c, const Colli
         const double diag = 2.0 * aE + aEps;
         const double xs = aJx - 2.0 * aQx, ys = aJy - 2.0 * aQy;
         const double xd = aJx + aQx, yd = aJy + aQy;
-        c.f0 -= -4.0 * aE + 4.0 * aEps;
-        c.f1 -= axis + xs + aXX;
-        c.f2 -= axis + ys - aXX;
-        c.f3 -= axis - xs + aXX;
-        c.f4 -= axis - ys - aXX;
-        c.f5 -= diag + xd + yd + aXY;
-        c.f6 -= diag - xd + yd - aXY;
-        c.f7 -= diag - xd - yd + aXY;
-        c.f8 -= diag + xd - yd - aXY;
+        f[0] -= -4.0 * aE + 4.0 * aEps;
+        f[1] -= axis + xs + aXX;
+        f[2] -= axis + ys - aXX;
+        f[3] -= axis - xs + aXX;
+        f[4] -= axis - ys - aXX;
+        f[5] -= diag + xd + yd + aXY;
+        f[6] -= diag - xd + yd - aXY;
+        f[7] -= diag - xd - yd + aXY;
+        f[8] -= diag + xd - yd - aXY;
     } else {
         const double om = p.sNu;
         const double keep = 1.0 - om;
@@ -103,47 +116,239 @@ template <CollisionModel M, bool Force> inline void collide(Cell& c, const Colli
             F7 = term(1.0 / 36, -1, -1);
             F8 = term(1.0 / 36, 1, -1);
         }
-        c.f0 = keep * c.f0 + om * rho * (4.0 / 9.0) * base + F0;
-        c.f1 = keep * c.f1 + om * eq(r9, ux) + F1;
-        c.f2 = keep * c.f2 + om * eq(r9, uy) + F2;
-        c.f3 = keep * c.f3 + om * eq(r9, -ux) + F3;
-        c.f4 = keep * c.f4 + om * eq(r9, -uy) + F4;
-        c.f5 = keep * c.f5 + om * eq(r36, ux + uy) + F5;
-        c.f6 = keep * c.f6 + om * eq(r36, -ux + uy) + F6;
-        c.f7 = keep * c.f7 + om * eq(r36, -ux - uy) + F7;
-        c.f8 = keep * c.f8 + om * eq(r36, ux - uy) + F8;
+        f[0] = keep * f[0] + om * rho * (4.0 / 9.0) * base + F0;
+        f[1] = keep * f[1] + om * eq(r9, ux) + F1;
+        f[2] = keep * f[2] + om * eq(r9, uy) + F2;
+        f[3] = keep * f[3] + om * eq(r9, -ux) + F3;
+        f[4] = keep * f[4] + om * eq(r9, -uy) + F4;
+        f[5] = keep * f[5] + om * eq(r36, ux + uy) + F5;
+        f[6] = keep * f[6] + om * eq(r36, -ux + uy) + F6;
+        f[7] = keep * f[7] + om * eq(r36, -ux - uy) + F7;
+        f[8] = keep * f[8] + om * eq(r36, ux - uy) + F8;
     }
 }
 
-template <CollisionModel M, bool Force>
-void columnKernel(const double* __restrict s0, const double* __restrict s1, const double* __restrict s2,
-                  const double* __restrict s3, const double* __restrict s4, const double* __restrict s5,
-                  const double* __restrict s6, const double* __restrict s7, const double* __restrict s8,
-                  double* __restrict d0, double* __restrict d1, double* __restrict d2, double* __restrict d3,
-                  double* __restrict d4, double* __restrict d5, double* __restrict d6, double* __restrict d7,
-                  double* __restrict d8, int n, const CollisionParams& p) {
-    const CollisionParams q = p; // local copy: no aliasing with the stores
+// The generic MRT of a stencil with a MomentBasis (lbm/Moments.hpp). The rows of M are even or
+// odd under c -> -c, so the moments are taken from the sums (even rows) and differences (odd rows)
+// of opposite pairs and the update goes back the same way: half the products of M f.
+template <class L> struct Pairs {
+    static constexpr int P = (L::Q - 1) / 2;
+    static constexpr std::array<int, P> first = [] {
+        std::array<int, P> a{};
+        int n = 0;
+        for (int i = 1; i < L::Q; ++i)
+            if (i < L::opp[i]) a[n++] = i;
+        return a;
+    }();
+};
+
+/// +1 for a row of M even under c -> -c, -1 for an odd one, 0 for neither.
+template <class L> constexpr std::array<int, L::Q> parities() {
+    using B = MomentBasis<L>;
+    std::array<int, L::Q> s{};
+    for (int k = 0; k < L::Q; ++k) {
+        bool even = true, odd = true;
+        for (int i = 0; i < L::Q; ++i) {
+            even = even && B::M[k][L::opp[i]] == B::M[k][i];
+            odd = odd && B::M[k][L::opp[i]] == -B::M[k][i];
+        }
+        s[k] = even ? 1 : odd ? -1 : 0;
+    }
+    return s;
+}
+
+template <class L> struct Basis {
+    using B = MomentBasis<L>;
+    static constexpr std::array<int, L::Q> parity = parities<L>();
+    static constexpr std::array<int, L::Q> norm = rowNorms<B>();
+    static constexpr bool valid = std::find(parity.begin(), parity.end(), 0) == parity.end();
+};
+
+template <class L> [[gnu::always_inline]] inline double rateOf(MomentRate r, const CollisionParams& p) {
+    switch (r) {
+    case MomentRate::E:
+        return p.sE;
+    case MomentRate::Eps:
+        return p.sEps;
+    case MomentRate::Q:
+        return p.sQ;
+    case MomentRate::Nu:
+        return p.sNu;
+    case MomentRate::Pi:
+        return p.sPi;
+    case MomentRate::M:
+        return p.sM;
+    case MomentRate::Conserved:
+        break;
+    }
+    return 0.0;
+}
+
+template <class L, CollisionModel Model, bool Force>
+[[gnu::always_inline]] inline void collideGeneric(std::array<double, L::Q>& f, const CollisionParams& p) {
+    constexpr int Q = L::Q, D = L::D;
+    using Pr = Pairs<L>;
+    constexpr int P = Pr::P;
+    // density and momentum
+    double rho = f[0];
+    unroll<Q - 1>([&](auto i) __attribute__((always_inline)) { rho += f[i + 1]; });
+    std::array<double, D> j, u, F{};
+    unroll<D>([&](auto d) __attribute__((always_inline)) {
+        double s = -0.0;
+        unroll<Q>([&](auto i) __attribute__((always_inline)) {
+            constexpr int c = L::c[i][d];
+            if constexpr (c == 1) s += f[i];
+            if constexpr (c == -1) s -= f[i];
+        });
+        j[d] = s;
+    });
+    const double invRho = 1.0 / rho;
+    if constexpr (Force) {
+        const std::array<double, 3> g = {p.gx, p.gy, p.gz};
+        for (int d = 0; d < D; ++d) {
+            F[d] = rho * g[d];
+            u[d] = (j[d] + 0.5 * F[d]) * invRho;
+        }
+    } else {
+        for (int d = 0; d < D; ++d) u[d] = j[d] * invRho;
+    }
+    if constexpr (Model == CollisionModel::MRT) {
+        using Bs = Basis<L>;
+        using B = typename Bs::B;
+        static_assert(Bs::valid, "every row of a moment basis is even or odd under c -> -c");
+        std::array<double, P> sum, dif;
+        unroll<P>([&](auto k) __attribute__((always_inline)) {
+            constexpr int i = Pr::first[k];
+            sum[k] = f[i] + f[L::opp[i]];
+            dif[k] = f[i] - f[L::opp[i]];
+        });
+        std::array<double, Q> meq, fm{};
+        B::equilibrium(rho, u, meq);
+        if constexpr (Force) B::forcing(u, F, fm);
+        // a_k = Delta_k / |row k|^2 with Delta = S (m - m_eq) - (1 - S/2) F_m (zero for rho; -F for j)
+        std::array<double, Q> a;
+        unroll<Q>([&](auto k) __attribute__((always_inline)) {
+            constexpr MomentRate r = B::rate[k];
+            if constexpr (r == MomentRate::Conserved) {
+                if constexpr (Force && k != B::rhoRow)
+                    a[k] = -fm[k] * (1.0 / Bs::norm[k]);
+                else
+                    a[k] = 0.0;
+            } else {
+                double m = -0.0;
+                if constexpr (Bs::parity[k] == 1) {
+                    if constexpr (B::M[k][0] != 0) m += B::M[k][0] * f[0];
+                    unroll<P>([&](auto q) __attribute__((always_inline)) {
+                        constexpr int c = B::M[k][Pr::first[q]];
+                        if constexpr (c == 1)
+                            m += sum[q];
+                        else if constexpr (c == -1)
+                            m -= sum[q];
+                        else if constexpr (c != 0)
+                            m += c * sum[q];
+                    });
+                } else {
+                    unroll<P>([&](auto q) __attribute__((always_inline)) {
+                        constexpr int c = B::M[k][Pr::first[q]];
+                        if constexpr (c == 1)
+                            m += dif[q];
+                        else if constexpr (c == -1)
+                            m -= dif[q];
+                        else if constexpr (c != 0)
+                            m += c * dif[q];
+                    });
+                }
+                const double s = rateOf<L>(r, p);
+                double delta = s * (m - meq[k]);
+                if constexpr (Force) delta -= (1.0 - 0.5 * s) * fm[k];
+                a[k] = delta * (1.0 / Bs::norm[k]);
+            }
+        });
+        // f -= M^T a, even and odd rows apart: f_i -= E + O, f_opp(i) -= E - O
+        double e0 = -0.0;
+        unroll<Q>([&](auto k) __attribute__((always_inline)) {
+            constexpr int c = B::M[k][0];
+            if constexpr (B::rate[k] != MomentRate::Conserved || (Force && k != B::rhoRow))
+                if constexpr (c != 0) e0 += c * a[k];
+        });
+        f[0] -= e0;
+        unroll<P>([&](auto q) __attribute__((always_inline)) {
+            constexpr int i = Pr::first[q];
+            double E = -0.0, O = -0.0;
+            unroll<Q>([&](auto k) __attribute__((always_inline)) {
+                constexpr int c = B::M[k][i];
+                if constexpr (B::rate[k] != MomentRate::Conserved || (Force && k != B::rhoRow)) {
+                    double& t = Bs::parity[k] == 1 ? E : O;
+                    if constexpr (c == 1)
+                        t += a[k];
+                    else if constexpr (c == -1)
+                        t -= a[k];
+                    else if constexpr (c != 0)
+                        t += c * a[k];
+                }
+            });
+            f[i] -= E + O;
+            f[L::opp[i]] -= E - O;
+        });
+    } else {
+        const double om = p.sNu;
+        const double keep = 1.0 - om;
+        double uu = u[0] * u[0];
+        for (int d = 1; d < D; ++d) uu += u[d] * u[d];
+        const double base = 1.0 - 1.5 * uu;
+        double uF = 0.0;
+        if constexpr (Force)
+            for (int d = 0; d < D; ++d) uF += u[d] * F[d];
+        const double k = 1.0 - 0.5 * om;
+        unroll<Q>([&](auto i) __attribute__((always_inline)) {
+            double cu = -0.0, cF = -0.0;
+            unroll<D>([&](auto d) __attribute__((always_inline)) {
+                constexpr int c = L::c[i][d];
+                if constexpr (c == 1) {
+                    cu += u[d];
+                    cF += F[d];
+                } else if constexpr (c == -1) {
+                    cu -= u[d];
+                    cF -= F[d];
+                }
+            });
+            const double wr = L::w[i] * rho;
+            double v = keep * f[i] + om * wr * (base + 3.0 * cu + 4.5 * cu * cu);
+            // F_i = (1 - om/2) w_i [3 (c_i - u) + 9 (c_i.u) c_i] . F
+            if constexpr (Force) v += k * L::w[i] * (3.0 * (cF - uF) + 9.0 * cu * cF);
+            f[i] = v;
+        });
+    }
+}
+
+template <class L, CollisionModel M, bool Force>
+[[gnu::always_inline]] inline void collide(std::array<double, L::Q>& f, const CollisionParams& p) {
+    if constexpr (std::is_same_v<L, D2Q9>)
+        collideD2Q9<M, Force>(f, p);
+    else
+        collideGeneric<L, M, Force>(f, p);
+}
+
+/// One line of n cells: dst[d + k * dstPlane + y] = collide(src[o_k + y]) for k < Q.
+template <class L, CollisionModel M, bool Force>
+void lineKernel(const double* __restrict src, const std::array<std::ptrdiff_t, L::Q>& srcOffset,
+                double* __restrict dst, std::ptrdiff_t dstPlane, int n, const CollisionParams& p) {
+    const CollisionParams q = p; // local copies: no aliasing with the stores
+    const std::array<std::ptrdiff_t, L::Q> o = srcOffset;
 #pragma GCC ivdep
     for (int y = 0; y < n; ++y) {
-        Cell c{s0[y], s1[y], s2[y], s3[y], s4[y], s5[y], s6[y], s7[y], s8[y]};
-        collide<M, Force>(c, q);
-        d0[y] = c.f0;
-        d1[y] = c.f1;
-        d2[y] = c.f2;
-        d3[y] = c.f3;
-        d4[y] = c.f4;
-        d5[y] = c.f5;
-        d6[y] = c.f6;
-        d7[y] = c.f7;
-        d8[y] = c.f8;
+        std::array<double, L::Q> f;
+        unroll<L::Q>([&](auto k) __attribute__((always_inline)) { f[k] = src[o[k] + y]; });
+        collide<L, M, Force>(f, q);
+        unroll<L::Q>([&](auto k) __attribute__((always_inline)) { dst[k * dstPlane + y] = f[k]; });
     }
 }
 
-// Non-temporal stores: the nine columns a kernel call writes go to memory without first being
-// read into the cache (no write-allocate), which is a third of the traffic of a pull update whose
+// Non-temporal stores: the Q lines a kernel call writes go to memory without first being read
+// into the cache (no write-allocate), which is a third of the traffic of a pull update whose
 // fields are far larger than the cache. The kernel writes blocks of kChunk cells into a small
 // buffer that stays in L1, then the buffer is streamed out; the arithmetic is the kernel's own, so
-// no bit changes. The unaligned head and the tail of a column are written by the kernel directly.
+// no bit changes. The unaligned head and the tail of a line are written by the kernel directly.
 constexpr int kChunk = 256;
 constexpr int kLine = 8; // doubles per 64-byte line
 
@@ -159,43 +364,46 @@ inline void streamOut(double* __restrict d, const double* __restrict s, int n) {
 #endif
 }
 
-template <CollisionModel M, bool Force, bool Streaming>
-void streamCollide(const PopulationField& src, PopulationField& dst, int x0, int x1,
+/// The lines of x in [x0, x1): 2D one column per x, 3D one z line per (x, y).
+template <class L, CollisionModel M, bool Force, bool Streaming>
+void streamCollide(const PopulationField<L>& src, PopulationField<L>& dst, int x0, int x1,
                    const CollisionParams& p) {
-    const int S = src.stride();
-    const int ny = src.ny();
-    alignas(64) static thread_local double buffer[d2q9::Q][kChunk];
-    for (int x = x0; x < x1; ++x) {
-        const int i = src.index(x, 0);
-        // pull from x - c_i: offset = -(cx * S + cy)
-        const double* s[9] = {src.dir(0) + i,         src.dir(1) + i - S,     src.dir(2) + i - 1,
-                              src.dir(3) + i + S,     src.dir(4) + i + 1,     src.dir(5) + i - S - 1,
-                              src.dir(6) + i + S - 1, src.dir(7) + i + S + 1, src.dir(8) + i - S + 1};
-        double* d[9] = {dst.dir(0) + i, dst.dir(1) + i, dst.dir(2) + i, dst.dir(3) + i, dst.dir(4) + i,
-                        dst.dir(5) + i, dst.dir(6) + i, dst.dir(7) + i, dst.dir(8) + i};
-        auto direct = [&](int y0, int y1) {
-            columnKernel<M, Force>(s[0] + y0, s[1] + y0, s[2] + y0, s[3] + y0, s[4] + y0, s[5] + y0,
-                                   s[6] + y0, s[7] + y0, s[8] + y0, d[0] + y0, d[1] + y0, d[2] + y0,
-                                   d[3] + y0, d[4] + y0, d[5] + y0, d[6] + y0, d[7] + y0, d[8] + y0, y1 - y0,
-                                   p);
-        };
-        if constexpr (!Streaming) {
-            direct(0, ny);
-        } else {
-            // every direction's array is 64-byte aligned and as long, so one head fits all nine
-            const int head = std::min(ny, (kLine - i % kLine) % kLine);
-            const int body = head + (ny - head) / kLine * kLine;
-            direct(0, head);
-            for (int y = head; y < body; y += kChunk) {
-                const int n = std::min(kChunk, body - y);
-                columnKernel<M, Force>(s[0] + y, s[1] + y, s[2] + y, s[3] + y, s[4] + y, s[5] + y, s[6] + y,
-                                       s[7] + y, s[8] + y, buffer[0], buffer[1], buffer[2], buffer[3],
-                                       buffer[4], buffer[5], buffer[6], buffer[7], buffer[8], n, p);
-                for (int k = 0; k < d2q9::Q; ++k) streamOut(d[k] + y, buffer[k], n);
-            }
-            direct(body, ny);
-        }
+    constexpr int Q = L::Q, D = L::D;
+    const int n = src.n(D - 1); // cells per line
+    const std::ptrdiff_t plane = static_cast<std::ptrdiff_t>(src.plane());
+    // pull from x - c_i: direction k's line starts -(c_k . stride) from the cell, in array k
+    std::array<std::ptrdiff_t, Q> pull;
+    for (int k = 0; k < Q; ++k) {
+        std::ptrdiff_t off = k * plane;
+        for (int d = 0; d < D; ++d) off -= static_cast<std::ptrdiff_t>(L::c[k][d]) * src.stride(d);
+        pull[k] = off;
     }
+    alignas(64) static thread_local double buffer[Q][kChunk];
+    const int lines = D == 3 ? src.n(1) : 1;
+    for (int x = x0; x < x1; ++x)
+        for (int l = 0; l < lines; ++l) {
+            const int i = x * src.stride(0) + (D == 3 ? l * src.stride(1) : 0) +
+                          src.index(typename PopulationField<L>::Extent{});
+            const double* s = src.data() + i;
+            double* d = dst.data() + i;
+            auto direct = [&](int y0, int y1) {
+                if (y1 > y0) lineKernel<L, M, Force>(s + y0, pull, d + y0, plane, y1 - y0, p);
+            };
+            if constexpr (!Streaming) {
+                direct(0, n);
+            } else {
+                // every direction's array is 64-byte aligned and as long, so one head fits all Q
+                const int head = std::min(n, (kLine - i % kLine) % kLine);
+                const int body = head + (n - head) / kLine * kLine;
+                direct(0, head);
+                for (int y = head; y < body; y += kChunk) {
+                    const int m = std::min(kChunk, body - y);
+                    lineKernel<L, M, Force>(s + y, pull, buffer[0], kChunk, m, p);
+                    for (int k = 0; k < Q; ++k) streamOut(d + k * plane + y, buffer[k], m);
+                }
+                direct(body, n);
+            }
+        }
 #if defined(__SSE2__)
     if constexpr (Streaming) _mm_sfence(); // the streamed lines are visible before anything reads them
 #endif
@@ -207,43 +415,53 @@ const char* name(StoreMode m) {
     return m == StoreMode::Streaming ? "stream" : m == StoreMode::Cached ? "cache" : "auto";
 }
 
-StreamCollideFn selectStreamCollide(const CollisionParams& p, StoreMode stores) {
+template <class L> StreamCollideFn<L> selectStreamCollide(const CollisionParams& p, StoreMode stores) {
     using enum CollisionModel;
     if (stores == StoreMode::Streaming) {
         if (p.model == MRT)
-            return p.forcing() ? &streamCollide<MRT, true, true> : &streamCollide<MRT, false, true>;
-        return p.forcing() ? &streamCollide<BGK, true, true> : &streamCollide<BGK, false, true>;
+            return p.forcing() ? &streamCollide<L, MRT, true, true> : &streamCollide<L, MRT, false, true>;
+        return p.forcing() ? &streamCollide<L, BGK, true, true> : &streamCollide<L, BGK, false, true>;
     }
     if (p.model == MRT)
-        return p.forcing() ? &streamCollide<MRT, true, false> : &streamCollide<MRT, false, false>;
-    return p.forcing() ? &streamCollide<BGK, true, false> : &streamCollide<BGK, false, false>;
+        return p.forcing() ? &streamCollide<L, MRT, true, false> : &streamCollide<L, MRT, false, false>;
+    return p.forcing() ? &streamCollide<L, BGK, true, false> : &streamCollide<L, BGK, false, false>;
 }
 
-void collideCell(double f[9], const CollisionParams& p) {
-    Cell c{f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8]};
-    if (p.model == CollisionModel::MRT) {
+template <class L> void collideCell(double* f, const CollisionParams& p) {
+    std::array<double, L::Q> c;
+    std::copy(f, f + L::Q, c.begin());
+    using enum CollisionModel;
+    if (p.model == MRT) {
         if (p.forcing())
-            collide<CollisionModel::MRT, true>(c, p);
+            collide<L, MRT, true>(c, p);
         else
-            collide<CollisionModel::MRT, false>(c, p);
+            collide<L, MRT, false>(c, p);
     } else {
         if (p.forcing())
-            collide<CollisionModel::BGK, true>(c, p);
+            collide<L, BGK, true>(c, p);
         else
-            collide<CollisionModel::BGK, false>(c, p);
+            collide<L, BGK, false>(c, p);
     }
-    const double out[9] = {c.f0, c.f1, c.f2, c.f3, c.f4, c.f5, c.f6, c.f7, c.f8};
-    for (int i = 0; i < 9; ++i) f[i] = out[i];
+    std::copy(c.begin(), c.end(), f);
 }
 
-std::string describe(const CollisionParams& p) {
+std::string describe(const CollisionParams& p, int dimension) {
     std::ostringstream s;
-    if (p.model == CollisionModel::MRT)
-        s << "MRT (s_nu=" << p.sNu << ", s_e=" << p.sE << ", s_eps=" << p.sEps << ", s_q=" << p.sQ << ")";
-    else
+    if (p.model == CollisionModel::MRT) {
+        s << "MRT (s_nu=" << p.sNu << ", s_e=" << p.sE << ", s_eps=" << p.sEps << ", s_q=" << p.sQ;
+        if (dimension == 3) s << ", s_pi=" << p.sPi << ", s_m=" << p.sM;
+        s << ")";
+    } else {
         s << "BGK (omega=" << p.sNu << ")";
+    }
     if (p.forcing()) s << " + Guo forcing";
     return s.str();
 }
+
+// The stencils the fluid is built for (Stencil.hpp).
+template StreamCollideFn<D2Q9> selectStreamCollide<D2Q9>(const CollisionParams&, StoreMode);
+template StreamCollideFn<D3Q19> selectStreamCollide<D3Q19>(const CollisionParams&, StoreMode);
+template void collideCell<D2Q9>(double*, const CollisionParams&);
+template void collideCell<D3Q19>(double*, const CollisionParams&);
 
 } // namespace lbdem

@@ -230,7 +230,7 @@ void Simulation::initialise(const InitialState& state) {
     counters_.step = 0;
     // the particles' cells are solid from the start (mass bookkeeping, output)
     for (std::size_t k = 0; k < blockCouplings_.size(); ++k) {
-        PopulationField& f = (*lattice_)[k].current();
+        PopulationField<D2Q9>& f = (*lattice_)[k].current();
         blockCouplings_[k]->remap(particles_->store(), f, counters_.neighbourBuilds);
         blockCouplings_[k]->settleSolid(f);
         blockCouplings_[k]->clearMassBookkeeping(); // the initial cover is not a change of the fluid

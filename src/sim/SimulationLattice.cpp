@@ -128,7 +128,7 @@ void Simulation::buildLattice() {
 void Simulation::advanceCoupled(bool ahead) {
     dem::ParticleStore& store = particles_->store();
     LatticeBlocks& lattice = *lattice_;
-    const std::vector<PopulationField*>& f = lattice.current();
+    const std::vector<PopulationField<D2Q9>*>& f = lattice.current();
     const std::size_t n = lattice.size();
     ahead = ahead && aheadAllowed_;
     // a strip between other ranks' strips does its inner work while the halo travels
@@ -218,7 +218,7 @@ void Simulation::advanceCoupled(bool ahead) {
         for (std::size_t k = 0; k < n; ++k) {
             coupling::SolidCoupling& c = *blockCouplings_[k];
             FluidLattice& b = lattice[k];
-            PopulationField& next = b.next();
+            PopulationField<D2Q9>& next = b.next();
             const int nx = b.frame().nx;
             clock.to(Stage::Interior);
             for (int x = 0; x < nx; ++x) {
@@ -230,7 +230,7 @@ void Simulation::advanceCoupled(bool ahead) {
             }
         }
         lattice.swap();
-        const std::vector<PopulationField*>& written = lattice.current();
+        const std::vector<PopulationField<D2Q9>*>& written = lattice.current();
         for (std::size_t k = 0; k < n; ++k) blockCouplings_[k]->bookCovered(*written[k]);
     }
     ++counters_.step;

@@ -5,7 +5,7 @@
 #include <random>
 
 #include "lbdem/lbm/Collision.hpp"
-#include "lbdem/lbm/D2Q9.hpp"
+#include "lbdem/lbm/Stencil.hpp"
 
 using namespace lbdem;
 using namespace lbdem::d2q9;
@@ -37,7 +37,7 @@ TEST(Collision, ConservesMassAndMomentum) {
             randomState(f, rng);
             double r0, x0, y0, r1, x1, y1;
             moments(f, r0, x0, y0);
-            collideCell(f, p);
+            collideCell<D2Q9>(f, p);
             moments(f, r1, x1, y1);
             EXPECT_NEAR(r1, r0, 1e-15);
             EXPECT_NEAR(x1, x0, 1e-16);
@@ -53,7 +53,7 @@ TEST(Collision, EquilibriumIsFixedPoint) {
         p.sNu = 1.3;
         double f[9], g[9];
         for (int i = 0; i < Q; ++i) f[i] = g[i] = equilibrium(i, 1.01, 0.05, -0.03);
-        collideCell(f, p);
+        collideCell<D2Q9>(f, p);
         for (int i = 0; i < Q; ++i) EXPECT_NEAR(f[i], g[i], 1e-15);
     }
 }
@@ -70,8 +70,8 @@ TEST(Collision, MrtWithEqualRatesIsBgk) {
         double f[9], g[9];
         randomState(f, rng);
         for (int i = 0; i < Q; ++i) g[i] = f[i];
-        collideCell(f, mrt);
-        collideCell(g, bgk);
+        collideCell<D2Q9>(f, mrt);
+        collideCell<D2Q9>(g, bgk);
         for (int i = 0; i < Q; ++i) EXPECT_NEAR(f[i], g[i], 2e-16);
     }
 }
@@ -88,7 +88,7 @@ TEST(Collision, GuoForcingAddsTheForce) {
         randomState(f, rng);
         double r0, x0, y0, r1, x1, y1;
         moments(f, r0, x0, y0);
-        collideCell(f, p);
+        collideCell<D2Q9>(f, p);
         moments(f, r1, x1, y1);
         EXPECT_NEAR(r1, r0, 1e-15);
         EXPECT_NEAR(x1 - x0, r0 * p.gx, 1e-16);

@@ -13,11 +13,11 @@
 #include "DemTestSupport.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
 #include "lbdem/lbm/Collision.hpp"
-#include "lbdem/lbm/D2Q9.hpp"
 #include "lbdem/lbm/PopulationField.hpp"
+#include "lbdem/lbm/Stencil.hpp"
 
 namespace q9 = lbdem::d2q9;
-using lbdem::PopulationField;
+using PopulationField = lbdem::PopulationField<lbdem::D2Q9>;
 
 namespace {
 
@@ -41,7 +41,7 @@ TEST(PiecesKernel, FusedStreamCollideIsCollideOfThePulledPopulations) {
             p.sNu = 1.0 / 0.8;
             p.gx = g;
             p.gy = -0.5 * g;
-            const lbdem::StreamCollideFn kernel = lbdem::selectStreamCollide(p);
+            const lbdem::StreamCollideFn<lbdem::D2Q9> kernel = lbdem::selectStreamCollide<lbdem::D2Q9>(p);
             // in three column ranges, as the interior and the edges are updated
             kernel(src, dst, 0, 2, p);
             kernel(src, dst, 2, NX - 3, p);
@@ -57,7 +57,7 @@ TEST(PiecesKernel, FusedStreamCollideIsCollideOfThePulledPopulations) {
                         jx += q9::cx[i] * f[i];
                         jy += q9::cy[i] * f[i];
                     }
-                    lbdem::collideCell(f, p);
+                    lbdem::collideCell<lbdem::D2Q9>(f, p);
                     double m2 = 0.0, jx2 = 0.0, jy2 = 0.0;
                     for (int i = 0; i < q9::Q; ++i) {
                         worst = std::max(worst, std::abs(dst.at(i, x, y) - f[i]));
@@ -89,12 +89,12 @@ TEST(PiecesKernel, StreamingStoresWriteTheBitsOfOrdinaryStores) {
                 p.sNu = 1.0 / 0.53;
                 p.gx = g;
                 p.gy = 0.3 * g;
-                lbdem::selectStreamCollide(p, lbdem::StoreMode::Cached)(src, cached, 0, nx, p);
+                lbdem::selectStreamCollide<lbdem::D2Q9>(p, lbdem::StoreMode::Cached)(src, cached, 0, nx, p);
                 // every cell poisoned first: the streaming kernel must write each one
                 for (int i = 0; i < q9::Q; ++i)
                     for (std::size_t c = 0; c < streamed.cellsWithGhosts(); ++c) streamed.dir(i)[c] = NAN;
-                const lbdem::StreamCollideFn stream =
-                    lbdem::selectStreamCollide(p, lbdem::StoreMode::Streaming);
+                const lbdem::StreamCollideFn<lbdem::D2Q9> stream =
+                    lbdem::selectStreamCollide<lbdem::D2Q9>(p, lbdem::StoreMode::Streaming);
                 stream(src, streamed, 0, 2, p);
                 stream(src, streamed, 2, nx, p);
                 long differ = 0;

@@ -18,7 +18,7 @@
 #include "lbdem/core/Units.hpp"
 #include "lbdem/coupling/SolidCoupling.hpp"
 #include "lbdem/dem/ParticleSystem.hpp"
-#include "lbdem/lbm/D2Q9.hpp"
+#include "lbdem/lbm/Stencil.hpp"
 
 using namespace lbdem::dem;
 
@@ -383,13 +383,13 @@ TEST(PiecesCoupling, EveryLinkFillAndTheForceOfOneDiscMatchTheFormulas) {
     constexpr int NX = 30, NY = 30;
     constexpr double kDx = 1e-3, kDt = 1e-4;
     const lbdem::BlockFrame frame{0, NX, NY, true, true};
-    lbdem::PopulationField f(NX, NY);
+    lbdem::PopulationField<lbdem::D2Q9> f(NX, NY);
     std::mt19937_64 rng(17);
     std::uniform_real_distribution<double> jitter(-0.01, 0.01);
     for (int i = 0; i < q9::Q; ++i)
         for (std::size_t c = 0; c < f.cellsWithGhosts(); ++c) f.dir(i)[c] = q9::w[i] * (1.0 + jitter(rng));
-    const lbdem::PopulationField base = [&] {
-        lbdem::PopulationField b(NX, NY);
+    const lbdem::PopulationField<lbdem::D2Q9> base = [&] {
+        lbdem::PopulationField<lbdem::D2Q9> b(NX, NY);
         for (int i = 0; i < q9::Q; ++i) std::copy(f.dir(i), f.dir(i) + f.cellsWithGhosts(), b.dir(i));
         return b;
     }();

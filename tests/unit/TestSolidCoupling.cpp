@@ -7,12 +7,12 @@
 #include <random>
 
 #include "lbdem/coupling/SolidCoupling.hpp"
-#include "lbdem/lbm/D2Q9.hpp"
+#include "lbdem/lbm/Stencil.hpp"
 
 namespace {
 
 using lbdem::BlockFrame;
-using lbdem::PopulationField;
+using PopulationField = lbdem::PopulationField<lbdem::D2Q9>;
 using lbdem::coupling::SolidCoupling;
 using lbdem::dem::ParticleSpec;
 using lbdem::dem::ParticleStore;

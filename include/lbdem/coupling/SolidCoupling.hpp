@@ -91,14 +91,14 @@ public:
     /// that moved. Reads `f` (post-collision populations) for the mass bookkeeping of newly covered
     /// cells. `layout` counts the changes of the store's layout (neighbour builds): a new value
     /// renumbers the map by the store's ids.
-    void remap(dem::ParticleStore& p, const PopulationField& f, long layout);
+    void remap(dem::ParticleStore& p, const PopulationField<D2Q9>& f, long layout);
 
     // --- the next step's fills during this step's kernel (Simulation::advanceCoupled) ---
     /// The map of the next step, made before this step's kernel has written the populations: the
     /// same as remap(), but the mass of the newly covered cells is booked later, by bookCovered(f)
     /// once the kernel has written them (remap() is remapAhead() then bookCovered()).
     void remapAhead(dem::ParticleStore& p, long layout);
-    void bookCovered(const PopulationField& f);
+    void bookCovered(const PopulationField<D2Q9>& f);
     /// After remapAhead and before any fillAhead: chooses the columns whose link fills can run as soon as the
     /// kernel has written their right neighbour column, with the same inputs and the same bits as after the
     /// next step's halo, boundaries and refills. A chosen column reads and writes only columns
@@ -112,7 +112,7 @@ public:
     bool aheadAt(int lx) const { return ahead_[static_cast<std::size_t>(lx)] != 0; }
     /// The link fill of column lx if planAhead chose it; the fills of the next step then skip it.
     /// True if it filled.
-    bool fillAhead(PopulationField& f, int lx) {
+    bool fillAhead(PopulationField<D2Q9>& f, int lx) {
         if (!ahead_[static_cast<std::size_t>(lx)]) return false;
         fillColumn(f, lx);
         done_[static_cast<std::size_t>(lx)] = 1;
@@ -125,16 +125,16 @@ public:
     /// fills of a block of columns run just before the kernel updates that block (its populations
     /// are then in cache): first the refills, then the fills of links starting in local columns
     /// [x0, x1) of the interior.
-    void applyEarlyRefills(PopulationField& f);
-    void fillEarlyColumns(PopulationField& f, int x0, int x1);
+    void applyEarlyRefills(PopulationField<D2Q9>& f);
+    void fillEarlyColumns(PopulationField<D2Q9>& f, int x0, int x1);
     /// After the halo: refills of cells in the edge columns (their neighbours include ghost cells).
-    void applyLateRefills(PopulationField& f);
+    void applyLateRefills(PopulationField<D2Q9>& f);
     /// The link fills of the edge columns (after the refilled ghost cells have arrived); then the
     /// partial forces of the step are ready.
-    void applyLateLinks(PopulationField& f);
+    void applyLateLinks(PopulationField<D2Q9>& f);
     /// After the update: solid cells back to the equilibrium at their wall velocity (keeps them
     /// finite and makes the output show the particles' velocity there).
-    void settleSolid(PopulationField& f) const;
+    void settleSolid(PopulationField<D2Q9>& f) const;
 
     /// Row-major [ny][nx] fields of this block: density 1 and the wall velocity in solid cells.
     void paintSolid(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const;
@@ -151,7 +151,7 @@ public:
     const BlockFrame& frame() const { return frame_; }
     /// The link fills of the links starting in local columns [x0, x1), after the halo and the
     /// exchange of refilled cells.
-    void fillColumns(PopulationField& f, int x0, int x1) {
+    void fillColumns(PopulationField<D2Q9>& f, int x0, int x1) {
         for (int lx = x0; lx < x1; ++lx) fillColumn(f, lx);
     }
     /// The refilled cells (local x, y) of the outer ring, which neighbour blocks hold as ghosts, and
@@ -217,7 +217,7 @@ public:
     /// After a restart: the map of the last remap, rebuilt afresh from the circles of the
     /// checkpoint (`discs`, per store index) and the cumulative mass bookkeeping per local cell.
     /// The next remap then makes the choices the uninterrupted run made.
-    void restore(dem::ParticleStore& p, const PopulationField& f, long layout,
+    void restore(dem::ParticleStore& p, const PopulationField<D2Q9>& f, long layout,
                  const std::vector<MappedDisc>& discs, const std::vector<double>& coveredMass,
                  const std::vector<double>& refilledMass);
 
@@ -248,7 +248,7 @@ private:
         std::vector<int> lo, hi;
     };
     static std::size_t slot(int lx) { return static_cast<std::size_t>(lx + 1); } // column lx in [-1, nx]
-    void fillColumn(PopulationField& f, int lx) {
+    void fillColumn(PopulationField<D2Q9>& f, int lx) {
         if (done_[static_cast<std::size_t>(lx)]) return; // filled during the last kernel (fillAhead)
         ++stats_.columnFills;
         if (columnSplit_[static_cast<std::size_t>(lx)])
@@ -256,7 +256,7 @@ private:
         else
             fillColumnT<false>(f, lx);
     }
-    template <bool Record> void fillColumnT(PopulationField& f, int lx);
+    template <bool Record> void fillColumnT(PopulationField<D2Q9>& f, int lx);
     // the steps of remap()
     Disc placed(dem::ParticleStore& p, int k) const;   // particle k's disc now
     void placeRings();                                 // the rings after the particles
@@ -277,7 +277,7 @@ private:
     void listPartials(); // forces_ and the split partials' bookkeeping
     /// Global rows [ylo, yhi] (clipped to the domain) of the links of disc k in global column gx.
     void linkRows(int k, int gx, int& ylo, int& yhi) const;
-    void refill(PopulationField& f, const std::vector<SolidCell>& cells);
+    void refill(PopulationField<D2Q9>& f, const std::vector<SolidCell>& cells);
     void computeSpan(int k);
     /// Marks the column lx in [-1, nx] afresh, books its covered cells and schedules its refills.
     void markColumn(int lx);

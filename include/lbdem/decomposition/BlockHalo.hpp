@@ -25,13 +25,13 @@ public:
     /// sizes fix the offsets; the two fields of a block swap each step but share the layout).
     /// `allNine`: every population of every ghost cell travels (coupled scenes: the refills read
     /// the density of ghost cells).
-    BlockHalo(MPI_Comm comm, const BlockLayout& layout, const std::vector<PopulationField*>& fields,
+    BlockHalo(MPI_Comm comm, const BlockLayout& layout, const std::vector<PopulationField<D2Q9>*>& fields,
               bool allNine = false);
 
     /// Posts the receives, packs and sends the remote values, copies the local ones.
-    void start(const std::vector<PopulationField*>& fields);
+    void start(const std::vector<PopulationField<D2Q9>*>& fields);
     /// Waits for the messages and writes them into the ghost cells.
-    void finish(const std::vector<PopulationField*>& fields);
+    void finish(const std::vector<PopulationField<D2Q9>*>& fields);
 
     /// What owned block k may do while the messages travel: everything (all its ghosts come from
     /// this rank: Local), its columns away from the sides (only its ghost columns -1 and nx come from
@@ -54,7 +54,7 @@ private:
         std::vector<Ref> send, recv;
         std::vector<double> sendBuf, recvBuf;
     };
-    void bind(const std::vector<PopulationField*>& fields);
+    void bind(const std::vector<PopulationField<D2Q9>*>& fields);
     static constexpr char kRemoteSides = 1, kRemote = 2;
 
     MPI_Comm comm_;

@@ -24,7 +24,7 @@ public:
 
     /// `fields`, `edge`, `ghost`: per owned block (BlockLayout::owned order), its current
     /// populations, its refilled outer-ring cells and its refilled ghost cells.
-    void exchange(const std::vector<PopulationField*>& fields, const std::vector<const Cells*>& edge,
+    void exchange(const std::vector<PopulationField<D2Q9>*>& fields, const std::vector<const Cells*>& edge,
                   const std::vector<const Cells*>& ghost);
 
 private:

@@ -40,7 +40,7 @@ public:
     const FluidLattice& operator[](std::size_t k) const { return *blocks_[k]; }
     const std::vector<const FluidLattice*>& all() const { return const_; }
     /// The blocks' current populations (in owned order; the pointers change at every swap).
-    const std::vector<PopulationField*>& current() {
+    const std::vector<PopulationField<D2Q9>*>& current() {
         for (std::size_t k = 0; k < blocks_.size(); ++k) fields_[k] = &blocks_[k]->current();
         return fields_;
     }
@@ -95,7 +95,7 @@ public:
 private:
     std::vector<std::unique_ptr<FluidLattice>> blocks_;
     std::vector<const FluidLattice*> const_;
-    std::vector<PopulationField*> fields_;
+    std::vector<PopulationField<D2Q9>*> fields_;
     std::unique_ptr<BlockHalo> halo_;
     std::vector<BlockHalo::Overlap> overlap_;
     std::vector<RowRun> rowRuns_;

@@ -54,10 +54,10 @@ public:
     BoundaryLinks(const BoundarySpec& spec, const BlockFrame& frame, double gx, double gy);
 
     /// Fills every ghost value that needs only this frame's interior (call before the update).
-    void fillLocal(PopulationField& f, long step) const;
+    void fillLocal(PopulationField<D2Q9>& f, long step) const;
     /// Fills the ghost values that depend on halo data (periodic-y corners of the ghost columns,
     /// pressure links whose inward node is a ghost cell).
-    void fillAfterHalo(PopulationField& f) const;
+    void fillAfterHalo(PopulationField<D2Q9>& f) const;
     /// The cells whose every population a rule reads (the inward nodes of the pressure links;
     /// the other rules read one population, the one leaving the domain).
     std::vector<int> wholeCellReads() const;
@@ -85,7 +85,7 @@ private:
         double nx = 0.0, ny = 0.0; // outward normal of the side
         bool block = false;        // backflow blocked: the inflow part of the velocity is dropped
     };
-    void fillPressure(PopulationField& f, const Links& links, const PressureSegment& seg) const;
+    void fillPressure(PopulationField<D2Q9>& f, const Links& links, const PressureSegment& seg) const;
     Links wall_;
     std::vector<VelocitySegment> velocity_;
     std::vector<PressureSegment> pressure_;

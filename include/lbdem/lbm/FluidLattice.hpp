@@ -32,12 +32,12 @@ public:
     /// Another store mode for the update (the same bits in either).
     void setStores(StoreMode stores) {
         stores_ = stores == StoreMode::Streaming ? stores : StoreMode::Cached;
-        kernel_ = selectStreamCollide(params_, stores_);
+        kernel_ = selectStreamCollide<D2Q9>(params_, stores_);
     }
-    PopulationField& current() { return *src_; }
+    PopulationField<D2Q9>& current() { return *src_; }
     /// The field the update writes (current() after the swap).
-    PopulationField& next() { return *dst_; }
-    const PopulationField& current() const { return *src_; }
+    PopulationField<D2Q9>& next() { return *dst_; }
+    const PopulationField<D2Q9>& current() const { return *src_; }
 
     /// Sets every interior cell to equilibrium at (rho, ux, uy)(global x, y).
     void initialise(const std::function<void(int, int, double&, double&, double&)>& state);
@@ -90,10 +90,10 @@ private:
     BlockFrame frame_;
     CollisionParams params_;
     StoreMode stores_;
-    StreamCollideFn kernel_;
-    PopulationField a_, b_;
-    PopulationField* src_;
-    PopulationField* dst_;
+    StreamCollideFn<D2Q9> kernel_;
+    PopulationField<D2Q9> a_, b_;
+    PopulationField<D2Q9>* src_;
+    PopulationField<D2Q9>* dst_;
     BoundaryLinks links_;
     int edge_ = 1;
     const std::vector<int>* mask_ = nullptr;

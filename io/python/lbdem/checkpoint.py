@@ -23,7 +23,7 @@ from .hdf5 import open_h5, read_dataset, text
 from .snapshot import Table, _table
 
 FORMAT = "lbdem checkpoint 1"
-# D2Q9 lattice velocities in the order of f0..f8 (lbm/D2Q9.hpp)
+# D2Q9 lattice velocities in the order of f0..f8 (lbm/Stencil.hpp)
 CX = np.array([0, 1, 0, -1, 0, 1, -1, -1, 1])
 CY = np.array([0, 0, 1, 0, -1, 1, 1, -1, -1])
 _CHECKPOINT = re.compile(r"checkpoint_(\d+)\.h5$")
