@@ -139,13 +139,15 @@ PartitionMetrics BlockGraph::strips(int parts, int minWidth) const {
 }
 
 BlockLayout::BlockLayout(std::vector<int> xs, std::vector<int> ys, const std::vector<int>& owners, int ranks,
-                         bool periodicX, bool periodicY)
-    : periodicX_(periodicX), periodicY_(periodicY), xs_(std::move(xs)), ys_(std::move(ys)), owner_(owners),
-      owned_(static_cast<std::size_t>(ranks)) {
+                         bool periodicX, bool periodicY, std::vector<int> zs, bool periodicZ)
+    : periodicX_(periodicX), periodicY_(periodicY), periodicZ_(periodicZ), xs_(std::move(xs)), ys_(std::move(ys)),
+      zs_(std::move(zs)), owner_(owners), owned_(static_cast<std::size_t>(ranks)) {
     bx_ = static_cast<int>(xs_.size()) - 1;
     by_ = static_cast<int>(ys_.size()) - 1;
+    bz_ = static_cast<int>(zs_.size()) - 1;
     nx_ = xs_.back();
     ny_ = ys_.back();
+    nz_ = zs_.back();
     if (static_cast<int>(owner_.size()) != blocks())
         throw std::logic_error("BlockLayout: " + std::to_string(owner_.size()) + " owners for " +
                                std::to_string(blocks()) + " blocks");
@@ -155,11 +157,14 @@ BlockLayout::BlockLayout(std::vector<int> xs, std::vector<int> ys, const std::ve
         for (int x = columnStart(i); x < columnStart(i + 1); ++x) columnOf_[static_cast<std::size_t>(x)] = i;
     for (int j = 0; j < by_; ++j)
         for (int y = rowStart(j); y < rowStart(j + 1); ++y) rowOf_[static_cast<std::size_t>(y)] = j;
+    layerOf_.resize(static_cast<std::size_t>(nz_));
+    for (int k = 0; k < bz_; ++k)
+        for (int z = layerStart(k); z < layerStart(k + 1); ++z) layerOf_[static_cast<std::size_t>(z)] = k;
     for (int id = 0; id < blocks(); ++id) owned_[static_cast<std::size_t>(owner(id))].push_back(id);
 }
 
 BlockFrame BlockLayout::frame(int id) const {
-    const int i = id / by_, j = id % by_;
+    const int k = id % bz_, i = id / bz_ / by_, j = id / bz_ % by_;
     BlockFrame f;
     f.x0 = columnStart(i);
     f.y0 = rowStart(j);
@@ -169,6 +174,10 @@ BlockFrame BlockLayout::frame(int id) const {
     f.rightIsDomainEdge = f.x0 + f.nx == nx_ && !periodicX_;
     f.haloBelow = f.y0 > 0 || periodicY_;
     f.haloAbove = f.y0 + f.ny < ny_ || periodicY_;
+    f.z0 = layerStart(k);
+    f.nz = layerStart(k + 1) - f.z0;
+    f.haloBack = f.z0 > 0 || periodicZ_;
+    f.haloFront = f.z0 + f.nz < nz_ || periodicZ_;
     return f;
 }
 

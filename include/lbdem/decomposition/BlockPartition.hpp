@@ -64,26 +64,32 @@ class BlockLayout {
 public:
     /// Blocks cut at `xs` and `ys` (first 0, last nx or ny), block id owned by `owners[id]` of `ranks`;
     /// the halo wraps x (y) where `periodicX` (`periodicY`).
+    /// 3D: cut at `zs` too (first 0, last nz; 2D: {0, 1}), the halo wrapping z where `periodicZ`;
+    /// block (i, j, k) has id (i * blocksY + j) * blocksZ + k.
     BlockLayout(std::vector<int> xs, std::vector<int> ys, const std::vector<int>& owners, int ranks,
-                bool periodicX, bool periodicY);
+                bool periodicX, bool periodicY, std::vector<int> zs = {0, 1}, bool periodicZ = false);
     /// The same blocks with other owners.
     BlockLayout withOwners(const std::vector<int>& owners, int ranks, bool periodicX, bool periodicY) const {
-        return BlockLayout(xs_, ys_, owners, ranks, periodicX, periodicY);
+        return BlockLayout(xs_, ys_, owners, ranks, periodicX, periodicY, zs_, periodicZ_);
     }
 
     int nx() const { return nx_; }
     int ny() const { return ny_; }
     int blocksX() const { return bx_; }
     int blocksY() const { return by_; }
-    int blocks() const { return bx_ * by_; }
+    int nz() const { return nz_; }
+    int blocksZ() const { return bz_; }
+    int blocks() const { return bx_ * by_ * bz_; }
     /// The first global column of block column i (row of block row j); i = blocksX() gives nx.
     int columnStart(int i) const { return xs_[static_cast<std::size_t>(i)]; }
     int rowStart(int j) const { return ys_[static_cast<std::size_t>(j)]; }
+    int layerStart(int k) const { return zs_[static_cast<std::size_t>(k)]; }
     int ranks() const { return static_cast<int>(owned_.size()); }
     int owner(int id) const { return owner_[static_cast<std::size_t>(id)]; }
-    /// The block holding global cell (x, y) of the domain.
-    int blockAt(int x, int y) const {
-        return columnOf_[static_cast<std::size_t>(x)] * by_ + rowOf_[static_cast<std::size_t>(y)];
+    /// The block holding global cell (x, y, z) of the domain.
+    int blockAt(int x, int y, int z = 0) const {
+        return (columnOf_[static_cast<std::size_t>(x)] * by_ + rowOf_[static_cast<std::size_t>(y)]) * bz_ +
+               layerOf_[static_cast<std::size_t>(z)];
     }
     /// Where block `id` sits, with the sides the halo fills (a neighbour block or the periodic image).
     BlockFrame frame(int id) const;
@@ -92,12 +98,17 @@ public:
     bool periodicX() const { return periodicX_; }
     /// Does the halo wrap y (a periodic y cut into block rows; never on strips)?
     bool periodicY() const { return periodicY_; }
+    bool periodicZ() const { return periodicZ_; }
+    /// Does the halo wrap axis d?
+    bool periodic(int d) const { return d == 0 ? periodicX_ : d == 1 ? periodicY_ : periodicZ_; }
+    /// Cells of the domain along axis d.
+    int n(int d) const { return d == 0 ? nx_ : d == 1 ? ny_ : nz_; }
 
 private:
-    int nx_ = 0, ny_ = 0, bx_ = 0, by_ = 0;
-    bool periodicX_ = false, periodicY_ = false;
-    std::vector<int> xs_, ys_;          // cuts: bx_ + 1 and by_ + 1 entries
-    std::vector<int> columnOf_, rowOf_; // global column (row) -> block column (row)
+    int nx_ = 0, ny_ = 0, nz_ = 1, bx_ = 0, by_ = 0, bz_ = 1;
+    bool periodicX_ = false, periodicY_ = false, periodicZ_ = false;
+    std::vector<int> xs_, ys_, zs_;              // cuts: bx_ + 1, by_ + 1 and bz_ + 1 entries
+    std::vector<int> columnOf_, rowOf_, layerOf_; // global column (row, layer) -> block column (row, layer)
     std::vector<int> owner_;
     std::vector<std::vector<int>> owned_;
 };

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstddef>
+#include <type_traits>
 #include <utility>
 
 namespace lbdem {
@@ -62,16 +63,25 @@ struct D3Q19 {
 
 inline constexpr double cs2 = 1.0 / 3.0;
 
+/// c_i . u and u . v as one expression each (c_0 u_0 + c_1 u_1 [+ c_2 u_2]): what FMA contraction
+/// sees, and so the bits, are those of the 2D code's `cx[i] * ux + cy[i] * uy`.
+template <class L> [[gnu::always_inline]] inline double cdot(int i, const std::array<double, L::D>& u) {
+    if constexpr (L::D == 2)
+        return L::c[i][0] * u[0] + L::c[i][1] * u[1];
+    else
+        return L::c[i][0] * u[0] + L::c[i][1] * u[1] + L::c[i][2] * u[2];
+}
+template <int D> [[gnu::always_inline]] inline double dot(const std::array<double, D>& u, const std::array<double, D>& v) {
+    if constexpr (D == 2)
+        return u[0] * v[0] + u[1] * v[1];
+    else
+        return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+}
+
 /// Second-order equilibrium, compressible form, of direction i at density rho and velocity u.
-/// (For D2Q9 the arithmetic of d2q9::equilibrium, bit for bit.)
-template <class L> constexpr double equilibrium(int i, double rho, const std::array<double, L::D>& u) {
-    // one expression per sum (c.u, u.u), as d2q9::equilibrium always had: what FMA contraction
-    // sees, and so the bits, depend on it
-    return [&]<std::size_t... d>(std::index_sequence<d...>) {
-        const double cu = ((L::c[i][d] * u[d]) + ...);
-        return L::w[i] * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * ((u[d] * u[d]) + ...));
-    }
-    (std::make_index_sequence<L::D>{});
+template <class L> [[gnu::always_inline]] inline double equilibrium(int i, double rho, const std::array<double, L::D>& u) {
+    const double cu = cdot<L>(i, u);
+    return L::w[i] * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * dot<L::D>(u, u));
 }
 
 /// How many directions have c_x = +1 (as many have -1): those that cross a face normal to x.
@@ -113,10 +123,21 @@ constexpr bool sameVelocities() {
 }
 static_assert(sameVelocities());
 
+// Its own expression, not equilibrium<D2Q9>: the same arithmetic, but inlined into the refill and the
+// pressure rule the generic form gave other bits in the JET scenes (FMA contraction across the call
+// differs), so the 2D code keeps this one (tests/reference).
 constexpr double equilibrium(int i, double rho, double ux, double uy) {
     const double cu = cx[i] * ux + cy[i] * uy;
     return w[i] * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * (ux * ux + uy * uy));
 }
 } // namespace d2q9
+
+/// The equilibrium the fluid code of stencil L uses: for D2Q9 d2q9::equilibrium (its bits).
+template <class L> inline double equilibriumOf(int i, double rho, const std::array<double, L::D>& u) {
+    if constexpr (std::is_same_v<L, D2Q9>)
+        return d2q9::equilibrium(i, rho, u[0], u[1]);
+    else
+        return equilibrium<L>(i, rho, u);
+}
 
 } // namespace lbdem
