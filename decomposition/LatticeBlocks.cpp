@@ -28,12 +28,12 @@ double median(std::vector<double> v) {
 
 } // namespace
 
-void LatticeBlocks::measureStores(MPI_Comm comm) {
+template <class L> void LatticeBlocks<L>::measureStores(MPI_Comm comm) {
     for (auto& b : blocks_)
-        b->initialise([](int, int, double& rho, double& ux, double& uy) {
+        b->initialise(typename Lattice::State([](const Cell&, double& rho, std::array<double, D>& u) {
             rho = 1.0;
-            ux = uy = 0.0;
-        });
+            u.fill(0.0);
+        }));
     // whole fluid steps (halo, boundaries, update, swap): what the run does with the populations the
     // update wrote (the halo packs them, the boundaries read them) pays for where they went
     StageTimers scratch;
@@ -68,52 +68,61 @@ void LatticeBlocks::measureStores(MPI_Comm comm) {
     storesReason_ = s.str();
 }
 
-LatticeBlocks::LatticeBlocks(MPI_Comm comm, const BlockLayout& layout, const CollisionParams& collision,
-                             const BoundarySpec& boundaries, bool allNine, int edgeWidth, StoreMode stores) {
+template <class L>
+LatticeBlocks<L>::LatticeBlocks(MPI_Comm comm, const BlockLayout& layout, const CollisionParams& collision,
+                                const BoundarySpec& boundaries, bool allNine, int edgeWidth,
+                                StoreMode stores) {
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
     stores_ = stores == StoreMode::Auto ? StoreMode::Cached : stores;
     storesReason_ = std::string("fluid.stores = \"") + name(stores) + "\"";
     for (int id : layout.owned(rank)) {
-        blocks_.push_back(std::make_unique<FluidLattice>(layout.frame(id), collision, boundaries, stores_));
+        blocks_.push_back(std::make_unique<Lattice>(layout.frame(id), collision, boundaries, stores_));
         blocks_.back()->setEdgeWidth(edgeWidth);
         const_.push_back(blocks_.back().get());
         fields_.push_back(&blocks_.back()->current());
     }
-    halo_ = std::make_unique<BlockHalo>(comm, layout, fields_, allNine);
+    halo_ = std::make_unique<BlockHalo<L>>(comm, layout, fields_, allNine);
     for (std::size_t k = 0; k < blocks_.size(); ++k) {
-        BlockHalo::Overlap o = halo_->overlap(k);
-        if (o == BlockHalo::Overlap::Sides && blocks_[k]->frame().nx < 2 * edgeWidth)
-            o = BlockHalo::Overlap::Remote;
+        HaloOverlap o = halo_->overlap(k);
+        if (o == HaloOverlap::Sides && blocks_[k]->frame().nx < 2 * edgeWidth) o = HaloOverlap::Remote;
         overlap_.push_back(o);
     }
-    // the output order: every row of every block, sorted by global row, then column
+    // the output order: every row (3D: line along x) of every block, sorted by global z, then y,
+    // then column
     for (std::size_t k = 0; k < blocks_.size(); ++k)
-        for (int row = 0; row < blocks_[k]->frame().ny; ++row) rowRuns_.push_back({static_cast<int>(k), row});
+        for (int row = 0; row < blocks_[k]->frame().ny * blocks_[k]->frame().nz; ++row)
+            rowRuns_.push_back({static_cast<int>(k), row});
+    auto globalRow = [&](const RowRun& r) { // (z, y) of the run, as one number
+        const BlockFrame& f = blocks_[static_cast<std::size_t>(r.block)]->frame();
+        const long y = f.y0 + r.row % f.ny, z = f.z0 + r.row / f.ny;
+        return z * layout.ny() + y;
+    };
     std::sort(rowRuns_.begin(), rowRuns_.end(), [&](const RowRun& a, const RowRun& b) {
         const BlockFrame &fa = blocks_[static_cast<std::size_t>(a.block)]->frame(),
                          &fb = blocks_[static_cast<std::size_t>(b.block)]->frame();
-        return fa.y0 + a.row != fb.y0 + b.row ? fa.y0 + a.row < fb.y0 + b.row : fa.x0 < fb.x0;
+        const long ra = globalRow(a), rb = globalRow(b);
+        return ra != rb ? ra < rb : fa.x0 < fb.x0;
     });
     if (stores == StoreMode::Auto) measureStores(comm); // collective
 }
 
-void LatticeBlocks::initialise(const std::function<void(int, int, double&, double&, double&)>& state) {
+template <class L> void LatticeBlocks<L>::initialise(const typename Lattice::State& state) {
     for (auto& b : blocks_) b->initialise(state);
 }
 
-void LatticeBlocks::step(long step, StageTimers& timers) {
-    const std::vector<PopulationField<D2Q9>*>& f = current();
+template <class L> void LatticeBlocks<L>::step(long step, StageTimers& timers) {
+    const std::vector<PopulationField<L>*>& f = current();
     StageClock clock(timers, Stage::Boundaries);
     halo_->start(f);
     for (auto& b : blocks_) b->fillLocalGhosts(step);
     clock.to(Stage::Interior);
     for (std::size_t k = 0; k < blocks_.size(); ++k) {
-        FluidLattice& b = *blocks_[k];
-        if (overlap_[k] == BlockHalo::Overlap::Local) {
+        Lattice& b = *blocks_[k];
+        if (overlap_[k] == HaloOverlap::Local) {
             b.fillAfterHalo();
             b.updateColumns(0, b.frame().nx);
-        } else if (overlap_[k] == BlockHalo::Overlap::Sides) {
+        } else if (overlap_[k] == HaloOverlap::Sides) {
             b.updateInterior();
         }
     }
@@ -121,11 +130,11 @@ void LatticeBlocks::step(long step, StageTimers& timers) {
     halo_->finish(f);
     clock.to(Stage::Edges);
     for (std::size_t k = 0; k < blocks_.size(); ++k) {
-        FluidLattice& b = *blocks_[k];
-        if (overlap_[k] == BlockHalo::Overlap::Sides) {
+        Lattice& b = *blocks_[k];
+        if (overlap_[k] == HaloOverlap::Sides) {
             b.fillAfterHalo();
             b.updateEdges();
-        } else if (overlap_[k] == BlockHalo::Overlap::Remote) {
+        } else if (overlap_[k] == HaloOverlap::Remote) {
             b.fillAfterHalo();
             b.updateColumns(0, b.frame().nx);
         }
@@ -133,26 +142,29 @@ void LatticeBlocks::step(long step, StageTimers& timers) {
     swap();
 }
 
-std::vector<BlockFrame> LatticeBlocks::frames() const {
+template <class L> std::vector<BlockFrame> LatticeBlocks<L>::frames() const {
     std::vector<BlockFrame> out;
     for (const auto& b : blocks_) out.push_back(b->frame());
     return out;
 }
 
-void LatticeBlocks::macroscopic(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy,
-                                const Paint& paint) {
+template <class L>
+void LatticeBlocks<L>::macroscopic(std::vector<double>& rho, std::array<std::vector<double>, D>& u,
+                                   const Paint& paint) {
     std::size_t n = 0;
-    for (const auto& b : blocks_)
-        n += static_cast<std::size_t>(b->frame().nx) * static_cast<std::size_t>(b->frame().ny);
+    for (const auto& b : blocks_) {
+        std::size_t c = 1;
+        for (int d = 0; d < D; ++d) c *= static_cast<std::size_t>(b->frame().size(d));
+        n += c;
+    }
     rho.resize(n);
-    ux.resize(n);
-    uy.resize(n);
-    if (blocks_.size() == 1) { // one block (a strip): its row-major fields are the rank's
-        blocks_[0]->macroscopic(rho, ux, uy);
-        if (paint) paint(0, rho, ux, uy);
+    for (auto& v : u) v.resize(n);
+    if (blocks_.size() == 1) { // one block (a strip, a slab): its fields are the rank's
+        blocks_[0]->macroscopic(rho, u);
+        if (paint) paint(0, rho, u);
         return;
     }
-    // each block's rows go where its row runs fall in the rank's row-major order
+    // each block's rows go where its row runs fall in the rank's order
     std::vector<std::vector<std::size_t>> where(blocks_.size());
     std::size_t o = 0;
     for (const RowRun& run : rowRuns_) {
@@ -160,39 +172,53 @@ void LatticeBlocks::macroscopic(std::vector<double>& rho, std::vector<double>& u
         o += static_cast<std::size_t>(blocks_[static_cast<std::size_t>(run.block)]->frame().nx);
     }
     for (std::size_t k = 0; k < blocks_.size(); ++k) {
-        blocks_[k]->macroscopic(r_, x_, y_);
-        if (paint) paint(k, r_, x_, y_);
+        blocks_[k]->macroscopic(r_, u_);
+        if (paint) paint(k, r_, u_);
         const std::size_t w = static_cast<std::size_t>(blocks_[k]->frame().nx);
         for (std::size_t row = 0; row < where[k].size(); ++row) {
             const auto from = static_cast<std::ptrdiff_t>(row * w),
                        to = static_cast<std::ptrdiff_t>(where[k][row]);
             std::copy_n(r_.begin() + from, w, rho.begin() + to);
-            std::copy_n(x_.begin() + from, w, ux.begin() + to);
-            std::copy_n(y_.begin() + from, w, uy.begin() + to);
+            for (int d = 0; d < D; ++d) std::copy_n(u_[d].begin() + from, w, u[d].begin() + to);
         }
     }
 }
 
-void LatticeBlocks::populationPlane(int i, std::vector<double>& plane) const {
+template <class L>
+void LatticeBlocks<L>::macroscopic(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy,
+                                   const Paint2& paint) requires(D == 2) {
+    std::array<std::vector<double>, 2> u{std::move(ux), std::move(uy)};
+    Paint p;
+    if (paint)
+        p = [&](std::size_t k, std::vector<double>& r, std::array<std::vector<double>, 2>& v) {
+            paint(k, r, v[0], v[1]);
+        };
+    macroscopic(rho, u, p);
+    ux = std::move(u[0]);
+    uy = std::move(u[1]);
+}
+
+template <class L> void LatticeBlocks<L>::populationPlane(int i, std::vector<double>& plane) const {
     plane.clear();
     for (const RowRun& run : rowRuns_) {
-        const PopulationField<D2Q9>& f = blocks_[static_cast<std::size_t>(run.block)]->current();
+        const PopulationField<L>& f = blocks_[static_cast<std::size_t>(run.block)]->current();
         const double* d = f.dir(i);
-        for (int x = 0; x < f.nx(); ++x) plane.push_back(d[f.index(x, run.row)]);
+        for (int x = 0; x < f.nx(); ++x) plane.push_back(d[f.index(cellOf(run, x))]);
     }
 }
 
-void LatticeBlocks::setPopulationPlane(int i, const std::vector<double>& plane) {
+template <class L> void LatticeBlocks<L>::setPopulationPlane(int i, const std::vector<double>& plane) {
     std::size_t k = 0;
     for (const RowRun& run : rowRuns_) {
-        PopulationField<D2Q9>& f = blocks_[static_cast<std::size_t>(run.block)]->current();
+        PopulationField<L>& f = blocks_[static_cast<std::size_t>(run.block)]->current();
         double* d = f.dir(i);
-        for (int x = 0; x < f.nx(); ++x) d[f.index(x, run.row)] = plane[k++];
+        for (int x = 0; x < f.nx(); ++x) d[f.index(cellOf(run, x))] = plane[k++];
     }
 }
 
-void LatticeBlocks::plane(const std::function<double(std::size_t, int, int)>& take,
-                          std::vector<double>& out) const {
+template <class L>
+void LatticeBlocks<L>::plane(const std::function<double(std::size_t, int, int)>& take,
+                             std::vector<double>& out) const requires(D == 2) {
     out.clear();
     for (const RowRun& run : rowRuns_) {
         const std::size_t k = static_cast<std::size_t>(run.block);
@@ -200,8 +226,10 @@ void LatticeBlocks::plane(const std::function<double(std::size_t, int, int)>& ta
     }
 }
 
-void LatticeBlocks::unplane(const std::vector<double>& in,
-                            const std::function<void(std::size_t, int, int, double)>& put) const {
+template <class L>
+void LatticeBlocks<L>::unplane(const std::vector<double>& in,
+                               const std::function<void(std::size_t, int, int, double)>& put) const
+    requires(D == 2) {
     std::size_t n = 0;
     for (const RowRun& run : rowRuns_) {
         const std::size_t k = static_cast<std::size_t>(run.block);
@@ -209,30 +237,32 @@ void LatticeBlocks::unplane(const std::vector<double>& in,
     }
 }
 
-double LatticeBlocks::maxSpeed(int& gx, int& gy) const {
-    int x = 0, y = 0;
-    gx = gy = 0;
+template <class L> double LatticeBlocks<L>::maxSpeed(Cell& global) const {
+    Cell at;
+    global.fill(0);
     double best = 0.0;
     for (const auto& b : blocks_) {
-        const double u = b->maxSpeed(x, y);
+        const double u = b->maxSpeed(at);
         if (std::isnan(u) || u > best) {
             best = u;
-            gx = b->frame().x0 + x;
-            gy = b->frame().y0 + y;
+            for (int d = 0; d < D; ++d) global[d] = b->frame().origin(d) + at[d];
             if (std::isnan(u)) break;
         }
     }
     return best;
 }
 
-bool LatticeBlocks::allFinite() const {
+template <class L> bool LatticeBlocks<L>::allFinite() const {
     return std::all_of(blocks_.begin(), blocks_.end(), [](const auto& b) { return b->allFinite(); });
 }
 
-std::size_t LatticeBlocks::bytes() const {
+template <class L> std::size_t LatticeBlocks<L>::bytes() const {
     std::size_t n = 0;
     for (const auto& b : blocks_) n += b->bytes();
     return n;
 }
+
+template class LatticeBlocks<D2Q9>;
+template class LatticeBlocks<D3Q19>;
 
 } // namespace lbdem

@@ -29,7 +29,7 @@ blockColumnSums(MPI_Comm comm, const BlockLayout& layout, int channels,
 }
 
 double blockColumnMass(MPI_Comm comm, const BlockLayout& layout,
-                       const std::vector<const FluidLattice*>& blocks) {
+                       const std::vector<const FluidLattice<D2Q9>*>& blocks) {
     const int nx = layout.nx();
     const std::vector<double> sums =
         blockColumnSums(comm, layout, d2q9::Q, [&](std::size_t k, double* s, int stride) {

@@ -353,7 +353,7 @@ public:
         : comm_(comm), n_(n), spec_(periodicBox(n)),
           strips_(stripPartitioner(n, n, commSize(comm), spec_.periodicX(), 2, 0)),
           blocks_(strips_->layout(strips_->owners({}, {}))),
-          fluid_(std::make_unique<LatticeBlocks>(comm, blocks_, collision, spec_, false, 1, stores)) {
+          fluid_(std::make_unique<LatticeBlocks<D2Q9>>(comm, blocks_, collision, spec_, false, 1, stores)) {
         // A shear wave ux(y) so the arithmetic is that of a real flow (no constant-state shortcuts).
         const double k = 2.0 * std::numbers::pi / n;
         fluid_->initialise([k](int, int y, double& rho, double& ux, double& uy) {
@@ -399,7 +399,7 @@ private:
     BoundarySpec spec_;
     std::unique_ptr<Partitioner> strips_;
     BlockLayout blocks_;
-    std::unique_ptr<LatticeBlocks> fluid_;
+    std::unique_ptr<LatticeBlocks<D2Q9>> fluid_;
     StageTimers timers_;
     long step_ = 0;
 };

@@ -6,127 +6,181 @@
 
 namespace lbdem {
 
-using namespace d2q9;
+namespace {
 
-FluidLattice::FluidLattice(const BlockFrame& frame, const CollisionParams& collision,
-                           const BoundarySpec& boundaries, StoreMode stores)
+/// Density and momentum of cell c; D2Q9 through its own overload (the arithmetic of every 2D result).
+template <class L>
+void cellMoments(const PopulationField<L>& f, int c, double& rho, std::array<double, L::D>& j) {
+    if constexpr (L::D == 2)
+        f.moments(c, rho, j[0], j[1]);
+    else
+        f.moments(c, rho, j);
+}
+
+template <class L> std::array<double, L::D> acceleration(const CollisionParams& p) {
+    if constexpr (L::D == 2)
+        return {p.gx, p.gy};
+    else
+        return {p.gx, p.gy, p.gz};
+}
+
+} // namespace
+
+template <class L>
+FluidLattice<L>::FluidLattice(const BlockFrame& frame, const CollisionParams& collision,
+                              const BoundarySpec& boundaries, StoreMode stores)
     : frame_(frame), params_(collision), stores_(stores == StoreMode::Streaming ? stores : StoreMode::Cached),
-      kernel_(selectStreamCollide<D2Q9>(collision, stores_)), a_(frame.nx, frame.ny), b_(frame.nx, frame.ny),
-      src_(&a_), dst_(&b_), links_(boundaries, frame, collision.gx, collision.gy) {}
+      kernel_(selectStreamCollide<L>(collision, stores_)), a_(extentOf<L>(frame)), b_(extentOf<L>(frame)),
+      src_(&a_), dst_(&b_), links_(boundaries, frame, acceleration<L>(collision)) {}
 
-void FluidLattice::initialise(const std::function<void(int, int, double&, double&, double&)>& state) {
-    for (int x = 0; x < frame_.nx; ++x)
-        for (int y = 0; y < frame_.ny; ++y) {
-            double rho = 1.0, ux = 0.0, uy = 0.0;
-            state(frame_.x0 + x, frame_.y0 + y, rho, ux, uy);
-            // stored populations are post-collision: shift by the forcing so u reads back exactly
-            for (int i = 0; i < Q; ++i)
-                src_->at(i, x, y) = equilibrium(i, rho, ux + 0.5 * params_.gx, uy + 0.5 * params_.gy);
-        }
+template <class L> void FluidLattice<L>::initialise(const State& state) {
+    const Vec g = acceleration<L>(params_);
+    Cell lo{}, hi;
+    for (int d = 0; d < D; ++d) hi[d] = frame_.size(d) - 1;
+    forBox<D>(lo, hi, [&](const Cell& x) {
+        Cell global;
+        for (int d = 0; d < D; ++d) global[d] = frame_.origin(d) + x[d];
+        double rho = 1.0;
+        Vec u{};
+        state(global, rho, u);
+        // stored populations are post-collision: shift by the forcing so u reads back exactly
+        for (int d = 0; d < D; ++d) u[d] = u[d] + 0.5 * g[d];
+        const int c = src_->index(x);
+        for (int i = 0; i < L::Q; ++i) src_->dir(i)[c] = equilibriumOf<L>(i, rho, u);
+    });
 }
 
-void FluidLattice::macroscopic(std::vector<double>& rho, std::vector<double>& ux,
-                               std::vector<double>& uy) const {
-    const int nx = frame_.nx, ny = frame_.ny;
-    rho.resize(static_cast<std::size_t>(nx) * ny);
-    ux.resize(rho.size());
-    uy.resize(rho.size());
-    const PopulationField<D2Q9>& f = *src_;
-    for (int x = 0; x < nx; ++x)
-        for (int y = 0; y < ny; ++y) {
-            const int c = f.index(x, y);
-            double r, jx, jy;
-            f.moments(c, r, jx, jy);
-            const std::size_t o = static_cast<std::size_t>(y) * nx + x;
-            rho[o] = r;
-            ux[o] = jx / r - 0.5 * params_.gx;
-            uy[o] = jy / r - 0.5 * params_.gy;
-        }
+template <class L>
+void FluidLattice<L>::macroscopic(std::vector<double>& rho, std::array<std::vector<double>, D>& u) const {
+    std::size_t cells = 1;
+    for (int d = 0; d < D; ++d) cells *= static_cast<std::size_t>(frame_.size(d));
+    rho.resize(cells);
+    for (auto& v : u) v.resize(cells);
+    const Vec g = acceleration<L>(params_);
+    const PopulationField<L>& f = *src_;
+    Cell lo{}, hi;
+    for (int d = 0; d < D; ++d) hi[d] = frame_.size(d) - 1;
+    forBox<D>(lo, hi, [&](const Cell& x) {
+        double r;
+        Vec j;
+        cellMoments(f, f.index(x), r, j);
+        std::size_t o = 0; // x fastest
+        for (int d = D - 1; d >= 0; --d)
+            o = o * static_cast<std::size_t>(frame_.size(d)) + static_cast<std::size_t>(x[d]);
+        rho[o] = r;
+        for (int d = 0; d < D; ++d) u[d][o] = j[d] / r - 0.5 * g[d];
+    });
 }
 
-void FluidLattice::columnMass(std::vector<double>& mass) const {
+template <class L>
+void FluidLattice<L>::macroscopic(std::vector<double>& rho, std::vector<double>& ux,
+                                  std::vector<double>& uy) const requires(D == 2) {
+    std::array<std::vector<double>, 2> u{std::move(ux), std::move(uy)};
+    macroscopic(rho, u);
+    ux = std::move(u[0]);
+    uy = std::move(u[1]);
+}
+
+template <class L> void FluidLattice<L>::columnMass(std::vector<double>& mass) const {
+    const int n = lineLength();
     mass.assign(static_cast<std::size_t>(frame_.nx), 0.0);
     for (int x = 0; x < frame_.nx; ++x) {
-        double m = 0;
         if (mask_) { // fluid cells only (particles present)
-            const int c0 = src_->index(x, 0);
             double s = 0;
-            for (int y = 0; y < frame_.ny; ++y) {
-                if ((*mask_)[static_cast<std::size_t>(c0 + y)] >= 0) continue;
-                for (int i = 0; i < Q; ++i) s += src_->dir(i)[c0 + y];
-            }
+            forLines(x, [&](int c0) {
+                for (int y = 0; y < n; ++y) {
+                    if ((*mask_)[static_cast<std::size_t>(c0 + y)] >= 0) continue;
+                    for (int i = 0; i < L::Q; ++i) s += src_->dir(i)[c0 + y];
+                }
+            });
             mass[static_cast<std::size_t>(x)] = s;
             continue;
         }
-        for (int i = 0; i < Q; ++i) {
-            const double* p = src_->dir(i) + src_->index(x, 0);
+        double m = 0;
+        for (int i = 0; i < L::Q; ++i) {
             double s = 0;
-            for (int y = 0; y < frame_.ny; ++y) s += p[y];
+            forLines(x, [&](int c0) {
+                const double* p = src_->dir(i) + c0;
+                for (int y = 0; y < n; ++y) s += p[y];
+            });
             m += s;
         }
         mass[static_cast<std::size_t>(x)] = m;
     }
 }
 
-void FluidLattice::continueColumnSums(double* sums, int stride) const {
+template <class L> void FluidLattice<L>::continueColumnSums(double* sums, int stride) const {
+    const int n = lineLength();
     for (int x = 0; x < frame_.nx; ++x)
-        for (int i = 0; i < Q; ++i) {
-            const double* p = src_->dir(i) + src_->index(x, 0);
+        for (int i = 0; i < L::Q; ++i) {
             double s = sums[static_cast<std::size_t>(i) * stride + x];
-            for (int y = 0; y < frame_.ny; ++y) s += p[y];
+            forLines(x, [&](int c0) {
+                const double* p = src_->dir(i) + c0;
+                for (int y = 0; y < n; ++y) s += p[y];
+            });
             sums[static_cast<std::size_t>(i) * stride + x] = s;
         }
 }
 
-void FluidLattice::continueMaskedColumnSums(double* sums) const {
+template <class L> void FluidLattice<L>::continueMaskedColumnSums(double* sums) const {
+    const int n = lineLength();
     for (int x = 0; x < frame_.nx; ++x) {
-        const int c0 = src_->index(x, 0);
         double s = sums[x];
-        for (int y = 0; y < frame_.ny; ++y) {
-            if ((*mask_)[static_cast<std::size_t>(c0 + y)] >= 0) continue;
-            for (int i = 0; i < Q; ++i) s += src_->dir(i)[c0 + y];
-        }
+        forLines(x, [&](int c0) {
+            for (int y = 0; y < n; ++y) {
+                if ((*mask_)[static_cast<std::size_t>(c0 + y)] >= 0) continue;
+                for (int i = 0; i < L::Q; ++i) s += src_->dir(i)[c0 + y];
+            }
+        });
         sums[x] = s;
     }
 }
 
-double FluidLattice::maxSpeed(int& xAt, int& yAt) const {
+template <class L> double FluidLattice<L>::maxSpeed(Cell& at) const {
     double u2max = 0.0;
-    xAt = yAt = 0;
-    const PopulationField<D2Q9>& f = *src_;
-    for (int x = 0; x < frame_.nx; ++x) {
-        const int c0 = f.index(x, 0);
-        for (int y = 0; y < frame_.ny; ++y) {
-            const int c = c0 + y;
-            if (mask_ && (*mask_)[static_cast<std::size_t>(c)] >= 0) continue; // inside a particle
-            double r, jx, jy;
-            f.moments(c, r, jx, jy);
-            const double ux = jx / r - 0.5 * params_.gx, uy = jy / r - 0.5 * params_.gy;
-            const double u2 = ux * ux + uy * uy;
-            if (!std::isfinite(u2) || !std::isfinite(r)) {
-                xAt = x;
-                yAt = y;
-                return std::numeric_limits<double>::quiet_NaN();
-            }
-            if (u2 > u2max) {
-                u2max = u2;
-                xAt = x;
-                yAt = y;
-            }
+    at.fill(0);
+    const Vec g = acceleration<L>(params_);
+    const PopulationField<L>& f = *src_;
+    Cell lo{}, hi;
+    for (int d = 0; d < D; ++d) hi[d] = frame_.size(d) - 1;
+    bool bad = false;
+    forBox<D>(lo, hi, [&](const Cell& x) {
+        if (bad) return;
+        const int c = f.index(x);
+        if (mask_ && (*mask_)[static_cast<std::size_t>(c)] >= 0) return; // inside a particle
+        double r;
+        Vec j, u;
+        cellMoments(f, c, r, j);
+        for (int d = 0; d < D; ++d) u[d] = j[d] / r - 0.5 * g[d];
+        const double u2 = dot<D>(u, u);
+        if (!std::isfinite(u2) || !std::isfinite(r)) {
+            at = x;
+            bad = true;
+            return;
         }
-    }
-    return std::sqrt(u2max);
+        if (u2 > u2max) {
+            u2max = u2;
+            at = x;
+        }
+    });
+    return bad ? std::numeric_limits<double>::quiet_NaN() : std::sqrt(u2max);
 }
 
-bool FluidLattice::allFinite() const {
-    for (int i = 0; i < Q; ++i)
+template <class L> bool FluidLattice<L>::allFinite() const {
+    const int n = lineLength();
+    for (int i = 0; i < L::Q; ++i)
         for (int x = 0; x < frame_.nx; ++x) {
-            const double* p = src_->dir(i) + src_->index(x, 0);
             double s = 0;
-            for (int y = 0; y < frame_.ny; ++y) s += p[y] * 0.0; // NaN or inf make s NaN
+            forLines(x, [&](int c0) {
+                const double* p = src_->dir(i) + c0;
+                for (int y = 0; y < n; ++y) s += p[y] * 0.0; // NaN or inf make s NaN
+            });
             if (s != 0.0) return false;
         }
     return true;
 }
+
+template class FluidLattice<D2Q9>;
+template class FluidLattice<D3Q19>;
 
 } // namespace lbdem

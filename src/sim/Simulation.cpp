@@ -275,7 +275,7 @@ double Simulation::totalMass() {
 
 void Simulation::localFields() {
     if (!setup_.fluid) return;
-    LatticeBlocks::Paint paint;
+    LatticeBlocks<D2Q9>::Paint2 paint;
     if (config_.coupled)
         paint = [&](std::size_t k, std::vector<double>& r, std::vector<double>& x, std::vector<double>& y) {
             blockCouplings_[k]->paintSolid(r, x, y);

@@ -74,14 +74,14 @@ void Simulation::buildDecomposition(const Scene& scene) {
 }
 
 void Simulation::buildLattice() {
-    lattice_ = std::make_unique<LatticeBlocks>(
+    lattice_ = std::make_unique<LatticeBlocks<D2Q9>>(
         comm_, *blockLayout_, setup_.collision, setup_.boundaries, config_.coupled,
         config_.coupled ? coupling::SolidCoupling::kEdgeWidth : 1, setup_.stores);
     if (!config_.coupled) return;
     // a particle moves less than the skin between two neighbour builds (the layouts)
     const double margin = dem_.skin / setup_.dx + 2.0;
     for (std::size_t k = 0; k < lattice_->size(); ++k) {
-        FluidLattice& b = (*lattice_)[k];
+        FluidLattice<D2Q9>& b = (*lattice_)[k];
         blockCouplings_.push_back(std::make_unique<coupling::SolidCoupling>(
             b.frame(), config_.coupling.hydraulicRatio, setup_.units(), config_.coupling.remapTolerance,
             setup_.ny, margin));
@@ -127,14 +127,14 @@ void Simulation::buildLattice() {
 // skips its map and those fills. The same arithmetic in the same order: the same bits.
 void Simulation::advanceCoupled(bool ahead) {
     dem::ParticleStore& store = particles_->store();
-    LatticeBlocks& lattice = *lattice_;
+    LatticeBlocks<D2Q9>& lattice = *lattice_;
     const std::vector<PopulationField<D2Q9>*>& f = lattice.current();
     const std::size_t n = lattice.size();
     ahead = ahead && aheadAllowed_;
     // a strip between other ranks' strips does its inner work while the halo travels
     auto early = [&](std::size_t k) {
         const BlockFrame& fr = lattice[k].frame();
-        return lattice.overlap(k) == BlockHalo::Overlap::Sides && !fr.haloBelow && !fr.haloAbove;
+        return lattice.overlap(k) == HaloOverlap::Sides && !fr.haloBelow && !fr.haloAbove;
     };
     StageClock clock(timers_, Stage::SolidMap);
     // link fills and kernel interleaved by blocks of kColumns columns [x0, x1) of block k; ahead,
@@ -142,7 +142,7 @@ void Simulation::advanceCoupled(bool ahead) {
     constexpr int kColumns = 2;
     auto fillAndUpdate = [&](std::size_t k, int x0, int x1) {
         coupling::SolidCoupling& c = *blockCouplings_[k];
-        FluidLattice& b = lattice[k];
+        FluidLattice<D2Q9>& b = lattice[k];
         clock.to(Stage::Links);
         if (ahead) {
             c.fillColumns(*f[k], x0, x1);
@@ -217,7 +217,7 @@ void Simulation::advanceCoupled(bool ahead) {
         }
         for (std::size_t k = 0; k < n; ++k) {
             coupling::SolidCoupling& c = *blockCouplings_[k];
-            FluidLattice& b = lattice[k];
+            FluidLattice<D2Q9>& b = lattice[k];
             PopulationField<D2Q9>& next = b.next();
             const int nx = b.frame().nx;
             clock.to(Stage::Interior);

@@ -22,12 +22,12 @@ BoundarySpec box(int nx, int ny, BoundaryKind lr, BoundaryKind bt) {
     }
     return b;
 }
-double mass(const FluidLattice& f) {
+double mass(const FluidLattice<D2Q9>& f) {
     std::vector<double> m;
     f.columnMass(m);
     return std::accumulate(m.begin(), m.end(), 0.0);
 }
-void step(FluidLattice& f, long n) {
+void step(FluidLattice<D2Q9>& f, long n) {
     f.fillLocalGhosts(n);
     f.updateInterior();
     f.fillAfterHalo();
@@ -43,7 +43,7 @@ TEST(Boundary, ClosedBoxConservesMass) {
     BlockFrame fr{0, nx, ny, true, true};
     CollisionParams p;
     p.sNu = 1.0 / 0.6;
-    FluidLattice f(fr, p, b);
+    FluidLattice<D2Q9> f(fr, p, b);
     f.initialise([](int x, int y, double& rho, double& ux, double& uy) {
         rho = 1.0 + 0.01 * ((x * 7 + y * 3) % 5) / 5.0;
         ux = uy = 0.0;
@@ -62,7 +62,7 @@ TEST(Boundary, PeriodicYKeepsMassWhileWallsDecayTheFlow) {
     BlockFrame fr{0, nx, ny, true, true};
     CollisionParams p;
     p.sNu = 1.0 / 0.7;
-    FluidLattice f(fr, p, b);
+    FluidLattice<D2Q9> f(fr, p, b);
     f.initialise([](int x, int, double& rho, double& ux, double& uy) {
         rho = 1.0;
         ux = 0.0;
@@ -97,7 +97,7 @@ TEST(Boundary, BlockedBackflowStopsInflowOnlyAtTheOutlet) {
         BlockFrame fr{0, nx, ny, true, true};
         CollisionParams p;
         p.sNu = 1.0 / 0.6;
-        FluidLattice f(fr, p, b);
+        FluidLattice<D2Q9> f(fr, p, b);
         f.initialise([&](int, int, double& rho, double& ux, double& uy) {
             rho = 1.0;
             ux = 0.0;

@@ -18,7 +18,7 @@ namespace lbdem {
 /// blocks (BlockLayout::owned order): each column's nine running sums pass up the block rows in order, one
 /// all-reduce per block row (exact: one rank contributes each entry, the others zero).
 double blockColumnMass(MPI_Comm comm, const BlockLayout& layout,
-                       const std::vector<const FluidLattice*>& blocks);
+                       const std::vector<const FluidLattice<D2Q9>*>& blocks);
 /// The chained pass itself: `channels` running sums per global column (sums[c * nx + x]), which
 /// `continueBlock(k, sums + x0, nx)` continues over owned block k's rows; the blocks of one block
 /// row at a time, from the bottom. Every rank gets the column sums.

@@ -18,6 +18,38 @@
 
 namespace lbdem {
 
+/// The index of local cell x (each coordinate in [-1, n_d]) in a D-dimensional box of n cells with
+/// one ghost layer: sum_d (x_d + 1) * stride_d, the last axis contiguous.
+template <int D> struct CellIndex {
+    std::array<int, D> stride{};
+    CellIndex() = default;
+    explicit CellIndex(const std::array<int, D>& n) {
+        stride[D - 1] = 1;
+        for (int d = D - 1; d > 0; --d) stride[d - 1] = stride[d] * (n[d] + 2);
+    }
+    int operator()(const std::array<int, D>& x) const {
+        int c = 0;
+        for (int d = 0; d < D; ++d) c += (x[d] + 1) * stride[d];
+        return c;
+    }
+};
+
+/// Calls fn(x) for every x of the box [lo, hi] (inclusive, D-dimensional), x[0] slowest.
+template <int D, class Fn> void forBox(const std::array<int, D>& lo, const std::array<int, D>& hi, Fn&& fn) {
+    for (int d = 0; d < D; ++d)
+        if (hi[d] < lo[d]) return;
+    std::array<int, D> x = lo;
+    for (;;) {
+        fn(static_cast<const std::array<int, D>&>(x));
+        int d = D - 1;
+        for (; d >= 0; --d) {
+            if (++x[d] <= hi[d]) break;
+            x[d] = lo[d];
+        }
+        if (d < 0) return;
+    }
+}
+
 template <class L> class PopulationField {
 public:
     static constexpr int D = L::D;

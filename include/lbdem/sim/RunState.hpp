@@ -17,7 +17,8 @@
 
 namespace lbdem {
 
-class LatticeBlocks;
+template <class L> class LatticeBlocks;
+struct D2Q9;
 class ParticleExchange;
 namespace dem {
 class ParticleSystem;
@@ -71,7 +72,7 @@ struct Engines {
     int rank = 0;
     const Partitioner* partitioner = nullptr; // what made the blocks (run.json describes them through it)
     const BlockLayout* blocks = nullptr;
-    LatticeBlocks* lattice = nullptr; // no fluid, or --check
+    LatticeBlocks<D2Q9>* lattice = nullptr; // no fluid, or --check
     dem::ParticleSystem* particles = nullptr;
     ParticleExchange* exchange = nullptr;
     const std::vector<std::unique_ptr<coupling::SolidCoupling>>* couplings = nullptr; // one per block

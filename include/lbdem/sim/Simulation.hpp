@@ -177,9 +177,9 @@ private:
     Checkpoints checkpoints_; // checkpoint files, the restart check and restore
     std::unique_ptr<Partitioner>
         partitioner_; // strips or METIS (buildDecomposition: the one place that asks)
-    std::unique_ptr<BlockLayout> blockLayout_; // the blocks it made
-    std::unique_ptr<LatticeBlocks> lattice_;   // this rank's blocks of the fluid (null: no fluid)
-    std::vector<double> haloBytes_;            // sent per step, by rank
+    std::unique_ptr<BlockLayout> blockLayout_;     // the blocks it made
+    std::unique_ptr<LatticeBlocks<D2Q9>> lattice_; // this rank's blocks of the fluid (null: no fluid)
+    std::vector<double> haloBytes_;                // sent per step, by rank
     std::unique_ptr<dem::ParticleSystem> particles_;
     std::unique_ptr<ParticleExchange> exchange_;
     std::vector<std::unique_ptr<coupling::SolidCoupling>> blockCouplings_; // one per block
