@@ -140,8 +140,8 @@ PartitionMetrics BlockGraph::strips(int parts, int minWidth) const {
 
 BlockLayout::BlockLayout(std::vector<int> xs, std::vector<int> ys, const std::vector<int>& owners, int ranks,
                          bool periodicX, bool periodicY, std::vector<int> zs, bool periodicZ)
-    : periodicX_(periodicX), periodicY_(periodicY), periodicZ_(periodicZ), xs_(std::move(xs)), ys_(std::move(ys)),
-      zs_(std::move(zs)), owner_(owners), owned_(static_cast<std::size_t>(ranks)) {
+    : periodicX_(periodicX), periodicY_(periodicY), periodicZ_(periodicZ), xs_(std::move(xs)),
+      ys_(std::move(ys)), zs_(std::move(zs)), owner_(owners), owned_(static_cast<std::size_t>(ranks)) {
     bx_ = static_cast<int>(xs_.size()) - 1;
     by_ = static_cast<int>(ys_.size()) - 1;
     bz_ = static_cast<int>(zs_.size()) - 1;

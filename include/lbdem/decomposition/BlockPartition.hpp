@@ -107,7 +107,7 @@ public:
 private:
     int nx_ = 0, ny_ = 0, nz_ = 1, bx_ = 0, by_ = 0, bz_ = 1;
     bool periodicX_ = false, periodicY_ = false, periodicZ_ = false;
-    std::vector<int> xs_, ys_, zs_;              // cuts: bx_ + 1, by_ + 1 and bz_ + 1 entries
+    std::vector<int> xs_, ys_, zs_;               // cuts: bx_ + 1, by_ + 1 and bz_ + 1 entries
     std::vector<int> columnOf_, rowOf_, layerOf_; // global column (row, layer) -> block column (row, layer)
     std::vector<int> owner_;
     std::vector<std::vector<int>> owned_;

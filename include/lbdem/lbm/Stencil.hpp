@@ -71,7 +71,8 @@ template <class L> [[gnu::always_inline]] inline double cdot(int i, const std::a
     else
         return L::c[i][0] * u[0] + L::c[i][1] * u[1] + L::c[i][2] * u[2];
 }
-template <int D> [[gnu::always_inline]] inline double dot(const std::array<double, D>& u, const std::array<double, D>& v) {
+template <int D>
+[[gnu::always_inline]] inline double dot(const std::array<double, D>& u, const std::array<double, D>& v) {
     if constexpr (D == 2)
         return u[0] * v[0] + u[1] * v[1];
     else
@@ -79,7 +80,8 @@ template <int D> [[gnu::always_inline]] inline double dot(const std::array<doubl
 }
 
 /// Second-order equilibrium, compressible form, of direction i at density rho and velocity u.
-template <class L> [[gnu::always_inline]] inline double equilibrium(int i, double rho, const std::array<double, L::D>& u) {
+template <class L>
+[[gnu::always_inline]] inline double equilibrium(int i, double rho, const std::array<double, L::D>& u) {
     const double cu = cdot<L>(i, u);
     return L::w[i] * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * dot<L::D>(u, u));
 }
