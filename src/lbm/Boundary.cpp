@@ -106,7 +106,7 @@ double parabola(const BoundarySegment& seg, const std::array<double, 2>& m, int 
 
 template <class L>
 BoundaryLinks<L>::BoundaryLinks(const BoundarySpec& spec, const BlockFrame& fr,
-                                const std::array<double, D>& g)
+                                const std::array<double, D>& accel)
     : g_(accel) {
     using Cell = std::array<int, D>;
     const Cell n = extentOf<L>(fr);
