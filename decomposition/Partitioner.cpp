@@ -9,20 +9,20 @@ namespace lbdem {
 
 namespace {
 // The units as one rank's blocks: BlockLayout's cuts and lookups serve the partitioner too.
-BlockLayout unitGrid(std::vector<int> xs, std::vector<int> ys) {
-    const std::vector<int> owners((xs.size() - 1) * (ys.size() - 1), 0);
-    return BlockLayout(std::move(xs), std::move(ys), owners, 1, false, false);
+BlockLayout unitGrid(std::vector<int> xs, std::vector<int> ys, std::vector<int> zs) {
+    const std::vector<int> owners((xs.size() - 1) * (ys.size() - 1) * (zs.size() - 1), 0);
+    return BlockLayout(std::move(xs), std::move(ys), owners, 1, false, false, std::move(zs));
 }
 } // namespace
 
-Partitioner::Partitioner(std::vector<int> xs, std::vector<int> ys, int ranks)
-    : grid_(unitGrid(std::move(xs), std::move(ys))), ranks_(ranks) {}
+Partitioner::Partitioner(std::vector<int> xs, std::vector<int> ys, int ranks, std::vector<int> zs)
+    : grid_(unitGrid(std::move(xs), std::move(ys), std::move(zs))), ranks_(ranks) {}
 
 std::vector<int> Partitioner::ownersIn(const BlockLayout& layout) const {
     std::vector<int> o(static_cast<std::size_t>(units()));
     for (int u = 0; u < units(); ++u) {
         const BlockFrame f = grid_.frame(u);
-        o[static_cast<std::size_t>(u)] = layout.owner(layout.blockAt(f.x0, f.y0));
+        o[static_cast<std::size_t>(u)] = layout.owner(layout.blockAt(f.x0, f.y0, f.z0));
     }
     return o;
 }
@@ -47,12 +47,13 @@ std::string list(const std::vector<int>& v) {
     return s;
 }
 
-// The 1-D partitioner: columns, owned in contiguous runs (StripLayout), one full-height frame a rank.
-// A strip holds whole columns, so a periodic y is its own boundary rule and the halo never wraps y.
+// The 1-D partitioner: columns (3D: y-z planes), owned in contiguous runs (StripLayout), one
+// full-height (and full-depth) frame a rank: strips in 2D, slabs across x in 3D. A strip or slab
+// holds whole columns, so a periodic y or z is its own boundary rule and the halo never wraps them.
 class Strips final : public Partitioner {
 public:
-    Strips(int nx, int ny, int ranks, bool periodicX, int minWidth, int weightedMinWidth)
-        : Partitioner(cuts(nx, 1), {0, ny}, ranks), nx_(nx), ny_(ny), periodicX_(periodicX),
+    Strips(int nx, int ny, int ranks, bool periodicX, int minWidth, int weightedMinWidth, int nz)
+        : Partitioner(cuts(nx, 1), {0, ny}, ranks, {0, nz}), nx_(nx), ny_(ny), nz_(nz), periodicX_(periodicX),
           minWidth_(minWidth), weightedMinWidth_(std::max(minWidth, weightedMinWidth)) {}
 
     std::string kind() const override { return "strips"; }
@@ -79,11 +80,12 @@ public:
         for (int r = 0; r < ranks(); ++r) inOrder[static_cast<std::size_t>(r)] = r;
         if (frameOwners != inOrder)
             throw std::logic_error("strips: the owners are not one run of columns a rank in rank order");
-        return BlockLayout(std::move(starts), {0, ny_}, frameOwners, ranks(), periodicX_, false);
+        return BlockLayout(std::move(starts), {0, ny_}, frameOwners, ranks(), periodicX_, false, {0, nz_},
+                           false);
     }
     bool unitsAreFrames() const override { return false; }
     std::string describe(const BlockLayout& l) const override {
-        std::string s = "strips";
+        std::string s = nz_ > 1 ? "slabs" : "strips";
         for (int r = 0; r < l.ranks(); ++r) {
             s += " [";
             s += std::to_string(l.columnStart(r));
@@ -113,7 +115,7 @@ public:
     }
 
 private:
-    int nx_, ny_;
+    int nx_, ny_, nz_;
     bool periodicX_;
     int minWidth_, weightedMinWidth_;
 };
@@ -182,9 +184,9 @@ private:
 } // namespace
 
 std::unique_ptr<Partitioner> stripPartitioner(int nx, int ny, int ranks, bool periodicX, int minWidth,
-                                              int weightedMinWidth) {
+                                              int weightedMinWidth, int nz) {
     if (ranks < 1) throw std::invalid_argument("strip layout: at least one rank is needed");
-    return std::make_unique<Strips>(nx, ny, ranks, periodicX, minWidth, weightedMinWidth);
+    return std::make_unique<Strips>(nx, ny, ranks, periodicX, minWidth, weightedMinWidth, nz);
 }
 
 std::unique_ptr<Partitioner> metisPartitioner(int nx, int ny, int block, int ranks, bool periodicX,

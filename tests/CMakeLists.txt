@@ -43,6 +43,18 @@ foreach(case poiseuille_force poiseuille_pressure couette taylor_green)
   add_test(NAME validation.${case}
            COMMAND ${LBDEM_MPIRUN} -np 2 $<TARGET_FILE:lbdem-validate> ${case} --csv ${PROJECT_BINARY_DIR}/validation/${case}.csv)
 endforeach()
+# the D3Q19 fluid (issue 31): analytic cases with error against run time, and bitwise rank-count
+# invariance on slabs
+add_executable(lbdem-validate-3d validation/Validate3d.cpp)
+target_link_libraries(lbdem-validate-3d PRIVATE lbdem_decomposition)
+set_target_properties(lbdem-validate-3d PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+foreach(case duct_poiseuille taylor_green)
+  add_test(NAME validation.${case}_3d
+           COMMAND ${LBDEM_MPIRUN} -np 2 $<TARGET_FILE:lbdem-validate-3d> ${case} --csv ${PROJECT_BINARY_DIR}/validation/${case}_3d.csv)
+endforeach()
+add_test(NAME mpi.fluid3d
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/fluid3d.py
+                 --lbdem $<TARGET_FILE:lbdem-validate-3d> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/fluid3d)
 add_test(NAME validation.poiseuille_scene
          COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/poiseuille_scene.py
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/poiseuille_scene

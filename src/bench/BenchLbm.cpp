@@ -1,18 +1,20 @@
-// lbdem-bench-lbm: throughput of the fluid step (MLUPS) on square, fully periodic lattices, next
-// to a STREAM-like memory bandwidth measured in the same job on every rank at once, and the
+// lbdem-bench-lbm: throughput of the fluid step (MLUPS) on square (cubic), fully periodic lattices,
+// next to a STREAM-like memory bandwidth measured in the same job on every rank at once, and the
 // bandwidth roofline that follows from it. Prints numbers; never passes or fails on a time.
 //
-//   mpirun -np N lbdem-bench-lbm [--sizes 1000,2000] [--seconds 3] [--steps N] [--collision mrt|bgk]
-//                                [--stores auto|cache|stream]
+//   mpirun -np N lbdem-bench-lbm [--dimension 2|3] [--sizes 1000,2000] [--seconds 3] [--steps N]
+//                                [--collision mrt|bgk] [--stores auto|cache|stream]
 //
 // Byte counts follow the STREAM convention (what the kernel names, no write-allocate):
 //   copy  a[i] = b[i]          16 B per element
 //   triad a[i] = b[i] + s c[i] 24 B per element
-//   LBM   9 doubles read + 9 doubles written per cell update = 144 B (two-array pull scheme)
+//   LBM   Q doubles read + Q doubles written per cell update (two-array pull scheme):
+//         D2Q9 144 B, D3Q19 304 B
 // Ordinary (write-allocating) stores are used in the copy kernel as in the LBM kernel with ordinary
 // stores, so both move 1.5x the counted bytes and the copy roofline (copy GB/s / 144 B) compares like
-// with like. A second copy with non-temporal stores (no write-allocate: it moves what it counts) gives
-// the memory's own bandwidth and the roofline of the kernel with streaming stores (fluid.stores).
+// with like (copy GB/s / 144 B, or / 304 B in 3D). A second copy with non-temporal stores (no write-allocate:
+// it moves what it counts) gives the memory's own bandwidth and the roofline of the kernel with streaming
+// stores (fluid.stores).
 //
 // Exit codes: 0 done (whatever the numbers), 1 something broken (non-finite or wrong physics,
 // MPI or allocation failure), 2 bad command line.
@@ -46,7 +48,10 @@ namespace {
 
 using namespace lbdem;
 
-constexpr double kBytesPerCell = 2.0 * 9.0 * sizeof(double);   // 144 B: 9 loads + 9 stores
+/// Bytes per cell update of stencil Q: Q loads + Q stores (144 B for D2Q9, 304 B for D3Q19).
+constexpr double bytesPerCell(int q) {
+    return 2.0 * q * sizeof(double);
+}
 constexpr double kCopyBytesPerElement = 2.0 * sizeof(double);  // 16 B
 constexpr double kTriadBytesPerElement = 3.0 * sizeof(double); // 24 B
 constexpr double kWaveAmplitude = 0.01;                        // lattice units
@@ -58,10 +63,12 @@ usage:
   mpirun -np N lbdem-bench-lbm [options]
 
 options:
-  --sizes A,B,...      square periodic lattices A x A, B x B, ... (default 1000,2000)
+  --dimension 2|3      D2Q9 on square lattices or D3Q19 on cubes, slabs across x (default 2)
+  --sizes A,B,...      periodic lattices A x A (x A), B x B (x B), ... (default 1000,2000 in 2D,
+                       200,300 in 3D)
   --seconds S          minimum timed wall time per size when --steps is not given (default 3)
   --steps N            fixed number of timed steps per size (after a short warm-up)
-  --collision mrt|bgk  collision model (default mrt, s_nu = 1)
+  --collision mrt|bgk  collision model (default mrt, s_nu = 1, the other rates the stencil's defaults)
   --stores auto|cache|stream
                        how the update writes: ordinary or non-temporal stores, or chosen by timing
                        both on the lattice (default auto, as lbdem's fluid.stores); the same bits
@@ -72,7 +79,8 @@ options:
   --help               this text
 
 environment:
-  LBDEM_BENCH_BASELINE_MLUPS_<size>  a reference MLUPS at one rank for that size; when set the
+  LBDEM_BENCH_BASELINE_MLUPS_<size>  a reference MLUPS at one rank for that size (3D:
+                       LBDEM_BENCH_BASELINE_MLUPS_3D_<size>); when set the
                        strong-scaling efficiency MLUPS / (ranks * baseline) is printed too.
 
 output (rank 0): '#' lines describing the run, one table, then one 'RESULT key=value ...' line per
@@ -85,7 +93,8 @@ public:
 };
 
 struct Options {
-    std::vector<int> sizes{1000, 2000};
+    int dimension = 2;
+    std::vector<int> sizes; // empty: the dimension's default
     double seconds = 3.0;
     long steps = 0; // 0: calibrate to `seconds`
     CollisionModel model = CollisionModel::MRT;
@@ -150,6 +159,11 @@ Options parse(int argc, char** argv) {
                 o.sizes.push_back(static_cast<int>(n));
             }
             if (o.sizes.empty()) throw UsageError("--sizes: no size given");
+        } else if (s == "--dimension") {
+            const long d = parseLong("--dimension", next());
+            if (d != 2 && d != 3)
+                throw UsageError("--dimension: " + std::to_string(d) + " is neither 2 nor 3");
+            o.dimension = static_cast<int>(d);
         } else if (s == "--seconds") {
             o.seconds = parseDouble("--seconds", next());
             if (o.seconds <= 0) throw UsageError("--seconds must be positive");
@@ -189,6 +203,11 @@ Options parse(int argc, char** argv) {
         if (inlineValue && (s == "--help" || s == "-h" || s == "--stream-only"))
             throw UsageError(s + " takes no value");
     }
+    if (o.sizes.empty())
+        o.sizes = o.dimension == 3 ? std::vector<int>{200, 300} : std::vector<int>{1000, 2000};
+    if (o.dimension == 3)
+        for (int n : o.sizes)
+            if (n > 1200) throw UsageError("--sizes: " + std::to_string(n) + "^3 is beyond [4, 1200] in 3D");
     return o;
 }
 
@@ -317,18 +336,22 @@ Bandwidth measureBandwidth(MPI_Comm comm, const Options& o) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The fluid step on a fully periodic N x N lattice: Simulation's (LatticeBlocks::step) on strips.
+// The fluid step on a fully periodic N^D lattice: Simulation's (LatticeBlocks::step) on strips
+// (slabs in 3D).
 
-BoundarySpec periodicBox(int n) {
+BoundarySpec periodicBox(int n, int dimension) {
     BoundarySpec spec;
+    spec.dimension = dimension;
     spec.nx = n;
     spec.ny = n;
-    for (auto& side : spec.sides) {
+    spec.nz = dimension == 3 ? n : 1;
+    for (int f = 0; f < 2 * dimension; ++f) {
         BoundarySegment seg;
         seg.kind = BoundaryKind::Periodic;
         seg.begin = 0;
         seg.end = n;
-        side = {seg};
+        seg.end2 = dimension == 3 ? n : 0;
+        spec.sides[static_cast<std::size_t>(f)] = {seg};
     }
     if (const std::string problem = spec.validate(); !problem.empty())
         throw std::logic_error("periodic box " + std::to_string(n) + ": " + problem);
@@ -347,20 +370,21 @@ struct LbmResult {
     double waveMeasured = 0, waveExpected = 0;
 };
 
-class PeriodicLattice {
+template <class L> class PeriodicLattice {
 public:
     PeriodicLattice(MPI_Comm comm, int n, const CollisionParams& collision, StoreMode stores)
-        : comm_(comm), n_(n), spec_(periodicBox(n)),
-          strips_(stripPartitioner(n, n, commSize(comm), spec_.periodicX(), 2, 0)),
+        : comm_(comm), n_(n), spec_(periodicBox(n, L::D)),
+          strips_(stripPartitioner(n, n, commSize(comm), spec_.periodicX(), 2, 0, L::D == 3 ? n : 1)),
           blocks_(strips_->layout(strips_->owners({}, {}))),
-          fluid_(std::make_unique<LatticeBlocks<D2Q9>>(comm, blocks_, collision, spec_, false, 1, stores)) {
+          fluid_(std::make_unique<LatticeBlocks<L>>(comm, blocks_, collision, spec_, false, 1, stores)) {
         // A shear wave ux(y) so the arithmetic is that of a real flow (no constant-state shortcuts).
         const double k = 2.0 * std::numbers::pi / n;
-        fluid_->initialise([k](int, int y, double& rho, double& ux, double& uy) {
-            rho = 1.0;
-            ux = kWaveAmplitude * std::sin(k * y);
-            uy = 0.0;
-        });
+        fluid_->initialise(typename FluidLattice<L>::State(
+            [k](const std::array<int, L::D>& x, double& rho, std::array<double, L::D>& u) {
+                rho = 1.0;
+                u.fill(0.0);
+                u[0] = kWaveAmplitude * std::sin(k * x[1]);
+            }));
     }
 
     /// One step, Simulation::advance()'s for a fluid-only scene.
@@ -375,8 +399,8 @@ public:
     StoreMode stores() const { return fluid_->stores(); }
     const std::string& storesReason() const { return fluid_->storesReason(); }
     double maxSpeed() const {
-        int x = 0, y = 0;
-        return globalMax(comm_, fluid_->maxSpeed(x, y));
+        std::array<int, L::D> at;
+        return globalMax(comm_, fluid_->maxSpeed(at));
     }
 
     /// The largest |ux| the decaying shear wave should show now: u0 max|sin(k y)| exp(-nu k^2 t).
@@ -399,14 +423,14 @@ private:
     BoundarySpec spec_;
     std::unique_ptr<Partitioner> strips_;
     BlockLayout blocks_;
-    std::unique_ptr<LatticeBlocks<D2Q9>> fluid_;
+    std::unique_ptr<LatticeBlocks<L>> fluid_;
     StageTimers timers_;
     long step_ = 0;
 };
 
 /// Runs `count` steps between two barriers; rank 0's elapsed time after the closing barrier (so the
 /// slowest rank is included), broadcast so that every rank takes the same decisions from it.
-double timedSteps(MPI_Comm comm, PeriodicLattice& lattice, long count) {
+template <class L> double timedSteps(MPI_Comm comm, PeriodicLattice<L>& lattice, long count) {
     MPI_Barrier(comm);
     const double t0 = wallSeconds();
     for (long s = 0; s < count; ++s) lattice.advance();
@@ -416,10 +440,10 @@ double timedSteps(MPI_Comm comm, PeriodicLattice& lattice, long count) {
     return elapsed;
 }
 
-LbmResult benchmarkSize(MPI_Comm comm, int n, const Options& o) {
-    CollisionParams collision;
+template <class L> LbmResult benchmarkSize(MPI_Comm comm, int n, const Options& o) {
+    CollisionParams collision = defaultCollision<L>();
     collision.model = o.model;
-    PeriodicLattice lattice(comm, n, collision, o.stores);
+    PeriodicLattice<L> lattice(comm, n, collision, o.stores);
     LbmResult r;
     r.size = n;
     r.stores = lattice.stores();
@@ -467,7 +491,7 @@ LbmResult benchmarkSize(MPI_Comm comm, int n, const Options& o) {
         }
     }
 
-    r.mlups = static_cast<double>(n) * n * static_cast<double>(r.steps) / r.seconds / 1e6;
+    r.mlups = std::pow(static_cast<double>(n), L::D) * static_cast<double>(r.steps) / r.seconds / 1e6;
 
     // Self-check (not a timing): the wave must still be there, decayed at the lattice viscosity.
     r.waveMeasured = lattice.maxSpeed();
@@ -477,8 +501,9 @@ LbmResult benchmarkSize(MPI_Comm comm, int n, const Options& o) {
 
 // ---------------------------------------------------------------------------------------------
 
-double baselineFor(int size) {
-    const std::string name = "LBDEM_BENCH_BASELINE_MLUPS_" + std::to_string(size);
+double baselineFor(int size, int dimension) {
+    const std::string name =
+        std::string("LBDEM_BENCH_BASELINE_MLUPS_") + (dimension == 3 ? "3D_" : "") + std::to_string(size);
     const char* v = std::getenv(name.c_str());
     if (!v || !*v) return 0.0;
     char* end = nullptr;
@@ -515,24 +540,31 @@ int run(int argc, char** argv) {
             return 2;
         }
 
-    CollisionParams collision;
+    CollisionParams collision = o.dimension == 3 ? defaultCollision<D3Q19>() : defaultCollision<D2Q9>();
     collision.model = o.model;
+    const int q = o.dimension == 3 ? D3Q19::Q : D2Q9::Q;
+    const double cellBytes = bytesPerCell(q);
+    auto label = [&](int n) {
+        return o.dimension == 3 ? fmt("%.0f^3", n) : fmt("%.0f", n) + "x" + fmt("%.0f", n);
+    };
     if (rank == 0) {
-        std::printf("# lbdem-bench-lbm: %d rank%s, collision %s, fully periodic square lattices\n", ranks,
-                    ranks == 1 ? "" : "s", describe(collision).c_str());
+        std::printf("# lbdem-bench-lbm: %d rank%s, %s, collision %s, fully periodic %s lattices\n", ranks,
+                    ranks == 1 ? "" : "s", o.dimension == 3 ? "D3Q19" : "D2Q9",
+                    describe(collision, o.dimension).c_str(), o.dimension == 3 ? "cubic" : "square");
         const long l3 = sysconf(_SC_LEVEL3_CACHE_SIZE);
         std::printf(
             "# STREAM: 3 arrays of %.0f MiB per rank (all ranks at once), best of %d; L3 reported by the "
             "OS: %s\n",
             o.streamMiB, o.streamReps, l3 > 0 ? (fmt("%.0f", l3 / 1048576.0) + " MiB").c_str() : "unknown");
         if (o.streamMiB < 64) std::printf("# warning: STREAM arrays below 64 MiB may sit in cache\n");
-        std::printf("# bytes per cell update: 9 doubles read + 9 written = %.0f B (two-array pull, STREAM "
-                    "convention, no write-allocate)\n",
-                    kBytesPerCell);
+        std::printf("# bytes per cell update: %d doubles read + %d written = %.0f B (two-array pull, STREAM "
+                    "convention, no write-allocate); memory per cell %.0f B (two population fields)\n",
+                    q, q, cellBytes, cellBytes);
         std::printf(
-            "# roofline_MLUPS = aggregate copy GB/s / 144 B; roofline_triad_MLUPS = aggregate triad GB/s "
-            "/ 144 B;\n# roofline_nt_MLUPS = aggregate non-temporal copy GB/s / 144 B (what the memory "
-            "moves; the bound of stores=stream)\n");
+            "# roofline_MLUPS = aggregate copy GB/s / %.0f B; roofline_triad_MLUPS = aggregate triad GB/s "
+            "/ %.0f B;\n# roofline_nt_MLUPS = aggregate non-temporal copy GB/s / %.0f B (what the memory "
+            "moves; the bound of stores=stream)\n",
+            cellBytes, cellBytes, cellBytes);
         std::fflush(stdout);
     }
 
@@ -549,20 +581,20 @@ int run(int argc, char** argv) {
     }
     if (o.streamOnly) return 0;
 
-    const double rooflineCopy = bw.copyAggregate * 1e9 / kBytesPerCell / 1e6;
-    const double rooflineTriad = bw.triadAggregate * 1e9 / kBytesPerCell / 1e6;
-    const double rooflineNt = bw.copyNtAggregate * 1e9 / kBytesPerCell / 1e6;
+    const double rooflineCopy = bw.copyAggregate * 1e9 / cellBytes / 1e6;
+    const double rooflineTriad = bw.triadAggregate * 1e9 / cellBytes / 1e6;
+    const double rooflineNt = bw.copyNtAggregate * 1e9 / cellBytes / 1e6;
 
     std::vector<LbmResult> results;
     bool broken = false;
     for (int n : o.sizes) {
-        LbmResult r = benchmarkSize(comm, n, o);
+        LbmResult r = o.dimension == 3 ? benchmarkSize<D3Q19>(comm, n, o) : benchmarkSize<D2Q9>(comm, n, o);
         if (rank == 0) {
-            std::printf("# %dx%d: %s, %.1f MiB of populations on rank 0, stores %s; %ld steps (+%ld "
+            std::printf("# %s: %s, %.1f MiB of populations on rank 0, stores %s; %ld steps (+%ld "
                         "warm-up) in %.3f s, %.1f MLUPS\n",
-                        n, n, r.strips.c_str(), static_cast<double>(r.bytesPerRank) / 1048576.0,
+                        label(n).c_str(), r.strips.c_str(), static_cast<double>(r.bytesPerRank) / 1048576.0,
                         name(r.stores), r.steps, r.warmupSteps, r.seconds, r.mlups);
-            std::printf("# %dx%d stores: %s\n", n, n, r.storesReason.c_str());
+            std::printf("# %s stores: %s\n", label(n).c_str(), r.storesReason.c_str());
         }
         // Compare while the wave is well above round-off; once it has decayed (small lattices, many
         // steps) it must simply have gone too.
@@ -573,18 +605,17 @@ int run(int argc, char** argv) {
         if (!ok) {
             if (rank == 0)
                 std::fprintf(stderr,
-                             "lbdem-bench-lbm: %dx%d is broken: shear-wave peak |u| = %.6g after %ld steps, "
+                             "lbdem-bench-lbm: %s is broken: shear-wave peak |u| = %.6g after %ld steps, "
                              "expected %.6g\n",
-                             n, n, r.waveMeasured, r.warmupSteps + r.steps, r.waveExpected);
+                             label(n).c_str(), r.waveMeasured, r.warmupSteps + r.steps, r.waveExpected);
             broken = true;
         } else if (rank == 0 && resolvable) {
-            std::printf("# %dx%d self-check: shear-wave peak |u| %.6e, expected %.6e (rel. diff %.1e)\n", n,
-                        n, r.waveMeasured, r.waveExpected, rel);
+            std::printf("# %s self-check: shear-wave peak |u| %.6e, expected %.6e (rel. diff %.1e)\n",
+                        label(n).c_str(), r.waveMeasured, r.waveExpected, rel);
         } else if (rank == 0) {
-            std::printf(
-                "# %dx%d self-check: shear wave decayed to |u| %.1e as expected (%.1e; below round-off "
-                "to compare)\n",
-                n, n, r.waveMeasured, r.waveExpected);
+            std::printf("# %s self-check: shear wave decayed to |u| %.1e as expected (%.1e; below round-off "
+                        "to compare)\n",
+                        label(n).c_str(), r.waveMeasured, r.waveExpected);
         }
         if (rank == 0) std::fflush(stdout);
         results.push_back(r);
@@ -602,23 +633,26 @@ int run(int argc, char** argv) {
                 bw.triadAggregate, rooflineCopy, r.mlups / rooflineCopy, rooflineTriad, rooflineNt,
                 r.mlups / rooflineNt);
         for (const auto& r : results) {
-            const double base = baselineFor(r.size);
+            const double base = baselineFor(r.size, o.dimension);
             if (base > 0)
-                std::printf("# %dx%d: strong-scaling efficiency vs LBDEM_BENCH_BASELINE_MLUPS_%d = %.2f: "
+                std::printf("# %s: strong-scaling efficiency vs LBDEM_BENCH_BASELINE_MLUPS_%s%d = %.2f: "
                             "E = %.2f / (%d x %.2f) = %.3f\n",
-                            r.size, r.size, r.size, base, r.mlups, ranks, base, r.mlups / (ranks * base));
+                            label(r.size).c_str(), o.dimension == 3 ? "3D_" : "", r.size, base, r.mlups,
+                            ranks, base, r.mlups / (ranks * base));
         }
         for (const auto& r : results) {
             std::printf(
-                "RESULT size=%d ranks=%d collision=%s steps=%ld seconds=%.4f mlups=%.3f mlups_per_rank=%.3f "
+                "RESULT dimension=%d size=%d ranks=%d collision=%s steps=%ld seconds=%.4f mlups=%.3f "
+                "mlups_per_rank=%.3f "
                 "copy_gbs=%.3f triad_gbs=%.3f copy_gbs_rank0=%.3f triad_gbs_rank0=%.3f roofline_mlups=%.3f "
                 "roofline_triad_mlups=%.3f fraction=%.4f fraction_triad=%.4f stores=%s copy_nt_gbs=%.3f "
                 "roofline_nt_mlups=%.3f fraction_nt=%.4f",
-                r.size, ranks, o.model == CollisionModel::MRT ? "mrt" : "bgk", r.steps, r.seconds, r.mlups,
-                r.mlups / ranks, bw.copyAggregate, bw.triadAggregate, bw.copyPerRank[0], bw.triadPerRank[0],
-                rooflineCopy, rooflineTriad, r.mlups / rooflineCopy, r.mlups / rooflineTriad, name(r.stores),
-                bw.copyNtAggregate, rooflineNt, r.mlups / rooflineNt);
-            const double base = baselineFor(r.size);
+                o.dimension, r.size, ranks, o.model == CollisionModel::MRT ? "mrt" : "bgk", r.steps,
+                r.seconds, r.mlups, r.mlups / ranks, bw.copyAggregate, bw.triadAggregate, bw.copyPerRank[0],
+                bw.triadPerRank[0], rooflineCopy, rooflineTriad, r.mlups / rooflineCopy,
+                r.mlups / rooflineTriad, name(r.stores), bw.copyNtAggregate, rooflineNt,
+                r.mlups / rooflineNt);
+            const double base = baselineFor(r.size, o.dimension);
             if (base > 0) std::printf(" baseline_mlups=%.3f efficiency=%.4f", base, r.mlups / (ranks * base));
             std::printf("\n");
         }

@@ -58,7 +58,7 @@ public:
     int ranks() const { return ranks_; }
 
 protected:
-    Partitioner(std::vector<int> xs, std::vector<int> ys, int ranks);
+    Partitioner(std::vector<int> xs, std::vector<int> ys, int ranks, std::vector<int> zs = {0, 1});
     /// The units as blocks of one owner (their cuts and lookups: BlockLayout's own).
     const BlockLayout& grid() const { return grid_; }
 
@@ -69,9 +69,10 @@ private:
 
 /// Strips of at least `minWidth` columns; where they are balanced on measured weights, at least
 /// `weightedMinWidth` (the particles' ghost range: a strip balanced narrower than its neighbours'
-/// reach would be refused at the restart on it).
+/// reach would be refused at the restart on it). With `nz` > 1 layers: slabs across x, each the
+/// whole y-z extent.
 std::unique_ptr<Partitioner> stripPartitioner(int nx, int ny, int ranks, bool periodicX, int minWidth,
-                                              int weightedMinWidth);
+                                              int weightedMinWidth, int nz = 1);
 /// METIS blocks of `block` x `block` cells (the last row and column of blocks may be smaller),
 /// weighted at first by their cells plus `grainCost` per grain.
 std::unique_ptr<Partitioner> metisPartitioner(int nx, int ny, int block, int ranks, bool periodicX,
