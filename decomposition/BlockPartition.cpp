@@ -19,38 +19,61 @@ constexpr double kCornerBytes = 2.0 * 8;   // a corner: one population each way
 } // namespace
 
 BlockGraph::BlockGraph(int nx, int ny, int block, double cellCost,
-                       const std::vector<std::pair<double, double>>& points, double pointCost)
-    : nx_(nx), ny_(ny), block_(block), bx_((nx + block - 1) / block), by_((ny + block - 1) / block) {
-    if (nx < 1 || ny < 1 || block < 1) throw std::invalid_argument("BlockGraph: sizes must be positive");
-    cost_.assign(static_cast<std::size_t>(bx_) * by_, 0.0);
-    columnCost_.assign(static_cast<std::size_t>(nx), cellCost * ny);
+                       const std::vector<std::pair<double, double>>& points, double pointCost, int nz)
+    : nx_(nx), ny_(ny), nz_(nz), block_(block), bx_((nx + block - 1) / block), by_((ny + block - 1) / block),
+      bz_((nz + block - 1) / block) {
+    if (nx < 1 || ny < 1 || nz < 1 || block < 1)
+        throw std::invalid_argument("BlockGraph: sizes must be positive");
+    if (nz > 1 && !points.empty()) throw std::invalid_argument("BlockGraph: points are 2D only");
+    cost_.assign(static_cast<std::size_t>(bx_) * by_ * bz_, 0.0);
+    columnCost_.assign(static_cast<std::size_t>(nx), cellCost * ny * nz);
     auto width = [&](int b, int total) { return std::min(block_, total - b * block_); };
     for (int i = 0; i < bx_; ++i)
         for (int j = 0; j < by_; ++j)
-            cost_[static_cast<std::size_t>(i) * by_ + j] = cellCost * width(i, nx) * width(j, ny);
+            for (int k = 0; k < bz_; ++k)
+                cost_[(static_cast<std::size_t>(i) * by_ + j) * bz_ + k] =
+                    cellCost * width(i, nx) * width(j, ny) * width(k, nz);
     for (const auto& [x, y] : points) {
         const int cx = std::clamp(static_cast<int>(x), 0, nx - 1),
                   cy = std::clamp(static_cast<int>(y), 0, ny - 1);
         cost_[static_cast<std::size_t>(cx / block_) * by_ + cy / block_] += pointCost;
         columnCost_[static_cast<std::size_t>(cx)] += pointCost;
     }
+    // the halo bytes of a cut, both directions: in 2D all nine populations of a face cell (as the
+    // coupled halo sends) and one through a corner; in 3D all nineteen of a face cell and one
+    // through an edge cell (no D3Q19 velocity crosses a corner: corner blocks are no neighbours)
+    const int kDk = bz_ > 1 ? 1 : 0;
     xadj_.push_back(0);
     for (int i = 0; i < bx_; ++i)
-        for (int j = 0; j < by_; ++j) {
-            for (int di = -1; di <= 1; ++di)
-                for (int dj = -1; dj <= 1; ++dj) {
-                    const int a = i + di, b = j + dj;
-                    if ((di == 0 && dj == 0) || a < 0 || a >= bx_ || b < 0 || b >= by_) continue;
-                    adjncy_.push_back(a * by_ + b);
-                    double bytes = kCornerBytes;
-                    if (di == 0)
-                        bytes = kFaceBytes * width(i, nx); // shared horizontal face
-                    else if (dj == 0)
-                        bytes = kFaceBytes * width(j, ny); // shared vertical face
-                    edgeBytes_.push_back(bytes);
-                }
-            xadj_.push_back(static_cast<int>(adjncy_.size()));
-        }
+        for (int j = 0; j < by_; ++j)
+            for (int k = 0; k < bz_; ++k) {
+                for (int di = -1; di <= 1; ++di)
+                    for (int dj = -1; dj <= 1; ++dj)
+                        for (int dk = -kDk; dk <= kDk; ++dk) {
+                            const int a = i + di, b = j + dj, c = k + dk;
+                            const int moved = (di != 0) + (dj != 0) + (dk != 0);
+                            if (moved == 0 || a < 0 || a >= bx_ || b < 0 || b >= by_ || c < 0 || c >= bz_)
+                                continue;
+                            double bytes = 0.0;
+                            if (bz_ == 1) {
+                                bytes = kCornerBytes;
+                                if (di == 0)
+                                    bytes = kFaceBytes * width(i, nx); // shared horizontal face
+                                else if (dj == 0)
+                                    bytes = kFaceBytes * width(j, ny); // shared vertical face
+                            } else {
+                                if (moved == 3) continue;
+                                const int wi = width(i, nx), wj = width(j, ny), wk = width(k, nz);
+                                if (moved == 1)
+                                    bytes = 2.0 * 19 * 8 * (di ? wj * wk : dj ? wi * wk : wi * wj);
+                                else
+                                    bytes = 2.0 * 8 * (di == 0 ? wi : dj == 0 ? wj : wk);
+                            }
+                            adjncy_.push_back((a * by_ + b) * bz_ + c);
+                            edgeBytes_.push_back(bytes);
+                        }
+                xadj_.push_back(static_cast<int>(adjncy_.size()));
+            }
 }
 
 std::vector<int> BlockGraph::partition(int parts, const std::vector<double>& shares) const {

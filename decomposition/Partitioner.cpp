@@ -123,9 +123,11 @@ private:
 // The graph partitioner: square blocks, each a frame, owned as METIS k-way splits the block graph.
 class Metis final : public Partitioner {
 public:
-    Metis(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY, double grainCost)
-        : Partitioner(cuts(nx, block), cuts(ny, block), ranks), nx_(nx), ny_(ny), block_(block),
-          periodicX_(periodicX), periodicY_(periodicY), grainCost_(grainCost) {
+    Metis(int nx, int ny, int block, int ranks, bool periodicX, bool periodicY, double grainCost, int nz,
+          bool periodicZ)
+        : Partitioner(cuts(nx, block), cuts(ny, block), ranks, cuts(nz, block)), nx_(nx), ny_(ny), nz_(nz),
+          block_(block), periodicX_(periodicX), periodicY_(periodicY), periodicZ_(periodicZ),
+          grainCost_(grainCost) {
         if (units() < ranks)
             throw std::invalid_argument("blocks of " + std::to_string(block) + " cells cut the " +
                                         std::to_string(nx) + " x " + std::to_string(ny) + " lattice into " +
@@ -136,7 +138,7 @@ public:
     std::string kind() const override { return "metis"; }
     std::vector<double> initialWeights(const std::vector<std::pair<double, double>>& grains) const override {
         // a block's cells (one unit of cost each) and grainCost cells' worth for each grain in it
-        return BlockGraph(nx_, ny_, block_, 1.0, grains, grainCost_).costs();
+        return BlockGraph(nx_, ny_, block_, 1.0, grains, grainCost_, nz_).costs();
     }
     // METIS gives every rank an equal share: the ranks' speeds enter the balance's prediction, not
     // the partition (with them the partitions oscillated from one check to the next: docs/scaling.md)
@@ -145,12 +147,12 @@ public:
         if (static_cast<int>(weights.size()) != units())
             throw std::invalid_argument("METIS blocks: " + std::to_string(weights.size()) + " weights for " +
                                         std::to_string(units()) + " blocks");
-        BlockGraph g(nx_, ny_, block_, 1.0, {}, 0.0);
+        BlockGraph g(nx_, ny_, block_, 1.0, {}, 0.0, nz_);
         g.setCosts(weights);
         return g.partition(ranks());
     }
     BlockLayout layout(const std::vector<int>& owners) const override {
-        return grid().withOwners(owners, ranks(), periodicX_, periodicY_);
+        return grid().withOwners(owners, ranks(), periodicX_, periodicY_, periodicZ_);
     }
     bool unitsAreFrames() const override { return true; }
     std::string describe(const BlockLayout& l) const override {
@@ -159,9 +161,11 @@ public:
             if (r) counts += " ";
             counts += std::to_string(l.owned(r).size());
         }
-        return "METIS blocks of " + std::to_string(block_) + " x " + std::to_string(block_) +
+        const std::string b = std::to_string(block_);
+        return "METIS blocks of " + b + " x " + b + (nz_ > 1 ? " x " + b : std::string()) +
                " cells: " + std::to_string(l.blocks()) + " (" + std::to_string(l.blocksX()) + " x " +
-               std::to_string(l.blocksY()) + "), by rank: " + counts;
+               std::to_string(l.blocksY()) + (nz_ > 1 ? " x " + std::to_string(l.blocksZ()) : std::string()) +
+               "), by rank: " + counts;
     }
     std::vector<std::pair<std::string, std::string>> record(const BlockLayout& l) const override {
         std::vector<int> per, owner;
@@ -176,8 +180,8 @@ public:
     int narrowestPart(const BlockLayout&, int&) const override { return 0; }
 
 private:
-    int nx_, ny_, block_;
-    bool periodicX_, periodicY_;
+    int nx_, ny_, nz_, block_;
+    bool periodicX_, periodicY_, periodicZ_;
     double grainCost_;
 };
 
@@ -190,8 +194,8 @@ std::unique_ptr<Partitioner> stripPartitioner(int nx, int ny, int ranks, bool pe
 }
 
 std::unique_ptr<Partitioner> metisPartitioner(int nx, int ny, int block, int ranks, bool periodicX,
-                                              bool periodicY, double grainCost) {
-    return std::make_unique<Metis>(nx, ny, block, ranks, periodicX, periodicY, grainCost);
+                                              bool periodicY, double grainCost, int nz, bool periodicZ) {
+    return std::make_unique<Metis>(nx, ny, block, ranks, periodicX, periodicY, grainCost, nz, periodicZ);
 }
 
 } // namespace lbdem

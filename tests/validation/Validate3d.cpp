@@ -1,10 +1,11 @@
-// lbdem-validate-3d CASE [--csv FILE] [--resolutions A,B,C] [--collision mrt|bgk] [--hash]:
+// lbdem-validate-3d CASE [--csv FILE] [--resolutions A,B,C] [--collision mrt|bgk] [--metis B] [--hash]:
 // one analytic 3D validation case of the D3Q19 fluid (LatticeBlocks<D3Q19> on slabs across x, the
 // solver's own blocks, halo and boundary links, on every rank of MPI_COMM_WORLD) at several
 // resolutions in diffusive scaling (tau = 0.8, u_lb ~ 1/N). Prints `resolution, L2 error, wall
 // seconds, MLUPS` and the observed order; exits 1 if the finest error exceeds the case's bound or
-// the order is below 1.8. --hash prints a hash of the final fields (density and velocity, gathered
-// in global order): the same on any rank count (tests/mpi/fluid3d.py).
+// the order is below 1.8. --metis B: METIS blocks of B^3 cells cut in three axes instead of slabs.
+// --hash prints a hash of the final fields (density and velocity, gathered in global order): the
+// same on any rank count and decomposition (tests/mpi/fluid3d.py).
 //
 // Cases (lattice units; the cross-section or the cube has N cells a side):
 //   duct_poiseuille  a square duct, periodic along x (6 cells), no-slip walls on the four other
@@ -143,7 +144,7 @@ void gather(MPI_Comm comm, const LatticeBlocks<L>& lattice, const BlockLayout& l
     }
 }
 
-Result runOne(MPI_Comm comm, const std::string& which, int n, CollisionModel model) {
+Result runOne(MPI_Comm comm, const std::string& which, int n, CollisionModel model, int metisBlock) {
     int ranks = 1;
     MPI_Comm_size(comm, &ranks);
     const bool duct = which == "duct_poiseuille";
@@ -156,8 +157,11 @@ Result runOne(MPI_Comm comm, const std::string& which, int n, CollisionModel mod
     const double uScale = 0.03 * 16.0 / n;
     if (duct) p.gx = uScale / ductVelocity(0.0, 0.0, a, 1.0 / kNu);
     const double U = 1e-3 * 16.0 / n, k = 2.0 * std::numbers::pi / n;
-    const auto slabs = stripPartitioner(nx, ny, ranks, true, 2, 0, nz);
-    const BlockLayout layout = slabs->layout(slabs->owners({}, {}));
+    // slabs across x, or METIS cubes of metisBlock cells (the same bits either way)
+    const auto parts = metisBlock > 0
+                           ? metisPartitioner(nx, ny, metisBlock, ranks, true, !duct, 0.0, nz, !duct)
+                           : stripPartitioner(nx, ny, ranks, true, 2, 0, nz);
+    const BlockLayout layout = parts->layout(parts->owners(parts->initialWeights({}), {}));
     LatticeBlocks<L> lattice(comm, layout, p, spec, false, 1, StoreMode::Cached);
     lattice.initialise(FluidLattice<L>::State([&](const Cell& x, double& rho, Vec& u) {
         u = {0.0, 0.0, 0.0};
@@ -226,6 +230,7 @@ int main(int argc, char** argv) {
     std::vector<int> resolutions; // default: duct 8, 16, 32; Taylor-Green 16, 32, 64
     CollisionModel model = CollisionModel::MRT;
     bool hash = false;
+    int metisBlock = 0; // 0: slabs
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--csv" && i + 1 < argc) {
@@ -237,6 +242,8 @@ int main(int argc, char** argv) {
             while (std::getline(list, item, ',')) resolutions.push_back(std::stoi(item));
         } else if (a == "--collision" && i + 1 < argc) {
             model = std::string(argv[++i]) == "bgk" ? CollisionModel::BGK : CollisionModel::MRT;
+        } else if (a == "--metis" && i + 1 < argc) {
+            metisBlock = std::stoi(argv[++i]);
         } else if (a == "--hash") {
             hash = true;
         } else if (which.empty() && a[0] != '-') {
@@ -249,7 +256,7 @@ int main(int argc, char** argv) {
     if (which != "duct_poiseuille" && which != "taylor_green") {
         if (rank == 0)
             std::fprintf(stderr, "usage: lbdem-validate-3d duct_poiseuille|taylor_green [--csv FILE] "
-                                 "[--resolutions 8,16,32] [--collision mrt|bgk] [--hash]\n");
+                                 "[--resolutions 8,16,32] [--collision mrt|bgk] [--metis B] [--hash]\n");
         MPI_Finalize();
         return 2;
     }
@@ -263,12 +270,15 @@ int main(int argc, char** argv) {
             return 2;
         }
     std::vector<Result> results;
-    for (int n : resolutions) results.push_back(runOne(MPI_COMM_WORLD, which, n, model));
+    for (int n : resolutions) results.push_back(runOne(MPI_COMM_WORLD, which, n, model, metisBlock));
     int code = 0;
     if (rank == 0) {
         const double bound = which == "duct_poiseuille" ? 1e-2 : 1e-2;
-        std::printf("# %s (D3Q19 %s, tau %.2f, slabs across x on %d rank%s)\n", which.c_str(),
-                    model == CollisionModel::MRT ? "MRT" : "BGK", kTau, ranks, ranks == 1 ? "" : "s");
+        std::printf("# %s (D3Q19 %s, tau %.2f, %s on %d rank%s)\n", which.c_str(),
+                    model == CollisionModel::MRT ? "MRT" : "BGK", kTau,
+                    metisBlock > 0 ? ("METIS blocks of " + std::to_string(metisBlock) + "^3").c_str()
+                                   : "slabs across x",
+                    ranks, ranks == 1 ? "" : "s");
         std::printf("%10s %14s %12s %10s\n", "resolution", "L2_error", "seconds", "MLUPS");
         for (const Result& r : results) {
             std::printf("%10d %14.6e %12.4f %10.2f\n", r.n, r.error, r.seconds, r.mlups);
@@ -276,17 +286,27 @@ int main(int argc, char** argv) {
                 std::printf("RESULT case=%s n=%d hash=%016llx\n", which.c_str(), r.n,
                             static_cast<unsigned long long>(r.hash));
         }
-        // the order between the two finest resolutions (the coarsest of a 3D sweep is pre-asymptotic)
+        // the least-squares slope of log error against log resolution (as lbdem-validate)
         double order = 0.0;
         if (results.size() >= 2) {
-            const Result &c = results[results.size() - 2], &f = results.back();
-            order = std::log(c.error / f.error) / std::log(static_cast<double>(f.n) / c.n);
-            std::printf("observed order %.3f (between N = %d and %d)\n", order, c.n, f.n);
+            double mx = 0, my = 0, sxx = 0, sxy = 0;
+            for (const Result& r : results) {
+                mx += std::log(r.n) / results.size();
+                my += std::log(r.error) / results.size();
+            }
+            for (const Result& r : results) {
+                sxx += (std::log(r.n) - mx) * (std::log(r.n) - mx);
+                sxy += (std::log(r.n) - mx) * (std::log(r.error) - my);
+            }
+            order = -sxy / sxx;
+            std::printf("observed order (least squares) %.3f\n", order);
             if (order < 1.8) code = 1;
         }
-        if (results.back().error > bound) code = 1;
-        std::printf("finest error %.4e, bound %.1e -> %s\n", results.back().error, bound,
-                    code ? "FAIL" : "PASS");
+        if (results.size() >= 2) { // a convergence study (one resolution: the fields and their hash only)
+            if (results.back().error > bound) code = 1;
+            std::printf("finest error %.4e, bound %.1e -> %s\n", results.back().error, bound,
+                        code ? "FAIL" : "PASS");
+        }
         if (!csv.empty()) {
             std::filesystem::create_directories(std::filesystem::path(csv).parent_path());
             std::ofstream out(csv);

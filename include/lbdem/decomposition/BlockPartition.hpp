@@ -31,10 +31,11 @@ class BlockGraph {
 public:
     /// nx x ny cells in blocks of `block` x `block` (the last row and column of blocks may be
     /// smaller); `cellCost` per cell, plus `pointCost` at each point (x, y in cells: the grains).
+    /// 3D: nz > 1 layers in cubes of `block` cells (no points).
     BlockGraph(int nx, int ny, int block, double cellCost,
-               const std::vector<std::pair<double, double>>& points, double pointCost);
+               const std::vector<std::pair<double, double>>& points, double pointCost, int nz = 1);
 
-    int blocks() const { return bx_ * by_; }
+    int blocks() const { return bx_ * by_ * bz_; }
     /// METIS k-way partition into `parts` (block -> part), each part's share of the total cost in
     /// proportion to `shares` (empty: equal); throws std::runtime_error if METIS fails.
     std::vector<int> partition(int parts, const std::vector<double>& shares = {}) const;
@@ -47,7 +48,7 @@ public:
     PartitionMetrics strips(int parts, int minWidth) const;
 
 private:
-    int nx_, ny_, block_, bx_, by_;
+    int nx_, ny_, nz_, block_, bx_, by_, bz_;
     std::vector<double> cost_;       // per block
     std::vector<double> columnCost_; // per lattice column (for strips)
     std::vector<int> xadj_, adjncy_; // CSR block graph (8 neighbours)
@@ -69,8 +70,9 @@ public:
     BlockLayout(std::vector<int> xs, std::vector<int> ys, const std::vector<int>& owners, int ranks,
                 bool periodicX, bool periodicY, std::vector<int> zs = {0, 1}, bool periodicZ = false);
     /// The same blocks with other owners.
-    BlockLayout withOwners(const std::vector<int>& owners, int ranks, bool periodicX, bool periodicY) const {
-        return BlockLayout(xs_, ys_, owners, ranks, periodicX, periodicY, zs_, periodicZ_);
+    BlockLayout withOwners(const std::vector<int>& owners, int ranks, bool periodicX, bool periodicY,
+                           bool periodicZ = false) const {
+        return BlockLayout(xs_, ys_, owners, ranks, periodicX, periodicY, zs_, periodicZ);
     }
 
     int nx() const { return nx_; }

@@ -75,7 +75,9 @@ std::unique_ptr<Partitioner> stripPartitioner(int nx, int ny, int ranks, bool pe
                                               int weightedMinWidth, int nz = 1);
 /// METIS blocks of `block` x `block` cells (the last row and column of blocks may be smaller),
 /// weighted at first by their cells plus `grainCost` per grain.
+/// With `nz` > 1 layers: cubes of `block` cells cut in three axes (the halo wraps z where `periodicZ`).
 std::unique_ptr<Partitioner> metisPartitioner(int nx, int ny, int block, int ranks, bool periodicX,
-                                              bool periodicY, double grainCost);
+                                              bool periodicY, double grainCost, int nz = 1,
+                                              bool periodicZ = false);
 
 } // namespace lbdem

@@ -54,6 +54,13 @@ WHAT = {
                         "docs/coupling.md); error = relative difference from Re_max = 17.3, the literature "
                         "giving 17.15-17.45; resolution = D/dx; tau = 0.6; order: of U_max between the three "
                         "resolutions (the error against the literature does not fall with them)",
+    "duct_poiseuille_3d": "3D (D3Q19 MRT, lbdem-validate-3d): a square duct N x N, periodic along x (6 cells), "
+                          "no-slip walls on its four faces and their edges by half-way bounce-back, driven by a "
+                          "body force (Guo); steady state against the series solution; slabs across x; lattice "
+                          "units, tau = 0.8, centre-line speed 0.03 (16 / N)",
+    "taylor_green_3d": "3D (D3Q19 MRT, lbdem-validate-3d): the Taylor-Green vortex u = U (sin x cos y cos z, "
+                       "-cos x sin y cos z, 0) in a periodic cube of N^3 cells at Re = 0.16, to half amplitude, "
+                       "against the linear decay exp(-3 nu k^2 t); slabs across x; tau = 0.8",
     "settling_disc": "coupling: a free disc settling in a closed channel (cases/settling_disc.toml, rho_s/rho_f "
                      "= 1.01, no published number); error = relative difference of the mean velocity over "
                      "2.0-2.6 s from the Richardson value; resolution = D/dx (the extrapolation is uncertain)",
