@@ -42,7 +42,17 @@ inline hid_t check(hid_t id, const std::string& what, const fs::path& file) {
 inline hid_t selectBoxes(hid_t fileSpace, const std::vector<FieldBox>& boxes) {
     H5Sselect_none(fileSpace);
     hsize_t cells = 0;
+    const bool deep = H5Sget_simple_extent_ndims(fileSpace) == 3; // [nz][ny][nx]
     for (const FieldBox& b : boxes) {
+        if (deep) {
+            const hsize_t start[3] = {static_cast<hsize_t>(b.z0), static_cast<hsize_t>(b.y0),
+                                      static_cast<hsize_t>(b.x0)};
+            const hsize_t count[3] = {static_cast<hsize_t>(b.nz), static_cast<hsize_t>(b.ny),
+                                      static_cast<hsize_t>(b.nx)};
+            H5Sselect_hyperslab(fileSpace, H5S_SELECT_OR, start, nullptr, count, nullptr);
+            cells += count[0] * count[1] * count[2];
+            continue;
+        }
         const hsize_t start[2] = {static_cast<hsize_t>(b.y0), static_cast<hsize_t>(b.x0)};
         const hsize_t count[2] = {static_cast<hsize_t>(b.ny), static_cast<hsize_t>(b.nx)};
         H5Sselect_hyperslab(fileSpace, H5S_SELECT_OR, start, nullptr, count, nullptr);

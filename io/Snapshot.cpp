@@ -62,7 +62,7 @@ void SnapshotWriter::writeTables(const fs::path& target, const std::vector<Table
 SnapshotWriter::Entry SnapshotWriter::entry(double time, const std::string& h5, const SnapshotMeta& m,
                                             const std::vector<FieldSlab>& fields,
                                             const std::vector<TableSlab>& tables) {
-    Entry e{time, h5, {}, m.nx, m.ny, m.dx, -1, -1, {}, {}};
+    Entry e{time, h5, {}, m.nx, m.ny, m.dx, -1, -1, {}, {}, m.nz};
     for (const auto& f : fields) e.fields.push_back(f.name);
     for (const auto& t : tables) {
         auto& cols = t.group == "particles" ? e.particleColumns : e.bondColumns;
@@ -123,11 +123,16 @@ fs::path SnapshotWriter::write(const SnapshotMeta& m, const std::vector<FieldSla
             attribute(group.id, "step", H5T_NATIVE_LONG, &m.step, tmp);
             attribute(group.id, "dx", H5T_NATIVE_DOUBLE, &m.dx, tmp);
             attribute(group.id, "dt", H5T_NATIVE_DOUBLE, &m.dt, tmp);
-            const hsize_t dims[2] = {static_cast<hsize_t>(m.ny), static_cast<hsize_t>(m.nx)};
+            // [ny][nx], or [nz][ny][nx] in 3D
+            const int rank = m.nz > 1 ? 3 : 2;
+            const hsize_t dims2[2] = {static_cast<hsize_t>(m.ny), static_cast<hsize_t>(m.nx)};
+            const hsize_t dims3[3] = {static_cast<hsize_t>(m.nz), static_cast<hsize_t>(m.ny),
+                                      static_cast<hsize_t>(m.nx)};
+            const hsize_t* dims = rank == 3 ? dims3 : dims2;
             Handle dxpl{check(H5Pcreate(H5P_DATASET_XFER), "creating a transfer list", tmp), H5Pclose};
             H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
             for (const auto& f : fields) {
-                Handle fileSpace{check(H5Screate_simple(2, dims, nullptr), "making a dataspace", tmp),
+                Handle fileSpace{check(H5Screate_simple(rank, dims, nullptr), "making a dataspace", tmp),
                                  H5Sclose};
                 Handle set{check(H5Dcreate2(group.id, f.name.c_str(), H5T_NATIVE_DOUBLE, fileSpace.id,
                                             H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
@@ -202,14 +207,18 @@ std::string SnapshotWriter::xdmfGrid(const Entry& e, const std::string& in) cons
     // read as ny values without a message), so each [ny][nx] dataset is named as it is stored and
     // shaped 1 x ny x nx by the function "$0"; the velocity is the function JOIN of ux and uy, no
     // dataset of its own. All of it is XDMF 2 (the Xdmf library VisIt's reader is built on too).
-    const std::string plane = std::to_string(e.ny) + " " + std::to_string(e.nx);
-    const std::string mesh = "1 " + plane;
+    // 3D: the datasets are [nz][ny][nx] and the mesh is nz nodes deep, its first node at dx/2 in z
+    // too; the velocity joins uz as its third component
+    const bool deep = e.nz > 1;
+    const std::string plane = (deep ? std::to_string(e.nz) + " " : std::string()) + std::to_string(e.ny) +
+                              " " + std::to_string(e.nx);
+    const std::string mesh = deep ? plane : "1 " + plane;
     s << in << "<Grid Name=\"fluid\" GridType=\"Uniform\">\n"
       << in << "  <Time Value=\"" << e.time << "\" />\n"
       << in << "  <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"" << mesh << "\" />\n"
       << in << "  <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n"
-      << in << "    <DataItem Format=\"XML\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"3\">0 "
-      << 0.5 * e.dx << " " << 0.5 * e.dx << "</DataItem>\n"
+      << in << "    <DataItem Format=\"XML\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"3\">"
+      << (deep ? 0.5 * e.dx : 0.0) << " " << 0.5 * e.dx << " " << 0.5 * e.dx << "</DataItem>\n"
       << in << "    <DataItem Format=\"XML\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"3\">" << e.dx
       << " " << e.dx << " " << e.dx << "</DataItem>\n"
       << in << "  </Geometry>\n";
@@ -229,7 +238,9 @@ std::string SnapshotWriter::xdmfGrid(const Entry& e, const std::string& in) cons
     auto has = [&](const char* f) {
         return std::find(e.fields.begin(), e.fields.end(), f) != e.fields.end();
     };
-    if (has("ux") && has("uy"))
+    if (deep && has("ux") && has("uy") && has("uz"))
+        attribute("velocity", "Vector", "JOIN($0, $1, $2)", mesh + " 3", {"ux", "uy", "uz"});
+    else if (has("ux") && has("uy"))
         attribute("velocity", "Vector", "JOIN($0, $1, 0*$1)", mesh + " 3", {"ux", "uy"});
     s << in << "</Grid>\n";
     return s.str();

@@ -46,7 +46,7 @@ endforeach()
 # the D3Q19 fluid (issue 31): analytic cases with error against run time, and bitwise rank-count
 # invariance on slabs
 add_executable(lbdem-validate-3d validation/Validate3d.cpp)
-target_link_libraries(lbdem-validate-3d PRIVATE lbdem_decomposition)
+target_link_libraries(lbdem-validate-3d PRIVATE lbdem_decomposition lbdem_io)
 set_target_properties(lbdem-validate-3d PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 foreach(case duct_poiseuille taylor_green)
   add_test(NAME validation.${case}_3d
@@ -146,6 +146,12 @@ add_test(NAME paraview.open_outputs
                  --lbdem $<TARGET_FILE:lbdem> --mpirun ${LBDEM_MPIRUN} --cases ${PROJECT_SOURCE_DIR}/cases
                  --work ${CMAKE_CURRENT_BINARY_DIR}/paraview)
 set_tests_properties(paraview.open_outputs PROPERTIES SKIP_RETURN_CODE 77)
+# ParaView opens a 3D run (lbdem-validate-3d's duct on METIS blocks): the [nz][ny][nx] image, its
+# arrays and vector, a slice and stream lines, and a PNG on Xvfb; skipped as paraview.open_outputs
+add_test(NAME paraview.open_3d
+         COMMAND ${LBDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/paraview/open_3d.py
+                 --lbdem $<TARGET_FILE:lbdem-validate-3d> --mpirun ${LBDEM_MPIRUN} --work ${CMAKE_CURRENT_BINARY_DIR}/paraview_3d)
+set_tests_properties(paraview.open_3d PROPERTIES SKIP_RETURN_CODE 77)
 # style: every C++ file formatted as .clang-format says (Debian 12's clang-format 14)
 find_program(LBDEM_CLANG_FORMAT NAMES clang-format clang-format-14)
 if(LBDEM_CLANG_FORMAT)

@@ -17,7 +17,6 @@ installed; the rendering alone is skipped (exit 77 after the other checks) witho
 (apt-get install xvfb)."""
 import json
 import os
-import select
 import shutil
 import subprocess
 import sys
@@ -27,6 +26,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mpi"))
 from common import arguments, run  # noqa: E402
+from xdisplay import virtual_display  # noqa: E402
 from lbdem import read_snapshot, read_xdmf, snapshots  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -205,36 +205,9 @@ def main():
 def render(pvpython, run_dir, png, check):
     """Renders run_dir's last snapshot to png with io/render_jet.py and checks the picture; False
     when there is no X display to render on (no DISPLAY, no Xvfb)."""
-    xvfb = shutil.which("Xvfb")
-    if not os.environ.get("DISPLAY") and not xvfb:
-        print("skip  rendering: no X display and no Xvfb (apt-get install xvfb; .ci/run installs it)")
-        return False
-    env, server = dict(os.environ), None
-    if not os.environ.get("DISPLAY"):
-        # a virtual screen of 24 bits on a free display number it names when ready; -noreset, or a
-        # client that connects as another leaves may find the server resetting (2 of 4 pvpython
-        # runs under xvfb-run failed here with "bad X server connection" without it, 0 of 5 with it)
-        r, w = os.pipe()
-        log = open(os.path.join(os.path.dirname(png), "xvfb.log"), "w+")
-        server = subprocess.Popen([xvfb, "-displayfd", str(w), "-screen", "0", "1280x1024x24", "-nolisten", "tcp",
-                                   "-noreset"], pass_fds=(w,), stdout=subprocess.DEVNULL, stderr=log)
-        os.close(w)
-        number = b""
-        while not number.endswith(b"\n"):  # the number, then a newline: a second write (closing the
-            ready, _, _ = select.select([r], [], [], 60)  # pipe before it is a fatal error for Xvfb)
-            chunk = os.read(r, 32) if ready else b""
-            if not chunk:
-                break
-            number += chunk
-        os.close(r)
-        number = number.decode().strip()
-        if not number:
-            server.kill()
-            server.wait()
-            log.seek(0)
-            check(False, "Xvfb started (it named no display within 60 s): " + log.read()[-300:])
-            return True
-        env["DISPLAY"] = ":" + number
+    env, server = virtual_display(os.path.dirname(png), check)
+    if env is None:
+        return server is not None  # False: nothing to render on; True: Xvfb failed (checked)
     try:
         p = subprocess.run([pvpython, RENDER, run_dir, png, "--size", str(SIZE[0]), str(SIZE[1])], env=env,
                            capture_output=True, text=True, timeout=600)

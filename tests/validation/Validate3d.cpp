@@ -5,7 +5,8 @@
 // seconds, MLUPS` and the observed order; exits 1 if the finest error exceeds the case's bound or
 // the order is below 1.8. --metis B: METIS blocks of B^3 cells cut in three axes instead of slabs.
 // --hash prints a hash of the final fields (density and velocity, gathered in global order): the
-// same on any rank count and decomposition (tests/mpi/fluid3d.py).
+// same on any rank count and decomposition (tests/mpi/fluid3d.py). --out DIR writes the finest
+// resolution's final fields as an lbdem snapshot (HDF5 [nz][ny][nx] and XDMF; tests/paraview).
 //
 // Cases (lattice units; the cross-section or the cube has N cells a side):
 //   duct_poiseuille  a square duct, periodic along x (6 cells), no-slip walls on the four other
@@ -34,6 +35,7 @@
 #include "lbdem/core/Timer.hpp"
 #include "lbdem/decomposition/LatticeBlocks.hpp"
 #include "lbdem/decomposition/Partitioner.hpp"
+#include "lbdem/io/Snapshot.hpp"
 
 using namespace lbdem;
 
@@ -144,7 +146,31 @@ void gather(MPI_Comm comm, const LatticeBlocks<L>& lattice, const BlockLayout& l
     }
 }
 
-Result runOne(MPI_Comm comm, const std::string& which, int n, CollisionModel model, int metisBlock) {
+/// The lattice's density and velocity as one snapshot (lattice units) in `dir`: [nz][ny][nx] datasets
+/// written collectively by every rank's blocks, with their XDMF (a 3DCoRectMesh, velocity a vector).
+void writeSnapshot(MPI_Comm comm, LatticeBlocks<L>& lattice, const BlockLayout& layout, long step,
+                   const std::filesystem::path& dir) {
+    std::vector<double> rho;
+    std::array<std::vector<double>, 3> u;
+    lattice.macroscopic(rho, u);
+    io::SnapshotMeta meta;
+    meta.step = step;
+    meta.time = static_cast<double>(step);
+    meta.dx = meta.dt = 1.0;
+    meta.nx = layout.nx();
+    meta.ny = layout.ny();
+    meta.nz = layout.nz();
+    for (const BlockFrame& f : lattice.frames()) meta.boxes.push_back({f.x0, f.y0, f.nx, f.ny, f.z0, f.nz});
+    int rank = 0;
+    MPI_Comm_rank(comm, &rank);
+    if (rank == 0) std::filesystem::create_directories(dir);
+    MPI_Barrier(comm);
+    io::SnapshotWriter(comm, dir).write(
+        meta, {{"rho", &rho, "1"}, {"ux", &u[0], "1"}, {"uy", &u[1], "1"}, {"uz", &u[2], "1"}});
+}
+
+Result runOne(MPI_Comm comm, const std::string& which, int n, CollisionModel model, int metisBlock,
+              const std::string& out) {
     int ranks = 1;
     MPI_Comm_size(comm, &ranks);
     const bool duct = which == "duct_poiseuille";
@@ -181,6 +207,7 @@ Result runOne(MPI_Comm comm, const std::string& which, int n, CollisionModel mod
     MPI_Barrier(comm);
     Result r;
     r.n = n;
+    if (!out.empty()) writeSnapshot(comm, lattice, layout, steps, out);
     r.seconds = wallSeconds() - t0;
     r.mlups = static_cast<double>(nx) * ny * nz * static_cast<double>(steps) / r.seconds / 1e6;
     std::vector<double> rho;
@@ -231,6 +258,7 @@ int main(int argc, char** argv) {
     CollisionModel model = CollisionModel::MRT;
     bool hash = false;
     int metisBlock = 0; // 0: slabs
+    std::string out;    // a snapshot of the finest resolution's end
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--csv" && i + 1 < argc) {
@@ -244,6 +272,8 @@ int main(int argc, char** argv) {
             model = std::string(argv[++i]) == "bgk" ? CollisionModel::BGK : CollisionModel::MRT;
         } else if (a == "--metis" && i + 1 < argc) {
             metisBlock = std::stoi(argv[++i]);
+        } else if (a == "--out" && i + 1 < argc) {
+            out = argv[++i];
         } else if (a == "--hash") {
             hash = true;
         } else if (which.empty() && a[0] != '-') {
@@ -255,8 +285,9 @@ int main(int argc, char** argv) {
     }
     if (which != "duct_poiseuille" && which != "taylor_green") {
         if (rank == 0)
-            std::fprintf(stderr, "usage: lbdem-validate-3d duct_poiseuille|taylor_green [--csv FILE] "
-                                 "[--resolutions 8,16,32] [--collision mrt|bgk] [--metis B] [--hash]\n");
+            std::fprintf(stderr,
+                         "usage: lbdem-validate-3d duct_poiseuille|taylor_green [--csv FILE] "
+                         "[--resolutions 8,16,32] [--collision mrt|bgk] [--metis B] [--hash] [--out DIR]\n");
         MPI_Finalize();
         return 2;
     }
@@ -270,7 +301,9 @@ int main(int argc, char** argv) {
             return 2;
         }
     std::vector<Result> results;
-    for (int n : resolutions) results.push_back(runOne(MPI_COMM_WORLD, which, n, model, metisBlock));
+    for (std::size_t k = 0; k < resolutions.size(); ++k)
+        results.push_back(runOne(MPI_COMM_WORLD, which, resolutions[k], model, metisBlock,
+                                 k + 1 == resolutions.size() ? out : std::string()));
     int code = 0;
     if (rank == 0) {
         const double bound = which == "duct_poiseuille" ? 1e-2 : 1e-2;
@@ -309,11 +342,12 @@ int main(int argc, char** argv) {
         }
         if (!csv.empty()) {
             std::filesystem::create_directories(std::filesystem::path(csv).parent_path());
-            std::ofstream out(csv);
-            out << "case,resolution,l2_error,wall_seconds,mlups,ranks,bound,order\n" << std::setprecision(10);
+            std::ofstream table(csv);
+            table << "case,resolution,l2_error,wall_seconds,mlups,ranks,bound,order\n"
+                  << std::setprecision(10);
             for (const Result& r : results)
-                out << which << "_3d," << r.n << "," << r.error << "," << r.seconds << "," << r.mlups << ","
-                    << ranks << "," << bound << "," << order << "\n";
+                table << which << "_3d," << r.n << "," << r.error << "," << r.seconds << "," << r.mlups << ","
+                      << ranks << "," << bound << "," << order << "\n";
         }
     }
     MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);

@@ -1,8 +1,8 @@
 // Collective parallel-HDF5 snapshots of the global fields, one file per output time, with an XDMF
 // side file for ParaView and a temporal collection (series.xmf) of all snapshots so far.
-// Each rank writes its hyperslabs of every [ny][nx] dataset: one strip [0, ny) x [x0, x0 + nx), or
-// the union of its blocks. Files are written as NAME.tmp and renamed by rank 0 when every rank has
-// closed them.
+// Each rank writes its hyperslabs of every [ny][nx] dataset ([nz][ny][nx] in 3D): one strip
+// [0, ny) x [x0, x0 + nx) (a slab), or the union of its blocks. Files are written as NAME.tmp and renamed by
+// rank 0 when every rank has closed them.
 #pragma once
 
 #include <mpi.h>
@@ -45,9 +45,10 @@ struct TableSlab {
     std::vector<TableColumn> columns;
 };
 
-/// A rectangle of the global lattice: cells [x0, x0 + nx) x [y0, y0 + ny).
+/// A box of the global lattice: cells [x0, x0 + nx) x [y0, y0 + ny) (x [z0, z0 + nz) in 3D).
 struct FieldBox {
     int x0 = 0, y0 = 0, nx = 0, ny = 0;
+    int z0 = 0, nz = 1;
 };
 
 struct SnapshotMeta {
@@ -55,6 +56,7 @@ struct SnapshotMeta {
     long step = 0;
     double dx = 0.0, dt = 0.0;
     int nx = 0, ny = 0;          // global lattice
+    int nz = 1;                  // 3D: layers (the datasets are [nz][ny][nx], the mesh nz nodes deep)
     std::vector<FieldBox> boxes; // this rank's part of the fields (disjoint; may be none)
 };
 
@@ -85,6 +87,7 @@ private:
         double dx;
         long particles = -1, bonds = -1; // rows of the tables (-1: none)
         std::vector<std::string> particleColumns, bondColumns;
+        int nz = 1; // 3D: layers
     };
     /// What the XDMF files need to know of one snapshot.
     static Entry entry(double time, const std::string& h5, const SnapshotMeta& meta,
