@@ -164,26 +164,6 @@ template <class L> struct Basis {
     static constexpr bool valid = std::find(parity.begin(), parity.end(), 0) == parity.end();
 };
 
-template <class L> [[gnu::always_inline]] inline double rateOf(MomentRate r, const CollisionParams& p) {
-    switch (r) {
-    case MomentRate::E:
-        return p.sE;
-    case MomentRate::Eps:
-        return p.sEps;
-    case MomentRate::Q:
-        return p.sQ;
-    case MomentRate::Nu:
-        return p.sNu;
-    case MomentRate::Pi:
-        return p.sPi;
-    case MomentRate::M:
-        return p.sM;
-    case MomentRate::Conserved:
-        break;
-    }
-    return 0.0;
-}
-
 template <class L, CollisionModel Model, bool Force>
 [[gnu::always_inline]] inline void collideGeneric(std::array<double, L::Q>& f, const CollisionParams& p) {
     constexpr int Q = L::Q, D = L::D;
@@ -258,7 +238,7 @@ template <class L, CollisionModel Model, bool Force>
                             m += c * dif[q];
                     });
                 }
-                const double s = rateOf<L>(r, p);
+                const double s = rateOf(r, p);
                 double delta = s * (m - meq[k]);
                 if constexpr (Force) delta -= (1.0 - 0.5 * s) * fm[k];
                 a[k] = delta * (1.0 / Bs::norm[k]);

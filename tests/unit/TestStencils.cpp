@@ -197,31 +197,8 @@ TEST(Stencils3D, D3Q19MrtIsTheDenseMomentSpaceCollision) {
     for (const double g : {0.0, 2e-5}) {
         CollisionParams p = params<L>(CollisionModel::MRT, 1.0 / 0.6, g);
         Eigen::Matrix<double, Q, 1> s;
-        for (int k = 0; k < Q; ++k) {
-            switch (B::rate[k]) {
-            case MomentRate::E:
-                s(k) = p.sE;
-                break;
-            case MomentRate::Eps:
-                s(k) = p.sEps;
-                break;
-            case MomentRate::Q:
-                s(k) = p.sQ;
-                break;
-            case MomentRate::Nu:
-                s(k) = p.sNu;
-                break;
-            case MomentRate::Pi:
-                s(k) = p.sPi;
-                break;
-            case MomentRate::M:
-                s(k) = p.sM;
-                break;
-            case MomentRate::Conserved:
-                s(k) = 1.0;
-                break; // any: m - m_eq is -F/2 or 0 there
-            }
-        }
+        for (int k = 0; k < Q; ++k) // a conserved row's rate is any: m - m_eq is -F/2 or 0 there
+            s(k) = B::rate[k] == MomentRate::Conserved ? 1.0 : rateOf(B::rate[k], p);
         for (int t = 0; t < 30; ++t) {
             std::array<double, Q> f = randomState<L>(rng);
             Eigen::Matrix<double, Q, 1> fv;

@@ -17,6 +17,7 @@
 
 #include <array>
 
+#include "lbdem/lbm/Collision.hpp"
 #include "lbdem/lbm/Stencil.hpp"
 
 namespace lbdem {
@@ -56,6 +57,27 @@ constexpr std::array<std::array<int, 19>, 19> d3q19Basis() {
     return m;
 }
 } // namespace detail
+
+/// The rate of a moment that relaxes (Conserved gives 0: such a moment is not relaxed).
+[[gnu::always_inline]] inline double rateOf(MomentRate r, const CollisionParams& p) {
+    switch (r) {
+    case MomentRate::E:
+        return p.sE;
+    case MomentRate::Eps:
+        return p.sEps;
+    case MomentRate::Q:
+        return p.sQ;
+    case MomentRate::Nu:
+        return p.sNu;
+    case MomentRate::Pi:
+        return p.sPi;
+    case MomentRate::M:
+        return p.sM;
+    case MomentRate::Conserved:
+        break;
+    }
+    return 0.0;
+}
 
 template <class L> struct MomentBasis;
 
