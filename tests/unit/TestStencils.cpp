@@ -137,15 +137,21 @@ TYPED_TEST(Stencils, MrtWithEqualRatesIsBgk) {
     }
 }
 
+/// The moment basis of L as a dense matrix.
+template <class L> Eigen::Matrix<double, L::Q, L::Q> basisMatrix() {
+    Eigen::Matrix<double, L::Q, L::Q> M;
+    for (int k = 0; k < L::Q; ++k)
+        for (int i = 0; i < L::Q; ++i) M(k, i) = MomentBasis<L>::M[k][i];
+    return M;
+}
+
 // D3Q19's basis: orthogonal rows, and the equilibrium and forcing moments the generic MRT uses are
 // M applied to the populations they stand for.
 TEST(Stencils3D, D3Q19BasisIsOrthogonalWithTheMomentsOfTheEquilibriumAndOfGuoForcing) {
     using L = D3Q19;
     using B = MomentBasis<L>;
     constexpr int Q = L::Q;
-    Eigen::Matrix<double, Q, Q> M;
-    for (int k = 0; k < Q; ++k)
-        for (int i = 0; i < Q; ++i) M(k, i) = B::M[k][i];
+    const Eigen::Matrix<double, Q, Q> M = basisMatrix<L>();
     const Eigen::Matrix<double, Q, Q> G = M * M.transpose();
     const auto norms = rowNorms<B>();
     for (int k = 0; k < Q; ++k)
@@ -189,9 +195,7 @@ TEST(Stencils3D, D3Q19MrtIsTheDenseMomentSpaceCollision) {
     using L = D3Q19;
     using B = MomentBasis<L>;
     constexpr int Q = L::Q;
-    Eigen::Matrix<double, Q, Q> M;
-    for (int k = 0; k < Q; ++k)
-        for (int i = 0; i < Q; ++i) M(k, i) = B::M[k][i];
+    const Eigen::Matrix<double, Q, Q> M = basisMatrix<L>();
     const Eigen::Matrix<double, Q, Q> Minv = M.inverse();
     std::mt19937 rng(4);
     for (const double g : {0.0, 2e-5}) {
