@@ -297,8 +297,10 @@ template <class L>
 void BoundaryLinks<L>::fillPressure(PopulationField<L>& f, const Links& links,
                                     const PressureSegment& seg) const {
     const double rhoW = seg.rho;
-    int last = -1;          // the links of one inward node come in a row: its moments once
-    if constexpr (D == 2) { // the 2D arithmetic as it always was (its bits)
+    int last = -1; // the links of one inward node come in a row: its moments once
+    // 2D: the arithmetic as it always was. The one loop below for both gave other bits in the JET
+    // scenes (tried: the same expressions, contracted otherwise once written over arrays), so 2D keeps it.
+    if constexpr (D == 2) {
         const double nx = seg.normal[0], ny = seg.normal[1];
         double rho = 1.0, ux = 0.0, uy = 0.0;
         for (std::size_t k = 0; k < links.size(); ++k) {

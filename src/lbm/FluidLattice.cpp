@@ -8,15 +8,6 @@ namespace lbdem {
 
 namespace {
 
-/// Density and momentum of cell c; D2Q9 through its own overload (the arithmetic of every 2D result).
-template <class L>
-void cellMoments(const PopulationField<L>& f, int c, double& rho, std::array<double, L::D>& j) {
-    if constexpr (L::D == 2)
-        f.moments(c, rho, j[0], j[1]);
-    else
-        f.moments(c, rho, j);
-}
-
 template <class L> std::array<double, L::D> acceleration(const CollisionParams& p) {
     if constexpr (L::D == 2)
         return {p.gx, p.gy};
@@ -46,7 +37,7 @@ template <class L> void FluidLattice<L>::initialise(const State& state) {
         // stored populations are post-collision: shift by the forcing so u reads back exactly
         for (int d = 0; d < D; ++d) u[d] = u[d] + 0.5 * g[d];
         const int c = src_->index(x);
-        for (int i = 0; i < L::Q; ++i) src_->dir(i)[c] = equilibriumOf<L>(i, rho, u);
+        for (int i = 0; i < L::Q; ++i) src_->dir(i)[c] = equilibrium<L>(i, rho, u);
     });
 }
 
@@ -63,7 +54,7 @@ void FluidLattice<L>::macroscopic(std::vector<double>& rho, std::array<std::vect
     forBox<D>(lo, hi, [&](const Cell& x) {
         double r;
         Vec j;
-        cellMoments(f, f.index(x), r, j);
+        f.moments(f.index(x), r, j);
         std::size_t o = 0; // x fastest
         for (int d = D - 1; d >= 0; --d)
             o = o * static_cast<std::size_t>(frame_.size(d)) + static_cast<std::size_t>(x[d]);
@@ -150,7 +141,7 @@ template <class L> double FluidLattice<L>::maxSpeed(Cell& at) const {
         if (mask_ && (*mask_)[static_cast<std::size_t>(c)] >= 0) return; // inside a particle
         double r;
         Vec j, u;
-        cellMoments(f, c, r, j);
+        f.moments(c, r, j);
         for (int d = 0; d < D; ++d) u[d] = j[d] / r - 0.5 * g[d];
         const double u2 = dot<D>(u, u);
         if (!std::isfinite(u2) || !std::isfinite(r)) {

@@ -1,13 +1,9 @@
 // The lattice stencils: velocity sets, weights and opposites (lattice units, c_s^2 = 1/3), one
 // descriptor per stencil. A descriptor is the compile-time parameter through which the dimension
-// enters the fluid: D (dimensions), Q (velocities), c[i][d], w[i], opp[i], and its name. The
-// collision (Collision.hpp) adds each stencil's MRT moment basis; everything else (fields, the
-// update, the boundaries) is written once for any descriptor.
-//
-// Adding a stencil (say D3Q27): a struct here with D, Q, c, w, opp and name; its moment basis and
-// equilibrium moments in lbm/Moments.hpp (the generic MRT product uses them); instantiate the
-// kernel for it at the end of src/lbm/StreamCollide.cpp. The tests of tests/unit/TestStencils.cpp
-// check the isotropy and the basis of every descriptor listed there.
+// enters the fluid: D (dimensions), Q (velocities), c[i][d], w[i], opp[i], and its name. Its MRT
+// moment basis is in lbm/Moments.hpp; everything else (fields, the update, the boundaries, the
+// halo) is written once for any descriptor. How to add one: docs/architecture.md, "Where the
+// dimension enters".
 #pragma once
 
 #include <array>
@@ -63,8 +59,7 @@ struct D3Q19 {
 
 inline constexpr double cs2 = 1.0 / 3.0;
 
-/// c_i . u and u . v as one expression each (c_0 u_0 + c_1 u_1 [+ c_2 u_2]): what FMA contraction
-/// sees, and so the bits, are those of the 2D code's `cx[i] * ux + cy[i] * uy`.
+/// c_i . u and u . v, each one expression (c_0 u_0 + c_1 u_1 [+ c_2 u_2]) as the 2D code writes them.
 template <class L> [[gnu::always_inline]] inline double cdot(int i, const std::array<double, L::D>& u) {
     if constexpr (L::D == 2)
         return L::c[i][0] * u[0] + L::c[i][1] * u[1];
@@ -77,13 +72,6 @@ template <int D>
         return u[0] * v[0] + u[1] * v[1];
     else
         return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-}
-
-/// Second-order equilibrium, compressible form, of direction i at density rho and velocity u.
-template <class L>
-[[gnu::always_inline]] inline double equilibrium(int i, double rho, const std::array<double, L::D>& u) {
-    const double cu = cdot<L>(i, u);
-    return L::w[i] * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * dot<L::D>(u, u));
 }
 
 /// How many directions have c_x = +1 (as many have -1): those that cross a face normal to x.
@@ -109,8 +97,13 @@ template <class L> inline constexpr auto westwardOf = crossing<L>(-1);
 /// The 2D code's names for the D2Q9 descriptor.
 namespace d2q9 {
 inline constexpr int Q = D2Q9::Q;
-inline constexpr std::array<int, Q> cx = {0, 1, 0, -1, 0, 1, -1, -1, 1};
-inline constexpr std::array<int, Q> cy = {0, 0, 1, 0, -1, 1, 1, -1, -1};
+constexpr std::array<int, Q> component(int d) {
+    std::array<int, Q> a{};
+    for (int i = 0; i < Q; ++i) a[i] = D2Q9::c[i][d];
+    return a;
+}
+inline constexpr std::array<int, Q> cx = component(0);
+inline constexpr std::array<int, Q> cy = component(1);
 inline constexpr const std::array<double, Q>& w = D2Q9::w;
 inline constexpr const std::array<int, Q>& opp = D2Q9::opp;
 using lbdem::cs2;
@@ -118,28 +111,26 @@ using lbdem::cs2;
 inline constexpr std::array<int, 3> eastward = eastwardOf<D2Q9>;
 inline constexpr std::array<int, 3> westward = westwardOf<D2Q9>;
 static_assert(eastward == std::array<int, 3>{1, 5, 8} && westward == std::array<int, 3>{3, 6, 7});
-constexpr bool sameVelocities() {
-    for (int i = 0; i < Q; ++i)
-        if (cx[i] != D2Q9::c[i][0] || cy[i] != D2Q9::c[i][1]) return false;
-    return true;
-}
-static_assert(sameVelocities());
 
-// Its own expression, not equilibrium<D2Q9>: the same arithmetic, but inlined into the refill and the
-// pressure rule the generic form gave other bits in the JET scenes (FMA contraction across the call
-// differs), so the 2D code keeps this one (tests/reference).
+// equilibrium<D2Q9> is this one: the generic form computes the same values, but inlined into the
+// refill and the pressure rule it gave other bits in the JET scenes (FMA contraction across the
+// call differs), so D2Q9 keeps the expression of every 2D result (tests/reference).
 constexpr double equilibrium(int i, double rho, double ux, double uy) {
     const double cu = cx[i] * ux + cy[i] * uy;
     return w[i] * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * (ux * ux + uy * uy));
 }
 } // namespace d2q9
 
-/// The equilibrium the fluid code of stencil L uses: for D2Q9 d2q9::equilibrium (its bits).
-template <class L> inline double equilibriumOf(int i, double rho, const std::array<double, L::D>& u) {
-    if constexpr (std::is_same_v<L, D2Q9>)
+/// Second-order equilibrium, compressible form, of direction i at density rho and velocity u
+/// (for D2Q9 d2q9::equilibrium, its bits).
+template <class L>
+[[gnu::always_inline]] inline double equilibrium(int i, double rho, const std::array<double, L::D>& u) {
+    if constexpr (std::is_same_v<L, D2Q9>) {
         return d2q9::equilibrium(i, rho, u[0], u[1]);
-    else
-        return equilibrium<L>(i, rho, u);
+    } else {
+        const double cu = cdot<L>(i, u);
+        return L::w[i] * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * dot<L::D>(u, u));
+    }
 }
 
 } // namespace lbdem
