@@ -301,117 +301,10 @@ template <class L, CollisionModel Model, bool Force>
     }
 }
 
-// D3Q19 MRT unrolled by hand: the generic product's arithmetic regrouped with the basis's structure
-// (the rows of e and eps are constant over axes and over diagonals, q = j - 5 d_axis, the
-// back-transform of a pair shares its terms with the others), about half the operations and live
-// values of the generic code. tests/unit/TestStencils.cpp checks it against the dense M^-1 S M.
-template <bool Force>
-[[gnu::always_inline]] inline void collideD3Q19Mrt(std::array<double, 19>& f, const CollisionParams& p) {
-    // opposite pairs: sums s and differences d (first minus second)
-    const double sX = f[1] + f[2], dX = f[1] - f[2], sY = f[3] + f[4], dY = f[3] - f[4];
-    const double sZ = f[5] + f[6], dZ = f[5] - f[6];
-    const double sA = f[7] + f[10], dA = f[7] - f[10], sB = f[8] + f[9], dB = f[8] - f[9];
-    const double sC = f[11] + f[14], dC = f[11] - f[14], sD = f[12] + f[13], dD = f[12] - f[13];
-    const double sE = f[15] + f[18], dE = f[15] - f[18], sF = f[16] + f[17], dF = f[16] - f[17];
-    const double axes = sX + sY + sZ, diags = (sA + sB) + (sC + sD) + (sE + sF);
-    const double rho = f[0] + axes + diags;
-    const double jx = dX + dA - dB + dC - dD, jy = dY + dA + dB + dE - dF, jz = dZ + dC + dD + dE + dF;
-    const double invRho = 1.0 / rho;
-    double Fx = 0.0, Fy = 0.0, Fz = 0.0, ux, uy, uz;
-    if constexpr (Force) {
-        Fx = rho * p.gx;
-        Fy = rho * p.gy;
-        Fz = rho * p.gz;
-        ux = (jx + 0.5 * Fx) * invRho;
-        uy = (jy + 0.5 * Fy) * invRho;
-        uz = (jz + 0.5 * Fz) * invRho;
-    } else {
-        ux = jx * invRho;
-        uy = jy * invRho;
-        uz = jz * invRho;
-    }
-    const double xx = ux * ux, yy = uy * uy, zz = uz * uz, uu = xx + yy + zz;
-    // the non-conserved moments
-    const double e = -30.0 * f[0] - 11.0 * axes + 8.0 * diags;
-    const double eps = 12.0 * f[0] - 4.0 * axes + diags;
-    const double qx = jx - 5.0 * dX, qy = jy - 5.0 * dY, qz = jz - 5.0 * dZ;
-    const double sAB = sA + sB, sCD = sC + sD, sEF = sE + sF;
-    const double pxx = 2.0 * sX - sY - sZ + sAB + sCD - 2.0 * sEF;
-    const double pixx = -4.0 * sX + 2.0 * (sY + sZ) + sAB + sCD - 2.0 * sEF;
-    const double pww = sY - sZ + sAB - sCD;
-    const double piww = -2.0 * sY + 2.0 * sZ + sAB - sCD;
-    const double pxy = sA - sB, pxz = sC - sD, pyz = sE - sF;
-    const double mx = dA - dB - dC + dD, my = -dA - dB + dE - dF, mz = dC + dD - dE - dF;
-    // Delta = S (m - m_eq) - (1 - S/2) F_m, divided by |row|^2 (M^-1 = M^T diag(1 / |row|^2))
-    const double eqXX = rho * (3.0 * xx - uu), eqWW = rho * (yy - zz);
-    double aE = p.sE * (e - rho * (-11.0 + 19.0 * uu)), aEps = p.sEps * (eps - rho * (3.0 - 5.5 * uu));
-    double aQx = p.sQ * (qx + (2.0 / 3.0) * rho * ux), aQy = p.sQ * (qy + (2.0 / 3.0) * rho * uy);
-    double aQz = p.sQ * (qz + (2.0 / 3.0) * rho * uz);
-    double aXX = p.sNu * (pxx - eqXX), aIXX = p.sPi * (pixx + 0.5 * eqXX);
-    double aWW = p.sNu * (pww - eqWW), aIWW = p.sPi * (piww + 0.5 * eqWW);
-    double aXY = p.sNu * (pxy - rho * ux * uy), aXZ = p.sNu * (pxz - rho * ux * uz);
-    double aYZ = p.sNu * (pyz - rho * uy * uz);
-    const double aMx = p.sM * mx * (1.0 / 8.0), aMy = p.sM * my * (1.0 / 8.0), aMz = p.sM * mz * (1.0 / 8.0);
-    double aJx = 0.0, aJy = 0.0, aJz = 0.0;
-    if constexpr (Force) {
-        const double xF = ux * Fx, yF = uy * Fy, zF = uz * Fz, uF = xF + yF + zF;
-        const double fXX = 2.0 * (3.0 * xF - uF), fWW = 2.0 * (yF - zF);
-        aE -= (1.0 - 0.5 * p.sE) * 38.0 * uF;
-        aEps += (1.0 - 0.5 * p.sEps) * 11.0 * uF;
-        aQx += (1.0 - 0.5 * p.sQ) * (2.0 / 3.0) * Fx;
-        aQy += (1.0 - 0.5 * p.sQ) * (2.0 / 3.0) * Fy;
-        aQz += (1.0 - 0.5 * p.sQ) * (2.0 / 3.0) * Fz;
-        aXX -= (1.0 - 0.5 * p.sNu) * fXX;
-        aIXX += (1.0 - 0.5 * p.sPi) * 0.5 * fXX;
-        aWW -= (1.0 - 0.5 * p.sNu) * fWW;
-        aIWW += (1.0 - 0.5 * p.sPi) * 0.5 * fWW;
-        aXY -= (1.0 - 0.5 * p.sNu) * (ux * Fy + uy * Fx);
-        aXZ -= (1.0 - 0.5 * p.sNu) * (ux * Fz + uz * Fx);
-        aYZ -= (1.0 - 0.5 * p.sNu) * (uy * Fz + uz * Fy);
-        aJx = -Fx * (1.0 / 10.0);
-        aJy = -Fy * (1.0 / 10.0);
-        aJz = -Fz * (1.0 / 10.0);
-    }
-    aE *= 1.0 / 2394.0;
-    aEps *= 1.0 / 252.0;
-    aQx *= 1.0 / 40.0;
-    aQy *= 1.0 / 40.0;
-    aQz *= 1.0 / 40.0;
-    aXX *= 1.0 / 36.0;
-    aIXX *= 1.0 / 72.0;
-    aWW *= 1.0 / 12.0;
-    aIWW *= 1.0 / 24.0;
-    aXY *= 0.25;
-    aXZ *= 0.25;
-    aYZ *= 0.25;
-    // f -= M^T a: the rest cell, then each pair i / opp(i) as E + O and E - O
-    f[0] -= -30.0 * aE + 12.0 * aEps;
-    const double baseAx = -11.0 * aE - 4.0 * aEps, baseDg = 8.0 * aE + aEps;
-    const double tYZ = 2.0 * aIXX - aXX, w = aWW - 2.0 * aIWW;
-    auto pair = [&](int i, int o, double E, double O) __attribute__((always_inline)) {
-        f[i] -= E + O;
-        f[o] -= E - O;
-    };
-    pair(1, 2, baseAx - 2.0 * tYZ, aJx - 4.0 * aQx);
-    pair(3, 4, baseAx + tYZ + w, aJy - 4.0 * aQy);
-    pair(5, 6, baseAx + tYZ - w, aJz - 4.0 * aQz);
-    const double P = aXX + aIXX, W = aWW + aIWW;
-    const double Qx = aJx + aQx, Qy = aJy + aQy, Qz = aJz + aQz;
-    const double dgXY = baseDg + P + W, dgXZ = baseDg + P - W, dgYZ = baseDg - 2.0 * P;
-    pair(7, 10, dgXY + aXY, Qx + Qy + aMx - aMy);
-    pair(8, 9, dgXY - aXY, -Qx + Qy - aMx - aMy);
-    pair(11, 14, dgXZ + aXZ, Qx + Qz - aMx + aMz);
-    pair(12, 13, dgXZ - aXZ, -Qx + Qz + aMx + aMz);
-    pair(15, 18, dgYZ + aYZ, Qy + Qz + aMy - aMz);
-    pair(16, 17, dgYZ - aYZ, -Qy + Qz - aMy - aMz);
-}
-
 template <class L, CollisionModel M, bool Force>
 [[gnu::always_inline]] inline void collide(std::array<double, L::Q>& f, const CollisionParams& p) {
     if constexpr (std::is_same_v<L, D2Q9>)
         collideD2Q9<M, Force>(f, p);
-    else if constexpr (std::is_same_v<L, D3Q19> && M == CollisionModel::MRT)
-        collideD3Q19Mrt<Force>(f, p);
     else
         collideGeneric<L, M, Force>(f, p);
 }
@@ -514,16 +407,6 @@ template <class L> StreamCollideFn<L> selectStreamCollide(const CollisionParams&
     return p.forcing() ? &streamCollide<L, BGK, true, false> : &streamCollide<L, BGK, false, false>;
 }
 
-template <class L> void collideCellGeneric(double* f, const CollisionParams& p) {
-    std::array<double, L::Q> c;
-    std::copy(f, f + L::Q, c.begin());
-    if (p.forcing())
-        collideGeneric<L, CollisionModel::MRT, true>(c, p);
-    else
-        collideGeneric<L, CollisionModel::MRT, false>(c, p);
-    std::copy(c.begin(), c.end(), f);
-}
-
 template <class L> void collideCell(double* f, const CollisionParams& p) {
     std::array<double, L::Q> c;
     std::copy(f, f + L::Q, c.begin());
@@ -560,6 +443,5 @@ template StreamCollideFn<D2Q9> selectStreamCollide<D2Q9>(const CollisionParams&,
 template StreamCollideFn<D3Q19> selectStreamCollide<D3Q19>(const CollisionParams&, StoreMode);
 template void collideCell<D2Q9>(double*, const CollisionParams&);
 template void collideCell<D3Q19>(double*, const CollisionParams&);
-template void collideCellGeneric<D3Q19>(double*, const CollisionParams&);
 
 } // namespace lbdem

@@ -188,8 +188,8 @@ TEST(Stencils3D, D3Q19BasisIsOrthogonalWithTheMomentsOfTheEquilibriumAndOfGuoFor
     }
 }
 
-// The kernel's D3Q19 MRT (unrolled by hand) and the generic one (sums and differences of opposite
-// pairs, zero terms dropped at compile time) against the dense definition
+// The generic MRT of D3Q19's kernel (sums and differences of opposite pairs, zero terms dropped at
+// compile time) against the dense definition
 // f* = f - M^-1 [S (M f - m_eq) - (I - S/2) M F_i].
 TEST(Stencils3D, D3Q19MrtIsTheDenseMomentSpaceCollision) {
     using L = D3Q19;

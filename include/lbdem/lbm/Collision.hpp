@@ -61,9 +61,6 @@ StreamCollideFn<L> selectStreamCollide(const CollisionParams& p, StoreMode store
 
 /// Collision of one cell's L::Q populations in place (tests and initialisation), the kernel's arithmetic.
 template <class L> void collideCell(double* f, const CollisionParams& p);
-/// The generic moment-space MRT of lbm/Moments.hpp for stencil L (what a new stencil gets at once;
-/// D3Q19's kernel uses a hand-unrolled form of it, tested against this one). Instantiated for D3Q19.
-template <class L> void collideCellGeneric(double* f, const CollisionParams& p);
 
 std::string describe(const CollisionParams& p, int dimension = 2);
 
