@@ -100,7 +100,6 @@ public:
     bool periodicX() const { return periodicX_; }
     /// Does the halo wrap y (a periodic y cut into block rows; never on strips)?
     bool periodicY() const { return periodicY_; }
-    bool periodicZ() const { return periodicZ_; }
     /// Does the halo wrap axis d?
     bool periodic(int d) const { return d == 0 ? periodicX_ : d == 1 ? periodicY_ : periodicZ_; }
     /// Cells of the domain along axis d.

@@ -67,7 +67,6 @@ struct BoundarySpec {
     int n(int axis) const { return axis == 0 ? nx : axis == 1 ? ny : nz; }
     bool periodicX() const { return periodic(0); }
     bool periodicY() const { return periodic(1); }
-    bool periodicZ() const { return periodic(2); }
     /// Is axis d periodic (both its faces one periodic segment)?
     bool periodic(int axis) const;
     /// The segment of side s at cell `cell` along it (2D), at (a, b) on it (3D).

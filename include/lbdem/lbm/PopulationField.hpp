@@ -74,7 +74,6 @@ public:
     int n(int d) const { return n_[d]; }
     int nx() const { return n_[0]; }
     int ny() const { return n_[1]; }
-    int nz() const requires(D == 3) { return n_[2]; }
     /// Distance between neighbouring cells along axis d (1 on the last axis).
     int stride(int d) const { return stride_[d]; }
     /// Distance between neighbouring x (a 2D column, a 3D plane, with its ghosts).
